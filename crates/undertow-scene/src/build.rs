@@ -11,7 +11,7 @@ use undertow_ode::{Dopri5Settings, ImplicitSettings, Method, Span};
 use undertow_tether::{
     lay_along_polyline, DragCoefficients, Ends as TEnds, FarEnd, InternalModel,
     Regulator as TRegulator, Slack as TSlack, Tether, TetherParams, Winch as TWinch,
-    WinchSegment as TWinchSegment,
+    WinchEnd as TWinchEnd, WinchSegment as TWinchSegment,
 };
 
 use crate::schema::{self, SceneFile};
@@ -220,27 +220,7 @@ fn build_tether(
             damping: *damping,
         },
     };
-    let winch = match &t.winch {
-        None => None,
-        Some(w) => {
-            if w.at == schema::WinchEnd::To {
-                return Err(err(
-                    "winch at: To is not supported yet: put the winch at the `from` end".into(),
-                ));
-            }
-            Some(TWinch {
-                segments: w
-                    .segments
-                    .iter()
-                    .map(|s| TWinchSegment {
-                        from: s.from,
-                        until: s.until,
-                        rate: s.rate,
-                    })
-                    .collect(),
-            })
-        }
-    };
+    let winch = t.winch.as_ref().map(tether_winch);
     let mut params = TetherParams {
         name: t.name.clone(),
         length: t.length,
@@ -271,4 +251,22 @@ fn build_tether(
     params.initial_positions = lay_along_polyline(&vertices, l_link, t.elements)
         .map_err(|m| err(format!("initial_shape: {m}")))?;
     Tether::new(params, env).map_err(|e| BuildError(e.to_string()))
+}
+
+/// The tether crate's winch for a scene's: its end, segments and acceleration limit.
+pub(crate) fn tether_winch(w: &schema::Winch) -> TWinch {
+    let at = match w.at {
+        schema::WinchEnd::From => TWinchEnd::From,
+        schema::WinchEnd::To => TWinchEnd::To,
+    };
+    let segments = w
+        .segments
+        .iter()
+        .map(|s| TWinchSegment {
+            from: s.from,
+            until: s.until,
+            rate: s.rate,
+        })
+        .collect();
+    TWinch::new(at, segments, w.max_accel)
 }

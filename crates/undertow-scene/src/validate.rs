@@ -601,57 +601,57 @@ impl Checker {
         if !(ok && min_ok && max_ok) {
             return;
         }
-        // The released length is piecewise linear, so its extremes are at segment ends.
+        // The released length as the drum runs it (ramped at max_accel): monotonic between the
+        // drum's phase boundaries, so its extremes over the run are found there.
+        let drum = crate::build::tether_winch(w);
+        let ((l_min, t_min), (l_max, t_max)) = drum.extremes(t.length, duration);
+        // the segment that was running (or whose ramp was) when the extreme was reached
+        let segment = |at: f64| {
+            let i = w.segments.iter().rposition(|s| s.from < at).unwrap_or(0);
+            (format!("{f}.segments[{i}].rate"), num(w.segments[i].rate))
+        };
         let max = w.max_length.unwrap_or(t.length);
-        let mut l = t.length;
-        for (i, s) in w.segments.iter().enumerate() {
-            if s.from >= duration {
-                break;
-            }
-            let end = s.until.min(duration);
-            l += s.rate * (end - s.from);
-            let g = format!("{f}.segments[{i}].rate");
-            if l > max * (1.0 + 1e-12) {
-                let holds = match w.max_length {
-                    Some(m) => format!("max_length: the drum holds {} m", num(m)),
-                    None => format!(
-                        "the tether's length {} m (no max_length: the drum holds no more)",
-                        num(t.length)
-                    ),
-                };
-                self.bad(
-                    &g,
-                    num(s.rate),
-                    format!(
-                        "a schedule that pays out at most {holds}; by t = {} s this one has \
-                         paid out to {} m",
-                        short(end),
-                        short(l)
-                    ),
-                );
-                return;
-            }
-            let too_short = match w.min_length {
-                Some(m) => l < m * (1.0 - 1e-12),
-                None => l <= 0.0,
+        if l_max > max * (1.0 + 1e-12) {
+            let holds = match w.max_length {
+                Some(m) => format!("max_length: the drum holds {} m", num(m)),
+                None => format!(
+                    "the tether's length {} m (no max_length: the drum holds no more)",
+                    num(t.length)
+                ),
             };
-            if too_short {
-                let floor = match w.min_length {
-                    Some(m) => format!(">= min_length {} m", num(m)),
-                    None => "> 0 m (no min_length)".to_string(),
-                };
-                self.bad(
-                    &g,
-                    num(s.rate),
-                    format!(
-                        "a schedule that keeps the released length {floor}; by t = {} s this one \
-                         has hauled in to {} m",
-                        short(end),
-                        short(l)
-                    ),
-                );
-                return;
-            }
+            let (g, v) = segment(t_max);
+            self.bad(
+                &g,
+                v,
+                format!(
+                    "a schedule that pays out at most {holds}; by t = {} s this one has paid out \
+                     to {} m",
+                    short(t_max),
+                    short(l_max)
+                ),
+            );
+            return;
+        }
+        let too_short = match w.min_length {
+            Some(m) => l_min < m * (1.0 - 1e-12),
+            None => l_min <= 0.0,
+        };
+        if too_short {
+            let floor = match w.min_length {
+                Some(m) => format!(">= min_length {} m", num(m)),
+                None => "> 0 m (no min_length)".to_string(),
+            };
+            let (g, v) = segment(t_min);
+            self.bad(
+                &g,
+                v,
+                format!(
+                    "a schedule that keeps the released length {floor}; by t = {} s this one has \
+                     hauled in to {} m",
+                    short(t_min),
+                    short(l_min)
+                ),
+            );
         }
     }
 

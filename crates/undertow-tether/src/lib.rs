@@ -9,7 +9,7 @@
 //! - ACEAM with the exact regulator ([`aceam::exact`], a tridiagonal solve, O(N));
 //! - lumped masses on springs that cannot push ([`lms`]).
 //!
-//! A [`Winch`] at the `from` end coils links one after the other (eq. 7). Equations as
+//! A [`Winch`] at either end coils links one after the other (eq. 7). Equations as
 //! implemented: docs/model.md.
 #![warn(missing_docs)]
 
@@ -24,7 +24,7 @@ pub mod winch;
 pub use params::{DragCoefficients, Ends, FarEnd, InternalModel, Regulator, Slack, TetherParams};
 pub use shape::lay_along_polyline;
 pub use tether::{Tether, TetherError};
-pub use winch::{Winch, WinchSegment};
+pub use winch::{Winch, WinchEnd, WinchSegment};
 
 /// Relative shortening beyond which a rope link counts as slack and carries no force until it
 /// is taut again: a link with l < l_g (1 - SLACK_BAND) is not regulated.
@@ -33,3 +33,8 @@ pub const SLACK_BAND: f64 = 1e-3;
 /// Time constant [s] with which coiled elements follow the drum (the `from` port), so that an
 /// element released again starts at the drum with the drum's velocity.
 pub const COILED_TRACKING: f64 = 0.02;
+
+/// Fraction of l_link below which the centripetal term of the link at a winch drum (exact
+/// regulator, constraint ends) is taken at that radius instead of the link's length, so that
+/// the regulated tension stays bounded as the link is coiled to nothing.
+pub const DRUM_LINK_FLOOR: f64 = 0.1;

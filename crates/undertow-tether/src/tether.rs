@@ -6,8 +6,8 @@ use undertow_core::{Component, Env, PortId, PortKinematics, Ports, RhsError, Rol
 use crate::aceam::exact;
 use crate::drag::{self, DragConstants};
 use crate::params::{Ends, FarEnd, InternalModel, Regulator, Slack, TetherParams};
-use crate::winch::Coiling;
-use crate::{lms, COILED_TRACKING, SLACK_BAND};
+use crate::winch::{Coiling, WinchEnd};
+use crate::{lms, COILED_TRACKING, DRUM_LINK_FLOOR, SLACK_BAND};
 
 /// A tether that cannot be built from its parameters.
 #[derive(Debug, Clone, PartialEq)]
@@ -44,6 +44,9 @@ pub struct Tether {
     drag: DragConstants,
     wet: bool,
     to: Option<PortId>,
+    /// the winch is at the scene's `to` end: the tether runs from that end (its `from` and `to`
+    /// ports swapped, its elements numbered from there), and what it reports is swapped back
+    flipped: bool,
     data: Data,
 }
 
@@ -137,6 +140,9 @@ struct Data {
     /// the given length of link `lg_first` is `lg_partial`, of every other link l_link
     lg_first: usize,
     lg_partial: f64,
+    /// the exact regulator's feed-forward for link `lg_first` with constraint ends, l_g' / T1 +
+    /// l_g'' [m/s^2] (zero without a winch, or while the winch holds still)
+    lg_feed: f64,
     // the exact regulator's solve: rows (diagonal, coupling with the next row, right-hand
     // side), the Thomas coefficients and the solution; the rope's active set
     active: Vec<bool>,
@@ -168,6 +174,7 @@ impl Data {
             tension: vec![0.0; links],
             lg_first: 0,
             lg_partial: l_link,
+            lg_feed: 0.0,
             active: vec![true; links],
             sub: vec![0.0; links],
             diag: vec![0.0; links],
@@ -246,7 +253,7 @@ fn sum_and_min(len: &[f64]) -> (f64, f64) {
 impl Tether {
     /// Builds a tether in the environment `env` (its density sets buoyancy, drag and added
     /// mass). Errors name the tether, the value and what was expected.
-    pub fn new(params: TetherParams, env: &Env) -> Result<Self, TetherError> {
+    pub fn new(mut params: TetherParams, env: &Env) -> Result<Self, TetherError> {
         let err = |message: String| TetherError {
             tether: params.name.clone(),
             message,
@@ -299,13 +306,6 @@ impl Tether {
                             .into(),
                     ));
                 }
-                if ends == Ends::Constraint && params.winch.is_some() {
-                    return Err(err(
-                        "a winch needs ends: Spring(k: ...): the partly coiled link at the drum \
-                         is held by the proportional law"
-                            .into(),
-                    ));
-                }
             }
             InternalModel::LumpedMass { stiffness, damping } => {
                 positive("stiffness", stiffness)?;
@@ -313,6 +313,18 @@ impl Tether {
                     return Err(err(format!("damping = {damping}: expected >= 0")));
                 }
             }
+        }
+        let flipped = matches!(&params.winch, Some(w) if w.at() == WinchEnd::To);
+        if flipped {
+            let FarEnd::Port(to) = params.to else {
+                return Err(err(
+                    "a winch at the `to` end needs a `to` port (the end is free)".into(),
+                ));
+            };
+            params.to = FarEnd::Port(params.from);
+            params.from = to;
+            params.initial_positions.reverse();
+            params.initial_velocities.reverse();
         }
         let links = params.links();
         let l_link = params.link_length();
@@ -345,12 +357,14 @@ impl Tether {
             drag,
             wet: rho > 0.0,
             to,
+            flipped,
             data: Data::new(n, links, l_link),
             params,
         })
     }
 
-    /// The parameters this tether was built from.
+    /// The parameters this tether runs with: those it was built from, except that for a winch
+    /// at the `to` end `from` and `to` are swapped and the elements listed from that end.
     pub fn params(&self) -> &TetherParams {
         &self.params
     }
@@ -366,12 +380,12 @@ impl Tether {
     }
 
     /// Link tensions [N] of the last evaluation (link k joins node k and k + 1; node 0 is the
-    /// `from` port). Links wholly coiled on a winch read 0.
+    /// `from` port, or the `to` port for a winch there). Links wholly coiled on a winch read 0.
     pub fn tensions(&self) -> &[f64] {
         &self.data.tension
     }
 
-    /// Link lengths [m] of the last evaluation.
+    /// Link lengths [m] of the last evaluation, numbered as [`Tether::tensions`].
     pub fn link_lengths(&self) -> &[f64] {
         &self.data.len
     }
@@ -379,7 +393,16 @@ impl Tether {
     /// Force [N], world frame, the tether exerted on its `from` and `to` ports in the last
     /// evaluation (the paper's F_root and F_fast).
     pub fn end_forces(&self) -> (Vector3<f64>, Vector3<f64>) {
-        (self.data.force_from, self.data.force_to)
+        self.swap_back(self.data.force_from, self.data.force_to)
+    }
+
+    /// A pair (at the running `from`, at the running `to`) as the scene names its ends.
+    fn swap_back<T>(&self, a: T, b: T) -> (T, T) {
+        if self.flipped {
+            (b, a)
+        } else {
+            (a, b)
+        }
     }
 
     /// Released length L_r(t) [m].
@@ -402,6 +425,25 @@ impl Tether {
                 first: 0,
                 partial: self.l_link,
             },
+        }
+    }
+
+    /// The exact regulator's feed-forward l_g' / T1 + l_g'' [m/s^2] for the partly coiled link
+    /// with constraint ends (its given length is L_r - (L_full - (q_r + 1) l_link), so l_g' is
+    /// the pay-out rate); zero when the coiling is clamped (all but one element coiled, or
+    /// nothing coiled) and for other models (spring ends hold that link by the proportional law).
+    fn feed_forward(&self, t: f64, released: f64, first: usize) -> f64 {
+        let (Some(w), InternalModel::Aceam { t1, ends, .. }) =
+            (&self.params.winch, self.params.model)
+        else {
+            return 0.0;
+        };
+        let coiled = self.params.length - released;
+        let tracking = coiled >= 0.0 && (coiled / self.l_link).floor() as usize == first;
+        if ends == Ends::Constraint && tracking {
+            w.rate(t) / t1 + w.accel(t)
+        } else {
+            0.0
         }
     }
 
@@ -479,6 +521,22 @@ impl Tether {
                     Regulator::Exact => self
                         .links_pass::<E, _, false>(&ext, &nodes, c, |lk, g| exact_q(lk, g, inv_t)),
                     Regulator::Axial => self.links_pass::<E, _, false>(&ext, &nodes, c, |_, _| 0.0),
+                }
+                if spring.is_none() && self.params.winch.is_some() {
+                    // The link at the drum, regulated to its moving given length: the rate and
+                    // acceleration of that length fed forward, so that hauling does not lag.
+                    // Its centripetal term |dv_perp|^2 / l grows without bound as the link
+                    // shortens to nothing (a point mass swinging on a vanishing radius, which a
+                    // drum's fairlead does not let happen): below DRUM_LINK_FLOOR l_link it is
+                    // taken at that radius (docs/model.md, "Winch").
+                    let (p0, v0) = nodes.at(c.first);
+                    let (p1, v1) = nodes.at(c.first + 1);
+                    let mut lk = link(&p0, &v0, &p1, &v1);
+                    let floor = DRUM_LINK_FLOOR * self.l_link;
+                    if lk.l < floor {
+                        lk.cen *= lk.l / floor;
+                    }
+                    self.data.soa.q[c.first] = exact_q(&lk, c.partial, inv_t) + self.data.lg_feed;
                 }
                 let springs = self.aceam_ends(&ext, &nodes, c, spring)?;
                 match (regulator, slack) {
@@ -1170,10 +1228,12 @@ impl Component for Tether {
 
     fn describe(&self, index: usize) -> String {
         const NAMES: [&str; 6] = ["x", "y", "z", "vx", "vy", "vz"];
+        // numbered from the scene's `from` end
+        let i = index / STRIDE;
+        let element = if self.flipped { self.n - i } else { i + 1 };
         format!(
-            "tether {}, element {}, {}",
+            "tether {}, element {element}, {}",
             self.params.name,
-            index / STRIDE + 1,
             NAMES[index % STRIDE]
         )
     }
@@ -1190,7 +1250,7 @@ impl Component for Tether {
 
     fn breakpoints(&self) -> Vec<f64> {
         match &self.params.winch {
-            Some(w) => w.breakpoints(self.params.length, self.l_link),
+            Some(w) => w.breakpoints(self.l_link),
             None => Vec::new(),
         }
     }
@@ -1206,9 +1266,11 @@ impl Component for Tether {
         let c = self.coiling(t);
         let first = c.first;
         let paid_out = self.paid_out(t);
+        let feed = self.feed_forward(t, paid_out, first);
         let d = &mut self.data;
         d.first = first;
         d.paid_out = paid_out;
+        d.lg_feed = feed;
         d.force_from = Vector3::zeros();
         d.force_to = Vector3::zeros();
         d.lg_first = first;
@@ -1292,7 +1354,7 @@ impl Component for Tether {
 
     fn outputs(&self, _t: f64, _y: &[f64], out: &mut [f64]) {
         let d = &self.data;
-        let (ff, ft) = (d.force_from, d.force_to);
+        let (ff, ft) = self.swap_back(d.force_from, d.force_to);
         let vals = [
             ff.norm(),
             ft.norm(),
@@ -1349,10 +1411,11 @@ impl Component for Tether {
 
     fn summary(&self) -> Vec<(String, f64)> {
         let d = &self.data;
+        let (tf, tt) = self.swap_back(d.max_tension_from, d.max_tension_to);
         vec![
             ("max_abs_length_error".into(), d.max_abs_length_error),
-            ("max_tension_from".into(), d.max_tension_from),
-            ("max_tension_to".into(), d.max_tension_to),
+            ("max_tension_from".into(), tf),
+            ("max_tension_to".into(), tt),
             ("max_link_error".into(), d.max_link_error),
             ("max_slack_links".into(), d.max_slack_links as f64),
         ]
@@ -1360,6 +1423,7 @@ impl Component for Tether {
 
     fn shape(&self, t: f64, y: &[f64], ports: &Ports, out: &mut Vec<(Vector3<f64>, bool)>) {
         let first = self.coiling(t).first;
+        let start = out.len();
         out.push((ports.kin(self.params.from).p_w, true));
         for i in 0..self.n {
             let s = &y[STRIDE * i..STRIDE * i + 3];
@@ -1367,6 +1431,10 @@ impl Component for Tether {
         }
         if let Some(to) = self.to {
             out.push((ports.kin(to).p_w, true));
+        }
+        if self.flipped {
+            // listed from the scene's `from` end
+            out[start..].reverse();
         }
     }
 }

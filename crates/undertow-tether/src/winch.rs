@@ -1,72 +1,263 @@
-//! A winch at the tether's `from` end: the released length as a function of time, and the
-//! consecutive coiling of links (paper section 4.5, eq. 7).
+//! A winch at one end of a tether: the released length as a function of time, with the drum's
+//! rate limited in acceleration, and the consecutive coiling of links (paper section 4.5,
+//! eq. 7).
 
-/// One interval of constant pay-out rate.
+/// One interval of constant commanded pay-out rate.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WinchSegment {
     /// Start [s].
     pub from: f64,
     /// End [s], > `from`.
     pub until: f64,
-    /// Pay-out rate [m/s]: positive releases tether, negative hauls it in.
+    /// Commanded pay-out rate [m/s]: positive releases tether, negative hauls it in.
     pub rate: f64,
 }
 
-/// A winch schedule: the drum turns at a constant rate in each segment and holds still between.
+/// Which end of the tether the drum is at.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum WinchEnd {
+    /// At the `from` port (the paper's root).
+    #[default]
+    From,
+    /// At the `to` port (needs a `to` port, not a free end).
+    To,
+}
+
+/// One interval of the drum's motion: from `t` the rate is `rate + accel (t' - t)` until the
+/// next phase starts. Within a phase the rate keeps one sign, so the released length is
+/// monotonic there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Phase {
+    /// start [s]
+    t: f64,
+    /// length paid out since the start of the schedule [m] (negative: hauled in)
+    paid: f64,
+    /// rate at `t` [m/s]
+    rate: f64,
+    /// acceleration over the phase [m/s^2]
+    accel: f64,
+}
+
+impl Phase {
+    fn paid_at(&self, t: f64) -> f64 {
+        let dt = t - self.t;
+        if self.rate == 0.0 && self.accel == 0.0 {
+            self.paid
+        } else {
+            self.paid + dt * (self.rate + 0.5 * self.accel * dt)
+        }
+    }
+}
+
+/// A winch schedule. The drum follows the commanded rate of each segment (0 between and after
+/// the segments); with `max_accel` the actual rate moves towards the command at that
+/// acceleration (a rate limiter: a trapezoidal speed profile whose ramps start at the switch
+/// instants), without it the rate switches instantly.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Winch {
-    /// Segments, increasing in time and non-overlapping.
-    pub segments: Vec<WinchSegment>,
+    at: WinchEnd,
+    segments: Vec<WinchSegment>,
+    max_accel: Option<f64>,
+    phases: Vec<Phase>,
 }
 
 impl Winch {
-    /// Released length L_r(t) [m] given the released length `l0` [m] at t = -inf (exact: the
-    /// integral of a piecewise-constant rate).
-    pub fn paid_out(&self, l0: f64, t: f64) -> f64 {
-        let mut l = l0;
-        for s in &self.segments {
-            if t <= s.from {
-                break;
-            }
-            l += s.rate * (t.min(s.until) - s.from);
+    /// A winch at `at` following `segments` (increasing in time, non-overlapping; validated by
+    /// the scene), its rate changing by at most `max_accel` [m/s^2] per second (`None`: no
+    /// limit).
+    pub fn new(at: WinchEnd, segments: Vec<WinchSegment>, max_accel: Option<f64>) -> Self {
+        let phases = phases(&segments, max_accel.filter(|a| *a > 0.0 && a.is_finite()));
+        Self {
+            at,
+            segments,
+            max_accel,
+            phases,
         }
-        l
     }
 
-    /// Pay-out rate dL_r/dt [m/s] at `t` (segments are closed on the left, open on the right,
-    /// so that at a switch instant the rate of the step that starts there is returned).
+    /// Which end the drum is at.
+    pub fn at(&self) -> WinchEnd {
+        self.at
+    }
+
+    /// The commanded segments.
+    pub fn segments(&self) -> &[WinchSegment] {
+        &self.segments
+    }
+
+    /// The acceleration limit [m/s^2], if any.
+    pub fn max_accel(&self) -> Option<f64> {
+        self.max_accel
+    }
+
+    /// The phase in force at `t` (the first one before the schedule starts).
+    fn phase(&self, t: f64) -> Option<&Phase> {
+        let i = self.phases.partition_point(|p| p.t <= t);
+        if i == 0 {
+            None
+        } else {
+            Some(&self.phases[i - 1])
+        }
+    }
+
+    /// Released length L_r(t) [m] given the released length `l0` [m] before the schedule
+    /// starts (exact: the integral of a piecewise-linear rate).
+    pub fn paid_out(&self, l0: f64, t: f64) -> f64 {
+        self.phase(t).map_or(l0, |p| l0 + p.paid_at(t))
+    }
+
+    /// Pay-out rate dL_r/dt [m/s] at `t` (phases are closed on the left, so that at a switch
+    /// instant the rate of the step that starts there is returned).
     pub fn rate(&self, t: f64) -> f64 {
-        self.segments
-            .iter()
-            .find(|s| s.from <= t && t < s.until)
-            .map_or(0.0, |s| s.rate)
+        self.phase(t).map_or(0.0, |p| p.rate + p.accel * (t - p.t))
     }
 
-    /// The instants where the rate jumps, and those where a link is wholly coiled or starts to
-    /// be released (the coiled length crosses a multiple of `link` [m]), for a tether of full
-    /// length `full` [m] released at `full` before the first segment.
-    pub fn breakpoints(&self, full: f64, link: f64) -> Vec<f64> {
+    /// Pay-out acceleration d^2L_r/dt^2 [m/s^2] at `t`.
+    pub fn accel(&self, t: f64) -> f64 {
+        self.phase(t).map_or(0.0, |p| p.accel)
+    }
+
+    /// Smallest and largest released length [m] over [0, `until`] for a tether released at
+    /// `l0` [m] at the start, with the instants [s] where they are reached.
+    pub fn extremes(&self, l0: f64, until: f64) -> ((f64, f64), (f64, f64)) {
+        let mut lo = (l0, 0.0);
+        let mut hi = (l0, 0.0);
+        let ends = self.phases.iter().map(|p| p.t).chain([until]);
+        for t in ends.filter(|t| *t >= 0.0 && *t <= until) {
+            let l = self.paid_out(l0, t);
+            if l < lo.0 {
+                lo = (l, t);
+            }
+            if l > hi.0 {
+                hi = (l, t);
+            }
+        }
+        (lo, hi)
+    }
+
+    /// The instants where the drum's acceleration jumps, and those where a link is wholly
+    /// coiled or starts to be released (the coiled length crosses a multiple of `link` [m]),
+    /// counted from the start of the schedule.
+    pub fn breakpoints(&self, link: f64) -> Vec<f64> {
         let mut out = Vec::new();
-        for s in &self.segments {
-            out.push(s.from);
-            out.push(s.until);
-            if s.rate == 0.0 {
+        for (j, p) in self.phases.iter().enumerate() {
+            // the first phase starts the schedule (the run's start or the first segment's)
+            if j > 0 {
+                out.push(p.t);
+            }
+            let Some(next) = self.phases.get(j + 1) else {
+                break;
+            };
+            if p.rate == 0.0 && p.accel == 0.0 {
                 continue;
             }
-            let c0 = full - self.paid_out(full, s.from);
-            let c1 = full - self.paid_out(full, s.until);
+            // coiled length c(t) = -paid(t), monotonic over the phase
+            let (c0, c1) = (-p.paid, -next.paid);
             let (lo, hi) = if c0 < c1 { (c0, c1) } else { (c1, c0) };
+            let sign = if c1 > c0 { -1.0 } else { 1.0 }; // sign of the rate over the phase
             let mut k = (lo / link).floor() + 1.0;
             while k * link < hi {
-                // coiled length c(t) = c0 - rate (t - from) reaches k * link
-                out.push(s.from + (c0 - k * link) / s.rate);
+                // paid(t) = -k link: solve rate tau + accel tau^2 / 2 = delta without
+                // cancellation (the root with the rate's sign)
+                let delta = -k * link - p.paid;
+                let disc = (p.rate * p.rate + 2.0 * p.accel * delta).max(0.0);
+                let den = p.rate + sign * disc.sqrt();
+                if den != 0.0 {
+                    out.push(p.t + 2.0 * delta / den);
+                }
                 k += 1.0;
             }
         }
+        out.retain(|t| t.is_finite());
         out.sort_by(f64::total_cmp);
         out.dedup();
         out
     }
+}
+
+/// The drum's phases: the commanded rate is each segment's inside it and 0 elsewhere; the rate
+/// follows it at `accel` (instantly when `None`). A phase ends where the command changes, where
+/// the rate reaches the command, and where the rate passes through zero.
+fn phases(segments: &[WinchSegment], accel: Option<f64>) -> Vec<Phase> {
+    let mut events: Vec<(f64, f64)> = Vec::with_capacity(2 * segments.len() + 1);
+    for s in segments {
+        events.push((s.from, s.rate));
+        events.push((s.until, 0.0));
+    }
+    events.push((f64::INFINITY, 0.0));
+    let Some(&(t0, _)) = events.first().filter(|e| e.0.is_finite()) else {
+        return Vec::new();
+    };
+    let mut out = vec![Phase {
+        t: t0.min(0.0),
+        paid: 0.0,
+        rate: 0.0,
+        accel: 0.0,
+    }];
+    let (mut t, mut paid, mut rate, mut cmd) = (t0.min(0.0), 0.0_f64, 0.0_f64, 0.0_f64);
+    let push = |out: &mut Vec<Phase>, p: Phase| {
+        // a phase of no length is replaced by the one that starts at the same instant
+        match out.last_mut() {
+            Some(last) if last.t >= p.t => *last = p,
+            _ => out.push(p),
+        }
+    };
+    for (te, next_cmd) in events {
+        // advance from t to te under the command `cmd`
+        while t < te {
+            match accel {
+                Some(a) if rate != cmd => {
+                    let acc = a * (cmd - rate).signum();
+                    let t_reach = t + (cmd - rate).abs() / a;
+                    // decelerating: the phase ends where the rate passes through zero
+                    let t_zero = if rate * acc < 0.0 {
+                        t + rate.abs() / a
+                    } else {
+                        f64::INFINITY
+                    };
+                    let t_end = t_reach.min(t_zero).min(te);
+                    push(
+                        &mut out,
+                        Phase {
+                            t,
+                            paid,
+                            rate,
+                            accel: acc,
+                        },
+                    );
+                    let dt = t_end - t;
+                    paid += dt * (rate + 0.5 * acc * dt);
+                    rate = if t_end == t_reach {
+                        cmd
+                    } else if t_end == t_zero {
+                        0.0
+                    } else {
+                        rate + acc * dt
+                    };
+                    t = t_end;
+                }
+                _ => {
+                    rate = cmd;
+                    push(
+                        &mut out,
+                        Phase {
+                            t,
+                            paid,
+                            rate,
+                            accel: 0.0,
+                        },
+                    );
+                    if te.is_infinite() {
+                        return out;
+                    }
+                    paid += rate * (te - t);
+                    t = te;
+                }
+            }
+        }
+        cmd = next_cmd;
+    }
+    out
 }
 
 /// The given lengths of eq. (7) at one instant: links `0..first` are wholly coiled, link
@@ -97,21 +288,18 @@ impl Coiling {
 mod tests {
     use super::*;
 
+    fn segments(list: &[(f64, f64, f64)]) -> Vec<WinchSegment> {
+        list.iter()
+            .map(|&(from, until, rate)| WinchSegment { from, until, rate })
+            .collect()
+    }
+
     fn paper_winch() -> Winch {
-        Winch {
-            segments: vec![
-                WinchSegment {
-                    from: 10.0,
-                    until: 35.0,
-                    rate: -0.5,
-                },
-                WinchSegment {
-                    from: 45.0,
-                    until: 70.0,
-                    rate: 0.5,
-                },
-            ],
-        }
+        Winch::new(
+            WinchEnd::From,
+            segments(&[(10.0, 35.0, -0.5), (45.0, 70.0, 0.5)]),
+            None,
+        )
     }
 
     #[test]
@@ -140,7 +328,7 @@ mod tests {
     fn breakpoints_fall_where_a_link_is_wholly_coiled() {
         let link = 100.0 / 102.0;
         let w = paper_winch();
-        let b = w.breakpoints(100.0, link);
+        let b = w.breakpoints(link);
         // 12.5 m hauled in: 12 whole links plus the 4 switch instants
         assert_eq!(b.len(), 4 + 2 * 12);
         for &t in &b {
@@ -150,5 +338,101 @@ mod tests {
                 assert!((k - k.round()).abs() < 1e-9, "t={t} k={k}");
             }
         }
+    }
+
+    /// Simpson's rule over [0, t] on a grid that resolves every phase.
+    fn integral_of_rate(w: &Winch, t: f64) -> f64 {
+        let n = 200_000;
+        let h = t / n as f64;
+        let mut sum = w.rate(0.0) + w.rate(t);
+        for i in 1..n {
+            sum += w.rate(i as f64 * h) * if i % 2 == 1 { 4.0 } else { 2.0 };
+        }
+        sum * h / 3.0
+    }
+
+    #[test]
+    fn ramped_rate_stays_within_max_accel_and_reaches_the_command() {
+        // a direct reversal (in at 0.5 m/s, then out at 0.5 m/s with no pause) and a short
+        // segment the ramp cannot complete
+        let w = Winch::new(
+            WinchEnd::From,
+            segments(&[(10.0, 35.0, -0.5), (35.0, 60.0, 0.5), (64.0, 64.5, -1.0)]),
+            Some(0.2),
+        );
+        let dt = 1e-3;
+        let mut worst: f64 = 0.0;
+        for i in 0..80_000 {
+            let t = i as f64 * dt;
+            worst = worst.max((w.rate(t + dt) - w.rate(t)).abs() / dt);
+        }
+        assert!(worst <= 0.2 * (1.0 + 1e-9), "largest |dr/dt| = {worst}");
+        assert_eq!(w.rate(5.0), 0.0);
+        assert!(
+            (w.rate(10.0 + 2.5 + 1e-6) + 0.5).abs() < 1e-12,
+            "reached -0.5 after 2.5 s"
+        );
+        assert!((w.rate(11.25) + 0.25).abs() < 1e-12);
+        assert!(
+            (w.rate(35.0 + 5.0 + 1e-6) - 0.5).abs() < 1e-12,
+            "reversed in 5 s"
+        );
+        // down to 0 by 62.5 s; the short segment: 0.5 s of ramp from 0 towards -1 reaches -0.1,
+        // then back to 0
+        assert!((w.rate(61.0) - 0.3).abs() < 1e-12);
+        assert_eq!(w.rate(63.0), 0.0);
+        assert!((w.rate(64.5) + 0.1).abs() < 1e-12);
+        assert_eq!(w.rate(65.1), 0.0);
+        assert!(w.accel(36.0) == 0.2 && w.accel(20.0) == 0.0 && w.accel(10.5) == -0.2);
+    }
+
+    #[test]
+    fn ramped_released_length_integrates_the_rate_exactly() {
+        let w = Winch::new(
+            WinchEnd::From,
+            segments(&[(10.0, 35.0, -0.5), (35.0, 60.0, 0.5), (64.0, 64.5, -1.0)]),
+            Some(0.2),
+        );
+        for t in [
+            5.0, 11.0, 12.5, 20.0, 35.0, 37.5, 40.0, 60.0, 62.3, 64.3, 64.5, 70.0,
+        ] {
+            let exact = w.paid_out(100.0, t) - 100.0;
+            let quad = integral_of_rate(&w, t);
+            // Simpson's error in a panel holding a kink of the rate: ~ h^2 x 0.2 m/s^2 = 2e-8 m
+            assert!((exact - quad).abs() < 1e-7, "t={t}: {exact} against {quad}");
+        }
+        // the ramps of one segment cancel: it pays out rate x duration in the end
+        let one = Winch::new(WinchEnd::From, segments(&[(10.0, 35.0, -0.5)]), Some(0.2));
+        assert!((one.paid_out(100.0, 40.0) - 87.5).abs() < 1e-12);
+        // but lags the instant schedule by rate^2 / (2 a) while it runs
+        let lag = one.paid_out(100.0, 20.0) - paper_winch().paid_out(100.0, 20.0);
+        assert!((lag - 0.25 / 0.4).abs() < 1e-12, "lag {lag}");
+    }
+
+    #[test]
+    fn ramped_breakpoints_fall_where_a_link_is_wholly_coiled() {
+        let link = 100.0 / 102.0;
+        let w = Winch::new(
+            WinchEnd::From,
+            segments(&[(10.0, 35.0, -0.5), (35.0, 60.0, 0.5)]),
+            Some(0.2),
+        );
+        let b = w.breakpoints(link);
+        let mut crossings = 0;
+        for &t in &b {
+            let k = (100.0 - w.paid_out(100.0, t)) / link;
+            if (k - k.round()).abs() < 1e-9 && k.round() > 0.0 {
+                crossings += 1;
+            }
+        }
+        // hauled in 12.5 m by 37.5 s (12 whole links coiled); paid out 11.25 m by 62.5 s
+        // (1.25 m stay coiled: 11 links released again)
+        let ((low, t_low), _) = w.extremes(100.0, 100.0);
+        assert!(
+            (100.0 - low - 12.5).abs() < 1e-9 && t_low == 37.5,
+            "{low} at {t_low}"
+        );
+        assert!((w.paid_out(100.0, 100.0) - 98.75).abs() < 1e-9);
+        assert_eq!(crossings, 12 + 11, "{b:?}");
     }
 }

@@ -21,7 +21,7 @@ use undertow_core::{Component, Env, PortId, PortKinematics, Ports};
 use undertow_ocean::{Current, Water};
 use undertow_tether::{
     DragCoefficients, Ends, FarEnd, InternalModel, Regulator, Slack, Tether, TetherParams, Winch,
-    WinchSegment,
+    WinchEnd, WinchSegment,
 };
 
 const SIZES: [usize; 5] = [1, 2, 3, 10, 57];
@@ -128,13 +128,15 @@ fn case(
     // a winch hauling in at 0.5 m/s from t = 0: at t the coiled length is 0.5 t
     let (schedule, t) = match winch {
         Some(q) => (
-            Some(Winch {
-                segments: vec![WinchSegment {
+            Some(Winch::new(
+                WinchEnd::From,
+                vec![WinchSegment {
                     from: 0.0,
                     until: 1e3,
                     rate: -0.5,
                 }],
-            }),
+                None,
+            )),
             (q as f64 + 0.5) * l_link / 0.5,
         ),
         None => (None, 0.3),
@@ -253,7 +255,7 @@ fn oracle(c: &Case) -> Expected {
     let paid_out = match &p.winch {
         Some(w) => {
             let mut l = p.length;
-            for s in &w.segments {
+            for s in w.segments() {
                 l += s.rate * (c.t.clamp(s.from, s.until) - s.from);
             }
             l
@@ -473,7 +475,7 @@ fn oracle(c: &Case) -> Expected {
     // coiled elements track places behind the drum along the drum link at their arc length,
     // shifted out by the drum link's stretch (never negative), moving with the pay-out rate
     let rate = p.winch.as_ref().map_or(0.0, |w| {
-        w.segments
+        w.segments()
             .iter()
             .find(|s| s.from <= c.t && c.t < s.until)
             .map_or(0.0, |s| s.rate)

@@ -7,7 +7,7 @@ use undertow_core::{Component, Env, PortId, PortKinematics, Ports};
 use undertow_ocean::{Current, Water};
 use undertow_tether::{
     lay_along_polyline, DragCoefficients, Ends, FarEnd, InternalModel, Regulator, Slack, Tether,
-    TetherParams, Winch, WinchSegment, COILED_TRACKING,
+    TetherParams, Winch, WinchEnd, WinchSegment, COILED_TRACKING,
 };
 
 const L: f64 = 100.0;
@@ -24,8 +24,9 @@ fn env(current: Vector3<f64>) -> Env {
 }
 
 fn paper_winch() -> Winch {
-    Winch {
-        segments: vec![
+    Winch::new(
+        WinchEnd::From,
+        vec![
             WinchSegment {
                 from: 10.0,
                 until: 35.0,
@@ -37,7 +38,8 @@ fn paper_winch() -> Winch {
                 rate: 0.5,
             },
         ],
-    }
+        None,
+    )
 }
 
 /// The paper's tether (Table 1) on the triangle of docs/spec/paper_scenarios.md, with the
