@@ -183,3 +183,190 @@ fn pay_out_releases_elements_without_interior_link_jumps() {
     );
     assert!(e < 5e-4, "{e} at t = {t}");
 }
+
+/// Mean and largest |length error| over the rows with t in [from, until].
+fn length_error_over(r: &Outcome, from: f64, until: f64) -> (f64, f64) {
+    let t = r.rows.col("t");
+    let e = r.rows.col("umbilical.length_error");
+    let sel: Vec<f64> = t
+        .iter()
+        .zip(&e)
+        .filter(|(t, _)| **t >= from && **t <= until)
+        .map(|(_, e)| e.abs())
+        .collect();
+    (sel.iter().sum::<f64>() / sel.len() as f64, max_abs(&sel))
+}
+
+/// With constraint ends the link at the drum is regulated to its given length, which moves at
+/// the winch rate. Without the feed-forward of that rate the reference model (T1 l'' + l' =
+/// (l_g - l) / T0) would settle at a lag l_g - l = T0 |rate| = 0.05 m while the drum runs
+/// (0.057 % of the 87.5-100 m released): the feed-forward must remove it.
+#[test]
+fn constraint_ended_winch_tracks_the_drum_without_lag() {
+    let r = run(load("paper_5_2_constraint.ron"));
+    let steps_max = r.summary("umbilical", "max_abs_length_error");
+    let (haul_mean, haul_max) = length_error_over(&r, 15.0, 34.0);
+    let (pay_mean, pay_max) = length_error_over(&r, 50.0, 69.0);
+    let lag = 0.1 * 0.5 / 100.0;
+    eprintln!(
+        "5.2 Exact/Constraint: max |length error| {:.5} % over accepted steps (paper bound \
+         0.07 %); steady hauling 15-34 s mean {:.5} % max {:.5} %, paying out 50-69 s mean \
+         {:.5} % max {:.5} % (lag without feed-forward {:.3} %); {} steps, {} RHS evaluations; \
+         max tension from {:.1} N",
+        steps_max * 100.0,
+        haul_mean * 100.0,
+        haul_max * 100.0,
+        pay_mean * 100.0,
+        pay_max * 100.0,
+        lag * 100.0,
+        r.stats.accepted,
+        r.stats.rhs_evals,
+        r.summary("umbilical", "max_tension_from"),
+    );
+    assert!(steps_max < 7e-4, "{steps_max}");
+    assert!(haul_mean < 0.05 * lag && pay_mean < 0.05 * lag);
+    // the tension at the drum stays that of the tether, not of a point mass whirled on a
+    // vanishing radius (spring ends: 254 N at most)
+    assert!(r.summary("umbilical", "max_tension_from") < 300.0);
+}
+
+#[test]
+fn constraint_ended_haul_in_to_a_few_links_and_out_again_keeps_every_element() {
+    let r = run(from_text(
+        &HAUL.replace("ends: Spring(k: 10000.0)", "ends: Constraint"),
+    ));
+    let released = r.rows.col("umbilical.released_elements");
+    let err = r.rows.col("umbilical.length_error");
+    let fewest = released.iter().fold(f64::INFINITY, |a, v| a.min(*v));
+    let last = released.len() - 1;
+    eprintln!(
+        "haul in/out, constraint ends: fewest released elements {fewest}, final {}; max \
+         |length error| {:.3e} over rows ({:.3e} over steps); {} steps, {} RHS evaluations, \
+         max tension at the drum {:.1} N",
+        released[last],
+        max_abs(&err),
+        r.summary("umbilical", "max_abs_length_error"),
+        r.stats.accepted,
+        r.stats.rhs_evals,
+        r.summary("umbilical", "max_tension_from"),
+    );
+    assert_eq!(fewest, 3.0);
+    assert_eq!(released[last], 19.0);
+    // the spring-ended run of the same scene: 3.0e-3 over rows, 2.0e-4 at the end
+    assert!(max_abs(&err) < 1e-2, "{}", max_abs(&err));
+    assert!(err[last].abs() < 1e-3, "final length error {}", err[last]);
+}
+
+/// The same scene with the tether laid from the fast end to the root and the drum at its `to`
+/// end computes the same motion: every column of one is the other's with `from` and `to`
+/// swapped, up to the start: the triangle's legs are 50.0000004 m, so laid out from the other
+/// end the 8e-7 m left over falls in the other end link (3e-3 N in a 1e4 N spring).
+/// Differences relative to each column's largest value.
+#[test]
+fn winch_at_the_to_end_mirrors_the_winch_at_the_from_end() {
+    // at a tolerance where the two runs' global errors are far below the differences sought
+    let tight = |file: &str| {
+        let src = std::fs::read_to_string(scene_path(file)).unwrap();
+        let src = src.replace(
+            "solver: Dopri5(rtol: 1e-3, atol: 1e-6)",
+            "solver: Dopri5(rtol: 1e-8, atol: 1e-10)",
+        );
+        assert!(src.contains("rtol: 1e-8"));
+        run(from_text(&src))
+    };
+    let (a, b) = (tight("paper_5_2.ron"), tight("paper_5_2_winch_at_to.ron"));
+    let mut worst: f64 = 0.0;
+    for (col_a, col_b) in [
+        ("tension_from", "tension_to"),
+        ("tension_to", "tension_from"),
+        ("force_from_x", "force_to_x"),
+        ("force_from_z", "force_to_z"),
+        ("force_to_x", "force_from_x"),
+        ("length", "length"),
+        ("paid_out", "paid_out"),
+        ("released_elements", "released_elements"),
+    ] {
+        let (va, vb) = (
+            a.rows.col(&format!("umbilical.{col_a}")),
+            b.rows.col(&format!("umbilical.{col_b}")),
+        );
+        assert_eq!(va.len(), vb.len());
+        let scale = max_abs(&va).max(1e-12);
+        for (x, y) in va.iter().zip(&vb) {
+            let d = (x - y).abs() / scale;
+            assert!(d < 1e-4, "{col_a} {x} against {col_b} {y}");
+            worst = worst.max(d);
+        }
+    }
+    let (ea, eb) = (
+        a.summary("umbilical", "max_abs_length_error"),
+        b.summary("umbilical", "max_abs_length_error"),
+    );
+    eprintln!(
+        "winch at to: largest relative difference {worst:.2e} from the winch at from; max \
+         |length error| {:.5} % against {:.5} %",
+        eb * 100.0,
+        ea * 100.0
+    );
+    assert!((ea - eb).abs() < 1e-6);
+}
+
+/// The drum's rate limited to 0.2 m/s^2: the rate ramps over 2.5 s at each switch (and 5 s
+/// where it reverses). The paid_out column must be the integral of that rate-limited schedule,
+/// computed here by stepping a rate limiter independently, and the length error must stay
+/// below the paper's bound.
+#[test]
+fn ramped_winch_pays_out_the_rate_limited_schedule() {
+    let src = std::fs::read_to_string(scene_path("paper_5_2.ron")).unwrap();
+    let src = src.replace(
+        "(from: 45.0, until: 70.0, rate: 0.5),   // pay out, m/s\n                ],",
+        "(from: 45.0, until: 70.0, rate: 0.5),   // pay out, m/s\n                ],\n                max_accel: Some(0.2),",
+    );
+    assert!(src.contains("max_accel: Some(0.2)"));
+    let r = run(from_text(&src));
+    // independent: a rate limiter stepped at 1 us, its rate integrated by the trapezoid rule
+    let command = |t: f64| {
+        if (10.0..35.0).contains(&t) {
+            -0.5
+        } else if (45.0..70.0).contains(&t) {
+            0.5
+        } else {
+            0.0
+        }
+    };
+    let dt = 1e-6;
+    let (mut rate, mut paid, mut t) = (0.0_f64, 100.0, 0.0);
+    let mut expected = Vec::new();
+    let times = r.rows.col("t");
+    for &tk in &times {
+        while t < tk - 0.5 * dt {
+            let c = command(t);
+            let next = rate + (c - rate).clamp(-0.2 * dt, 0.2 * dt);
+            paid += 0.5 * (rate + next) * dt;
+            rate = next;
+            t += dt;
+        }
+        expected.push(paid);
+    }
+    let got = r.rows.col("umbilical.paid_out");
+    let worst = got
+        .iter()
+        .zip(&expected)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    let steps_max = r.summary("umbilical", "max_abs_length_error");
+    eprintln!(
+        "5.2 with max_accel 0.2 m/s^2: paid_out against an independent rate limiter: largest \
+         difference {worst:.2e} m; L_r(35 s) = {:.4} m, L_r(70 s) = {:.4} m; max |length error| \
+         {:.5} %; {} steps, {} RHS evaluations",
+        got[350],
+        got[700],
+        steps_max * 100.0,
+        r.stats.accepted,
+        r.stats.rhs_evals
+    );
+    assert!(worst < 1e-5, "{worst}");
+    // ramping up lags the instant schedule by rate^2 / (2 a) = 0.625 m
+    assert!((got[350] - (87.5 + 0.625)).abs() < 1e-9, "{}", got[350]);
+    assert!(steps_max < 7e-4, "{steps_max}");
+}

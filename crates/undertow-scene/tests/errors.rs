@@ -113,6 +113,36 @@ fn winch_paying_out_more_than_the_drum_holds_is_rejected() {
 }
 
 #[test]
+fn winch_drum_limits_are_checked_on_the_rate_limited_schedule() {
+    // 8 m/s for 1 s would pay out 8 m, more than the 5 m the drum has left...
+    let fast = "winch: Some(Winch(at: From, segments: [(from: 45.0, until: 46.0, rate: 8.0)], \
+                max_length: Some(105.0)";
+    let e = error_after("winch: None,", &format!("{fast})),"));
+    assert!(e.expected.contains("108.0 m"), "{e}");
+    // ... but a drum limited to 4 m/s^2 only gets up to 4 m/s: 2 m while it speeds up, 2 m
+    // while it slows down after 46 s
+    let source = SPEC.replacen(
+        "winch: None,",
+        &format!("{fast}, max_accel: Some(4.0))),"),
+        1,
+    );
+    let scene = parse(&source, "case.ron").expect("a 4 m pay-out fits the 5 m left");
+    let w = scene.tethers[0].winch.as_ref().unwrap();
+    assert_eq!(w.max_accel, Some(4.0));
+    // and a long ramped segment still pays out nearly rate x duration: rejected
+    let e = error_after(
+        "winch: None,",
+        "winch: Some(Winch(at: From, segments: [(from: 45.0, until: 70.0, rate: 0.5)], \
+         max_length: Some(105.0), max_accel: Some(0.2))),",
+    );
+    // (at 70 s the ramp-up has cost 0.5^2 / (2 x 0.2) = 0.625 m of the 112.5 m)
+    assert!(
+        e.expected.contains("by t = 70.0 s") && e.expected.contains("111.875 m"),
+        "{e}"
+    );
+}
+
+#[test]
 fn free_as_from_is_rejected() {
     let e = error_after("from: Mount(at: \"root\")", "from: Free");
     assert_at(&e, "tethers[0].from", 34, 19);

@@ -8,7 +8,8 @@
 //! - the axial regulator: the paper's B H = R of eq. (6) assembled densely and solved by LU;
 //! - LMS: springs that cannot push;
 //! - a winch: the released length integrated from the schedule, eq. (7) for the coiled links,
-//!   coiled elements tracking their places behind the drum.
+//!   coiled elements tracking their places behind the drum; with constraint ends the link at
+//!   the drum regulated with its rate fed forward and its centripetal term floored.
 //!
 //! Random states (fixed seed) for N in {1, 2, 3, 10, 57}, a free end and two ports (fixed, and
 //! with bodies' inverse masses), in vacuum, in a uniform current and in a current profile. The
@@ -98,7 +99,8 @@ struct Case {
 /// A random tether: elements along a random walk of steps l_link (1 +- 3 %) from the `from`
 /// port, random velocities, ports with random motion; `bodies` gives the ports inverse masses
 /// (else they are prescribed points). With a winch, the first `coiled` elements lie near the
-/// drum and the first released one at about half a link from it.
+/// drum and the first released one at about `fraction` of a link from it (the partly coiled
+/// link's given length).
 #[allow(clippy::too_many_arguments)]
 fn case(
     rng: &mut Rng,
@@ -107,7 +109,7 @@ fn case(
     medium: Medium,
     model: InternalModel,
     bodies: bool,
-    winch: Option<usize>,
+    winch: Option<(usize, f64)>,
 ) -> Case {
     let length = 12.0;
     let links = if free { n } else { n + 1 };
@@ -127,7 +129,7 @@ fn case(
     }
     // a winch hauling in at 0.5 m/s from t = 0: at t the coiled length is 0.5 t
     let (schedule, t) = match winch {
-        Some(q) => (
+        Some((q, fraction)) => (
             Some(Winch::new(
                 WinchEnd::From,
                 vec![WinchSegment {
@@ -137,11 +139,12 @@ fn case(
                 }],
                 None,
             )),
-            (q as f64 + 0.5) * l_link / 0.5,
+            (q as f64 + 1.0 - fraction) * l_link / 0.5,
         ),
         None => (None, 0.3),
     };
-    let coiled = winch.unwrap_or(0);
+    let coiled = winch.map_or(0, |w| w.0);
+    let fraction = winch.map_or(1.0, |w| w.1);
     let mut dir = Vector3::new(0.6, 0.1, -0.8).normalize();
     let mut p = ports.kinematics[0].p_w;
     let mut pos = Vec::new();
@@ -152,7 +155,7 @@ fn case(
         }
         dir = (dir + rng.vec(0.5)).normalize();
         let step = if i == coiled + 1 && coiled > 0 {
-            0.5
+            fraction
         } else {
             1.0
         };
@@ -295,8 +298,35 @@ fn oracle(c: &Case) -> Expected {
         ldot[m] = e[m].dot(&dv);
         centripetal[m] = (dv.norm_squared() - ldot[m] * ldot[m]) / len[m];
     }
+    let rate = p.winch.as_ref().map_or(0.0, |w| {
+        w.segments()
+            .iter()
+            .find(|s| s.from <= c.t && c.t < s.until)
+            .map_or(0.0, |s| s.rate)
+    });
+    // the link at the drum, regulated (constraint ends): its given length changes at the
+    // pay-out rate, fed forward (no acceleration: the schedule's rate is constant), and its
+    // centripetal term taken at radius 0.1 l_link when it is shorter than that
+    let drum_regulated = p.winch.is_some()
+        && matches!(
+            p.model,
+            InternalModel::Aceam {
+                ends: Ends::Constraint,
+                ..
+            }
+        );
+    if drum_regulated && len[first] < 0.1 * l_link {
+        centripetal[first] *= len[first] / (0.1 * l_link);
+    }
     // the reference model of section 4.4
-    let alpha = |m: usize| ((given(m) - len[m]) / T0 - ldot[m]) / T1;
+    let alpha = |m: usize| {
+        let feed = if drum_regulated && m == first {
+            rate / T1
+        } else {
+            0.0
+        };
+        ((given(m) - len[m]) / T0 - ldot[m]) / T1 + feed
+    };
     let tangent = |i: usize| if i < links { e[i] } else { e[i - 1] };
     let mut external = vec![Vector3::zeros(); n + 2];
     for (i, f) in external.iter_mut().enumerate().take(n + 1).skip(first + 1) {
@@ -474,12 +504,6 @@ fn oracle(c: &Case) -> Expected {
     }
     // coiled elements track places behind the drum along the drum link at their arc length,
     // shifted out by the drum link's stretch (never negative), moving with the pay-out rate
-    let rate = p.winch.as_ref().map_or(0.0, |w| {
-        w.segments()
-            .iter()
-            .find(|s| s.from <= c.t && c.t < s.until)
-            .map_or(0.0, |s| s.rate)
-    });
     let stretch = (len[first] - partial).max(0.0);
     for i in 1..=first {
         let s = &c.y[6 * (i - 1)..6 * i];
@@ -682,16 +706,30 @@ fn winch_scene_with_coiled_elements_matches_the_drum_law_and_the_model_equations
         aceam(Regulator::Exact, Ends::Spring { k: K_END }, Slack::Rod),
         aceam(Regulator::Exact, Ends::Spring { k: K_END }, Slack::Rope),
         aceam(Regulator::Axial, Ends::Spring { k: K_END }, Slack::Rod),
+        aceam(Regulator::Exact, Ends::Constraint, Slack::Rod),
+        aceam(Regulator::Exact, Ends::Constraint, Slack::Rope),
         InternalModel::LumpedMass {
             stiffness: 2e4,
             damping: 15.0,
         },
     ] {
-        for (n, coiled) in [(3, 1), (10, 3), (57, 20)] {
+        // a drum link at half its length, and one of 4 % (the centripetal floor)
+        for (n, coiled, fraction) in [(3, 1, 0.5), (10, 3, 0.5), (57, 20, 0.5), (10, 3, 0.04)] {
             for free in [false, true] {
                 for medium in [Medium::Vacuum, Medium::Uniform, Medium::Profile] {
-                    let c = case(&mut rng, n, free, medium, model, true, Some(coiled));
-                    let label = format!("{model:?} N={n} coiled={coiled} free={free} {medium:?}");
+                    let c = case(
+                        &mut rng,
+                        n,
+                        free,
+                        medium,
+                        model,
+                        true,
+                        Some((coiled, fraction)),
+                    );
+                    let label = format!(
+                        "{model:?} N={n} coiled={coiled} drum link {fraction} free={free} \
+                         {medium:?}"
+                    );
                     let want = oracle(&c);
                     assert!(want.tensions[..coiled].iter().all(|&t| t == 0.0));
                     check(&c, &label);
