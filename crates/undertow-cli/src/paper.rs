@@ -17,6 +17,7 @@ const SCENE_5_1: &str = include_str!("../../../assets/scenes/paper_5_1.ron");
 const SCENE_5_1_AXIAL: &str = include_str!("../../../assets/scenes/paper_5_1_axial.ron");
 const SCENE_5_1_CONSTRAINT: &str = include_str!("../../../assets/scenes/paper_5_1_constraint.ron");
 const SCENE_5_2: &str = include_str!("../../../assets/scenes/paper_5_2.ron");
+const SCENE_5_2_CONSTRAINT: &str = include_str!("../../../assets/scenes/paper_5_2_constraint.ron");
 
 /// The paper's ACEAM end gain k_acm [N] (Table 1).
 const K_ACM: f64 = 10_000.0;
@@ -83,6 +84,14 @@ fn cases() -> Result<Vec<Case>> {
             key: "paper_5_2",
             label: "scenario 5.2 (winch), exact regulator".into(),
             scene: parse(SCENE_5_2, "assets/scenes/paper_5_2.ron")?,
+        },
+        Case {
+            key: "paper_5_2_constraint",
+            label: "scenario 5.2 (winch), exact regulator, constraint ends".into(),
+            scene: parse(
+                SCENE_5_2_CONSTRAINT,
+                "assets/scenes/paper_5_2_constraint.ron",
+            )?,
         },
     ])
 }
