@@ -370,3 +370,56 @@ fn ramped_winch_pays_out_the_rate_limited_schedule() {
     assert!((got[350] - (87.5 + 0.625)).abs() < 1e-9, "{}", got[350]);
     assert!(steps_max < 7e-4, "{steps_max}");
 }
+
+/// A fast winch (5 m/s, ten times 5.2's: 30 m in over 6 s, then out again) on the tether with
+/// constraint ends. Started and stopped instantly the drum link must jump to 5 m/s; the
+/// regulator's transient then costs some length error, and a drum limited to 5 m/s^2 (1 s
+/// ramps) removes most of it.
+#[test]
+fn fast_constraint_ended_winch_keeps_the_length_and_ramps_make_it_exact() {
+    let src = std::fs::read_to_string(scene_path("paper_5_2_constraint.ron")).unwrap();
+    let fast = src
+        .replace("duration: 70.0", "duration: 16.0")
+        .replace(
+            "(from: 10.0, until: 35.0, rate: -0.5)",
+            "(from: 2.0, until: 8.0, rate: -5.0)",
+        )
+        .replace(
+            "(from: 45.0, until: 70.0, rate: 0.5)",
+            "(from: 9.0, until: 15.0, rate: 5.0)",
+        );
+    assert!(fast.contains("rate: -5.0") && fast.contains("rate: 5.0"));
+    let ramped = fast.replace(
+        "rate: 5.0),   // pay out, m/s\n                ],",
+        "rate: 5.0),   // pay out, m/s\n                ],\n                max_accel: Some(5.0),",
+    );
+    assert!(ramped.contains("max_accel"));
+    let (a, b) = (run(from_text(&fast)), run(from_text(&ramped)));
+    let (ea, eb) = (
+        a.summary("umbilical", "max_abs_length_error"),
+        b.summary("umbilical", "max_abs_length_error"),
+    );
+    let fewest = |r: &Outcome| {
+        r.rows
+            .col("umbilical.released_elements")
+            .iter()
+            .fold(f64::INFINITY, |m, v| m.min(*v))
+    };
+    eprintln!(
+        "fast winch, constraint ends: max |length error| {:.4} % instant, {:.4} % ramped at 5 \
+         m/s^2; fewest released elements {} / {}; max drum tension {:.0} N / {:.0} N; {} / {} \
+         RHS evaluations",
+        ea * 100.0,
+        eb * 100.0,
+        fewest(&a),
+        fewest(&b),
+        a.summary("umbilical", "max_tension_from"),
+        b.summary("umbilical", "max_tension_from"),
+        a.stats.rhs_evals,
+        b.stats.rhs_evals
+    );
+    // 30 m of 100/102 m links: 30 coiled at 8 s (71 released)
+    assert_eq!(fewest(&a), 101.0 - 30.0);
+    assert!(ea < 5e-3, "{ea}");
+    assert!(eb < 0.2 * ea, "{eb} against {ea}");
+}
