@@ -393,7 +393,8 @@ pub struct Winch {
     /// Shortest released length allowed, m, >= 0; default `None`: the length must stay > 0.
     #[serde(default)]
     pub min_length: Option<f64>,
-    /// Longest released length (what the drum holds), m; default `None`: the tether's `length`.
+    /// What the drum holds, m, >= `length`; default `None`: the tether's `length`. The tether
+    /// starts fully released, so no schedule may pay out beyond `length` whatever this is.
     #[serde(default)]
     pub max_length: Option<f64>,
     /// Largest |rate| the drum can run at, m/s, > 0; default `None`: no limit.

@@ -610,12 +610,19 @@ impl Checker {
             let i = w.segments.iter().rposition(|s| s.from < at).unwrap_or(0);
             (format!("{f}.segments[{i}].rate"), num(w.segments[i].rate))
         };
-        let max = w.max_length.unwrap_or(t.length);
+        // The tether starts fully released: whatever the drum could hold, no more than its
+        // `length` can be paid out (there are no more elements).
+        let max = t.length;
         if l_max > max * (1.0 + 1e-12) {
             let holds = match w.max_length {
-                Some(m) => format!("max_length: the drum holds {} m", num(m)),
-                None => format!(
-                    "the tether's length {} m (no max_length: the drum holds no more)",
+                Some(m) if m > t.length => format!(
+                    "the tether's length {} m (it starts fully released; the drum could hold \
+                     max_length {} m, but the tether has no more)",
+                    num(t.length),
+                    num(m)
+                ),
+                _ => format!(
+                    "the tether's length {} m (it starts fully released)",
                     num(t.length)
                 ),
             };

@@ -100,25 +100,27 @@ fn equal_segment_times_are_not_increasing() {
 }
 
 #[test]
-fn winch_paying_out_more_than_the_drum_holds_is_rejected() {
-    // Pays out 0.5 m/s for 25 s from 100 m: 112.5 m, more than the 105 m the drum holds.
+fn winch_paying_out_more_than_the_tether_has_is_rejected() {
+    // Pays out 0.5 m/s for 25 s from 100 m: 112.5 m, more than the tether's 100 m (all of it
+    // released at the start), whatever the drum could hold.
     let e = error_after(
         "winch: None,",
         "winch: Some(Winch(at: From, segments: [(from: 45.0, until: 70.0, rate: 0.5)], \
          max_length: Some(105.0))),",
     );
     assert_at(&e, "tethers[0].winch.segments[0].rate", 47, 84);
-    assert!(e.expected.contains("the drum holds 105.0 m"), "{e}");
+    assert!(e.expected.contains("the tether's length 100.0 m"), "{e}");
+    assert!(e.expected.contains("max_length 105.0 m"), "{e}");
     assert!(e.expected.contains("112.5 m"), "{e}");
 }
 
 #[test]
 fn winch_drum_limits_are_checked_on_the_rate_limited_schedule() {
-    // 8 m/s for 1 s would pay out 8 m, more than the 5 m the drum has left...
-    let fast = "winch: Some(Winch(at: From, segments: [(from: 45.0, until: 46.0, rate: 8.0)], \
-                max_length: Some(105.0)";
+    // hauling in at 8 m/s for 1 s would take 8 m, below the 95 m minimum...
+    let fast = "winch: Some(Winch(at: From, segments: [(from: 45.0, until: 46.0, rate: -8.0)], \
+                min_length: Some(95.0)";
     let e = error_after("winch: None,", &format!("{fast})),"));
-    assert!(e.expected.contains("108.0 m"), "{e}");
+    assert!(e.expected.contains("92.0 m"), "{e}");
     // ... but a drum limited to 4 m/s^2 only gets up to 4 m/s: 2 m while it speeds up, 2 m
     // while it slows down after 46 s
     let source = SPEC.replacen(
@@ -126,18 +128,18 @@ fn winch_drum_limits_are_checked_on_the_rate_limited_schedule() {
         &format!("{fast}, max_accel: Some(4.0))),"),
         1,
     );
-    let scene = parse(&source, "case.ron").expect("a 4 m pay-out fits the 5 m left");
+    let scene = parse(&source, "case.ron").expect("hauling in 4 m stays above 95 m");
     let w = scene.tethers[0].winch.as_ref().unwrap();
     assert_eq!(w.max_accel, Some(4.0));
-    // and a long ramped segment still pays out nearly rate x duration: rejected
+    // and a long ramped segment still hauls in nearly rate x duration: rejected at 70 s (the
+    // ramp-up has cost 0.5^2 / (2 x 0.2) = 0.625 m of the 12.5 m)
     let e = error_after(
         "winch: None,",
-        "winch: Some(Winch(at: From, segments: [(from: 45.0, until: 70.0, rate: 0.5)], \
-         max_length: Some(105.0), max_accel: Some(0.2))),",
+        "winch: Some(Winch(at: From, segments: [(from: 45.0, until: 70.0, rate: -0.5)], \
+         min_length: Some(90.0), max_accel: Some(0.2))),",
     );
-    // (at 70 s the ramp-up has cost 0.5^2 / (2 x 0.2) = 0.625 m of the 112.5 m)
     assert!(
-        e.expected.contains("by t = 70.0 s") && e.expected.contains("111.875 m"),
+        e.expected.contains("by t = 70.0 s") && e.expected.contains("88.125 m"),
         "{e}"
     );
 }

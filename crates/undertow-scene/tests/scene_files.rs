@@ -269,7 +269,7 @@ fn optional_fields_and_other_variants_load() {
             drag: Drag(normal: 1.2, tangential: 0.0, lateral: 1.2), added_mass: 0.0,
             model: Aceam(regulator: Axial, t0: 0.1, t1: 0.025, ends: Constraint, slack: Rod),
             initial_shape: Straight,
-            winch: Some(Winch(at: From, segments: [(from: 0.0, until: 1.0, rate: 0.5)],
+            winch: Some(Winch(at: From, segments: [(from: 0.0, until: 1.0, rate: -0.5)],
                               max_length: Some(12.0), max_rate: Some(1.0), max_accel: Some(2.0))),
         )],
     )"#;
