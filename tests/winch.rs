@@ -259,22 +259,11 @@ fn constraint_ended_haul_in_to_a_few_links_and_out_again_keeps_every_element() {
 
 /// The same scene with the tether laid from the fast end to the root and the drum at its `to`
 /// end computes the same motion: every column of one is the other's with `from` and `to`
-/// swapped, up to the start: the triangle's legs are 50.0000004 m, so laid out from the other
-/// end the 8e-7 m left over falls in the other end link (3e-3 N in a 1e4 N spring).
-/// Differences relative to each column's largest value.
+/// swapped. The elements are laid out from the drum in both (the tether runs from the drum
+/// inside the component), so the two runs do the same arithmetic.
 #[test]
 fn winch_at_the_to_end_mirrors_the_winch_at_the_from_end() {
-    // at a tolerance where the two runs' global errors are far below the differences sought
-    let tight = |file: &str| {
-        let src = std::fs::read_to_string(scene_path(file)).unwrap();
-        let src = src.replace(
-            "solver: Dopri5(rtol: 1e-3, atol: 1e-6)",
-            "solver: Dopri5(rtol: 1e-8, atol: 1e-10)",
-        );
-        assert!(src.contains("rtol: 1e-8"));
-        run(from_text(&src))
-    };
-    let (a, b) = (tight("paper_5_2.ron"), tight("paper_5_2_winch_at_to.ron"));
+    let (a, b) = (paper_5_2(), &run(load("paper_5_2_winch_at_to.ron")));
     let mut worst: f64 = 0.0;
     for (col_a, col_b) in [
         ("tension_from", "tension_to"),
@@ -294,7 +283,7 @@ fn winch_at_the_to_end_mirrors_the_winch_at_the_from_end() {
         let scale = max_abs(&va).max(1e-12);
         for (x, y) in va.iter().zip(&vb) {
             let d = (x - y).abs() / scale;
-            assert!(d < 1e-4, "{col_a} {x} against {col_b} {y}");
+            assert!(d < 1e-12, "{col_a} {x} against {col_b} {y}");
             worst = worst.max(d);
         }
     }
@@ -308,7 +297,7 @@ fn winch_at_the_to_end_mirrors_the_winch_at_the_from_end() {
         eb * 100.0,
         ea * 100.0
     );
-    assert!((ea - eb).abs() < 1e-6);
+    assert!((ea - eb).abs() < 1e-12);
 }
 
 /// The drum's rate limited to 0.2 m/s^2: the rate ramps over 2.5 s at each switch (and 5 s
@@ -422,4 +411,78 @@ fn fast_constraint_ended_winch_keeps_the_length_and_ramps_make_it_exact() {
     assert_eq!(fewest(&a), 101.0 - 30.0);
     assert!(ea < 5e-3, "{ea}");
     assert!(eb < 0.2 * ea, "{eb} against {ea}");
+}
+
+/// A deployment: 100 m of tether, 20 m of it released at the start (hanging from the drum in
+/// a current), the rest coiled; paid out at 1 m/s for 60 s to 80 m. The coiled elements start
+/// behind the drum, eq. 7 holds from the first row, and the released tether keeps its length.
+const DEPLOY: &str = r#"
+Scene(
+    name: "deploy",
+    duration: 70.0,
+    gravity: 9.81,
+    water: Some(Water(density: 1024.0, current: Uniform((-0.5, 0.0, 0.0)))),
+    solver: Dopri5(rtol: 1e-4, atol: 1e-7),
+    output: Output(dt: 0.5),
+    points: [Point(name: "drum", motion: Fixed((0.0, 0.0, 0.0)))],
+    tethers: [
+        Tether(
+            name: "umbilical",
+            from: Mount(at: "drum"),
+            to: Free,
+            length: 100.0,
+            elements: 50,
+            diameter: 0.02,
+            linear_density: 0.6,
+            drag: Drag(normal: 1.2, tangential: 0.1, lateral: 0.0),
+            added_mass: 1.0,
+            model: Aceam(regulator: Exact, t0: 0.1, t1: 0.025, ends: Constraint),
+            initial_shape: Straight,
+            winch: Some(Winch(at: From, segments: [(from: 5.0, until: 65.0, rate: 1.0)],
+                              initial_length: Some(20.0), max_accel: Some(0.5))),
+        ),
+    ],
+)
+"#;
+
+#[test]
+fn a_tether_partly_on_the_drum_deploys_per_eq_7() {
+    for ends in ["Constraint", "Spring(k: 10000.0)"] {
+        let r = run(from_text(
+            &DEPLOY.replace("ends: Constraint", &format!("ends: {ends}")),
+        ));
+        let t = r.rows.col("t");
+        let paid = r.rows.col("umbilical.paid_out");
+        let released = r.rows.col("umbilical.released_elements");
+        let err = r.rows.col("umbilical.length_error");
+        let l_link = 100.0 / 50.0;
+        for k in 0..t.len() {
+            let q_r = ((100.0 - paid[k]) / l_link + 1e-12).floor();
+            assert_eq!(released[k], 50.0 - q_r, "t = {}", t[k]);
+        }
+        // 20 m released at the start (10 elements), 80 m after the ramped minute (40)
+        assert_eq!(paid[0], 20.0);
+        assert_eq!(released[0], 10.0);
+        assert!(
+            (paid[t.len() - 1] - 80.0).abs() < 1e-9,
+            "{}",
+            paid[t.len() - 1]
+        );
+        assert_eq!(*released.last().unwrap(), 40.0);
+        let worst = r.summary("umbilical", "max_abs_length_error");
+        eprintln!(
+            "deployment 20 m -> 80 m, ends {ends}: max |length error| {:.4} % over steps, \
+             {:.4} % over rows; final {:.2e}; {} steps, {} RHS evaluations",
+            worst * 100.0,
+            max_abs(&err) * 100.0,
+            err[t.len() - 1],
+            r.stats.accepted,
+            r.stats.rhs_evals
+        );
+        // constraint ends hold every link; spring ends stretch the drum link under the
+        // hanging weight (up to ~220 N on a 1e4 N spring: 2 % of a 2 m link) and while the
+        // drum accelerates
+        let bound = if ends == "Constraint" { 1e-5 } else { 2e-3 };
+        assert!(worst < bound, "{ends}: {worst}");
+    }
 }

@@ -403,6 +403,10 @@ pub struct Winch {
     /// Largest rate change per second, m/s^2, > 0; default `None`: rates switch instantly.
     #[serde(default)]
     pub max_accel: Option<f64>,
+    /// Released length at t = 0, m, in (0, `length`]: the rest starts coiled on the drum and
+    /// `initial_shape` lays out the released part only; default `None`: fully released.
+    #[serde(default)]
+    pub initial_length: Option<f64>,
 }
 
 impl Winch {

@@ -414,6 +414,13 @@ impl Checker {
 
     fn shape(&mut self, f: &str, t: &Tether, from: Option<Vec3>, to: Option<Vec3>) {
         let g = format!("{f}.initial_shape");
+        // what is laid out: the released part (the rest is on the drum)
+        let length = released_at_start(t);
+        let what = if length < t.length {
+            format!("the tether's released length {} m", num(length))
+        } else {
+            format!("the tether's length {} m", num(length))
+        };
         match &t.initial_shape {
             InitialShape::Polyline(vertices) => {
                 if vertices.len() < 2 {
@@ -448,30 +455,28 @@ impl Checker {
                     }
                 }
                 let total: f64 = vertices.windows(2).map(|w| distance(w[0], w[1])).sum();
-                if total < t.length * (1.0 - LENGTH_RTOL) {
+                if total < length * (1.0 - LENGTH_RTOL) {
                     self.bad_derived(
                         &g,
                         format!("a {}-vertex polyline", vertices.len()),
                         format!(
                             "a polyline at least as long as the tether: initial_shape polyline \
-                             is {} m long, shorter than the tether's length {} m",
+                             is {} m long, shorter than {what}",
                             short(total),
-                            num(t.length)
                         ),
                     );
                     return;
                 }
                 if let Some(target) = to {
-                    let end = point_along(vertices, t.length);
+                    let end = point_along(vertices, length);
                     let d = distance(end, target);
-                    if d > MOUNT_TOL.max(LENGTH_RTOL * t.length) {
+                    if d > MOUNT_TOL.max(LENGTH_RTOL * length) {
                         self.bad_derived(
                             &g,
                             format!("a polyline on which the tether ends at {}", vec3(end)),
                             format!(
-                                "a polyline along which the tether's length {} m ends at the \
-                                 `to` mount's start position {} (it ends {} m away)",
-                                num(t.length),
+                                "a polyline along which {what} ends at the `to` mount's start \
+                                 position {} (it ends {} m away)",
                                 vec3(target),
                                 short(d)
                             ),
@@ -482,14 +487,12 @@ impl Checker {
             InitialShape::Straight => {
                 if let (Some(a), Some(b)) = (from, to) {
                     let d = distance(a, b);
-                    if d > t.length * (1.0 + LENGTH_RTOL) {
+                    if d > length * (1.0 + LENGTH_RTOL) {
                         self.bad_derived(
                             &g,
                             format!("Straight between mounts {} m apart", short(d)),
                             format!(
-                                "mounts no farther apart than the tether's length {} m \
-                                 (they start {} m apart)",
-                                num(t.length),
+                                "mounts no farther apart than {what} (they start {} m apart)",
                                 short(d)
                             ),
                         );
@@ -540,6 +543,28 @@ impl Checker {
                                  released at the start)",
                                 num(t.length)
                             ),
+                        ))
+            }
+            None => true,
+        };
+        let initial_ok = match w.initial_length {
+            Some(l0) => {
+                let f = format!("{f}.initial_length");
+                self.positive(&f, l0, "released length at the start, m")
+                    && (l0 <= t.length
+                        || self.fail(
+                            &f,
+                            num(l0),
+                            format!(
+                                "at most the tether's length {} m (the rest is on the drum)",
+                                num(t.length)
+                            ),
+                        ))
+                    && (w.min_length.is_none_or(|m| l0 >= m)
+                        || self.fail(
+                            &f,
+                            num(l0),
+                            format!("at least min_length {} m", num(w.min_length.unwrap_or(0.0))),
                         ))
             }
             None => true,
@@ -598,13 +623,13 @@ impl Checker {
                 }
             }
         }
-        if !(ok && min_ok && max_ok) {
+        if !(ok && min_ok && max_ok && initial_ok) {
             return;
         }
         // The released length as the drum runs it (ramped at max_accel): monotonic between the
         // drum's phase boundaries, so its extremes over the run are found there.
         let drum = crate::build::tether_winch(w);
-        let ((l_min, t_min), (l_max, t_max)) = drum.extremes(t.length, duration);
+        let ((l_min, t_min), (l_max, t_max)) = drum.extremes(released_at_start(t), duration);
         // the segment that was running (or whose ramp was) when the extreme was reached
         let segment = |at: f64| {
             let i = w.segments.iter().rposition(|s| s.from < at).unwrap_or(0);
@@ -667,6 +692,15 @@ impl Checker {
         self.bad(field, value, expected);
         false
     }
+}
+
+/// The released length at t = 0, m: the winch's `initial_length` or the whole tether.
+fn released_at_start(t: &Tether) -> f64 {
+    t.winch
+        .as_ref()
+        .and_then(|w| w.initial_length)
+        .filter(|l| *l > 0.0 && *l <= t.length)
+        .unwrap_or(t.length)
 }
 
 /// The point at arc length `s` (m) along the polyline (its last vertex if `s` is beyond it).

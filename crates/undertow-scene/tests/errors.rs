@@ -145,6 +145,42 @@ fn winch_drum_limits_are_checked_on_the_rate_limited_schedule() {
 }
 
 #[test]
+fn winch_initial_length_must_be_a_released_part_of_the_tether() {
+    let e = error_after(
+        "winch: None,",
+        "winch: Some(Winch(at: From, segments: [], initial_length: Some(120.0))),",
+    );
+    assert_eq!(e.field, "tethers[0].winch.initial_length");
+    assert!(
+        e.expected.contains("at most the tether's length 100.0 m"),
+        "{e}"
+    );
+    // every problem of the file, not only the first (the shape's comes first here)
+    let source = SPEC.replacen(
+        "winch: None,",
+        "winch: Some(Winch(at: From, segments: [], initial_length: Some(20.0), \
+         min_length: Some(30.0))),",
+        1,
+    );
+    let scene = undertow_scene::load::parse_unvalidated(&source, "case.ron").unwrap();
+    let all = undertow_scene::load::check(&scene, &source, "case.ron");
+    assert!(
+        all.iter()
+            .any(|e| e.field == "tethers[0].winch.initial_length"
+                && e.expected.contains("at least min_length 30.0 m")),
+        "{all:?}"
+    );
+    // 40 m released: the triangle's 100 m polyline is long enough, but the released 40 m do
+    // not end at the fast end
+    let e = error_after(
+        "winch: None,",
+        "winch: Some(Winch(at: From, segments: [], initial_length: Some(40.0))),",
+    );
+    assert_eq!(e.field, "tethers[0].initial_shape");
+    assert!(e.expected.contains("released length 40.0 m ends at"), "{e}");
+}
+
+#[test]
 fn free_as_from_is_rejected() {
     let e = error_after("from: Mount(at: \"root\")", "from: Free");
     assert_at(&e, "tethers[0].from", 34, 19);

@@ -22,7 +22,7 @@ mod tether;
 pub mod winch;
 
 pub use params::{DragCoefficients, Ends, FarEnd, InternalModel, Regulator, Slack, TetherParams};
-pub use shape::lay_along_polyline;
+pub use shape::{lay_along_polyline, lay_along_polyline_behind};
 pub use tether::{Tether, TetherError};
 pub use winch::{Winch, WinchEnd, WinchSegment};
 

@@ -10,21 +10,43 @@ pub fn lay_along_polyline(
     spacing: f64,
     n: usize,
 ) -> Result<Vec<Vector3<f64>>, String> {
+    lay_along_polyline_behind(vertices, spacing, n, 0.0)
+}
+
+/// As [`lay_along_polyline`] for a tether of which `behind` [m] is coiled on a drum at the first
+/// vertex: element i at arc length i `spacing` - `behind`. The coiled elements (arc length
+/// <= 0) lie behind the drum on the polyline's first segment produced backwards, where the
+/// tether's drum law keeps them (docs/model.md, "Winch").
+pub fn lay_along_polyline_behind(
+    vertices: &[Vector3<f64>],
+    spacing: f64,
+    n: usize,
+    behind: f64,
+) -> Result<Vec<Vector3<f64>>, String> {
     if vertices.len() < 2 {
         return Err("a polyline needs at least two vertices".into());
     }
     let total: f64 = vertices.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
-    let need = spacing * n as f64;
+    let need = spacing * n as f64 - behind;
     if total < need * (1.0 - 1e-9) {
         return Err(format!(
             "the polyline is {total:.6} m long, shorter than the {need:.6} m the elements need"
         ));
     }
+    // behind the drum: along the first segment that has a length
+    let first_dir = vertices
+        .windows(2)
+        .find_map(|w| (w[1] - w[0]).try_normalize(0.0))
+        .ok_or_else(|| "the polyline's vertices coincide: no direction to lay it in".to_string())?;
     let mut out = Vec::with_capacity(n);
     let mut seg = 0;
     let mut seg_start = 0.0; // arc length at vertices[seg]
     for i in 1..=n {
-        let s = spacing * i as f64;
+        let s = spacing * i as f64 - behind;
+        if s <= 0.0 {
+            out.push(vertices[0] + first_dir * s);
+            continue;
+        }
         loop {
             let len = (vertices[seg + 1] - vertices[seg]).norm();
             if s <= seg_start + len || seg + 2 == vertices.len() {
@@ -61,5 +83,19 @@ mod tests {
         // the last element is one link short of the fast end
         assert!(((p[100] - v[2]).norm() - l).abs() < 1e-4);
         assert!(lay_along_polyline(&v, 1.0, 101).is_err());
+    }
+
+    #[test]
+    fn coiled_elements_lie_behind_the_drum_and_released_ones_at_their_arc_length() {
+        let v = [Vector3::new(0.0, 0.0, 0.0), Vector3::new(3.0, 0.0, -4.0)];
+        // 10 elements of 1 m, 6.5 m coiled: elements 1..6 behind the drum, 7 at 0.5 m
+        let p = lay_along_polyline_behind(&v, 1.0, 10, 6.5).unwrap();
+        let dir = Vector3::new(0.6, 0.0, -0.8);
+        for (i, pi) in p.iter().enumerate() {
+            let s = (i + 1) as f64 - 6.5;
+            assert!((pi - dir * s).norm() < 1e-12, "element {}: {pi}", i + 1);
+        }
+        // the released 3.5 m need a polyline of 3.5 m, not 10 m
+        assert!(lay_along_polyline_behind(&v, 1.0, 10, 4.0).is_err());
     }
 }

@@ -314,6 +314,14 @@ impl Tether {
                 }
             }
         }
+        if let Some(l0) = params.winch.as_ref().and_then(|w| w.initial_length()) {
+            if !(l0 > 0.0 && l0 <= params.length) {
+                return Err(err(format!(
+                    "winch initial length = {l0}: expected a released length in (0, length = {}]",
+                    params.length
+                )));
+            }
+        }
         let flipped = matches!(&params.winch, Some(w) if w.at() == WinchEnd::To);
         if flipped {
             let FarEnd::Port(to) = params.to else {
@@ -408,7 +416,7 @@ impl Tether {
     /// Released length L_r(t) [m].
     pub fn paid_out(&self, t: f64) -> f64 {
         match &self.params.winch {
-            Some(w) => w.paid_out(self.params.length, t),
+            Some(w) => w.paid_out(w.initial_length().unwrap_or(self.params.length), t),
             None => self.params.length,
         }
     }
@@ -1250,7 +1258,10 @@ impl Component for Tether {
 
     fn breakpoints(&self) -> Vec<f64> {
         match &self.params.winch {
-            Some(w) => w.breakpoints(self.l_link),
+            Some(w) => w.breakpoints(
+                self.l_link,
+                self.params.length - w.initial_length().unwrap_or(self.params.length),
+            ),
             None => Vec::new(),
         }
     }

@@ -58,6 +58,7 @@ pub struct Winch {
     at: WinchEnd,
     segments: Vec<WinchSegment>,
     max_accel: Option<f64>,
+    initial: Option<f64>,
     phases: Vec<Phase>,
 }
 
@@ -71,8 +72,21 @@ impl Winch {
             at,
             segments,
             max_accel,
+            initial: None,
             phases,
         }
+    }
+
+    /// The same winch with `length` [m] released at the start (the rest of the tether coiled on
+    /// the drum); without it the tether starts fully released.
+    pub fn with_initial_length(mut self, length: f64) -> Self {
+        self.initial = Some(length);
+        self
+    }
+
+    /// The released length [m] at the start, if not the whole tether.
+    pub fn initial_length(&self) -> Option<f64> {
+        self.initial
     }
 
     /// Which end the drum is at.
@@ -137,8 +151,8 @@ impl Winch {
 
     /// The instants where the drum's acceleration jumps, and those where a link is wholly
     /// coiled or starts to be released (the coiled length crosses a multiple of `link` [m]),
-    /// counted from the start of the schedule.
-    pub fn breakpoints(&self, link: f64) -> Vec<f64> {
+    /// with `coiled0` [m] coiled at the start of the schedule.
+    pub fn breakpoints(&self, link: f64, coiled0: f64) -> Vec<f64> {
         let mut out = Vec::new();
         for (j, p) in self.phases.iter().enumerate() {
             // the first phase starts the schedule (the run's start or the first segment's)
@@ -151,15 +165,15 @@ impl Winch {
             if p.rate == 0.0 && p.accel == 0.0 {
                 continue;
             }
-            // coiled length c(t) = -paid(t), monotonic over the phase
-            let (c0, c1) = (-p.paid, -next.paid);
+            // coiled length c(t) = coiled0 - paid(t), monotonic over the phase
+            let (c0, c1) = (coiled0 - p.paid, coiled0 - next.paid);
             let (lo, hi) = if c0 < c1 { (c0, c1) } else { (c1, c0) };
             let sign = if c1 > c0 { -1.0 } else { 1.0 }; // sign of the rate over the phase
             let mut k = (lo / link).floor() + 1.0;
             while k * link < hi {
-                // paid(t) = -k link: solve rate tau + accel tau^2 / 2 = delta without
-                // cancellation (the root with the rate's sign)
-                let delta = -k * link - p.paid;
+                // paid(t) = coiled0 - k link: solve rate tau + accel tau^2 / 2 = delta
+                // without cancellation (the root with the rate's sign)
+                let delta = coiled0 - k * link - p.paid;
                 let disc = (p.rate * p.rate + 2.0 * p.accel * delta).max(0.0);
                 let den = p.rate + sign * disc.sqrt();
                 if den != 0.0 {
@@ -328,7 +342,7 @@ mod tests {
     fn breakpoints_fall_where_a_link_is_wholly_coiled() {
         let link = 100.0 / 102.0;
         let w = paper_winch();
-        let b = w.breakpoints(link);
+        let b = w.breakpoints(link, 0.0);
         // 12.5 m hauled in: 12 whole links plus the 4 switch instants
         assert_eq!(b.len(), 4 + 2 * 12);
         for &t in &b {
@@ -417,7 +431,7 @@ mod tests {
             segments(&[(10.0, 35.0, -0.5), (35.0, 60.0, 0.5)]),
             Some(0.2),
         );
-        let b = w.breakpoints(link);
+        let b = w.breakpoints(link, 0.0);
         let mut crossings = 0;
         for &t in &b {
             let k = (100.0 - w.paid_out(100.0, t)) / link;
