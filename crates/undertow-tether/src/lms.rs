@@ -9,6 +9,13 @@ pub fn tension(ks: f64, cs: f64, l: f64, ldot: f64, lg: f64) -> f64 {
     (ks * (l - lg) + cs * ldot).max(0.0)
 }
 
+/// `tension` without damping, which then needs no rate: the same value (but for the sign of a
+/// zero) without computing one.
+#[inline(always)]
+pub fn spring_tension(ks: f64, l: f64, lg: f64) -> f64 {
+    (ks * (l - lg)).max(0.0)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -18,5 +25,8 @@ mod tests {
         assert_eq!(tension(1e4, 0.0, 0.9, 0.0, 1.0), 0.0);
         assert!((tension(1e4, 0.0, 1.01, 0.0, 1.0) - 100.0).abs() < 1e-9);
         assert!((tension(1e4, 10.0, 1.0, 0.5, 1.0) - 5.0).abs() < 1e-12);
+        for (l, ldot) in [(0.9, 0.3), (1.01, -2.0), (1.2, 0.0)] {
+            assert_eq!(spring_tension(1e4, l, 1.0), tension(1e4, 0.0, l, ldot, 1.0));
+        }
     }
 }

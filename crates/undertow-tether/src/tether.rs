@@ -461,7 +461,7 @@ impl Tether {
         };
         match self.params.model {
             InternalModel::LumpedMass { stiffness, damping } => {
-                self.lms(&ext, &nodes, c, stiffness, damping)?;
+                self.lms(&nodes, c, stiffness, damping)?;
             }
             InternalModel::Aceam {
                 regulator,
@@ -476,9 +476,10 @@ impl Tether {
                     Ends::Constraint => None,
                 };
                 match regulator {
-                    Regulator::Exact => self
-                        .links_pass::<E, _, false>(&ext, &nodes, c, |lk, g| exact_q(lk, g, inv_t)),
-                    Regulator::Axial => self.links_pass::<E, _, false>(&ext, &nodes, c, |_, _| 0.0),
+                    Regulator::Exact => {
+                        self.links_pass(&ext, &nodes, c, |lk, g| exact_q(lk, g, inv_t))
+                    }
+                    Regulator::Axial => self.links_pass(&ext, &nodes, c, |_, _| 0.0),
                 }
                 let springs = self.aceam_ends(&ext, &nodes, c, spring)?;
                 match (regulator, slack) {
@@ -492,17 +493,17 @@ impl Tether {
                 }
             }
         }
-        self.accel_pass(y, c.first, dydt);
+        self.accel_pass(&ext, y, c.first, dydt);
         Ok(())
     }
 
     /// The released links `first..links`: each link's unit vector and length, `extra(link,
-    /// given length)` into `q` (with `TENSION`, into the tensions), and the external force on
+    /// given length)` into `q`, and the external force on
     /// each element with its own link as its tangent. The links between two elements go
     /// through one vectorised loop; the link at the root (or drum) and the link to the `to`
     /// port are computed apart.
     #[inline(always)]
-    fn links_pass<E: Fn(&V3, &V3, &V3) -> V3, X: Fn(&Link, f64) -> f64, const TENSION: bool>(
+    fn links_pass<E: Fn(&V3, &V3, &V3) -> V3, X: Fn(&Link, f64) -> f64>(
         &mut self,
         ext: &E,
         nodes: &Nodes,
@@ -512,7 +513,7 @@ impl Tether {
         let (n, first, l_link) = (self.n, c.first, self.l_link);
         let d = &mut self.data;
         let s = &mut d.soa;
-        let out = if TENSION { &mut d.tension } else { &mut s.q };
+        let out = &mut s.q;
         let (p0, v0) = nodes.at(first);
         let (p1, v1) = nodes.at(first + 1);
         let lk = link(&p0, &v0, &p1, &v1);
@@ -904,46 +905,99 @@ impl Tether {
         d.slack_links = 0;
     }
 
-    /// Lumped masses on springs: the tensions in the links pass, the link at the drum with its
-    /// given length, the check for coincident nodes.
+    /// Lumped masses on springs: every released link's unit vector, length and tension (the
+    /// link at the drum with its given length), and the check for coincident nodes. The
+    /// external forces wait for `accel_pass`, so that the drag's square root is not on the
+    /// same chain as the link's.
     #[inline(always)]
-    fn lms<E: Fn(&V3, &V3, &V3) -> V3>(
+    fn lms(
         &mut self,
-        ext: &E,
         nodes: &Nodes,
         c: Coiling,
         stiffness: f64,
         damping: f64,
     ) -> Result<(), RhsError> {
+        let (ks, cs) = (stiffness / self.l_link, damping / self.l_link);
+        // without damping the links' rates are not needed: a third of the links pass
+        if damping == 0.0 {
+            self.lms_links(nodes, c, |lk: &Link, g| lms::spring_tension(ks, lk.l, g))
+        } else {
+            self.lms_links(nodes, c, |lk: &Link, g| {
+                lms::tension(ks, cs, lk.l, lk.ld, g)
+            })
+        }
+    }
+
+    /// `lms` with `tension(link, given length)`.
+    #[inline(always)]
+    fn lms_links<T: Fn(&Link, f64) -> f64>(
+        &mut self,
+        nodes: &Nodes,
+        c: Coiling,
+        tension: T,
+    ) -> Result<(), RhsError> {
         let (n, links, first, l_link) = (self.n, self.links, c.first, self.l_link);
-        let (ks, cs) = (stiffness / l_link, damping / l_link);
-        self.links_pass::<E, _, true>(ext, nodes, c, |lk, g| lms::tension(ks, cs, lk.l, lk.ld, g));
-        let l0 = self.data.len[first];
-        if first > 0 && !(l0 > 0.0 && l0.is_finite()) {
-            // the element at the drum at the instant it is released
-            self.data.soa.set_e(first, &V3::zeros());
-            self.data.tension[first] = 0.0;
-        }
-        if self.to.is_none() {
-            self.free_end(ext, nodes);
-        }
         let d = &mut self.data;
+        let s = &mut d.soa;
+        let y = nodes.y;
+        let el = |i: usize| {
+            let s = &y[STRIDE * (i - 1)..STRIDE * i];
+            (V3::new(s[0], s[1], s[2]), V3::new(s[3], s[4], s[5]))
+        };
+        let (p1, v1) = el(first + 1);
+        let lk = link(&nodes.from.p_w, &nodes.from.v_w, &p1, &v1);
+        let l0 = lk.l;
+        let (e0, t0) = if first > 0 && !(l0 > 0.0 && l0.is_finite()) {
+            // the element at the drum at the instant it is released
+            (V3::zeros(), 0.0)
+        } else {
+            (lk.e, tension(&lk, c.partial))
+        };
+        s.set_e(first, &e0);
+        d.len[first] = l0;
+        d.tension[first] = t0;
+        d.force_from += e0 * t0;
+        let a = first + 1..n;
+        let (yel, _) = y[STRIDE * first..STRIDE * n].as_chunks::<STRIDE>();
+        lms_links_kernel(
+            &|lk: &Link| tension(lk, l_link),
+            yel,
+            [
+                &mut s.ex[a.clone()],
+                &mut s.ey[a.clone()],
+                &mut s.ez[a.clone()],
+            ],
+            &mut d.tension[a.clone()],
+            &mut d.len[a],
+        );
+        if let Some(t) = nodes.to {
+            let (p, v) = el(n);
+            let lk = link(&p, &v, &t.p_w, &t.v_w);
+            let tn = tension(&lk, l_link);
+            s.set_e(n, &lk.e);
+            d.len[n] = lk.l;
+            d.tension[n] = tn;
+            d.force_to -= lk.e * tn;
+        }
         let (rest, least) = sum_and_min(&d.len[first + 1..links]);
         d.length = l0 + rest;
         // the link at the drum may have no length; every other link must have one
         if !(rest.is_finite() && least > 0.0 && (first > 0 || (l0 > 0.0 && l0.is_finite()))) {
             return Err(self.bad_link(first, "its two nodes coincide"));
         }
-        d.force_from += d.soa.e(first) * d.tension[first];
-        if self.to.is_some() {
-            d.force_to -= d.soa.e(n) * d.tension[n];
-        }
         Ok(())
     }
 
     /// Vectorised pass over the released elements: acceleration from the external force and
-    /// the tensions of the element's two links, and the velocity, into dydt.
-    fn accel_pass(&self, y: &[f64], first: usize, dydt: &mut [f64]) {
+    /// the tensions of the element's two links, and the velocity, into dydt. The regulators
+    /// have the external forces already; LMS computes them here, its links being known.
+    fn accel_pass<E: Fn(&V3, &V3, &V3) -> V3>(
+        &self,
+        ext: &E,
+        y: &[f64],
+        first: usize,
+        dydt: &mut [f64],
+    ) {
         let (n, links, inv_mu) = (self.n, self.links, self.inv_mu);
         let d = &self.data;
         let s = &d.soa;
@@ -953,19 +1007,40 @@ impl Tether {
         let (yel, _) = y[STRIDE * first..STRIDE * n].as_chunks::<STRIDE>();
         let (del, _) = dydt[STRIDE * first..STRIDE * n].as_chunks_mut::<STRIDE>();
         let m = last - first;
-        accel_kernel(
-            inv_mu,
-            [&s.fx[a.clone()], &s.fy[a.clone()], &s.fz[a.clone()]],
-            [&s.ex[a.clone()], &s.ey[a.clone()], &s.ez[a.clone()]],
-            &d.tension[a],
-            [&s.ex[b.clone()], &s.ey[b.clone()], &s.ez[b.clone()]],
-            &d.tension[b],
-            &yel[..m],
-            &mut del[..m],
-        );
+        let lms = matches!(self.params.model, InternalModel::LumpedMass { .. });
+        if lms {
+            lms_accel_kernel(
+                ext,
+                inv_mu,
+                [&s.ex[a.clone()], &s.ey[a.clone()], &s.ez[a.clone()]],
+                &d.tension[a],
+                [&s.ex[b.clone()], &s.ey[b.clone()], &s.ez[b.clone()]],
+                &d.tension[b],
+                &yel[..m],
+                &mut del[..m],
+            );
+        } else {
+            accel_kernel(
+                inv_mu,
+                [&s.fx[a.clone()], &s.fy[a.clone()], &s.fz[a.clone()]],
+                [&s.ex[a.clone()], &s.ey[a.clone()], &s.ez[a.clone()]],
+                &d.tension[a],
+                [&s.ex[b.clone()], &s.ey[b.clone()], &s.ez[b.clone()]],
+                &d.tension[b],
+                &yel[..m],
+                &mut del[..m],
+            );
+        }
         if last < n {
-            let f = (s.f(n) - s.e(n - 1) * d.tension[n - 1]) * inv_mu;
             let st = &yel[n - 1 - first];
+            let g = s.e(n - 1);
+            let f = if lms {
+                let (p, v) = (V3::new(st[0], st[1], st[2]), V3::new(st[3], st[4], st[5]));
+                ext(&p, &v, &g)
+            } else {
+                s.f(n)
+            };
+            let f = (f - g * d.tension[n - 1]) * inv_mu;
             del[n - 1 - first] = [st[3], st[4], st[5], f.x, f.y, f.z];
         }
     }
@@ -1132,6 +1207,66 @@ fn accel_kernel(
             - V3::new(gx[k], gy[k], gz[k]) * u[k];
         let a = f * inv_mu;
         let st = &yel[k];
+        del[k] = [st[3], st[4], st[5], a.x, a.y, a.z];
+    }
+}
+
+/// LMS links between consecutive elements of `yel` (one fewer than the elements): unit
+/// vectors, lengths and `tension(link)`.
+#[inline(always)]
+fn lms_links_kernel<X: Fn(&Link) -> f64>(
+    tension: &X,
+    yel: &[[f64; STRIDE]],
+    [ex, ey, ez]: [&mut [f64]; 3],
+    t: &mut [f64],
+    len: &mut [f64],
+) {
+    let m = len.len();
+    let (yel, ex, ey, ez, t) = (
+        &yel[..m + 1],
+        &mut ex[..m],
+        &mut ey[..m],
+        &mut ez[..m],
+        &mut t[..m],
+    );
+    for k in 0..m {
+        let (a, b) = (&yel[k], &yel[k + 1]);
+        let lk = link(
+            &V3::new(a[0], a[1], a[2]),
+            &V3::new(a[3], a[4], a[5]),
+            &V3::new(b[0], b[1], b[2]),
+            &V3::new(b[3], b[4], b[5]),
+        );
+        (ex[k], ey[k], ez[k]) = (lk.e.x, lk.e.y, lk.e.z);
+        len[k] = lk.l;
+        t[k] = tension(&lk);
+    }
+}
+
+/// LMS accelerations of elements (states `yel`) from their external forces `ext(p, v, e)`
+/// and the tensions `t` along `e` (their own link) and `u` along `g` (the link before), and
+/// velocities, into the state derivative.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn lms_accel_kernel<E: Fn(&V3, &V3, &V3) -> V3>(
+    ext: &E,
+    inv_mu: f64,
+    [ex, ey, ez]: [&[f64]; 3],
+    t: &[f64],
+    [gx, gy, gz]: [&[f64]; 3],
+    u: &[f64],
+    yel: &[[f64; STRIDE]],
+    del: &mut [[f64; STRIDE]],
+) {
+    let m = yel.len();
+    let (ex, ey, ez, gx, gy, gz) = (&ex[..m], &ey[..m], &ez[..m], &gx[..m], &gy[..m], &gz[..m]);
+    let (t, u, del) = (&t[..m], &u[..m], &mut del[..m]);
+    for k in 0..m {
+        let st = &yel[k];
+        let (p, v) = (V3::new(st[0], st[1], st[2]), V3::new(st[3], st[4], st[5]));
+        let e = V3::new(ex[k], ey[k], ez[k]);
+        let f = ext(&p, &v, &e) + e * t[k] - V3::new(gx[k], gy[k], gz[k]) * u[k];
+        let a = f * inv_mu;
         del[k] = [st[3], st[4], st[5], a.x, a.y, a.z];
     }
 }
