@@ -991,6 +991,7 @@ impl Tether {
     /// Vectorised pass over the released elements: acceleration from the external force and
     /// the tensions of the element's two links, and the velocity, into dydt. The regulators
     /// have the external forces already; LMS computes them here, its links being known.
+    #[inline(always)]
     fn accel_pass<E: Fn(&V3, &V3, &V3) -> V3>(
         &self,
         ext: &E,
@@ -998,6 +999,9 @@ impl Tether {
         first: usize,
         dydt: &mut [f64],
     ) {
+        if !matches!(self.params.model, InternalModel::LumpedMass { .. }) {
+            return self.accel_known(y, first, dydt);
+        }
         let (n, links, inv_mu) = (self.n, self.links, self.inv_mu);
         let d = &self.data;
         let s = &d.soa;
@@ -1007,40 +1011,50 @@ impl Tether {
         let (yel, _) = y[STRIDE * first..STRIDE * n].as_chunks::<STRIDE>();
         let (del, _) = dydt[STRIDE * first..STRIDE * n].as_chunks_mut::<STRIDE>();
         let m = last - first;
-        let lms = matches!(self.params.model, InternalModel::LumpedMass { .. });
-        if lms {
-            lms_accel_kernel(
-                ext,
-                inv_mu,
-                [&s.ex[a.clone()], &s.ey[a.clone()], &s.ez[a.clone()]],
-                &d.tension[a],
-                [&s.ex[b.clone()], &s.ey[b.clone()], &s.ez[b.clone()]],
-                &d.tension[b],
-                &yel[..m],
-                &mut del[..m],
-            );
-        } else {
-            accel_kernel(
-                inv_mu,
-                [&s.fx[a.clone()], &s.fy[a.clone()], &s.fz[a.clone()]],
-                [&s.ex[a.clone()], &s.ey[a.clone()], &s.ez[a.clone()]],
-                &d.tension[a],
-                [&s.ex[b.clone()], &s.ey[b.clone()], &s.ez[b.clone()]],
-                &d.tension[b],
-                &yel[..m],
-                &mut del[..m],
-            );
-        }
+        lms_accel_kernel(
+            ext,
+            inv_mu,
+            [&s.ex[a.clone()], &s.ey[a.clone()], &s.ez[a.clone()]],
+            &d.tension[a],
+            [&s.ex[b.clone()], &s.ey[b.clone()], &s.ez[b.clone()]],
+            &d.tension[b],
+            &yel[..m],
+            &mut del[..m],
+        );
         if last < n {
             let st = &yel[n - 1 - first];
             let g = s.e(n - 1);
-            let f = if lms {
-                let (p, v) = (V3::new(st[0], st[1], st[2]), V3::new(st[3], st[4], st[5]));
-                ext(&p, &v, &g)
-            } else {
-                s.f(n)
-            };
-            let f = (f - g * d.tension[n - 1]) * inv_mu;
+            let (p, v) = (V3::new(st[0], st[1], st[2]), V3::new(st[3], st[4], st[5]));
+            let f = (ext(&p, &v, &g) - g * d.tension[n - 1]) * inv_mu;
+            del[n - 1 - first] = [st[3], st[4], st[5], f.x, f.y, f.z];
+        }
+    }
+
+    /// `accel_pass` for the regulators, whose external forces are known: one copy for every
+    /// medium, out of line (inlined into each, it measured slower).
+    #[inline(never)]
+    fn accel_known(&self, y: &[f64], first: usize, dydt: &mut [f64]) {
+        let (n, links, inv_mu) = (self.n, self.links, self.inv_mu);
+        let d = &self.data;
+        let s = &d.soa;
+        let last = links.min(n + 1) - 1;
+        let (a, b) = (first + 1..last + 1, first..last);
+        let (yel, _) = y[STRIDE * first..STRIDE * n].as_chunks::<STRIDE>();
+        let (del, _) = dydt[STRIDE * first..STRIDE * n].as_chunks_mut::<STRIDE>();
+        let m = last - first;
+        accel_kernel(
+            inv_mu,
+            [&s.fx[a.clone()], &s.fy[a.clone()], &s.fz[a.clone()]],
+            [&s.ex[a.clone()], &s.ey[a.clone()], &s.ez[a.clone()]],
+            &d.tension[a],
+            [&s.ex[b.clone()], &s.ey[b.clone()], &s.ez[b.clone()]],
+            &d.tension[b],
+            &yel[..m],
+            &mut del[..m],
+        );
+        if last < n {
+            let f = (s.f(n) - s.e(n - 1) * d.tension[n - 1]) * inv_mu;
+            let st = &yel[n - 1 - first];
             del[n - 1 - first] = [st[3], st[4], st[5], f.x, f.y, f.z];
         }
     }
