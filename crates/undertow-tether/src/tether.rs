@@ -520,19 +520,17 @@ impl Tether {
         (s.ex[first], s.ey[first], s.ez[first]) = (lk.e.x, lk.e.y, lk.e.z);
         d.len[first] = lk.l;
         out[first] = extra(&lk, c.partial);
+        let (yel, _) = nodes.y[STRIDE * first..STRIDE * n].as_chunks::<STRIDE>();
         if n > first + 1 {
             let a = first + 1..n;
-            let (yel, _) = nodes.y[STRIDE * first..STRIDE * n].as_chunks::<STRIDE>();
             links_kernel(
-                ext,
                 &|lk: &Link| extra(lk, l_link),
                 yel,
-                &mut s.ex[a.clone()],
-                &mut s.ey[a.clone()],
-                &mut s.ez[a.clone()],
-                &mut s.fx[a.clone()],
-                &mut s.fy[a.clone()],
-                &mut s.fz[a.clone()],
+                [
+                    &mut s.ex[a.clone()],
+                    &mut s.ey[a.clone()],
+                    &mut s.ez[a.clone()],
+                ],
                 &mut out[a.clone()],
                 &mut d.len[a],
             );
@@ -543,9 +541,16 @@ impl Tether {
             (s.ex[n], s.ey[n], s.ez[n]) = (lk.e.x, lk.e.y, lk.e.z);
             d.len[n] = lk.l;
             out[n] = extra(&lk, l_link);
-            let f = ext(&p, &v, &lk.e);
-            (s.fx[n], s.fy[n], s.fz[n]) = (f.x, f.y, f.z);
         }
+        // every element with a link of its own; a free end's tangent is the link before
+        let last = if nodes.to.is_some() { n } else { n - 1 };
+        let a = first + 1..last + 1;
+        drag_kernel(
+            ext,
+            [&s.ex[a.clone()], &s.ey[a.clone()], &s.ez[a.clone()]],
+            &yel[..last - first],
+            [&mut s.fx[a.clone()], &mut s.fy[a.clone()], &mut s.fz[a]],
+        );
     }
 
     /// The free end's external force (its tangent is the last link's).
@@ -1087,48 +1092,54 @@ impl Tether {
 // of them overlap (no run-time overlap checks before each loop).
 
 /// The links between consecutive elements of `yel` (one fewer than the elements): unit
-/// vectors, lengths, `extra(link)`, and the external force on each link's first element with
-/// the link as its tangent.
-#[allow(clippy::too_many_arguments)]
+/// vectors, lengths and `extra(link)`. The external forces are a pass of their own
+/// (`drag_kernel`), so that the drag's square root does not wait on the link's.
 #[inline(always)]
-fn links_kernel<E: Fn(&V3, &V3, &V3) -> V3, X: Fn(&Link) -> f64>(
-    ext: &E,
+fn links_kernel<X: Fn(&Link) -> f64>(
     extra: &X,
     yel: &[[f64; STRIDE]],
-    ex: &mut [f64],
-    ey: &mut [f64],
-    ez: &mut [f64],
-    fx: &mut [f64],
-    fy: &mut [f64],
-    fz: &mut [f64],
+    [ex, ey, ez]: [&mut [f64]; 3],
     out: &mut [f64],
     len: &mut [f64],
 ) {
     let m = len.len();
-    let yel = &yel[..m + 1];
-    let (ex, ey, ez, fx, fy, fz) = (
-        &mut ex[..m],
-        &mut ey[..m],
-        &mut ez[..m],
-        &mut fx[..m],
-        &mut fy[..m],
-        &mut fz[..m],
-    );
+    let (yel, ex, ey, ez) = (&yel[..m + 1], &mut ex[..m], &mut ey[..m], &mut ez[..m]);
     let out = &mut out[..m];
     for k in 0..m {
         let (a, b) = (&yel[k], &yel[k + 1]);
-        let p = V3::new(a[0], a[1], a[2]);
-        let v = V3::new(a[3], a[4], a[5]);
         let lk = link(
-            &p,
-            &v,
+            &V3::new(a[0], a[1], a[2]),
+            &V3::new(a[3], a[4], a[5]),
             &V3::new(b[0], b[1], b[2]),
             &V3::new(b[3], b[4], b[5]),
         );
         (ex[k], ey[k], ez[k]) = (lk.e.x, lk.e.y, lk.e.z);
         len[k] = lk.l;
         out[k] = extra(&lk);
-        let f = ext(&p, &v, &lk.e);
+    }
+}
+
+/// The external force `ext(p, v, e)` on elements (states `yel`) with tangent `e`.
+#[inline(always)]
+fn drag_kernel<E: Fn(&V3, &V3, &V3) -> V3>(
+    ext: &E,
+    [ex, ey, ez]: [&[f64]; 3],
+    yel: &[[f64; STRIDE]],
+    [fx, fy, fz]: [&mut [f64]; 3],
+) {
+    let m = yel.len();
+    let (ex, ey, ez, fx, fy, fz) = (
+        &ex[..m],
+        &ey[..m],
+        &ez[..m],
+        &mut fx[..m],
+        &mut fy[..m],
+        &mut fz[..m],
+    );
+    for k in 0..m {
+        let st = &yel[k];
+        let (p, v) = (V3::new(st[0], st[1], st[2]), V3::new(st[3], st[4], st[5]));
+        let f = ext(&p, &v, &V3::new(ex[k], ey[k], ez[k]));
         (fx[k], fy[k], fz[k]) = (f.x, f.y, f.z);
     }
 }
