@@ -7,7 +7,8 @@
 //! elements, so criterion's "elem/s" gives ns/element = 1e9 / throughput; the time per iteration
 //! is ns/evaluation. Run (quick):
 //! `cargo bench -p undertow-tether --bench rhs -- --warm-up-time 1 --measurement-time 2`.
-//! Results and targets: docs/performance.md.
+//! Instruction counts of the same evaluations (steadier than timings on a shared machine):
+//! `examples/rhs_count.rs`. Results and targets: docs/performance.md.
 
 use std::hint::black_box;
 use std::time::Duration;
