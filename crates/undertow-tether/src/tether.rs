@@ -498,10 +498,9 @@ impl Tether {
     }
 
     /// The released links `first..links`: each link's unit vector and length, `extra(link,
-    /// given length)` into `q`, and the external force on
-    /// each element with its own link as its tangent. The links between two elements go
-    /// through one vectorised loop; the link at the root (or drum) and the link to the `to`
-    /// port are computed apart.
+    /// given length)` into `q`, and the external force on each element with its own link as
+    /// its tangent. The links between two elements go through one vectorised loop; the link at
+    /// the root (or drum) and the link to the `to` port are computed apart.
     #[inline(always)]
     fn links_pass<E: Fn(&V3, &V3, &V3) -> V3, X: Fn(&Link, f64) -> f64>(
         &mut self,
@@ -1036,7 +1035,7 @@ impl Tether {
     }
 
     /// `accel_pass` for the regulators, whose external forces are known: one copy for every
-    /// medium, out of line (inlined into each, it measured slower).
+    /// medium, out of line (inlined into each, it took about 5 more instructions per element).
     #[inline(never)]
     fn accel_known(&self, y: &[f64], first: usize, dydt: &mut [f64]) {
         let (n, links, inv_mu) = (self.n, self.links, self.inv_mu);
