@@ -1446,28 +1446,22 @@ impl Component for Tether {
         d.lg_first = first;
         d.lg_partial = c.partial;
         self.clear_coiled(first);
-        let from = *ports.kin(self.params.from);
-        let to = self.to.map(|id| *ports.kin(id));
+        // borrowed, not copied: at N = 10 the copies are a measurable part of the call
+        let from = ports.kin(self.params.from);
+        let to = self.to.map(|id| ports.kin(id));
         let (weight, dc) = (self.net_weight, self.drag);
         // one copy of the passes per medium, so that the element loops test nothing about it
         match &env.water {
-            _ if !self.wet => self.rhs(
-                |_: &V3, _: &V3, _: &V3| weight,
-                y,
-                &from,
-                to.as_ref(),
-                c,
-                dydt,
-            )?,
+            _ if !self.wet => self.rhs(|_: &V3, _: &V3, _: &V3| weight, y, from, to, c, dydt)?,
             Some(w) if w.current.is_uniform() => {
                 let vc = w.current.velocity_at(&Vector3::zeros());
                 let ext = move |_: &V3, v: &V3, i: &V3| weight + drag::force(&dc, i, &(v - vc));
-                self.rhs(ext, y, &from, to.as_ref(), c, dydt)?
+                self.rhs(ext, y, from, to, c, dydt)?
             }
             _ => {
                 let ext =
                     |p: &V3, v: &V3, i: &V3| weight + drag::force(&dc, i, &(v - env.current_at(p)));
-                self.rhs(ext, y, &from, to.as_ref(), c, dydt)?
+                self.rhs(ext, y, from, to, c, dydt)?
             }
         }
         let d = &mut self.data;
