@@ -3,7 +3,7 @@
 
 use anyhow::{anyhow, bail, Result};
 use undertow_graph::{Graph, Recorder};
-use undertow_ode::{Flow, Method, OdeSystem, Stats};
+use undertow_ode::{Flow, Method, Stats};
 use undertow_scene::{SceneFile, TetherModelSpec};
 
 use crate::cputime::Stopwatch;
@@ -147,9 +147,8 @@ impl Limits {
 /// with [`Status::Unstable`].
 ///
 /// The run goes through the product's loop, [`undertow_graph::run`], except when it needs what
-/// that loop does not offer: an evaluation budget, or, for [`Method::Implicit`], a Jacobian band
-/// wider than the graph declares (the band of its one LMS tether, [`lms_band`]). Then [`drive`]
-/// makes the same calls to the graph, in the same order.
+/// that loop does not offer, an evaluation budget: then [`drive`] makes the same calls to the
+/// graph, in the same order.
 pub fn run_case(
     scene: &SceneFile,
     method: &Method,
@@ -179,28 +178,15 @@ pub fn run_case(
         sim.span.outputs.len(),
         limits.length,
     )?;
-    // The implicit scheme estimates the Jacobian within a band: the graph's own, widened to
-    // the band this bench derives for a scene whose only state is one LMS tether
-    // ([`lms_band`]): a band narrower than the true one leaves entries out, and Newton then
-    // converges slowly or not at all. Always handed on, so that `drive` never turns a banded
-    // system dense.
-    let graph_band = sim.graph.jacobian_bandwidth();
-    let band = match (method, graph_band, lms_band(scene, &sim.graph)) {
-        (Method::Implicit(_), Some((gl, gu)), Some((l, u))) => Some((gl.max(l), gu.max(u))),
-        (Method::Implicit(_), g, mine) => g.or(mine),
-        (_, g, _) => g,
-    };
-    let needs_band = matches!(method, Method::Implicit(_)) && band != graph_band;
     let mut y = sim.graph.initial_state();
     let clock = Stopwatch::start();
-    let (result, budget_hit, t_accepted) = if needs_band || limits.max_evals.is_some() {
+    let (result, budget_hit, t_accepted) = if limits.max_evals.is_some() {
         drive(
             &mut sim.graph,
             method,
             &sim.span,
             &mut y,
             &mut rec,
-            band,
             limits.max_evals,
         )
     } else {
@@ -268,27 +254,9 @@ pub fn percent(v: f64) -> String {
     }
 }
 
-/// The Jacobian band of a scene whose only state is one LMS tether: an element's acceleration
-/// depends on its own and its two neighbours' positions and velocities (6 entries each), so
-/// row 6i + 3 .. 6i + 5 reaches columns 6(i - 1) .. 6(i + 1) + 5: (lower, upper) = (11, 11)
-/// holds every entry. `None` for anything else (ACEAM's regulators couple every element through
-/// their solve: dense).
-pub fn lms_band(scene: &SceneFile, graph: &Graph) -> Option<(usize, usize)> {
-    let stateful: Vec<_> = graph
-        .components()
-        .iter()
-        .filter(|c| c.state_len() > 0)
-        .collect();
-    let only_lms = scene.tethers.len() == 1
-        && matches!(scene.tethers[0].model, TetherModelSpec::LumpedMass { .. })
-        && stateful.len() == 1
-        && stateful[0].name() == scene.tethers[0].name;
-    only_lms.then_some((11, 11))
-}
-
 /// The graph's loop ([`undertow_graph::run`]: `rhs` for the integrator; `accepted_step` after
-/// each step; `output_row`, then the recorder, at each output instant), with a Jacobian band
-/// for the integrator and an evaluation budget. Returns the run's result, whether the budget
+/// each step; `output_row`, then the recorder, at each output instant, and the graph's
+/// Jacobian band for the integrator), with an evaluation budget. Returns the run's result, whether the budget
 /// stopped it, and the time of the last accepted step.
 pub fn drive<R: Recorder>(
     graph: &mut Graph,
@@ -296,7 +264,6 @@ pub fn drive<R: Recorder>(
     span: &undertow_ode::Span,
     y: &mut [f64],
     rec: &mut R,
-    band: Option<(usize, usize)>,
     max_evals: Option<u64>,
 ) -> (Result<Stats, undertow_ode::Failure>, bool, Option<f64>) {
     use std::cell::{Cell, RefCell};
@@ -359,6 +326,7 @@ pub fn drive<R: Recorder>(
 
     let mask = graph.kinematic_mask().map(<[bool]>::to_vec);
     let dim = graph.dim();
+    let band = graph.jacobian_bandwidth();
     let ncols = graph.columns().len();
     let cell = RefCell::new(graph);
     let evals = Cell::new(0);

@@ -1179,11 +1179,17 @@ impl Component for Tether {
     }
 
     fn jacobian_bandwidth(&self) -> Option<(usize, usize)> {
-        // LMS couples each element to its neighbours only: the velocity rows of element i reach
-        // the columns of i - 1 (11 below the diagonal) and of i + 1 (8 above) in the interleaved
-        // layout; a regulator's solve couples them all.
+        // LMS couples each element to its neighbours only. In the interleaved layout the
+        // acceleration rows of element i (6i + 3 .. 6i + 5) reach the position of i - 1 (from
+        // column 6i - 6: 11 below the diagonal) and that of i + 1 (to 6i + 8: 5 above); only
+        // axial damping reaches the neighbours' velocities (to 6i + 11: 8 above). Declaring
+        // the damped band for an undamped tether would cost 3 needless evaluations of the 17
+        // per Jacobian. A regulator's solve couples every element: dense.
         match self.params.model {
-            InternalModel::LumpedMass { .. } => Some((2 * STRIDE - 1, STRIDE + 2)),
+            InternalModel::LumpedMass { damping, .. } if damping > 0.0 => {
+                Some((2 * STRIDE - 1, STRIDE + 2))
+            }
+            InternalModel::LumpedMass { .. } => Some((2 * STRIDE - 1, STRIDE - 1)),
             InternalModel::Aceam { .. } => None,
         }
     }
