@@ -26,7 +26,8 @@ pub trait OdeSystem {
     /// for `j - upper <= i <= j + lower`. The implicit scheme then estimates the Jacobian by
     /// finite differences with `lower + upper + 1` RHS evaluations (columns j, j + w, j + 2w...
     /// perturbed together) and factorizes it as a band matrix. `None` (the default): dense, `dim`
-    /// evaluations per Jacobian. A band narrower than the true one gives a wrong Jacobian (slow
+    /// evaluations per Jacobian, and refused (an `InvalidSettings` failure, before any
+    /// allocation) above [`crate::implicit::MAX_NEWTON_MATRIX_BYTES`], 8192 states. A band narrower than the true one gives a wrong Jacobian (slow
     /// or failing Newton iterations), not a wrong solution.
     fn jacobian_bandwidth(&self) -> Option<(usize, usize)> {
         None

@@ -20,7 +20,7 @@ use crate::band_lu::Singular;
 use crate::fixed_step::{FixedStep, StepTimes};
 use crate::jacobian::NewtonMatrix;
 use crate::norm::{first_non_finite, max_nan, sum_lanes};
-use crate::schedule::Schedule;
+use crate::schedule::{invalid, Schedule};
 
 /// Most stages of a tableau (the explicit one included).
 const MAX_STAGES: usize = 6;
@@ -453,7 +453,8 @@ pub(crate) fn integrate_adaptive<S: OdeSystem + ?Sized, O: Observer + ?Sized>(
     let mut sched = Schedule::new(span)?;
     let n = y.len();
     let mut st = Stages::new(n, tab);
-    let mut newton = NewtonMatrix::new(n, sys.jacobian_bandwidth(), sys.kinematic_mask());
+    let mut newton = NewtonMatrix::new(n, sys.jacobian_bandwidth(), sys.kinematic_mask())
+        .map_err(|s| invalid(span.t0, s))?;
     let mut y0 = y.to_vec();
     let mut yout = vec![0.0; if span.outputs.is_empty() { 0 } else { n }];
     let mut stats = Stats::default();
@@ -698,13 +699,13 @@ impl EsdirkFixed {
         bandwidth: Option<(usize, usize)>,
         mask: Option<&[bool]>,
         scheme: ImplicitScheme,
-    ) -> Self {
+    ) -> Result<Self, String> {
         let tab = scheme.tableau();
-        Self {
+        Ok(Self {
             tab,
             st: Stages::new(n, tab),
-            newton: NewtonMatrix::new(n, bandwidth, mask),
-        }
+            newton: NewtonMatrix::new(n, bandwidth, mask)?,
+        })
     }
 }
 

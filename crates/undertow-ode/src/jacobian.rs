@@ -41,39 +41,98 @@ pub(crate) struct NewtonMatrix {
     reduced: Option<Reduced>,
 }
 
-fn band_storage(n: usize, kl: usize, ku: usize) -> Storage {
+/// The most memory the Newton matrix (the Jacobian estimate and its LU factors) may take:
+/// 1 GiB, a dense system of 8192 states. Beyond it a dense LU (n^3 / 3 operations, a minute
+/// per factorization at this size) would make the implicit scheme useless long before the
+/// memory ran out, and an allocation that fails aborts the process instead of returning an
+/// error; a banded system of that size needs only a few MB.
+pub const MAX_NEWTON_MATRIX_BYTES: usize = 1 << 30;
+
+/// Bytes of the Jacobian and its LU factors: `2 n^2` values dense; `(kl + ku + 1) n` and
+/// `(2 kl + ku + 1) n` in band storage (the factors' fill-in from pivoting), `None` where that
+/// overflows `usize`.
+pub fn newton_matrix_bytes(n: usize, bandwidth: Option<(usize, usize)>) -> Option<usize> {
+    let values = match bandwidth {
+        None => n.checked_mul(n)?.checked_mul(2)?,
+        Some((kl, ku)) => {
+            let last = n.saturating_sub(1);
+            let (kl, ku) = (kl.min(last), ku.min(last));
+            (3 * kl + 2 * ku + 2).checked_mul(n)?
+        }
+    };
+    values.checked_mul(std::mem::size_of::<f64>())
+}
+
+/// Refuses a Newton matrix above [`MAX_NEWTON_MATRIX_BYTES`], with what it would need and
+/// what to do.
+fn check_size(n: usize, bandwidth: Option<(usize, usize)>) -> Result<(), String> {
+    let bytes = newton_matrix_bytes(n, bandwidth);
+    if bytes.is_some_and(|b| b <= MAX_NEWTON_MATRIX_BYTES) {
+        return Ok(());
+    }
+    let need = bytes.map_or_else(|| "more than usize::MAX bytes".to_string(), gigabytes);
+    let limit = gigabytes(MAX_NEWTON_MATRIX_BYTES);
+    Err(match bandwidth {
+        None => format!(
+            "the implicit scheme's dense Jacobian of {n} states would need {need} (the \
+             matrix and its LU factors), above the limit of {limit}: declare the Jacobian's \
+             band (OdeSystem::jacobian_bandwidth), or use an explicit scheme"
+        ),
+        Some((kl, ku)) => format!(
+            "the implicit scheme's band Jacobian of {n} states with band ({kl}, {ku}) would \
+             need {need} (the matrix and its LU factors), above the limit of {limit}: a band \
+             that wide is no band; check the declared one (OdeSystem::jacobian_bandwidth), or \
+             use an explicit scheme"
+        ),
+    })
+}
+
+fn gigabytes(bytes: usize) -> String {
+    format!("{:.2} GB", bytes as f64 / 1e9)
+}
+
+fn band_storage(n: usize, kl: usize, ku: usize) -> Result<Storage, String> {
+    check_size(n, Some((kl, ku)))?;
     let last = n.saturating_sub(1);
     let (kl, ku) = (kl.min(last), ku.min(last));
-    Storage::Band {
+    Ok(Storage::Band {
         jac: BandMatrix::zeros(n, kl, ku),
         lu: BandLu::new(n, kl, ku),
-    }
+    })
 }
 
 impl NewtonMatrix {
     /// Work space for dimension `n`; `bandwidth` as [`OdeSystem::jacobian_bandwidth`] (clamped
     /// to the matrix); `mask` as [`OdeSystem::kinematic_mask`]: with a band, a second-order
     /// structure is looked for in the Jacobian and, where found, the Newton systems are
-    /// reduced to the dynamic entries (see [`crate::second_order`]).
-    pub fn new(n: usize, bandwidth: Option<(usize, usize)>, mask: Option<&[bool]>) -> Self {
+    /// reduced to the dynamic entries (see [`crate::second_order`]). `Err` (the message) for a
+    /// matrix above [`MAX_NEWTON_MATRIX_BYTES`].
+    pub fn new(
+        n: usize,
+        bandwidth: Option<(usize, usize)>,
+        mask: Option<&[bool]>,
+    ) -> Result<Self, String> {
         let storage = match bandwidth {
-            Some((kl, ku)) => band_storage(n, kl, ku),
-            None => Storage::Dense {
-                jac: DenseMatrix::zeros(n),
-                lu: DenseLu::new(n),
-            },
+            Some((kl, ku)) => band_storage(n, kl, ku)?,
+            None => {
+                check_size(n, None)?;
+                Storage::Dense {
+                    jac: DenseMatrix::zeros(n),
+                    lu: DenseLu::new(n),
+                }
+            }
         };
         let reduced = match (&storage, mask) {
             (Storage::Band { .. }, Some(m)) if m.len() == n => Reduced::new(m),
             _ => None,
         };
-        Self {
+        Ok(Self {
             storage,
             ypert: vec![0.0; n],
             f1: vec![0.0; n],
             unchecked: true,
             reduced,
-        }
+        })
     }
 
     /// Whether the Newton systems are solved in the reduced (second-order) form.
@@ -229,7 +288,7 @@ impl NewtonMatrix {
             if (lower, upper) == (kl, ku) {
                 return Ok(());
             }
-            self.storage = band_storage(n, lower, upper);
+            self.storage = band_storage(n, lower, upper).map_err(|message| RhsError { message })?;
         }
     }
 
@@ -380,7 +439,7 @@ mod tests {
         };
         // The first estimate of a band also checks it: columns 3 w apart.
         for (bw, first, then) in [(Some((1, 1)), 9, 3), (Some((2, 3)), 18, 6), (None, 30, 30)] {
-            let mut m = NewtonMatrix::new(n, bw, None);
+            let mut m = NewtonMatrix::new(n, bw, None).unwrap();
             assert_eq!(evaluate_and_compare(&mut m, &mut sys), first, "{bw:?}");
             assert_eq!(evaluate_and_compare(&mut m, &mut sys), then, "{bw:?}");
             assert_eq!(m.band(), bw);
@@ -397,7 +456,7 @@ mod tests {
             far: None,
             calls: 0,
         };
-        let mut m = NewtonMatrix::new(n, Some((0, 0)), None);
+        let mut m = NewtonMatrix::new(n, Some((0, 0)), None).unwrap();
         assert_eq!(evaluate_and_compare(&mut m, &mut sys), 3 + 9);
         assert_eq!(m.band(), Some((1, 1)));
         assert_eq!(evaluate_and_compare(&mut m, &mut sys), 3);
@@ -408,12 +467,12 @@ mod tests {
             far: Some(3),
             calls: 0,
         };
-        let mut m = NewtonMatrix::new(n, Some((1, 1)), None);
+        let mut m = NewtonMatrix::new(n, Some((1, 1)), None).unwrap();
         assert_eq!(evaluate_and_compare(&mut m, &mut sys), 9 + 15);
         assert_eq!(m.band(), Some((3, 1)));
         assert_eq!(evaluate_and_compare(&mut m, &mut sys), 5);
         // A declared band wider than the true one is kept (only more evaluations).
-        let mut m = NewtonMatrix::new(n, Some((4, 2)), None);
+        let mut m = NewtonMatrix::new(n, Some((4, 2)), None).unwrap();
         assert_eq!(evaluate_and_compare(&mut m, &mut sys), 21);
         assert_eq!(m.band(), Some((4, 2)));
     }
@@ -462,14 +521,16 @@ mod tests {
         let mut f0 = [0.0; 8];
         let mut stats = Stats::default();
         Springs.rhs(0.0, &y, &mut f0).unwrap();
-        let mut m = NewtonMatrix::new(8, Some((3, 1)), Some(&mask));
+        let mut m = NewtonMatrix::new(8, Some((3, 1)), Some(&mask)).unwrap();
         m.evaluate(&mut Springs, 0.0, &y, &f0, &mut stats).unwrap();
         assert!(m.is_reduced());
         // Without a mask, or dense, no reduction.
-        let mut m = NewtonMatrix::new(8, Some((3, 1)), None);
+        let mut m = NewtonMatrix::new(8, Some((3, 1)), None).unwrap();
         m.evaluate(&mut Springs, 0.0, &y, &f0, &mut stats).unwrap();
         assert!(!m.is_reduced());
-        assert!(!NewtonMatrix::new(8, None, Some(&mask)).is_reduced());
+        assert!(!NewtonMatrix::new(8, None, Some(&mask))
+            .unwrap()
+            .is_reduced());
         // A mask that calls entries kinematic whose derivative is not a velocity: dropped at
         // the first Jacobian.
         let mut sys = Tri {
@@ -479,7 +540,7 @@ mod tests {
         };
         let mut f0 = vec![0.0; 8];
         sys.rhs(0.0, &y, &mut f0).unwrap();
-        let mut m = NewtonMatrix::new(8, Some((1, 1)), Some(&mask));
+        let mut m = NewtonMatrix::new(8, Some((1, 1)), Some(&mask)).unwrap();
         assert!(m.is_reduced());
         m.evaluate(&mut sys, 0.0, &y, &f0, &mut stats).unwrap();
         assert!(!m.is_reduced());

@@ -50,7 +50,10 @@
 //!   forward differences at the start of a step: banded if [`OdeSystem::jacobian_bandwidth`]
 //!   gives `(lower, upper)`, with columns `j, j+w, j+2w, …` (`w = lower + upper + 1`) perturbed
 //!   together, so it costs `w` RHS evaluations (plus one at the base point when the FSAL
-//!   derivative cannot serve); dense (`dim` evaluations) otherwise. **The declared band is
+//!   derivative cannot serve); dense (`dim` evaluations) otherwise. A Newton matrix (the
+//!   Jacobian and its LU factors) above 1 GiB, 8192 dense states, is refused with an
+//!   [`FailureReason::InvalidSettings`] naming the size and the memory it would need, rather
+//!   than allocated (an allocation that fails aborts the process). **The declared band is
 //!   checked** by the first Jacobian of a run (columns `3w` apart, `min(3w, dim)` evaluations):
 //!   entries up to `w` outside it widen it (once, with a re-allocation), since a band that
 //!   misses entries does not give a wrong solution but ruins Newton's convergence (a tether
@@ -125,6 +128,7 @@ pub mod implicit {
         FAC_MAX, FAC_MIN, JACOBIAN_REUSE_RATE, KEEP_STEP_BELOW, NEWTON_FAILURE_SHRINK,
         NEWTON_KAPPA, NEWTON_MAX_ITERS, SAFETY,
     };
+    pub use crate::jacobian::{newton_matrix_bytes, MAX_NEWTON_MATRIX_BYTES};
 }
 
 use norm::first_non_finite;
@@ -207,7 +211,8 @@ pub fn esdirk_fixed<S: OdeSystem + ?Sized, O: Observer + ?Sized>(
         sys.jacobian_bandwidth(),
         sys.kinematic_mask(),
         ImplicitScheme::Esdirk32,
-    );
+    )
+    .map_err(|s| invalid(span.t0, s))?;
     fixed_step::run(&mut scheme, h, sys, span, y, obs)
 }
 

@@ -424,3 +424,74 @@ fn observer_stop_ends_the_run_early_with_ok() {
     assert_eq!(s.accepted, 0);
     assert_eq!(y, [1.0, 0.0]);
 }
+
+/// `n` decoupled decays y_i' = -y_i, with or without a declared (diagonal) band; counts its
+/// RHS calls.
+struct ManyStates {
+    n: usize,
+    band: Option<(usize, usize)>,
+    calls: u64,
+}
+
+impl OdeSystem for ManyStates {
+    fn dim(&self) -> usize {
+        self.n
+    }
+    fn rhs(&mut self, _t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), RhsError> {
+        self.calls += 1;
+        for (d, y) in dydt.iter_mut().zip(y) {
+            *d = -y;
+        }
+        Ok(())
+    }
+    fn jacobian_bandwidth(&self) -> Option<(usize, usize)> {
+        self.band
+    }
+}
+
+#[test]
+fn implicit_scheme_refuses_a_dense_jacobian_above_its_memory_limit_before_allocating_it() {
+    use undertow_ode::implicit::{newton_matrix_bytes, MAX_NEWTON_MATRIX_BYTES};
+    // The limit is 1 GiB: the matrix and its factors of 8192 dense states, not one more.
+    assert_eq!(MAX_NEWTON_MATRIX_BYTES, 1 << 30);
+    assert_eq!(newton_matrix_bytes(8192, None), Some(1 << 30));
+    assert!(newton_matrix_bytes(8193, None).unwrap() > MAX_NEWTON_MATRIX_BYTES);
+    // A tether of 10 000 elements, band (11, 5): 17 + 28 values per state, 21.6 MB.
+    assert_eq!(
+        newton_matrix_bytes(60_000, Some((11, 5))),
+        Some(45 * 60_000 * 8)
+    );
+    assert_eq!(newton_matrix_bytes(usize::MAX / 2, None), None);
+
+    let m = Method::Implicit(ImplicitSettings::new(1e-3, 1e-6));
+    let mut sys = ManyStates {
+        n: 60_000,
+        band: None,
+        calls: 0,
+    };
+    let mut y = vec![1.0; sys.n];
+    let f = integrate(&mut sys, &m, &span(0.0, 1.0), &mut y, &mut Quiet).unwrap_err();
+    let FailureReason::InvalidSettings(msg) = &f.reason else {
+        panic!("{:?}", f.reason)
+    };
+    // 2 x 60 000^2 values of 8 bytes.
+    assert_eq!(
+        msg,
+        "the implicit scheme's dense Jacobian of 60000 states would need 57.60 GB (the matrix \
+         and its LU factors), above the limit of 1.07 GB: declare the Jacobian's band \
+         (OdeSystem::jacobian_bandwidth), or use an explicit scheme"
+    );
+    assert_eq!((f.t, f.stats.rhs_evals, sys.calls), (0.0, 0, 0));
+    // The fixed-step ESDIRK refuses it the same way.
+    let f =
+        undertow_ode::esdirk_fixed(&mut sys, 0.1, &span(0.0, 1.0), &mut y, &mut Quiet).unwrap_err();
+    assert!(matches!(f.reason, FailureReason::InvalidSettings(_)));
+    // A band as wide as the matrix is refused too; a true band of the same size runs.
+    sys.band = Some((59_999, 59_999));
+    let f = integrate(&mut sys, &m, &span(0.0, 1.0), &mut y, &mut Quiet).unwrap_err();
+    assert!(matches!(f.reason, FailureReason::InvalidSettings(_)));
+    sys.band = Some((0, 0));
+    let s = integrate(&mut sys, &m, &span(0.0, 1.0), &mut y, &mut Quiet).unwrap();
+    assert!((y[0] - (-1f64).exp()).abs() < 1e-2, "y = {}", y[0]);
+    assert!(s.accepted > 0);
+}
