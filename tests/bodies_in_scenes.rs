@@ -1,7 +1,7 @@
 //! Rigid bodies in scenes: tethers ending on bodies, the two-link complex, every scene file.
 mod common;
 
-use common::{load, max_abs, run};
+use common::{load, max_abs, run, Outcome};
 
 /// Loads a scene file with its duration cut to `duration` [s].
 fn load_for(file: &str, duration: f64) -> undertow::scene::Simulation {
@@ -82,4 +82,49 @@ fn vessel_cage_rov_complex_runs_with_bounded_length_errors() {
     // the lift umbilical's end springs (k = 1e6 N) stretch by T l / k under the cage's ~4 kN
     assert!(lift < 2e-3, "lift length error {lift}");
     assert!(excursion < 5e-4, "excursion length error {excursion}");
+}
+
+/// Largest value of a column over the rows with t > `after`.
+fn max_after(out: &Outcome, col: &str, after: f64) -> f64 {
+    let t = out.rows.col("t");
+    let v = out.rows.col(col);
+    t.iter()
+        .zip(&v)
+        .filter(|(t, _)| **t > after)
+        .fold(0.0f64, |a, (_, v)| a.max(v.abs()))
+}
+
+/// Vessel -> cage -> ROV with constraint ends on both tethers: the lift's lower end link and
+/// the excursion's upper one meet at the cage. Each tether's solve includes the cage's response
+/// to its own end force; the graph solves the two ends together through the cage's mass, so
+/// that every link keeps its length as a single constraint-ended tether on a body does.
+#[test]
+fn constraint_ended_tethers_at_one_body_are_solved_together_through_it() {
+    let sim = load("vessel_cage_rov_constraint.ron");
+    assert!(sim.graph.has_body_coupling());
+    let on = run(sim);
+    let mut sim = load("vessel_cage_rov_constraint.ron");
+    sim.graph.set_body_coupling(false);
+    let off = run(sim);
+    // after the start (the straight lift is 1.5e-3 short of its length at t = 0)
+    let link = |o: &Outcome, t: &str| max_after(o, &format!("{t}.max_link_error"), 2.0);
+    let (lift_on, exc_on) = (link(&on, "lift"), link(&on, "excursion"));
+    let (lift_off, exc_off) = (link(&off, "lift"), link(&off, "excursion"));
+    let cage_dz = on
+        .rows
+        .col("cage.z")
+        .iter()
+        .zip(off.rows.col("cage.z"))
+        .fold(0.0f64, |a, (x, y)| a.max((x - y).abs()));
+    eprintln!(
+        "vessel-cage-rov, constraint ends, t > 2 s: largest link error lift {lift_on:.2e} / \
+         excursion {exc_on:.2e} coupled through the cage, {lift_off:.2e} / {exc_off:.2e} \
+         uncoupled; cage depth differs by {cage_dz:.3e} m; {} / {} RHS evaluations",
+        on.stats.rhs_evals, off.stats.rhs_evals
+    );
+    // what is left coupled is the integration error at rtol 1e-4 (a single constraint-ended
+    // tether on a body: below 1e-6); uncoupled, the excursion's end link at the cage drifts
+    // by the cage's response to the lift's force, which its solve does not see
+    assert!(lift_on < 5e-6 && exc_on < 5e-6, "{lift_on} {exc_on}");
+    assert!(exc_off > 100.0 * exc_on, "{exc_off} against {exc_on}");
 }

@@ -93,6 +93,16 @@ fn right_hand_side_allocates_nothing_after_set_up() {
             "Exact/Spring + winch, elements coiled",
             20.0,
         ),
+        (
+            "paper_5_2_constraint.ron",
+            "Exact/Constraint + winch, drum link regulated",
+            20.0,
+        ),
+        (
+            "vessel_cage_rov_constraint.ron",
+            "bodies, two constraint-ended tethers coupled through the cage",
+            5.0,
+        ),
     ];
     // the counter counts (otherwise this test could not fail)
     let before = allocations();

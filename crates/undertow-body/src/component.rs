@@ -129,6 +129,9 @@ pub struct Body {
     ports: Vec<BodyPort>,
     env: Option<Env>,
     yaw_ref: f64,
+    /// body-to-world rotation and medium at the last publish, for the ports' cross inverse masses
+    r_wb_last: Matrix3<f64>,
+    in_water_last: bool,
 }
 
 /// Wave-frequency displacement of the body, world frame: translation, its rates, and the small
@@ -261,6 +264,8 @@ impl Body {
             ports: Vec::new(),
             env: None,
             yaw_ref,
+            r_wb_last: Matrix3::identity(),
+            in_water_last: true,
         })
     }
 
@@ -300,26 +305,39 @@ impl Body {
     /// Attaches port `id` at `offset_b` [m], body FLU, from the body origin. Its effective
     /// inverse mass `J M⁻¹ Jᵀ` (J the 3×6 map from ν to the point's velocity) is computed here.
     pub fn add_port(&mut self, offset_b: Vector3<f64>, id: PortId) {
-        let k = |in_water: bool| {
-            self.model
-                .inverse_mass_matrix(in_water)
-                .map_or(Matrix3::zeros(), |m_inv| {
-                    let m_inv_flu = matrix6_swap(m_inv);
-                    let mut j = SMatrix::<f64, 3, 6>::zeros();
-                    j.fixed_view_mut::<3, 3>(0, 0)
-                        .copy_from(&Matrix3::identity());
-                    j.fixed_view_mut::<3, 3>(0, 3)
-                        .copy_from(&(-skew(&offset_b)));
-                    j * m_inv_flu * j.transpose()
-                })
-        };
-        let (k_water, k_vacuum) = (k(true), k(false));
+        let (k_water, k_vacuum) = (
+            self.point_inverse_mass(true, &offset_b, &offset_b),
+            self.point_inverse_mass(false, &offset_b, &offset_b),
+        );
         self.ports.push(BodyPort {
             offset_b,
             id,
             k_water,
             k_vacuum,
         });
+    }
+
+    /// `J_p M⁻¹ J_qᵀ` in body FLU axes: the acceleration of the point at `p_b` per unit force at
+    /// the point at `q_b` (offsets from the body origin, m); zero for a body that has no
+    /// inverse mass in this medium.
+    fn point_inverse_mass(
+        &self,
+        in_water: bool,
+        p_b: &Vector3<f64>,
+        q_b: &Vector3<f64>,
+    ) -> Matrix3<f64> {
+        let j = |r: &Vector3<f64>| {
+            let mut j = SMatrix::<f64, 3, 6>::zeros();
+            j.fixed_view_mut::<3, 3>(0, 0)
+                .copy_from(&Matrix3::identity());
+            j.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-skew(r)));
+            j
+        };
+        self.model
+            .inverse_mass_matrix(in_water)
+            .map_or(Matrix3::zeros(), |m_inv| {
+                j(p_b) * matrix6_swap(m_inv) * j(q_b).transpose()
+            })
     }
 
     /// The current command of thruster `i` at time `t`.
@@ -457,6 +475,17 @@ impl Component for Body {
         &self.name
     }
 
+    fn ports(&self) -> Vec<PortId> {
+        self.ports.iter().map(|p| p.id).collect()
+    }
+
+    fn cross_inverse_mass(&self, p: PortId, q: PortId) -> Option<Matrix3<f64>> {
+        let find = |id: PortId| self.ports.iter().find(|b| b.id == id);
+        let (bp, bq) = (find(p)?, find(q)?);
+        let k = self.point_inverse_mass(self.in_water_last, &bp.offset_b, &bq.offset_b);
+        Some(self.r_wb_last * k * self.r_wb_last.transpose())
+    }
+
     fn role(&self) -> Role {
         Role::Node
     }
@@ -521,6 +550,7 @@ impl Component for Body {
             return;
         };
         let r_wb = rotation_matrix(&q);
+        self.r_wb_last = r_wb;
         let p_w = Vector3::new(y[0], y[1], y[2]);
         let v_b = Vector3::new(y[NU], y[NU + 1], y[NU + 2]);
         let w_b = Vector3::new(y[NU + 3], y[NU + 4], y[NU + 5]);
@@ -529,6 +559,7 @@ impl Component for Body {
             .as_ref()
             .and_then(|env| self.nu_dot_b(env, y, &r_wb, None).ok());
         let in_water = self.env.as_ref().is_none_or(|e| e.water.is_some());
+        self.in_water_last = in_water;
         let wave = self.wave_offset(t, y, &r_wb);
         for port in &self.ports {
             let r = port.offset_b;

@@ -133,6 +133,26 @@ pub trait Component: Send {
         Vec::new()
     }
 
+    /// The ports this component owns (a node) or attaches to (an edge). Set-up only.
+    fn ports(&self) -> Vec<PortId> {
+        Vec::new()
+    }
+
+    /// Whether the force this edge puts on `port` depends on the acceleration published for
+    /// that port (a regulated end link does; a spring does not). The graph then solves the
+    /// coupling of such ports through the body they share. Set-up only.
+    fn force_depends_on_acceleration(&self, _port: PortId) -> bool {
+        false
+    }
+
+    /// For a node owning both ports: the world-frame 3x3 map [m/(N s^2)] from a force [N] at
+    /// port `q` to the acceleration it gives port `p` (`p == q`: the port's own
+    /// [`PortKinematics::inv_mass_w`]), as of the last [`Component::publish`]; `None` when this
+    /// component does not own both. Must not allocate.
+    fn cross_inverse_mass(&self, _p: PortId, _q: PortId) -> Option<Matrix3<f64>> {
+        None
+    }
+
     /// Stage 1 (nodes): writes the kinematics of this node's ports at time `t` [s] from `y`.
     fn publish(&mut self, _t: f64, _y: &[f64], _ports: &mut Ports) {}
 

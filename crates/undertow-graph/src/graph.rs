@@ -1,6 +1,8 @@
 //! The frozen scene: one state vector, the coupled right-hand side.
 
 use nalgebra::Vector3;
+
+use crate::coupling::Coupling;
 use undertow_core::{Component, Env, Ports, Role};
 use undertow_ode::{OdeSystem, RhsError};
 
@@ -23,6 +25,10 @@ pub struct Graph {
     col_offsets: Vec<usize>,
     /// derivative buffer for evaluations made only to read outputs
     scratch: Vec<f64>,
+    /// ports sharing a body where a force depends on the port's acceleration (none: the
+    /// scene pays nothing for it)
+    coupling: Option<Coupling>,
+    coupling_on: bool,
 }
 
 impl Graph {
@@ -49,7 +55,10 @@ impl Graph {
         let edges = (0..components.len())
             .filter(|&i| components[i].role() == Role::Edge)
             .collect();
+        let coupling = Coupling::find(&components, n_ports, dim);
         Self {
+            coupling,
+            coupling_on: true,
             env,
             components,
             offsets,
@@ -62,6 +71,19 @@ impl Graph {
             col_offsets,
             scratch: vec![0.0; dim],
         }
+    }
+
+    /// Whether the scene has ports that share a body and whose forces depend on the port's
+    /// acceleration (several tethers with constraint ends at one body), solved together.
+    pub fn has_body_coupling(&self) -> bool {
+        self.coupling.is_some()
+    }
+
+    /// Turns the coupling of such ports through their body off (`false`: each tether's solve
+    /// sees the body's response to its own force only) or on again (the default). For
+    /// measuring what the coupling changes and costs.
+    pub fn set_body_coupling(&mut self, on: bool) {
+        self.coupling_on = on;
     }
 
     /// The environment.
@@ -172,6 +194,80 @@ impl Graph {
     }
 }
 
+impl Graph {
+    /// Evaluates component `i` into `out` (its block of a derivative vector).
+    fn eval(&mut self, i: usize, t: f64, y: &[f64], out: &mut [f64]) -> Result<(), RhsError> {
+        let r = self.block(i);
+        self.components[i].derivative(t, &self.env, &y[r.clone()], &mut self.ports, &mut out[r])
+    }
+
+    /// The right-hand side with the coupling of `cp` (crate::coupling): the other edges, the
+    /// coupled edges at the published accelerations, a probe per axis of each of their
+    /// acceleration-dependent ends, the coupled system, the coupled edges once more with the
+    /// body's response to the other ends' forces published, then the nodes.
+    fn coupled_rhs(
+        &mut self,
+        cp: &mut Coupling,
+        t: f64,
+        y: &[f64],
+        dydt: &mut [f64],
+    ) -> Result<(), RhsError> {
+        for k in 0..self.edges.len() {
+            let i = self.edges[k];
+            if !cp.edges.contains(&i) {
+                self.eval(i, t, y, dydt)?;
+            }
+        }
+        cp.before.copy_from_slice(&self.ports.force_w);
+        cp.update_masses(&self.components);
+        for k in 0..cp.edges.len() {
+            self.eval(cp.edges[k], t, y, dydt)?;
+        }
+        cp.record_base(&self.ports.force_w);
+        let h = cp.probe_size();
+        let mut scratch = std::mem::take(&mut cp.scratch);
+        for k in 0..cp.edges.len() {
+            let e = cp.edges[k];
+            for end in 0..cp.len() {
+                let Some(port) = cp.probe(e, end) else {
+                    continue;
+                };
+                let p = port.0 as usize;
+                for j in 0..3 {
+                    self.ports.force_w.copy_from_slice(&cp.before);
+                    let saved = self.ports.kinematics[p].a_w;
+                    self.ports.kinematics[p].a_w[j] += h;
+                    let r = self.eval(e, t, y, &mut scratch);
+                    self.ports.kinematics[p].a_w = saved;
+                    if let Err(err) = r {
+                        cp.scratch = scratch;
+                        return Err(err);
+                    }
+                    cp.record_probe(e, end, j, &self.ports.force_w);
+                }
+            }
+        }
+        cp.scratch = scratch;
+        cp.solve().ok_or_else(|| RhsError {
+            message: format!(
+                "t = {t} s: the coupling of the tether ends through their bodies is singular"
+            ),
+        })?;
+        self.ports.force_w.copy_from_slice(&cp.before);
+        for (port, da) in cp.accelerations() {
+            self.ports.kinematics[port.0 as usize].a_w += da;
+        }
+        for k in 0..cp.edges.len() {
+            self.eval(cp.edges[k], t, y, dydt)?;
+        }
+        for k in 0..self.nodes.len() {
+            let i = self.nodes[k];
+            self.eval(i, t, y, dydt)?;
+        }
+        Ok(())
+    }
+}
+
 impl OdeSystem for Graph {
     fn dim(&self) -> usize {
         self.dim
@@ -180,6 +276,13 @@ impl OdeSystem for Graph {
     fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), RhsError> {
         self.publish(t, y);
         self.ports.clear_loads();
+        if self.coupling_on {
+            if let Some(mut cp) = self.coupling.take() {
+                let r = self.coupled_rhs(&mut cp, t, y, dydt);
+                self.coupling = Some(cp);
+                return r;
+            }
+        }
         for &i in &self.edges {
             let r = self.offsets[i]..self.offsets[i] + self.components[i].state_len();
             self.components[i].derivative(

@@ -8,6 +8,7 @@
 #![warn(missing_docs)]
 
 mod builder;
+mod coupling;
 mod graph;
 pub mod point;
 mod run;

@@ -87,6 +87,9 @@ impl Component for Point {
     }
     fn initial_state(&self, _y: &mut [f64]) {}
     fn kinematic_mask(&self, _mask: &mut [bool]) {}
+    fn ports(&self) -> Vec<PortId> {
+        vec![self.port]
+    }
     fn breakpoints(&self) -> Vec<f64> {
         match &self.motion {
             Motion::Fixed(_) => Vec::new(),

@@ -1405,6 +1405,21 @@ impl Component for Tether {
         )
     }
 
+    fn ports(&self) -> Vec<PortId> {
+        std::iter::once(self.params.from).chain(self.to).collect()
+    }
+
+    fn force_depends_on_acceleration(&self, port: PortId) -> bool {
+        // a regulated end link's tension follows from the acceleration its port is given
+        matches!(
+            self.params.model,
+            InternalModel::Aceam {
+                ends: Ends::Constraint,
+                ..
+            }
+        ) && self.ports().contains(&port)
+    }
+
     fn jacobian_bandwidth(&self) -> Option<(usize, usize)> {
         // LMS couples each element to its neighbours only. In the interleaved layout the
         // acceleration rows of element i (6i + 3 .. 6i + 5) reach the position of i - 1 (from

@@ -1,0 +1,284 @@
+//! Ports that share a body, where the force of at least one depends on the acceleration the
+//! port is given (a tether's regulated end link): each edge's solve sees the body's response
+//! to its own force only (the port's inverse mass), so the coupling through the body is solved
+//! here, exactly for forces affine in the port accelerations (docs/model.md, "Several tethers
+//! at one body").
+//!
+//! With end c at port p_c, the acceleration the edge of c must be given is
+//! a_c = a0_c + W_cc f_c + sum_{d != c, same body} W_cd f_d. The edge's own solve handles
+//! W_cc f_c; the rest, da_c, is published. Each edge's forces are affine in the da of its ends:
+//! f = f0 + S da, S found by probing (three evaluations per acceleration-dependent end), and
+//! da = M f with M the cross inverse masses. So (I - S M) f = f0, a dense system of three rows
+//! per end, solved, and the coupled edges are evaluated once more with their da published.
+
+use nalgebra::{Matrix3, Vector3};
+use undertow_core::{Component, PortId};
+
+/// The size of the probe [m/s^2]: small, so that a rope's active set stays put, large
+/// against the rounding of forces of some kN.
+const PROBE: f64 = 1e-3;
+
+/// One end of an edge at a coupled body's port.
+struct End {
+    port: PortId,
+    /// component index of the body owning the port
+    body: usize,
+    /// component index of the edge attached at the port
+    edge: usize,
+    /// the edge's force there depends on the port's acceleration
+    responsive: bool,
+}
+
+/// The coupling of one scene, with its buffers (allocated once).
+pub(crate) struct Coupling {
+    ends: Vec<End>,
+    /// edges with at least one acceleration-dependent end here
+    pub(crate) edges: Vec<usize>,
+    /// forces [N] at the ends: with no da (f0), then the solution
+    f0: Vec<Vector3<f64>>,
+    f: Vec<Vector3<f64>>,
+    /// the port loads before the coupled edges are evaluated, per port
+    pub(crate) before: Vec<Vector3<f64>>,
+    /// S (force at end q per da at end r) and M (acceleration at r per force at q), row-major
+    /// blocks of ends x ends
+    s: Vec<Matrix3<f64>>,
+    w: Vec<Matrix3<f64>>,
+    /// the dense system (3 ends)^2 and its right-hand side / solution
+    a: Vec<f64>,
+    x: Vec<f64>,
+    /// derivative buffer for the probes (the scene's dimension)
+    pub(crate) scratch: Vec<f64>,
+}
+
+impl Coupling {
+    /// The coupling of `components`, or `None` when no body has two or more edge ends of
+    /// which one is acceleration-dependent (the scene then pays nothing).
+    pub(crate) fn find(
+        components: &[Box<dyn Component>],
+        n_ports: usize,
+        dim: usize,
+    ) -> Option<Self> {
+        let mut edges_at = vec![Vec::new(); n_ports];
+        for (i, c) in components.iter().enumerate() {
+            if c.role() == undertow_core::Role::Edge {
+                for p in c.ports() {
+                    edges_at[p.0 as usize].push(i);
+                }
+            }
+        }
+        let mut ends = Vec::new();
+        for (b, c) in components.iter().enumerate() {
+            if c.role() != undertow_core::Role::Node {
+                continue;
+            }
+            // a body's ports with exactly one edge each (what the scene builder makes: a port
+            // per mount); a port shared by two edges would need a different acceleration for
+            // each, and is left uncoupled
+            let mine: Vec<End> = c
+                .ports()
+                .into_iter()
+                .filter(|p| c.cross_inverse_mass(*p, *p).is_some())
+                .filter(|p| edges_at[p.0 as usize].len() == 1)
+                .map(|p| {
+                    let edge = edges_at[p.0 as usize][0];
+                    End {
+                        port: p,
+                        body: b,
+                        edge,
+                        responsive: components[edge].force_depends_on_acceleration(p),
+                    }
+                })
+                .collect();
+            if mine.len() >= 2 && mine.iter().any(|e| e.responsive) {
+                ends.extend(mine);
+            }
+        }
+        if ends.is_empty() {
+            return None;
+        }
+        let mut edges: Vec<usize> = ends
+            .iter()
+            .filter(|e| e.responsive)
+            .map(|e| e.edge)
+            .collect();
+        edges.sort_unstable();
+        edges.dedup();
+        let n = ends.len();
+        Some(Self {
+            ends,
+            edges,
+            f0: vec![Vector3::zeros(); n],
+            f: vec![Vector3::zeros(); n],
+            before: vec![Vector3::zeros(); n_ports],
+            s: vec![Matrix3::zeros(); n * n],
+            w: vec![Matrix3::zeros(); n * n],
+            a: vec![0.0; 9 * n * n],
+            x: vec![0.0; 3 * n],
+            scratch: vec![0.0; dim],
+        })
+    }
+
+    /// The cross inverse masses of the ends on one body, after publishing.
+    pub(crate) fn update_masses(&mut self, components: &[Box<dyn Component>]) {
+        let n = self.ends.len();
+        for r in 0..n {
+            for q in 0..n {
+                let (er, eq) = (&self.ends[r], &self.ends[q]);
+                self.w[r * n + q] = if r != q && er.body == eq.body {
+                    components[er.body]
+                        .cross_inverse_mass(er.port, eq.port)
+                        .unwrap_or_else(Matrix3::zeros)
+                } else {
+                    Matrix3::zeros()
+                };
+            }
+        }
+    }
+
+    /// Records the forces at the ends with no da: the port loads less those before.
+    pub(crate) fn record_base(&mut self, force_w: &[Vector3<f64>]) {
+        for (k, e) in self.ends.iter().enumerate() {
+            let p = e.port.0 as usize;
+            self.f0[k] = force_w[p] - self.before[p];
+        }
+        self.s.fill(Matrix3::zeros());
+    }
+
+    /// Number of ends.
+    pub(crate) fn len(&self) -> usize {
+        self.ends.len()
+    }
+
+    /// The port of end `k` if it is an acceleration-dependent end of `edge`.
+    pub(crate) fn probe(&self, edge: usize, k: usize) -> Option<PortId> {
+        let e = &self.ends[k];
+        (e.edge == edge && e.responsive).then_some(e.port)
+    }
+
+    /// The probe size [m/s^2].
+    pub(crate) fn probe_size(&self) -> f64 {
+        PROBE
+    }
+
+    /// Column `j` of S for the ends of `edge` against end `r`, from the port loads after a probe
+    /// of `PROBE` along axis j at r.
+    pub(crate) fn record_probe(
+        &mut self,
+        edge: usize,
+        r: usize,
+        j: usize,
+        force_w: &[Vector3<f64>],
+    ) {
+        let n = self.ends.len();
+        for q in 0..n {
+            if self.ends[q].edge != edge {
+                continue;
+            }
+            let p = self.ends[q].port.0 as usize;
+            let df = (force_w[p] - self.before[p] - self.f0[q]) / PROBE;
+            self.s[q * n + r].set_column(j, &df);
+        }
+    }
+
+    /// Solves (I - S M) f = f0 for the forces at the ends. `None` when the system is
+    /// singular.
+    pub(crate) fn solve(&mut self) -> Option<()> {
+        let n = self.ends.len();
+        let m = 3 * n;
+        // A = I - S M, block (q, q') = -sum_r S[q][r] M[r][q']
+        for q in 0..n {
+            for qq in 0..n {
+                let mut blk = Matrix3::zeros();
+                for r in 0..n {
+                    let s = &self.s[q * n + r];
+                    if *s != Matrix3::zeros() {
+                        blk -= s * self.w[r * n + qq];
+                    }
+                }
+                if q == qq {
+                    blk += Matrix3::identity();
+                }
+                for i in 0..3 {
+                    for j in 0..3 {
+                        self.a[(3 * q + i) * m + 3 * qq + j] = blk[(i, j)];
+                    }
+                }
+            }
+            for i in 0..3 {
+                self.x[3 * q + i] = self.f0[q][i];
+            }
+        }
+        gauss(&mut self.a, &mut self.x, m)?;
+        for q in 0..n {
+            self.f[q] = Vector3::new(self.x[3 * q], self.x[3 * q + 1], self.x[3 * q + 2]);
+        }
+        Some(())
+    }
+
+    /// The da [m/s^2] to publish at each acceleration-dependent end's port, from the solved
+    /// forces: (port, da).
+    pub(crate) fn accelerations(&self) -> impl Iterator<Item = (PortId, Vector3<f64>)> + '_ {
+        let n = self.ends.len();
+        (0..n).filter(|&r| self.ends[r].responsive).map(move |r| {
+            let mut da = Vector3::zeros();
+            for q in 0..n {
+                da += self.w[r * n + q] * self.f[q];
+            }
+            (self.ends[r].port, da)
+        })
+    }
+}
+
+/// Solves the dense m x m system `a x = b` in place (b in `x`) by Gaussian elimination with
+/// partial pivoting; `None` if a pivot vanishes.
+fn gauss(a: &mut [f64], x: &mut [f64], m: usize) -> Option<()> {
+    for col in 0..m {
+        let piv =
+            (col..m).max_by(|&i, &j| a[i * m + col].abs().total_cmp(&a[j * m + col].abs()))?;
+        if a[piv * m + col] == 0.0 || !a[piv * m + col].is_finite() {
+            return None;
+        }
+        if piv != col {
+            for j in 0..m {
+                a.swap(piv * m + j, col * m + j);
+            }
+            x.swap(piv, col);
+        }
+        let inv = 1.0 / a[col * m + col];
+        for i in col + 1..m {
+            let f = a[i * m + col] * inv;
+            if f != 0.0 {
+                for j in col..m {
+                    a[i * m + j] -= f * a[col * m + j];
+                }
+                x[i] -= f * x[col];
+            }
+        }
+    }
+    for i in (0..m).rev() {
+        let mut v = x[i];
+        for j in i + 1..m {
+            v -= a[i * m + j] * x[j];
+        }
+        x[i] = v / a[i * m + i];
+    }
+    Some(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gauss_solves_a_system_that_needs_pivoting() {
+        // [[0, 2, 1], [1, 1, 0], [3, 0, 1]] x = [5, 3, 6] -> x = (1.4, 1.6, 1.8)
+        let mut a = vec![0.0, 2.0, 1.0, 1.0, 1.0, 0.0, 3.0, 0.0, 1.0];
+        let mut x = vec![5.0, 3.0, 6.0];
+        gauss(&mut a, &mut x, 3).unwrap();
+        for (got, want) in x.iter().zip([1.4, 1.6, 1.8]) {
+            assert!((got - want).abs() < 1e-12, "{x:?}");
+        }
+        let mut singular = vec![1.0, 2.0, 2.0, 4.0];
+        assert!(gauss(&mut singular, &mut [1.0, 2.0], 2).is_none());
+    }
+}
