@@ -91,3 +91,30 @@ fn port_position_and_velocity_follow_the_body() {
         ports.kinematics[1].v_w
     );
 }
+
+/// A force at port 1 accelerates port 0 by W_01 f: the body's cross inverse mass, checked
+/// against the body's own dynamics; W_00 is the port's published inverse mass, and
+/// W_01 = W_10^T (reciprocity of the symmetric mass matrix).
+#[test]
+fn a_force_at_one_port_accelerates_another_by_the_cross_inverse_mass() {
+    let (mut b, env) = rov();
+    let mut y = vec![0.0; b.state_len()];
+    b.initial_state(&mut y);
+    let mut ports = Ports::new(2);
+    b.publish(0.5, &y, &mut ports);
+    let (p0, p1) = (PortId(0), PortId(1));
+    let w01 = b.cross_inverse_mass(p0, p1).unwrap();
+    let w10 = b.cross_inverse_mass(p1, p0).unwrap();
+    let w00 = b.cross_inverse_mass(p0, p0).unwrap();
+    assert!((w00 - ports.kinematics[0].inv_mass_w).norm() < 1e-15);
+    assert!((w01 - w10.transpose()).norm() < 1e-12 * w01.norm());
+    let f = Vector3::new(-30.0, 45.0, 20.0);
+    ports.force_w[1] = f;
+    let mut dydt = vec![0.0; y.len()];
+    b.derivative(0.5, &env, &y, &mut ports, &mut dydt).unwrap();
+    let a0 = point_acceleration(&y, &dydt, &Vector3::new(0.25, 0.1, -0.15));
+    let predicted = ports.kinematics[0].a_w + w01 * f;
+    println!("port 0 acceleration {a0:?} vs a_w + W_01 f {predicted:?}");
+    assert!((a0 - predicted).norm() < 1e-10 * a0.norm().max(1.0));
+    assert!(b.cross_inverse_mass(p0, PortId(7)).is_none());
+}
