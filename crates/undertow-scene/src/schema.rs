@@ -29,7 +29,7 @@ pub struct SceneFile {
     pub output: Output,
     /// Named points (fixed or kinematically driven) that tethers mount on.
     pub points: Vec<Point>,
-    /// Rigid bodies. Not supported by this loader yet: a non-empty list is rejected.
+    /// Rigid bodies (vessels, cages, ROVs: docs/bodies.md) that tethers mount on.
     #[serde(default)]
     pub bodies: Vec<BodySpec>,
     /// Tethers, each between two mounts (or hanging free from one).

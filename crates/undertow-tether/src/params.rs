@@ -115,7 +115,7 @@ pub struct TetherParams {
     pub initial_positions: Vec<Vector3<f64>>,
     /// Initial element velocities [m/s], world frame, (N); empty means at rest.
     pub initial_velocities: Vec<Vector3<f64>>,
-    /// A winch at the `from` end, or none.
+    /// A winch at either end (see [`Winch::at`]), or none.
     pub winch: Option<Winch>,
 }
 
