@@ -21,28 +21,28 @@ pub const DIVERGED_LENGTH_ERROR: f64 = 1.0;
 /// What one run keeps at every output instant (the scene's `output.dt`), for its first tether.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Trace {
-    /// Output instants [s].
+    /// Output instants \[s\].
     pub t: Vec<f64>,
-    /// Magnitude of the force on the `from` mount [N].
+    /// Magnitude of the force on the `from` mount \[N\].
     pub tension_from: Vec<f64>,
-    /// Magnitude of the force on the `to` mount [N] (0 for a free end).
+    /// Magnitude of the force on the `to` mount \[N\] (0 for a free end).
     pub tension_to: Vec<f64>,
     /// (L_a - L_r) / L_r, dimensionless, signed.
     pub length_error: Vec<f64>,
-    /// Position [m], world frame, of the tether point at the probe arc length (the reference's
+    /// Position \[m\], world frame, of the tether point at the probe arc length (the reference's
     /// last element: see [`Probe`]), interpolated between this run's nodes.
     pub probe_w: Vec<[f64; 3]>,
-    /// Lengths [m] of the two end links: from the `from` mount to the first released element,
+    /// Lengths \[m\] of the two end links: from the `from` mount to the first released element,
     /// and from the last element to the `to` mount (NaN for a free end).
     pub end_links: Vec<[f64; 2]>,
 }
 
-/// Where along the tether the node position error is measured: at arc length `arc` [m] from
+/// Where along the tether the node position error is measured: at arc length `arc` \[m\] from
 /// the root, measured on the unstretched tether (node i of a tether with link length l sits at
 /// i l). With the reference's element count this is its last element, next to the fast end.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Probe {
-    /// Arc length from the root [m].
+    /// Arc length from the root \[m\].
     pub arc: f64,
 }
 
@@ -89,15 +89,15 @@ pub struct RunOutcome {
     pub trace: Trace,
     /// The integrator's counters.
     pub stats: Stats,
-    /// CPU time of the integration on its thread [s] (wall time where the OS gives no thread
+    /// CPU time of the integration on its thread \[s\] (wall time where the OS gives no thread
     /// CPU time: see [`crate::cputime`]).
     pub cpu_seconds: f64,
-    /// Wall time of the integration [s].
+    /// Wall time of the integration \[s\].
     pub wall_seconds: f64,
     /// Largest |length error| of the first tether over every accepted step (the tether's own
     /// running statistic), dimensionless.
     pub max_abs_length_error: f64,
-    /// Where the run got to [s]: the end of the span, the last accepted step when the budget
+    /// Where the run got to \[s\]: the end of the span, the last accepted step when the budget
     /// stopped it, the output instant where it was stopped, or the time of the failure.
     pub t_reached: f64,
     /// How the run ended.
@@ -367,7 +367,7 @@ pub fn drive<R: Recorder>(
     (result, budget_hit, t_last)
 }
 
-/// The graph's shapes: (component index, points [m] world frame with an active flag).
+/// The graph's shapes: (component index, points \[m\] world frame with an active flag).
 type Shapes = Vec<(usize, Vec<(nalgebra::Vector3<f64>, bool)>)>;
 
 /// Keeps the trace in memory (allocated once for every output instant) and stops the run

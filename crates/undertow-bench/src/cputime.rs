@@ -9,7 +9,7 @@
 
 use std::time::Instant;
 
-/// CPU time the calling thread has used so far [s], or `None` where the OS does not report it.
+/// CPU time the calling thread has used so far \[s\], or `None` where the OS does not report it.
 ///
 /// The kernel brings a running thread's total up to date only when it schedules (a tick, a
 /// switch), so a read on its own can be a tick (several ms) stale; yielding first makes the

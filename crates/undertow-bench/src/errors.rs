@@ -8,16 +8,16 @@ use crate::case::Trace;
 pub struct CaseErrors {
     /// Largest |L_a - L_r| / L_r of the case itself over every accepted step, dimensionless.
     pub max_abs_length_error: f64,
-    /// RMS of (T_from - T_from,ref) over the output instants [N].
+    /// RMS of (T_from - T_from,ref) over the output instants \[N\].
     pub rms_tension_from: f64,
-    /// Largest |T_from - T_from,ref| [N].
+    /// Largest |T_from - T_from,ref| \[N\].
     pub max_tension_from: f64,
-    /// RMS of (T_to - T_to,ref) [N].
+    /// RMS of (T_to - T_to,ref) \[N\].
     pub rms_tension_to: f64,
-    /// Largest |T_to - T_to,ref| [N].
+    /// Largest |T_to - T_to,ref| \[N\].
     pub max_tension_to: f64,
     /// RMS distance between the case's and the reference's probe point (the reference's last
-    /// element, next to the fast end) [m].
+    /// element, next to the fast end) \[m\].
     pub rms_node: f64,
     /// The headline error used for the Pareto front and the verdict, dimensionless: the larger of
     /// the two ends' RMS tension errors, each divided by the RMS of the reference tension at that

@@ -100,12 +100,12 @@ pub enum SolverSweep {
     },
     /// Classic RK4 at each fixed step.
     Rk4 {
-        /// Steps [s], > 0.
+        /// Steps \[s\], > 0.
         h: Vec<f64>,
     },
     /// Semi-implicit Euler at each fixed step.
     SymplecticEuler {
-        /// Steps [s], > 0.
+        /// Steps \[s\], > 0.
         h: Vec<f64>,
     },
 }
@@ -127,14 +127,14 @@ pub enum SolverCase {
         /// Absolute tolerance (m, m/s).
         atol: f64,
     },
-    /// RK4 with fixed step `h` [s].
+    /// RK4 with fixed step `h` \[s\].
     Rk4 {
-        /// Step [s].
+        /// Step \[s\].
         h: f64,
     },
-    /// Semi-implicit Euler with fixed step `h` [s].
+    /// Semi-implicit Euler with fixed step `h` \[s\].
     SymplecticEuler {
-        /// Step [s].
+        /// Step \[s\].
         h: f64,
     },
 }
@@ -162,7 +162,7 @@ impl SolverCase {
         }
     }
 
-    /// The setting's value: rtol for adaptive schemes, the step [s] for fixed-step ones.
+    /// The setting's value: rtol for adaptive schemes, the step \[s\] for fixed-step ones.
     pub fn setting(&self) -> f64 {
         match *self {
             SolverCase::Dopri5 { rtol, .. } | SolverCase::Implicit { rtol, .. } => rtol,
@@ -250,7 +250,7 @@ pub struct StabilityGrid {
     pub adaptive: Vec<String>,
     /// Relative tolerances for the adaptive part (atol = 1e-3 rtol).
     pub adaptive_rtol: Vec<f64>,
-    /// Simulated time of one probe [s] (from the scene's start), cut short by `max_steps`.
+    /// Simulated time of one probe \[s\] (from the scene's start), cut short by `max_steps`.
     pub duration: f64,
     /// Largest number of steps of one fixed-step probe: a probe simulates
     /// min(duration, max_steps h), so that small steps at large N stay affordable.
@@ -258,9 +258,9 @@ pub struct StabilityGrid {
     /// Largest number of RHS evaluations of one adaptive probe (the run stops there and the
     /// counts are reported per simulated second).
     pub max_evals: u64,
-    /// Largest step tried [s]; a run stable at this step is reported as ">= h_max".
+    /// Largest step tried \[s\]; a run stable at this step is reported as ">= h_max".
     pub h_max: f64,
-    /// Smallest step tried [s]; a run unstable at this step is reported as "< h_min".
+    /// Smallest step tried \[s\]; a run unstable at this step is reported as "< h_min".
     pub h_min: f64,
     /// Bisection stops when the stable and unstable steps are within this ratio (> 1), e.g. 1.05.
     pub ratio: f64,
@@ -274,13 +274,13 @@ pub struct StabilityModel {
     pub name: String,
     /// The model (scene syntax).
     pub model: TetherModelSpec,
-    /// Stiffnesses [N] to map: the end-link gain k of `Aceam(ends: Spring(k))`, or the
+    /// Stiffnesses \[N\] to map: the end-link gain k of `Aceam(ends: Spring(k))`, or the
     /// `stiffness` of `LumpedMass`. Empty: the model's own value only.
     #[serde(default)]
     pub stiffness: Vec<f64>,
 }
 
-/// The stiffness [N] of a model that has one: the end-link gain of ACEAM with spring ends, the
+/// The stiffness \[N\] of a model that has one: the end-link gain of ACEAM with spring ends, the
 /// link stiffness of LMS. `None` for ACEAM with constraint ends.
 pub fn stiffness_of(m: &TetherModelSpec) -> Option<f64> {
     match m {

@@ -9,7 +9,7 @@
 //! exact regulator with spring end links ([`PlainModel::ExactSpring`]) and lumped masses on
 //! springs ([`PlainModel::Lms`]).
 //!
-//! State layout as the product's: element i (0-based) at `y[6 i .. 6 i + 6]` = position [m] then
+//! State layout as the product's: element i (0-based) at `y[6 i .. 6 i + 6]` = position \[m\] then
 //! velocity [m/s], world frame, z up.
 
 use nalgebra::Vector3;
@@ -17,18 +17,18 @@ use nalgebra::Vector3;
 /// The internal model of the plain tether.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum PlainModel {
-    /// ACEAM, exact regulator, rod links, end links on springs of gain `k` [N].
+    /// ACEAM, exact regulator, rod links, end links on springs of gain `k` \[N\].
     ExactSpring {
-        /// Reference model time constant T0 [s].
+        /// Reference model time constant T0 \[s\].
         t0: f64,
-        /// Reference model time constant T1 [s].
+        /// Reference model time constant T1 \[s\].
         t1: f64,
-        /// End-link gain [N] (tension per unit strain).
+        /// End-link gain \[N\] (tension per unit strain).
         k: f64,
     },
-    /// Every link a spring of stiffness `k` [N] (tension per unit strain) that cannot push.
+    /// Every link a spring of stiffness `k` \[N\] (tension per unit strain) that cannot push.
     Lms {
-        /// Link stiffness [N].
+        /// Link stiffness \[N\].
         k: f64,
     },
 }
@@ -38,11 +38,11 @@ pub enum PlainModel {
 pub struct PlainTether {
     /// Elements N (>= 1); N + 1 links between the two mounts.
     pub n: usize,
-    /// Link length [m].
+    /// Link length \[m\].
     pub l: f64,
-    /// Element mass with added mass [kg].
+    /// Element mass with added mass \[kg\].
     pub mu: f64,
-    /// Net weight of an element (gravity minus buoyancy) [N], world frame.
+    /// Net weight of an element (gravity minus buoyancy) \[N\], world frame.
     pub weight: Vector3<f64>,
     /// 0.5 rho (pi d l) c_t [kg/m].
     pub c_t: f64,
@@ -236,7 +236,7 @@ impl PlainTether {
         true
     }
 
-    /// Link tensions [N] of the last evaluation (spring links included).
+    /// Link tensions \[N\] of the last evaluation (spring links included).
     pub fn tensions(&self) -> &[f64] {
         &self.work.t
     }

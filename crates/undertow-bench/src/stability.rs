@@ -27,17 +27,17 @@ pub struct FixedRow {
     pub model: String,
     /// The model as run (with its stiffness).
     pub spec: TetherModelSpec,
-    /// Its stiffness [N] (`None` for ACEAM with constraint ends).
+    /// Its stiffness \[N\] (`None` for ACEAM with constraint ends).
     pub stiffness: Option<f64>,
     /// Element count N.
     pub elements: usize,
     /// "rk4" or "symplectic_euler".
     pub scheme: String,
-    /// Largest step found stable [s]; `None`: unstable even at `h_min`.
+    /// Largest step found stable \[s\]; `None`: unstable even at `h_min`.
     pub h_stable: Option<f64>,
-    /// Smallest step found unstable [s]; `None`: stable up to `h_max`.
+    /// Smallest step found unstable \[s\]; `None`: stable up to `h_max`.
     pub h_unstable: Option<f64>,
-    /// Simulated time of the probe at `h_stable` [s].
+    /// Simulated time of the probe at `h_stable` \[s\].
     pub simulated: f64,
     /// Number of probes run.
     pub probes: usize,
@@ -52,7 +52,7 @@ pub struct AdaptiveRow {
     pub model: String,
     /// The model as run.
     pub spec: TetherModelSpec,
-    /// Its stiffness [N], if it has one.
+    /// Its stiffness \[N\], if it has one.
     pub stiffness: Option<f64>,
     /// Element count N.
     pub elements: usize,
@@ -66,7 +66,7 @@ pub struct AdaptiveRow {
     pub rejected: u64,
     /// RHS evaluations.
     pub rhs_evals: u64,
-    /// Simulated time reached [s] (less than the probe's duration when the evaluation budget
+    /// Simulated time reached \[s\] (less than the probe's duration when the evaluation budget
     /// ran out, or the run failed).
     pub simulated: f64,
     /// How the probe ended ("finished", "budget", or the failure).
@@ -87,14 +87,14 @@ pub struct StabilityReport {
 pub struct ProbeOutcome {
     /// Stable over the whole probe.
     pub stable: bool,
-    /// Simulated time of the probe [s].
+    /// Simulated time of the probe \[s\].
     pub simulated: f64,
     /// Why it is unstable (empty if stable).
     pub message: String,
 }
 
-/// The probe scene: `scene` with `model` and `elements`, ending at `duration` [s], with output
-/// instants every `out_dt` [s].
+/// The probe scene: `scene` with `model` and `elements`, ending at `duration` \[s\], with output
+/// instants every `out_dt` \[s\].
 fn probe_scene(
     scene: &SceneFile,
     model: &TetherModelSpec,
@@ -110,7 +110,7 @@ fn probe_scene(
     s
 }
 
-/// Runs one fixed-step probe at step `h` [s]: the first min(duration, max_steps h) seconds of
+/// Runs one fixed-step probe at step `h` \[s\]: the first min(duration, max_steps h) seconds of
 /// the scene, with outputs every whole number of steps (so that outputs do not shorten steps).
 pub fn fixed_probe(
     scene: &SceneFile,
@@ -147,19 +147,19 @@ pub fn fixed_probe(
 /// What [`largest_stable_step`] found.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StableStep {
-    /// Largest step found stable [s]; `None`: unstable even at `h_min`.
+    /// Largest step found stable \[s\]; `None`: unstable even at `h_min`.
     pub stable: Option<f64>,
-    /// Smallest step found unstable [s]; `None`: stable at `h_max`.
+    /// Smallest step found unstable \[s\]; `None`: stable at `h_max`.
     pub unstable: Option<f64>,
     /// Probes run.
     pub probes: usize,
     /// Why the probe at `unstable` failed.
     pub message: String,
-    /// Simulated time of the probe at `stable` [s].
+    /// Simulated time of the probe at `stable` \[s\].
     pub simulated: f64,
 }
 
-/// The largest stable step of `probe` between `h_min` and `h_max` [s]: steps down by 4x from
+/// The largest stable step of `probe` between `h_min` and `h_max` \[s\]: steps down by 4x from
 /// `h_max` until a stable one, then bisects (geometrically) until the stable and unstable steps
 /// are within `ratio`.
 pub fn largest_stable_step(
@@ -411,7 +411,7 @@ fn label(model: &str, k: Option<f64>) -> String {
 }
 
 /// Writes stability.csv, stability.png (largest stable step against N for the first fixed-step
-/// scheme; stability_<scheme>.png for the others), stability_adaptive.png and
+/// scheme; `stability_<scheme>.png` for the others), stability_adaptive.png and
 /// stability_rejections.png (accepted and rejected steps per simulated second of the adaptive
 /// schemes against N) into `dir`.
 pub fn write_outputs(

@@ -82,7 +82,7 @@ impl Allocator {
         self.columns.is_empty()
     }
 
-    /// Allocates the demand `tau_d` [N, N m], body FRD, into `thrust` [N] (length
+    /// Allocates the demand `tau_d` [N, N m], body FRD, into `thrust` \[N\] (length
     /// [`Allocator::len`]). Does not allocate memory.
     pub fn allocate(&mut self, tau_d: &Vector6, thrust: &mut [f64]) -> Allocation {
         let r = self.columns.len();

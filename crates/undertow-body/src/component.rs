@@ -4,7 +4,7 @@
 //!
 //! | entries | meaning | frame |
 //! |---|---|---|
-//! | 0..3 | position of the body origin [m] | world |
+//! | 0..3 | position of the body origin \[m\] | world |
 //! | 3..7 | unit quaternion (w, x, y, z) of body FLU in world | |
 //! | 7..13 | ν = (u, v, w, p, q, r) [m/s, rad/s] | body FLU |
 //! | 13.. | thruster actuator states [their unit] | |
@@ -47,7 +47,7 @@ pub const POSE_COLUMNS: [&str; 12] = [
 /// One step of a piecewise-constant thruster command.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CommandStep {
-    /// Start [s]; the step holds until the next one starts.
+    /// Start \[s\]; the step holds until the next one starts.
     pub t: f64,
     /// One command per thruster, in each thruster's unit (RPM, rad/s, normalized).
     pub values: Vec<f64>,
@@ -56,7 +56,7 @@ pub struct CommandStep {
 /// One step of a piecewise-constant desired generalized force (through allocation).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ForceStep {
-    /// Start [s].
+    /// Start \[s\].
     pub t: f64,
     /// Desired (X, Y, Z, K, M, N) [N, N m], body FLU, about the body origin.
     pub tau_b: Vector6,
@@ -80,7 +80,7 @@ pub enum Command {
 /// The initial state of a body.
 #[derive(Debug, Clone, PartialEq)]
 pub struct InitialState {
-    /// Position of the body origin [m], world frame.
+    /// Position of the body origin \[m\], world frame.
     pub position_w: Vector3<f64>,
     /// Orientation of body FLU in world (normalized on use).
     pub orientation: Quaternion<f64>,
@@ -279,7 +279,7 @@ impl Body {
         &self.command
     }
 
-    /// For a force command: each step's start [s] and allocation outcome (achieved and unmet
+    /// For a force command: each step's start \[s\] and allocation outcome (achieved and unmet
     /// generalized force in body FRD, saturation, feasibility).
     pub fn allocations(&self) -> Vec<(f64, Allocation)> {
         self.plan.iter().map(|p| (p.t, p.allocation)).collect()
@@ -302,7 +302,7 @@ impl Body {
         self.env = Some(env.clone());
     }
 
-    /// Attaches port `id` at `offset_b` [m], body FLU, from the body origin. Its effective
+    /// Attaches port `id` at `offset_b` \[m\], body FLU, from the body origin. Its effective
     /// inverse mass `J M⁻¹ Jᵀ` (J the 3×6 map from ν to the point's velocity) is computed here.
     pub fn add_port(&mut self, offset_b: Vector3<f64>, id: PortId) {
         let (k_water, k_vacuum) = (

@@ -45,9 +45,9 @@ pub struct Coriolis {
 /// A point mass whose weight acts in the world vertical (PVS Otter payload), body FRD.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PointWeight {
-    /// Mass [kg] (its weight `mass · g` pulls along NED +z).
+    /// Mass \[kg\] (its weight `mass · g` pulls along NED +z).
     pub mass: f64,
-    /// Position [m], body FRD.
+    /// Position \[m\], body FRD.
     pub r_frd: Vector3<f64>,
 }
 
@@ -61,9 +61,9 @@ pub enum Restoring {
     /// A fully submerged body (Fossen 2021, eq. 4.6): weight `W = m g` at the CG, buoyancy
     /// `B = ρ g ∇` at the CB, with `g` and `ρ` of the scene's environment.
     Submerged {
-        /// Displaced volume ∇ [m³].
+        /// Displaced volume ∇ \[m³\].
         volume: f64,
-        /// Centre of buoyancy [m], body FRD.
+        /// Centre of buoyancy \[m\], body FRD.
         r_b_frd: Vector3<f64>,
     },
     /// A surface vessel: linear restoring `G η` about the floating equilibrium at η = 0
@@ -82,9 +82,9 @@ pub enum Restoring {
 /// apart from `x = −L/2`, each with `dY = −½ ρ T C_d |v + x r| (v + x r) dx`, `dN = x dY`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CrossFlow {
-    /// Length L [m].
+    /// Length L \[m\].
     pub length: f64,
-    /// Draft T [m].
+    /// Draft T \[m\].
     pub draft: f64,
     /// 2-D drag coefficient C_d [-] (see [`hoerner_cd`]).
     pub cd_2d: f64,
@@ -115,7 +115,7 @@ impl CrossFlow {
     }
 }
 
-/// Hoerner's 2-D cross-flow drag coefficient for beam `beam` [m] and draft `draft` [m]:
+/// Hoerner's 2-D cross-flow drag coefficient for beam `beam` \[m\] and draft `draft` \[m\]:
 /// linear interpolation in `B/(2T)` of the digitized curve in PVS `gnc.py` (`Hoerner`), held
 /// constant beyond the table (as `np.interp`).
 pub fn hoerner_cd(beam: f64, draft: f64) -> f64 {
@@ -144,9 +144,9 @@ pub fn hoerner_cd(beam: f64, draft: f64) -> f64 {
 /// checks and freezes it). All axes are body FRD about the body origin (CO), world NED.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BodyParams {
-    /// Rigid-body mass m [kg] (weight, rigid-body Coriolis).
+    /// Rigid-body mass m \[kg\] (weight, rigid-body Coriolis).
     pub mass: f64,
-    /// Centre of gravity r_g [m], body FRD.
+    /// Centre of gravity r_g \[m\], body FRD.
     pub r_g_frd: Vector3<f64>,
     /// Rigid-body mass matrix M_RB about CO [kg, kg m, kg m²] (6×6). Normally
     /// `rigid_body_mass_matrix(m, r_g, I_o)`; may be a lumped matrix (PVS supply) when
@@ -170,7 +170,7 @@ pub struct BodyParams {
     pub thrusters: Vec<Thruster>,
 }
 
-/// `M_RB` about the origin of a rigid body of mass `m` [kg], centre of gravity `r_g` [m] and
+/// `M_RB` about the origin of a rigid body of mass `m` \[kg\], centre of gravity `r_g` \[m\] and
 /// inertia `i_g` [kg m²] about the CG (Fossen 2021, eq. 3.44):
 /// `[[m I, −m S(r_g)], [m S(r_g), I_g − m S(r_g)²]]`.
 pub fn rigid_body_mass_matrix(m: f64, r_g: &Vector3<f64>, i_g: &Matrix3<f64>) -> Matrix6 {
@@ -391,7 +391,7 @@ impl BodyModel {
         }
     }
 
-    /// Kinetic energy `½ νᵀ M ν` [J] with `M = M_RB + sym(M_A)` in water, `M_RB` in vacuum.
+    /// Kinetic energy `½ νᵀ M ν` \[J\] with `M = M_RB + sym(M_A)` in water, `M_RB` in vacuum.
     pub fn kinetic_energy(&self, nu: &Vector6, in_water: bool) -> f64 {
         let m = if in_water {
             self.params.m_rb + self.m_a_sym

@@ -106,7 +106,7 @@ pub fn quaternion_swap(q: &Quaternion<f64>) -> Quaternion<f64> {
     Quaternion::new(q.w, q.i, -q.j, -q.k)
 }
 
-/// zyx Euler angles (roll, pitch, yaw) [rad] from NED/FRD to world/FLU (or back):
+/// zyx Euler angles (roll, pitch, yaw) \[rad\] from NED/FRD to world/FLU (or back):
 /// `(φ, −θ, −ψ)`.
 #[inline]
 pub fn euler_swap(rpy: [f64; 3]) -> [f64; 3] {

@@ -55,7 +55,7 @@ pub fn quaternion_rate(q: &Quaternion<f64>, omega_b: &Vector3<f64>, gain: f64) -
     )
 }
 
-/// zyx Euler angles `[roll φ, pitch θ, yaw ψ]` [rad] of the rotation `r = Rz(ψ) Ry(θ) Rx(φ)`,
+/// zyx Euler angles `[roll φ, pitch θ, yaw ψ]` \[rad\] of the rotation `r = Rz(ψ) Ry(θ) Rx(φ)`,
 /// with φ, ψ in (−π, π] and θ in [−π/2, π/2].
 #[inline]
 pub fn euler_zyx(r: &Matrix3<f64>) -> [f64; 3] {
@@ -65,7 +65,7 @@ pub fn euler_zyx(r: &Matrix3<f64>) -> [f64; 3] {
     [phi, theta, psi]
 }
 
-/// Rotation `Rz(ψ) Ry(θ) Rx(φ)` from zyx Euler angles [rad] (Fossen's `Rzyx`).
+/// Rotation `Rz(ψ) Ry(θ) Rx(φ)` from zyx Euler angles \[rad\] (Fossen's `Rzyx`).
 pub fn rotation_from_euler_zyx(phi: f64, theta: f64, psi: f64) -> Matrix3<f64> {
     let (sf, cf) = phi.sin_cos();
     let (st, ct) = theta.sin_cos();
@@ -96,7 +96,7 @@ pub fn quaternion_from_euler_zyx(phi: f64, theta: f64, psi: f64) -> Quaternion<f
     )
 }
 
-/// The angle equal to `angle` modulo 2π that is nearest to `reference` [rad] (unwrapping).
+/// The angle equal to `angle` modulo 2π that is nearest to `reference` \[rad\] (unwrapping).
 #[inline]
 pub fn unwrap_near(angle: f64, reference: f64) -> f64 {
     let two_pi = std::f64::consts::TAU;

@@ -181,7 +181,7 @@ pub fn supply() -> Result<BodyParams, BodyError> {
     })
 }
 
-/// Beam of one Otter pontoon [m]: PVS `otter.py` (`B_pont = 0.25`), not in the JSON.
+/// Beam of one Otter pontoon \[m\]: PVS `otter.py` (`B_pont = 0.25`), not in the JSON.
 pub const OTTER_PONTOON_BEAM: f64 = 0.25;
 /// Water density of PVS's cross-flow strip integral [kg/m³] (`gnc.py` `crossFlowDrag`).
 pub const PVS_CROSSFLOW_DENSITY: f64 = 1026.0;
@@ -269,13 +269,13 @@ pub fn otter() -> Result<BodyParams, BodyError> {
     })
 }
 
-/// BlueROV2 Heavy: mass [kg] (von Benzon et al. 2022, Table of model parameters).
+/// BlueROV2 Heavy: mass \[kg\] (von Benzon et al. 2022, Table of model parameters).
 pub const BLUEROV2_MASS: f64 = 13.5;
-/// BlueROV2 Heavy: displaced volume ∇ [m³] (von Benzon et al. 2022).
+/// BlueROV2 Heavy: displaced volume ∇ \[m³\] (von Benzon et al. 2022).
 pub const BLUEROV2_VOLUME: f64 = 0.0134;
 /// BlueROV2 Heavy: principal inertia about the CG, (I_x, I_y, I_z) [kg m²] (von Benzon 2022).
 pub const BLUEROV2_INERTIA: [f64; 3] = [0.26, 0.23, 0.37];
-/// BlueROV2 Heavy: centre of buoyancy relative to the CG (= CO) [m], FRD: 1 cm above
+/// BlueROV2 Heavy: centre of buoyancy relative to the CG (= CO) \[m\], FRD: 1 cm above
 /// (von Benzon 2022).
 pub const BLUEROV2_CB: [f64; 3] = [0.0, 0.0, -0.01];
 /// BlueROV2 Heavy: added mass −(X_u̇, Y_v̇, Z_ẇ, K_ṗ, M_q̇, N_ṙ) [kg, kg m²] (von Benzon 2022).
@@ -286,18 +286,18 @@ pub const BLUEROV2_LINEAR_DAMPING: [f64; 6] = [13.7, 0.0, 33.0, 0.0, 0.8, 0.0];
 /// BlueROV2 Heavy: quadratic damping −(X_u|u|, Y_v|v|, Z_w|w|, K_p|p|, M_q|q|, N_r|r|)
 /// [N s²/m², N m s²] (von Benzon 2022).
 pub const BLUEROV2_QUADRATIC_DAMPING: [f64; 6] = [141.0, 217.0, 190.0, 1.19, 0.47, 1.5];
-/// T200 thruster, largest forward thrust [N] at full normalized command +1: 3.71 kgf, the Blue
+/// T200 thruster, largest forward thrust \[N\] at full normalized command +1: 3.71 kgf, the Blue
 /// Robotics T200 datasheet value at 12 V.
 pub const T200_MAX_FORWARD: f64 = 3.71 * 9.806_65;
-/// T200 thruster, largest reverse thrust [N] at command −1: 2.92 kgf (T200 datasheet, 12 V).
+/// T200 thruster, largest reverse thrust \[N\] at command −1: 2.92 kgf (T200 datasheet, 12 V).
 pub const T200_MAX_REVERSE: f64 = 2.92 * 9.806_65;
-/// T200 command lag [s]: an assumption (not from the identification), short against the
+/// T200 command lag \[s\]: an assumption (not from the identification), short against the
 /// vehicle's time constants (m'/X_u ≈ 1.5 s).
 pub const T200_TIME_CONSTANT: f64 = 0.1;
-/// Yaw arm of the horizontal thrusters [m]: the configuration matrix of von Benzon et al. (2022)
+/// Yaw arm of the horizontal thrusters \[m\]: the configuration matrix of von Benzon et al. (2022)
 /// (|N| = 0.1888 per newton).
 pub const BLUEROV2_HORIZONTAL_ARM: f64 = 0.1888;
-/// Positions (x, y) [m], FRD, of the vertical thrusters 5–8: von Benzon et al. (2022)
+/// Positions (x, y) \[m\], FRD, of the vertical thrusters 5–8: von Benzon et al. (2022)
 /// configuration matrix (roll arm 0.218 m, pitch arm 0.12 m).
 pub const BLUEROV2_VERTICAL_XY: [[f64; 2]; 4] = [
     [0.12, -0.218],

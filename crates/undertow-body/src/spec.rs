@@ -66,10 +66,10 @@ pub enum ModelSpec {
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PoseSpec {
-    /// Position of the body origin [m], world frame.
+    /// Position of the body origin \[m\], world frame.
     #[serde(default)]
     pub position: [f64; 3],
-    /// zyx Euler angles (roll, pitch, yaw) [rad] of body FLU in the world frame.
+    /// zyx Euler angles (roll, pitch, yaw) \[rad\] of body FLU in the world frame.
     #[serde(default)]
     pub orientation: [f64; 3],
 }
@@ -106,7 +106,7 @@ pub enum CommandSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CommandStepSpec {
-    /// Start [s], increasing.
+    /// Start \[s\], increasing.
     pub t: f64,
     /// One command per thruster.
     pub values: Vec<f64>,
@@ -116,9 +116,9 @@ pub struct CommandStepSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ForceStepSpec {
-    /// Start [s], increasing.
+    /// Start \[s\], increasing.
     pub t: f64,
-    /// Force (X, Y, Z) [N], body FLU.
+    /// Force (X, Y, Z) \[N\], body FLU.
     #[serde(default)]
     pub force: [f64; 3],
     /// Moment (K, M, N) [N m] about the body origin, body FLU.
@@ -131,27 +131,27 @@ pub struct ForceStepSpec {
 pub enum WavesSpec {
     /// A regular wave.
     Regular {
-        /// Amplitude [m].
+        /// Amplitude \[m\].
         amplitude: f64,
         /// Frequency [rad/s].
         omega: f64,
-        /// Direction the waves travel [rad], world frame (π: toward −x, a head sea for a
+        /// Direction the waves travel \[rad\], world frame (π: toward −x, a head sea for a
         /// vessel heading along +x).
         direction: f64,
-        /// Phase of the elevation at the origin at t = 0 [rad].
+        /// Phase of the elevation at the origin at t = 0 \[rad\].
         #[serde(default)]
         phase: f64,
     },
     /// An irregular long-crested sea from a JONSWAP spectrum.
     Jonswap {
-        /// Significant wave height [m].
+        /// Significant wave height \[m\].
         hs: f64,
-        /// Peak period [s].
+        /// Peak period \[s\].
         tp: f64,
         /// Peakedness [-] (default 3.3).
         #[serde(default = "default_gamma")]
         gamma: f64,
-        /// Direction the waves travel [rad], world frame.
+        /// Direction the waves travel \[rad\], world frame.
         direction: f64,
         /// Number of components (default 100).
         #[serde(default = "default_components")]
@@ -218,9 +218,9 @@ pub enum RestoringSpec {
     None,
     /// Fully submerged: buoyancy `ρ g volume` at the centre of buoyancy.
     Submerged {
-        /// Displaced volume [m³].
+        /// Displaced volume \[m³\].
         volume: f64,
-        /// Centre of buoyancy [m], body FLU.
+        /// Centre of buoyancy \[m\], body FLU.
         center_of_buoyancy: [f64; 3],
     },
     /// Surface vessel, linear about the floating equilibrium at the body origin:
@@ -256,7 +256,7 @@ impl Default for CoriolisSpec {
 pub struct ThrusterSpec {
     /// Name, unique within the body.
     pub name: String,
-    /// A point on the line of action [m], body FLU.
+    /// A point on the line of action \[m\], body FLU.
     pub position: [f64; 3],
     /// Direction of positive thrust, body FLU (normalized here; must not be zero).
     pub direction: [f64; 3],
@@ -268,7 +268,7 @@ pub struct ThrusterSpec {
     pub command_min: f64,
     /// Highest command [unit], >= 0.
     pub command_max: f64,
-    /// Lag time constant [s], > 0.
+    /// Lag time constant \[s\], > 0.
     pub time_constant: f64,
 }
 
@@ -276,9 +276,9 @@ pub struct ThrusterSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CustomModelSpec {
-    /// Mass [kg].
+    /// Mass \[kg\].
     pub mass: f64,
-    /// Centre of gravity [m], body FLU.
+    /// Centre of gravity \[m\], body FLU.
     #[serde(default)]
     pub center_of_gravity: [f64; 3],
     /// Inertia about the centre of gravity.

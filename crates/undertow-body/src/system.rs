@@ -64,7 +64,7 @@ impl OdeSystem for SingleBody {
 pub struct Timeseries {
     /// Column names (without the body prefix), as [`Component::columns`].
     pub columns: Vec<String>,
-    /// Output instants [s].
+    /// Output instants \[s\].
     pub t: Vec<f64>,
     /// One row of values per instant.
     pub rows: Vec<Vec<f64>>,
@@ -102,7 +102,7 @@ impl Observer for Recorder {
     }
 }
 
-/// Runs `sys` from t = 0 to `t_end` [s] with `method`, recording the outputs every `dt_out` [s]
+/// Runs `sys` from t = 0 to `t_end` \[s\] with `method`, recording the outputs every `dt_out` \[s\]
 /// (and at t = 0 and `t_end`). The body's command switches are breakpoints.
 pub fn simulate(
     sys: &mut SingleBody,

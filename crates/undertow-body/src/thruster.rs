@@ -21,7 +21,7 @@ use nalgebra::Vector3;
 pub struct Thruster {
     /// Name, unique within the body (output column `<body>.<name>.thrust`).
     pub name: String,
-    /// A point on the line of action [m], body FRD, from the body origin.
+    /// A point on the line of action \[m\], body FRD, from the body origin.
     pub position_frd: Vector3<f64>,
     /// Direction of positive thrust (unit), body FRD.
     pub direction_frd: Vector3<f64>,
@@ -34,7 +34,7 @@ pub struct Thruster {
     pub command_min: f64,
     /// Highest actuator state/command [unit], >= 0.
     pub command_max: f64,
-    /// Time constant T_n [s] of the actuator lag, > 0.
+    /// Time constant T_n \[s\] of the actuator lag, > 0.
     pub time_constant: f64,
 }
 
@@ -80,7 +80,7 @@ impl Thruster {
         n.clamp(self.command_min, self.command_max)
     }
 
-    /// Thrust [N] at the actuator state `n` (clamped).
+    /// Thrust \[N\] at the actuator state `n` (clamped).
     #[inline]
     pub fn thrust(&self, n: f64) -> f64 {
         let n = self.saturate(n);
@@ -97,17 +97,17 @@ impl Thruster {
         (self.saturate(command) - n) / self.time_constant
     }
 
-    /// Largest thrust [N] (at `command_max`).
+    /// Largest thrust \[N\] (at `command_max`).
     pub fn max_thrust(&self) -> f64 {
         self.thrust(self.command_max)
     }
 
-    /// Smallest (most negative) thrust [N] (at `command_min`).
+    /// Smallest (most negative) thrust \[N\] (at `command_min`).
     pub fn min_thrust(&self) -> f64 {
         self.thrust(self.command_min)
     }
 
-    /// The command that gives thrust `f` [N] in steady state (inverse of the curve), clamped to
+    /// The command that gives thrust `f` \[N\] in steady state (inverse of the curve), clamped to
     /// the limits. A zero coefficient on the requested side gives command 0.
     #[inline]
     pub fn command_for_thrust(&self, f: f64) -> f64 {

@@ -129,7 +129,7 @@ impl RaoTable {
         &self.omegas
     }
 
-    /// Headings of the table [rad], increasing in [0, 2π).
+    /// Headings of the table \[rad\], increasing in [0, 2π).
     pub fn headings(&self) -> &[f64] {
         &self.headings
     }
@@ -152,7 +152,7 @@ impl RaoTable {
         (lerp(&self.re), lerp(&self.im))
     }
 
-    /// (Re, Im) of H_dof(ω, β), DOF index 0..6, β [rad] any value (wrapped periodically).
+    /// (Re, Im) of H_dof(ω, β), DOF index 0..6, β \[rad\] any value (wrapped periodically).
     pub fn at(&self, dof: usize, omega: f64, beta: f64) -> (f64, f64) {
         let (i0, i1, s) = heading_bracket(&self.headings, beta);
         let a = self.at_heading_index(dof, i0, omega);
@@ -185,8 +185,8 @@ fn heading_bracket(h: &[f64], beta: f64) -> (usize, usize, f64) {
     (i0, i1, ((bb - lo) / (hi - lo)).clamp(0.0, 1.0))
 }
 
-/// JONSWAP spectral density S(ω) [m² s/rad] for significant wave height `hs` [m], peak period
-/// `tp` [s] and peakedness `gamma` [-] (DNV-RP-C205 eq. 3.5.5: Pierson–Moskowitz times
+/// JONSWAP spectral density S(ω) [m² s/rad] for significant wave height `hs` \[m\], peak period
+/// `tp` \[s\] and peakedness `gamma` [-] (DNV-RP-C205 eq. 3.5.5: Pierson–Moskowitz times
 /// `A_γ γ^r`, `A_γ = 1 − 0.287 ln γ`, σ = 0.07 below the peak and 0.09 above).
 pub fn jonswap(omega: f64, hs: f64, tp: f64, gamma: f64) -> f64 {
     if omega <= 0.0 {
@@ -205,26 +205,26 @@ pub fn jonswap(omega: f64, hs: f64, tp: f64, gamma: f64) -> f64 {
 pub enum SeaState {
     /// A regular wave `ζ = A cos(ω t − k (p · e_χ) + phase)`.
     Regular {
-        /// Amplitude A [m], >= 0.
+        /// Amplitude A \[m\], >= 0.
         amplitude: f64,
         /// Frequency ω [rad/s], > 0.
         omega: f64,
-        /// Direction the waves travel χ [rad], world frame (angle from world x toward y).
+        /// Direction the waves travel χ \[rad\], world frame (angle from world x toward y).
         direction: f64,
-        /// Phase [rad] at t = 0 at the world origin.
+        /// Phase \[rad\] at t = 0 at the world origin.
         phase: f64,
     },
     /// An irregular sea from a JONSWAP spectrum, `components` frequencies drawn one per equal
     /// bin of `[omega_min, omega_max]` (a uniform random position in each bin) with uniform
     /// random phases, all from SplitMix64(`seed`): the same seed gives the same sea.
     Jonswap {
-        /// Significant wave height Hs [m], >= 0.
+        /// Significant wave height Hs \[m\], >= 0.
         hs: f64,
-        /// Peak period Tp [s], > 0.
+        /// Peak period Tp \[s\], > 0.
         tp: f64,
         /// Peakedness γ [-], in [1, 7] (3.3 typical).
         gamma: f64,
-        /// Direction the waves travel χ [rad], world frame.
+        /// Direction the waves travel χ \[rad\], world frame.
         direction: f64,
         /// Number of components, >= 1.
         components: usize,
@@ -240,13 +240,13 @@ pub enum SeaState {
 /// One harmonic wave component.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WaveComponent {
-    /// Amplitude [m].
+    /// Amplitude \[m\].
     pub amplitude: f64,
     /// Frequency [rad/s].
     pub omega: f64,
     /// Wavenumber k = ω²/g [rad/m] (deep water).
     pub wavenumber: f64,
-    /// Phase ε [rad] at t = 0 at the world origin.
+    /// Phase ε \[rad\] at t = 0 at the world origin.
     pub phase: f64,
 }
 
@@ -255,7 +255,7 @@ pub struct WaveComponent {
 pub struct Sea {
     /// Components.
     pub components: Vec<WaveComponent>,
-    /// Direction the waves travel χ [rad], world frame.
+    /// Direction the waves travel χ \[rad\], world frame.
     pub direction: f64,
 }
 
@@ -334,7 +334,7 @@ impl SeaState {
 }
 
 impl Sea {
-    /// Wave elevation ζ [m] (up) at world point `p_w` at time `t` [s].
+    /// Wave elevation ζ \[m\] (up) at world point `p_w` at time `t` \[s\].
     pub fn elevation(&self, t: f64, p_w: &Vector3<f64>) -> f64 {
         let (s, c) = self.direction.sin_cos();
         let x = p_w.x * c + p_w.y * s;
@@ -344,7 +344,7 @@ impl Sea {
             .sum()
     }
 
-    /// Variance of the elevation [m²]: `Σ A²/2` (the zeroth spectral moment m0).
+    /// Variance of the elevation \[m²\]: `Σ A²/2` (the zeroth spectral moment m0).
     pub fn variance(&self) -> f64 {
         self.components
             .iter()
@@ -354,7 +354,7 @@ impl Sea {
 }
 
 /// Wave-frequency motion of one vessel at one instant, Fossen's DOFs in its heading axes:
-/// (surge, sway, heave down [m], roll, pitch, yaw [rad]).
+/// (surge, sway, heave down \[m\], roll, pitch, yaw \[rad\]).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct WaveFrequencyMotion {
     /// η_WF [m, rad].
@@ -404,8 +404,8 @@ impl WaveMotion {
         &self.sea
     }
 
-    /// The motion at time `t` [s] of a vessel whose low-frequency origin is at `p_w` [m] moving
-    /// at `v_w` [m/s] (world frame) with heading `yaw_w` [rad] (world frame). The vessel's
+    /// The motion at time `t` \[s\] of a vessel whose low-frequency origin is at `p_w` \[m\] moving
+    /// at `v_w` [m/s] (world frame) with heading `yaw_w` \[rad\] (world frame). The vessel's
     /// acceleration is neglected in `eta_ddot` (it changes the encounter frequency only
     /// slowly).
     pub fn evaluate(

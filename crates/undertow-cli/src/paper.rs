@@ -19,7 +19,7 @@ const SCENE_5_1_CONSTRAINT: &str = include_str!("../../../assets/scenes/paper_5_
 const SCENE_5_2: &str = include_str!("../../../assets/scenes/paper_5_2.ron");
 const SCENE_5_2_CONSTRAINT: &str = include_str!("../../../assets/scenes/paper_5_2_constraint.ron");
 
-/// The paper's ACEAM end gain k_acm [N] (Table 1).
+/// The paper's ACEAM end gain k_acm \[N\] (Table 1).
 const K_ACM: f64 = 10_000.0;
 
 struct Case {
@@ -103,7 +103,7 @@ struct Done {
     run: Run,
 }
 
-/// Tension errors against the reference: (rms, max) [N] at the root and the fast end.
+/// Tension errors against the reference: (rms, max) \[N\] at the root and the fast end.
 fn tension_errors(run: &Run, reference: &Run) -> Result<[(f64, f64); 2]> {
     let mut out = [(0.0, 0.0); 2];
     for (k, col) in ["umbilical.tension_from", "umbilical.tension_to"]

@@ -18,7 +18,7 @@ use undertow_scene::Simulation;
 pub struct RunReport {
     /// Integrator counters.
     pub stats: Stats,
-    /// Integration wall time [s] (not parsing or writing).
+    /// Integration wall time \[s\] (not parsing or writing).
     pub wall_seconds: f64,
     /// The summary.json contents.
     pub summary: Value,
@@ -40,7 +40,7 @@ struct CsvRecorder {
     shapes: Vec<undertow_graph::Shape>,
     names: Vec<String>,
     io_error: Option<std::io::Error>,
-    /// time spent formatting and writing rows [s], taken out of the integration wall time
+    /// time spent formatting and writing rows \[s\], taken out of the integration wall time
     writing: f64,
 }
 

@@ -28,7 +28,7 @@ pub struct PortId(pub u32);
 /// Kinematics of one attachment point, world frame (z up).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PortKinematics {
-    /// Position [m], world frame.
+    /// Position \[m\], world frame.
     pub p_w: Vector3<f64>,
     /// Velocity [m/s], world frame.
     pub v_w: Vector3<f64>,
@@ -57,7 +57,7 @@ impl Default for PortKinematics {
 pub struct Ports {
     /// Kinematics per port, written by the owning node in stage 1.
     pub kinematics: Vec<PortKinematics>,
-    /// Sum of forces [N], world frame, applied at each port by edges in stage 2.
+    /// Sum of forces \[N\], world frame, applied at each port by edges in stage 2.
     pub force_w: Vec<Vector3<f64>>,
 }
 
@@ -76,7 +76,7 @@ impl Ports {
         &self.kinematics[id.0 as usize]
     }
 
-    /// Adds the force `f_w` [N], world frame, at port `id`.
+    /// Adds the force `f_w` \[N\], world frame, at port `id`.
     #[inline]
     pub fn add_force(&mut self, id: PortId, f_w: Vector3<f64>) {
         self.force_w[id.0 as usize] += f_w;
@@ -127,7 +127,7 @@ pub trait Component: Send {
         None
     }
 
-    /// Instants [s] where this component's inputs are discontinuous (prescribed velocity jumps,
+    /// Instants \[s\] where this component's inputs are discontinuous (prescribed velocity jumps,
     /// winch switches), so the integrator never steps across them. Called once at set-up.
     fn breakpoints(&self) -> Vec<f64> {
         Vec::new()
@@ -145,7 +145,7 @@ pub trait Component: Send {
         false
     }
 
-    /// For a node owning both ports: the world-frame 3x3 map [m/(N s^2)] from a force [N] at
+    /// For a node owning both ports: the world-frame 3x3 map [m/(N s^2)] from a force \[N\] at
     /// port `q` to the acceleration it gives port `p` (`p == q`: the port's own
     /// [`PortKinematics::inv_mass_w`]), as of the last [`Component::publish`]; `None` when this
     /// component does not own both. Must not allocate.
@@ -153,7 +153,7 @@ pub trait Component: Send {
         None
     }
 
-    /// Stage 1 (nodes): writes the kinematics of this node's ports at time `t` [s] from `y`.
+    /// Stage 1 (nodes): writes the kinematics of this node's ports at time `t` \[s\] from `y`.
     fn publish(&mut self, _t: f64, _y: &[f64], _ports: &mut Ports) {}
 
     /// Stage 2 (edges) or 3 (nodes): writes dy/dt of this block; edges add their forces to ports.
@@ -185,7 +185,7 @@ pub trait Component: Send {
         Vec::new()
     }
 
-    /// Positions [m], world frame, of the points that draw this component (tether: mounts and
+    /// Positions \[m\], world frame, of the points that draw this component (tether: mounts and
     /// elements), with a flag for whether each is active (false for an element coiled on a
     /// winch). Used for nodes.csv; empty for components with no shape.
     fn shape(&self, _t: f64, _y: &[f64], _ports: &Ports, _out: &mut Vec<(Vector3<f64>, bool)>) {}

@@ -34,7 +34,7 @@ pub(crate) struct Coupling {
     ends: Vec<End>,
     /// edges with at least one acceleration-dependent end here
     pub(crate) edges: Vec<usize>,
-    /// forces [N] at the ends: with no da (f0), then the solution
+    /// forces \[N\] at the ends: with no da (f0), then the solution
     f0: Vec<Vector3<f64>>,
     f: Vec<Vector3<f64>>,
     /// the port loads before the coupled edges are evaluated, per port

@@ -6,7 +6,7 @@ use crate::coupling::Coupling;
 use undertow_core::{Component, Env, Ports, Role};
 use undertow_ode::{OdeSystem, RhsError};
 
-/// The shape of one component: its index and its points [m], world frame, each with a flag
+/// The shape of one component: its index and its points \[m\], world frame, each with a flag
 /// that is false for an inactive point (an element coiled on a winch).
 pub type Shape = (usize, Vec<(Vector3<f64>, bool)>);
 
@@ -170,7 +170,7 @@ impl Graph {
     }
 
     /// The shape of every component that has one (tether nodes), after publishing at (t, y):
-    /// (component index, positions [m] world frame with an active flag).
+    /// (component index, positions \[m\] world frame with an active flag).
     pub fn shapes(&mut self, t: f64, y: &[f64], out: &mut Vec<Shape>) {
         self.publish(t, y);
         out.clear();

@@ -6,7 +6,7 @@ use undertow_core::{Component, Env, PortId, PortKinematics, Ports, RhsError, Rol
 /// Constant velocity until a time.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct VelocitySegment {
-    /// End of the segment [s] (it starts where the previous one ended, or at t = 0).
+    /// End of the segment \[s\] (it starts where the previous one ended, or at t = 0).
     pub until: f64,
     /// Velocity [m/s], world frame.
     pub velocity: Vector3<f64>,
@@ -15,12 +15,12 @@ pub struct VelocitySegment {
 /// How a point moves.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Motion {
-    /// At rest at a position [m], world frame.
+    /// At rest at a position \[m\], world frame.
     Fixed(Vector3<f64>),
-    /// Starts at `start` [m] at t = 0 and moves with piecewise-constant velocity; holds still
+    /// Starts at `start` \[m\] at t = 0 and moves with piecewise-constant velocity; holds still
     /// after the last segment. Acceleration is zero except at the switch instants.
     Piecewise {
-        /// Position at t = 0 [m], world frame.
+        /// Position at t = 0 \[m\], world frame.
         start: Vector3<f64>,
         /// Segments with strictly increasing `until`.
         segments: Vec<VelocitySegment>,
@@ -28,7 +28,7 @@ pub enum Motion {
 }
 
 impl Motion {
-    /// Position [m] and velocity [m/s], world frame, at `t` [s]. At a switch instant the
+    /// Position \[m\] and velocity [m/s], world frame, at `t` \[s\]. At a switch instant the
     /// velocity of the segment that starts there is returned.
     pub fn at(&self, t: f64) -> (Vector3<f64>, Vector3<f64>) {
         match self {

@@ -10,7 +10,7 @@ use crate::graph::Graph;
 
 /// Receives the rows of a run.
 pub trait Recorder {
-    /// One output row at `t` [s] (columns as [`Graph::columns`]); `graph` has just been
+    /// One output row at `t` \[s\] (columns as [`Graph::columns`]); `graph` has just been
     /// evaluated at (t, y), so shapes and caches are current.
     fn row(&mut self, graph: &mut Graph, t: f64, y: &[f64], row: &[f64]) -> Flow;
 }

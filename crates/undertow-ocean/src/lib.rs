@@ -27,7 +27,7 @@ impl Env {
         self.water.as_ref().map_or(0.0, |w| w.density)
     }
 
-    /// Current velocity [m/s], world frame, at the point `p_w` [m]; zero in vacuum.
+    /// Current velocity [m/s], world frame, at the point `p_w` \[m\]; zero in vacuum.
     #[inline]
     pub fn current_at(&self, p_w: &Vector3<f64>) -> Vector3<f64> {
         match &self.water {
@@ -57,7 +57,7 @@ pub enum Current {
 }
 
 impl Current {
-    /// The current velocity [m/s], world frame, at `p_w` [m].
+    /// The current velocity [m/s], world frame, at `p_w` \[m\].
     #[inline]
     pub fn velocity_at(&self, p_w: &Vector3<f64>) -> Vector3<f64> {
         match self {

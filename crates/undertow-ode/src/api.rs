@@ -55,15 +55,15 @@ pub enum Method {
     /// Dormand–Prince 5(4), adaptive step, FSAL, PI step control, Hairer's error norm
     /// `sqrt(mean((err_i / (atol + rtol * max(|y_i|, |y_new_i|)))^2)) <= 1`, dense output.
     Dopri5(Dopri5Settings),
-    /// Classic fourth-order Runge–Kutta with fixed step `h` [s].
+    /// Classic fourth-order Runge–Kutta with fixed step `h` \[s\].
     Rk4 {
-        /// Step [s], > 0.
+        /// Step \[s\], > 0.
         h: f64,
     },
-    /// Semi-implicit (symplectic) Euler with fixed step `h` [s]: dynamic entries first, then
+    /// Semi-implicit (symplectic) Euler with fixed step `h` \[s\]: dynamic entries first, then
     /// kinematic entries with the new velocities (as the Python Vehicle Simulator steps).
     SymplecticEuler {
-        /// Step [s], > 0.
+        /// Step \[s\], > 0.
         h: f64,
     },
     /// L-stable, stiffly accurate ESDIRK (Kværnø's four-stage 3(2) by default, see
@@ -80,11 +80,11 @@ pub struct ImplicitSettings {
     pub rtol: f64,
     /// Absolute tolerance (state units), > 0.
     pub atol: f64,
-    /// First step [s]; `None`: chosen automatically (Hairer's initial step heuristic).
+    /// First step \[s\]; `None`: chosen automatically (Hairer's initial step heuristic).
     pub h_init: Option<f64>,
-    /// Largest step [s]; `f64::INFINITY` for none.
+    /// Largest step \[s\]; `f64::INFINITY` for none.
     pub h_max: f64,
-    /// Smallest step [s] before the run fails with [`FailureReason::StepSizeUnderflow`].
+    /// Smallest step \[s\] before the run fails with [`FailureReason::StepSizeUnderflow`].
     pub h_min: f64,
     /// The tableau.
     pub scheme: ImplicitScheme,
@@ -132,11 +132,11 @@ pub struct Dopri5Settings {
     pub rtol: f64,
     /// Absolute tolerance (state units), > 0.
     pub atol: f64,
-    /// First step [s]; `None`: chosen automatically (Hairer's initial step heuristic).
+    /// First step \[s\]; `None`: chosen automatically (Hairer's initial step heuristic).
     pub h_init: Option<f64>,
-    /// Largest step [s]; `f64::INFINITY` for none.
+    /// Largest step \[s\]; `f64::INFINITY` for none.
     pub h_max: f64,
-    /// Smallest step [s] before the run fails with [`FailureReason::StepSizeUnderflow`].
+    /// Smallest step \[s\] before the run fails with [`FailureReason::StepSizeUnderflow`].
     pub h_min: f64,
 }
 
@@ -156,15 +156,15 @@ impl Dopri5Settings {
 /// The time span of a run and the instants it must respect.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Span {
-    /// Start time [s].
+    /// Start time \[s\].
     pub t0: f64,
-    /// End time [s], > t0. The run ends exactly here.
+    /// End time \[s\], > t0. The run ends exactly here.
     pub t_end: f64,
-    /// Instants [s] where the system's inputs are discontinuous: a step never crosses one (it
+    /// Instants \[s\] where the system's inputs are discontinuous: a step never crosses one (it
     /// ends exactly on it and the next starts fresh: no FSAL reuse across it). Any order; values
     /// outside (t0, t_end) are ignored.
     pub breakpoints: Vec<f64>,
-    /// Instants [s] at which [`Observer::output`] is called, increasing, within [t0, t_end].
+    /// Instants \[s\] at which [`Observer::output`] is called, increasing, within [t0, t_end].
     /// Adaptive schemes serve them by dense output (no step clipping), fixed-step schemes by
     /// shortening the step that would cross one.
     pub outputs: Vec<f64>,
@@ -210,7 +210,7 @@ pub struct Stats {
 pub enum FailureReason {
     /// The adaptive step fell below `h_min` (or below the resolution of t).
     StepSizeUnderflow {
-        /// The step that was asked for [s].
+        /// The step that was asked for \[s\].
         h: f64,
         /// The state entry with the largest weighted error in the last rejected trial (for the
         /// implicit scheme after a Newton failure: the largest weighted Newton increment);
@@ -236,7 +236,7 @@ pub enum FailureReason {
 /// A failed run: where and when, and the counters up to then.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Failure {
-    /// Time of failure [s] (start of the step that failed).
+    /// Time of failure \[s\] (start of the step that failed).
     pub t: f64,
     /// What went wrong.
     pub reason: FailureReason,

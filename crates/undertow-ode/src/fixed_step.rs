@@ -9,14 +9,14 @@ use crate::schedule::{invalid, Schedule};
 /// The instants of one step.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct StepTimes {
-    /// Start of the step [s].
+    /// Start of the step \[s\].
     pub t: f64,
-    /// Length of the step [s].
+    /// Length of the step \[s\].
     pub h: f64,
-    /// Where start-of-step evaluations are made [s]: `t`, or one ulp after it when the step
+    /// Where start-of-step evaluations are made \[s\]: `t`, or one ulp after it when the step
     /// starts on a breakpoint (so that f sees its value on the step's side of the jump).
     pub t_first: f64,
-    /// Where end-of-step evaluations are made [s]: `t + h`, or one ulp before it when the step
+    /// Where end-of-step evaluations are made \[s\]: `t + h`, or one ulp before it when the step
     /// ends on a breakpoint.
     pub t_last: f64,
 }

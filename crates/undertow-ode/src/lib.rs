@@ -178,7 +178,7 @@ pub fn integrate<S: OdeSystem + ?Sized, O: Observer + ?Sized>(
     }
 }
 
-/// Dormand–Prince's fifth-order solution with a **fixed** step `h` [s] (no error control, no
+/// Dormand–Prince's fifth-order solution with a **fixed** step `h` \[s\] (no error control, no
 /// FSAL: 7 RHS evaluations per step), with the fixed-step handling of breakpoints and outputs.
 /// Meant for convergence studies (its observed order is 5); use [`Method::Dopri5`] otherwise.
 pub fn dopri5_fixed<S: OdeSystem + ?Sized, O: Observer + ?Sized>(
@@ -193,7 +193,7 @@ pub fn dopri5_fixed<S: OdeSystem + ?Sized, O: Observer + ?Sized>(
     fixed_step::run(&mut dopri5::Dopri5Fixed::new(n), h, sys, span, y, obs)
 }
 
-/// Kværnø's ESDIRK 3(2) third-order solution with a **fixed** step `h` [s]: a fresh
+/// Kværnø's ESDIRK 3(2) third-order solution with a **fixed** step `h` \[s\]: a fresh
 /// finite-difference Jacobian (banded if the system says so) and factorization every step, Newton
 /// iterations converged far below the truncation error. Meant for convergence studies (its
 /// observed order is 3); use [`Method::Implicit`] otherwise. A Newton failure is reported as a

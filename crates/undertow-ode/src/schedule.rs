@@ -13,11 +13,11 @@ pub(crate) fn invalid(t: f64, message: String) -> Failure {
 
 /// A validated [`Span`] with cursors over its breakpoints and outputs.
 pub(crate) struct Schedule<'a> {
-    /// Start time [s].
+    /// Start time \[s\].
     pub t0: f64,
-    /// End time [s].
+    /// End time \[s\].
     pub t_end: f64,
-    /// Breakpoints strictly inside (t0, t_end), increasing, without duplicates [s].
+    /// Breakpoints strictly inside (t0, t_end), increasing, without duplicates \[s\].
     breakpoints: Vec<f64>,
     next_bp: usize,
     outputs: &'a [f64],

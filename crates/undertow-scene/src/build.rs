@@ -24,7 +24,7 @@ pub struct Simulation {
     pub graph: Graph,
     /// The integrator and its settings.
     pub method: Method,
-    /// Start and end time, breakpoints, output instants [s].
+    /// Start and end time, breakpoints, output instants \[s\].
     pub span: Span,
     /// Write every tether node at every output instant (nodes.csv).
     pub nodes: bool,
@@ -138,7 +138,7 @@ pub fn build(scene: &SceneFile) -> Result<Simulation, BuildError> {
     })
 }
 
-/// Where a body's port is at t = 0 [m], world frame: the body publishes it from its initial
+/// Where a body's port is at t = 0 \[m\], world frame: the body publishes it from its initial
 /// state, so that wave motion at t = 0 is included.
 fn port_at_start(body: &mut undertow_body::Body, port: PortId) -> Vector3<f64> {
     use undertow_core::Component;
@@ -149,7 +149,7 @@ fn port_at_start(body: &mut undertow_body::Body, port: PortId) -> Vector3<f64> {
     ports.kin(port).p_w
 }
 
-/// Start position [m], world frame, of the point at `offset` [m] (body axes, FLU) of a body
+/// Start position \[m\], world frame, of the point at `offset` \[m\] (body axes, FLU) of a body
 /// as its scene entry places it (zyx Euler angles roll, pitch, yaw of body FLU in the world).
 pub fn body_point_start(spec: &schema::BodySpec, offset: [f64; 3]) -> [f64; 3] {
     let [roll, pitch, yaw] = spec.pose.orientation;
@@ -296,7 +296,7 @@ pub(crate) fn tether_winch(w: &schema::Winch) -> TWinch {
     }
 }
 
-/// The point at arc length `s` [m] along `vertices` (the last vertex beyond its end).
+/// The point at arc length `s` \[m\] along `vertices` (the last vertex beyond its end).
 fn point_along_polyline(vertices: &[Vector3<f64>], s: f64) -> Vector3<f64> {
     let mut left = s;
     for w in vertices.windows(2) {
@@ -309,7 +309,7 @@ fn point_along_polyline(vertices: &[Vector3<f64>], s: f64) -> Vector3<f64> {
     vertices.last().copied().unwrap_or_else(Vector3::zeros)
 }
 
-/// The polyline's first `s` [m], ending at `end`, from its end back to its start.
+/// The polyline's first `s` \[m\], ending at `end`, from its end back to its start.
 fn truncated_reversed(vertices: &[Vector3<f64>], s: f64, end: Vector3<f64>) -> Vec<Vector3<f64>> {
     let mut out = vec![vertices[0]];
     let mut acc = 0.0;

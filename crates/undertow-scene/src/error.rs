@@ -7,7 +7,7 @@
 /// `{file}: {field} = {value}: expected {expected}`.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct SceneError {
-    /// The file, as given to [`crate::load`] or [`crate::parse`].
+    /// The file, as given to [`crate::load()`] or [`crate::parse`].
     pub file: String,
     /// Line of the offending text, 1-based; 0 when unknown.
     pub line: usize,

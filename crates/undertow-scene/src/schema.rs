@@ -139,7 +139,7 @@ pub enum ImplicitScheme {
     /// Kvaerno's ESDIRK 3(2): L-stable, resolves stiff oscillations rather than damping them.
     #[default]
     Esdirk32,
-    /// Kennedy and Carpenter's ESDIRK 4(3)6L[2]SA: fewer steps; its error estimate is optimistic
+    /// Kennedy and Carpenter's ESDIRK 4(3)6L\[2\]SA: fewer steps; its error estimate is optimistic
     /// on undamped stiff oscillations, which it damps.
     Esdirk43,
 }

@@ -2,7 +2,7 @@
 //! cross-references (names, mounts, shapes, winch schedules).
 //!
 //! Validation works on the parsed [`SceneFile`] and reports [`Issue`]s by field path;
-//! [`crate::load`] then finds each path in the source text to give it a line and column.
+//! [`crate::load()`] then finds each path in the source text to give it a line and column.
 
 use std::collections::HashSet;
 

@@ -22,7 +22,7 @@ pub struct DragConstants {
     pub normal: f64,
 }
 
-/// Drag force [N], world frame, on an element with unit tangent `i` and velocity relative to the
+/// Drag force \[N\], world frame, on an element with unit tangent `i` and velocity relative to the
 /// water `v_f` [m/s], world frame.
 #[inline(always)]
 pub fn force(c: &DragConstants, i: &Vector3<f64>, v_f: &Vector3<f64>) -> Vector3<f64> {

@@ -30,7 +30,7 @@ pub use winch::{Winch, WinchEnd, WinchSegment};
 /// is taut again: a link with l < l_g (1 - SLACK_BAND) is not regulated.
 pub const SLACK_BAND: f64 = 1e-3;
 
-/// Time constant [s] with which coiled elements follow the drum (the `from` port), so that an
+/// Time constant \[s\] with which coiled elements follow the drum (the `from` port), so that an
 /// element released again starts at the drum with the drum's velocity.
 pub const COILED_TRACKING: f64 = 0.02;
 

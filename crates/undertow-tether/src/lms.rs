@@ -1,6 +1,6 @@
 //! The lumped-mass-spring baseline: every link a spring-damper that cannot push.
 
-/// Tension [N] of a link of length `l` [m], rate `ldot` [m/s] and given length `lg` [m]:
+/// Tension \[N\] of a link of length `l` \[m\], rate `ldot` [m/s] and given length `lg` \[m\]:
 /// max(0, k e + c de/dt) with the strain e = (l - lg) / l_ref, written with the gains per metre
 /// `ks = k / l_ref` [N/m] and `cs = c / l_ref` [N s/m]. l_ref is the full link length: equal to
 /// `lg` except for a link partly coiled on a winch, whose stiffness must not grow as it shortens.

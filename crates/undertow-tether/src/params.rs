@@ -34,7 +34,7 @@ pub enum Regulator {
 pub enum Ends {
     /// The paper's proportional law: tension k (l - l_g) / l_g, with l_g = l_link.
     Spring {
-        /// Gain k [N] (force per unit strain).
+        /// Gain k \[N\] (force per unit strain).
         k: f64,
     },
     /// The end links are regulated like the interior ones (needs the Exact regulator).
@@ -59,9 +59,9 @@ pub enum InternalModel {
     Aceam {
         /// Which regulator.
         regulator: Regulator,
-        /// Reference model time constant T0 [s].
+        /// Reference model time constant T0 \[s\].
         t0: f64,
-        /// Reference model time constant T1 [s].
+        /// Reference model time constant T1 \[s\].
         t1: f64,
         /// End links.
         ends: Ends,
@@ -71,7 +71,7 @@ pub enum InternalModel {
     /// Lumped masses on springs that cannot push: tension max(0, k e + c de/dt) with the strain
     /// e = (l - l_g) / l_g.
     LumpedMass {
-        /// Spring gain k [N] (force per unit strain).
+        /// Spring gain k \[N\] (force per unit strain).
         stiffness: f64,
         /// Axial damping c [N s] (force per unit strain rate).
         damping: f64,
@@ -92,11 +92,11 @@ pub enum FarEnd {
 pub struct TetherParams {
     /// Unique name in the scene.
     pub name: String,
-    /// Full length L_full [m], > 0.
+    /// Full length L_full \[m\], > 0.
     pub length: f64,
     /// Number of point elements N, >= 1.
     pub elements: usize,
-    /// Diameter d [m], > 0.
+    /// Diameter d \[m\], > 0.
     pub diameter: f64,
     /// Mass per unit length [kg/m], > 0.
     pub linear_density: f64,
@@ -111,7 +111,7 @@ pub struct TetherParams {
     pub from: PortId,
     /// The far end (the paper's fast end), or free.
     pub to: FarEnd,
-    /// Initial element positions [m], world frame, (N): usually from [`crate::lay_along_polyline`].
+    /// Initial element positions \[m\], world frame, (N): usually from [`crate::lay_along_polyline`].
     pub initial_positions: Vec<Vector3<f64>>,
     /// Initial element velocities [m/s], world frame, (N); empty means at rest.
     pub initial_velocities: Vec<Vector3<f64>>,
@@ -128,7 +128,7 @@ impl TetherParams {
         }
     }
 
-    /// Length of one link l_link [m] (eq. 4 with the two end links).
+    /// Length of one link l_link \[m\] (eq. 4 with the two end links).
     pub fn link_length(&self) -> f64 {
         self.length / self.links() as f64
     }

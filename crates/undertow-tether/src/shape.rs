@@ -2,7 +2,7 @@
 
 use nalgebra::Vector3;
 
-/// Positions [m] of `n` elements laid along the polyline `vertices` [m] (world frame) at arc
+/// Positions \[m\] of `n` elements laid along the polyline `vertices` \[m\] (world frame) at arc
 /// lengths `spacing`, 2 `spacing`, ..., n `spacing` from its first vertex. Errors when the
 /// polyline is shorter than n `spacing` (a tolerance of 1e-9 relative is allowed at the end).
 pub fn lay_along_polyline(
@@ -13,7 +13,7 @@ pub fn lay_along_polyline(
     lay_along_polyline_behind(vertices, spacing, n, 0.0)
 }
 
-/// As [`lay_along_polyline`] for a tether of which `behind` [m] is coiled on a drum at the first
+/// As [`lay_along_polyline`] for a tether of which `behind` \[m\] is coiled on a drum at the first
 /// vertex: element i at arc length i `spacing` - `behind`. The coiled elements (arc length
 /// <= 0) lie behind the drum on the polyline's first segment produced backwards, where the
 /// tether's drum law keeps them (docs/model.md, "Winch").

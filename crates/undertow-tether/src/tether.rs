@@ -60,14 +60,14 @@ struct Soa {
     ex: Vec<f64>,
     ey: Vec<f64>,
     ez: Vec<f64>,
-    /// external force [N] on each element: gravity, buoyancy, drag
+    /// external force \[N\] on each element: gravity, buoyancy, drag
     fx: Vec<f64>,
     fy: Vec<f64>,
     fz: Vec<f64>,
     /// per link: the exact regulator's alpha - centripetal term [m/s^2], or the axial
     /// regulator's alpha [m/s^2] (LMS tensions go straight into the tensions)
     q: Vec<f64>,
-    /// per element, the axial regulator's: the axial force [N]; the axial velocity [m/s], then
+    /// per element, the axial regulator's: the axial force \[N\]; the axial velocity [m/s], then
     /// the sum of the alphas of the links before the element [m/s^2]
     fa: Vec<f64>,
     va: Vec<f64>,
@@ -117,7 +117,7 @@ struct Nodes<'a> {
 }
 
 impl Nodes<'_> {
-    /// Position [m] and velocity [m/s] of node i, world frame.
+    /// Position \[m\] and velocity [m/s] of node i, world frame.
     #[inline(always)]
     fn at(&self, i: usize) -> (V3, V3) {
         if i == self.first {
@@ -202,7 +202,7 @@ impl Data {
 struct Link {
     /// unit vector from node k to node k + 1
     e: V3,
-    /// length [m]
+    /// length \[m\]
     l: f64,
     /// rate of change of the length [m/s]
     ld: f64,
@@ -222,7 +222,7 @@ fn link(pk: &V3, vk: &V3, pn: &V3, vn: &V3) -> Link {
     Link { e, l, ld, cen }
 }
 
-/// The reference model's alpha - centripetal term of a link of given length `g` [m]: the exact
+/// The reference model's alpha - centripetal term of a link of given length `g` \[m\]: the exact
 /// regulator's row term.
 #[inline(always)]
 fn exact_q(lk: &Link, g: f64, (inv_t0, inv_t1): (f64, f64)) -> f64 {
@@ -377,28 +377,28 @@ impl Tether {
         &self.params
     }
 
-    /// Mass of one element with its added mass, mu [kg].
+    /// Mass of one element with its added mass, mu \[kg\].
     pub fn element_mass(&self) -> f64 {
         self.mu
     }
 
-    /// Length of one link [m].
+    /// Length of one link \[m\].
     pub fn link_length(&self) -> f64 {
         self.l_link
     }
 
-    /// Link tensions [N] of the last evaluation (link k joins node k and k + 1; node 0 is the
+    /// Link tensions \[N\] of the last evaluation (link k joins node k and k + 1; node 0 is the
     /// `from` port, or the `to` port for a winch there). Links wholly coiled on a winch read 0.
     pub fn tensions(&self) -> &[f64] {
         &self.data.tension
     }
 
-    /// Link lengths [m] of the last evaluation, numbered as [`Tether::tensions`].
+    /// Link lengths \[m\] of the last evaluation, numbered as [`Tether::tensions`].
     pub fn link_lengths(&self) -> &[f64] {
         &self.data.len
     }
 
-    /// Force [N], world frame, the tether exerted on its `from` and `to` ports in the last
+    /// Force \[N\], world frame, the tether exerted on its `from` and `to` ports in the last
     /// evaluation (the paper's F_root and F_fast).
     pub fn end_forces(&self) -> (Vector3<f64>, Vector3<f64>) {
         self.swap_back(self.data.force_from, self.data.force_to)
@@ -413,7 +413,7 @@ impl Tether {
         }
     }
 
-    /// Released length L_r(t) [m].
+    /// Released length L_r(t) \[m\].
     pub fn paid_out(&self, t: f64) -> f64 {
         match &self.params.winch {
             Some(w) => w.paid_out(w.initial_length().unwrap_or(self.params.length), t),
@@ -455,7 +455,7 @@ impl Tether {
         }
     }
 
-    /// Given length [m] of link k (eq. 7): link `lg_first` is partly coiled.
+    /// Given length \[m\] of link k (eq. 7): link `lg_first` is partly coiled.
     fn given(&self, k: usize) -> f64 {
         if k == self.data.lg_first {
             self.data.lg_partial
@@ -673,7 +673,7 @@ impl Tether {
         Ok(springs)
     }
 
-    /// Force [N] on element i that no regulator sets, end springs included.
+    /// Force \[N\] on element i that no regulator sets, end springs included.
     #[inline(always)]
     fn known_force(&self, i: usize, first: usize, (f_from, f_to): (V3, V3)) -> V3 {
         let mut f = self.data.soa.f(i);

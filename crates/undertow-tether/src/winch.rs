@@ -5,9 +5,9 @@
 /// One interval of constant commanded pay-out rate.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WinchSegment {
-    /// Start [s].
+    /// Start \[s\].
     pub from: f64,
-    /// End [s], > `from`.
+    /// End \[s\], > `from`.
     pub until: f64,
     /// Commanded pay-out rate [m/s]: positive releases tether, negative hauls it in.
     pub rate: f64,
@@ -28,9 +28,9 @@ pub enum WinchEnd {
 /// monotonic there.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Phase {
-    /// start [s]
+    /// start \[s\]
     t: f64,
-    /// length paid out since the start of the schedule [m] (negative: hauled in)
+    /// length paid out since the start of the schedule \[m\] (negative: hauled in)
     paid: f64,
     /// rate at `t` [m/s]
     rate: f64,
@@ -77,14 +77,14 @@ impl Winch {
         }
     }
 
-    /// The same winch with `length` [m] released at the start (the rest of the tether coiled on
+    /// The same winch with `length` \[m\] released at the start (the rest of the tether coiled on
     /// the drum); without it the tether starts fully released.
     pub fn with_initial_length(mut self, length: f64) -> Self {
         self.initial = Some(length);
         self
     }
 
-    /// The released length [m] at the start, if not the whole tether.
+    /// The released length \[m\] at the start, if not the whole tether.
     pub fn initial_length(&self) -> Option<f64> {
         self.initial
     }
@@ -114,7 +114,7 @@ impl Winch {
         }
     }
 
-    /// Released length L_r(t) [m] given the released length `l0` [m] before the schedule
+    /// Released length L_r(t) \[m\] given the released length `l0` \[m\] before the schedule
     /// starts (exact: the integral of a piecewise-linear rate).
     pub fn paid_out(&self, l0: f64, t: f64) -> f64 {
         self.phase(t).map_or(l0, |p| l0 + p.paid_at(t))
@@ -131,8 +131,8 @@ impl Winch {
         self.phase(t).map_or(0.0, |p| p.accel)
     }
 
-    /// Smallest and largest released length [m] over [0, `until`] for a tether released at
-    /// `l0` [m] at the start, with the instants [s] where they are reached.
+    /// Smallest and largest released length \[m\] over [0, `until`] for a tether released at
+    /// `l0` \[m\] at the start, with the instants \[s\] where they are reached.
     pub fn extremes(&self, l0: f64, until: f64) -> ((f64, f64), (f64, f64)) {
         let mut lo = (l0, 0.0);
         let mut hi = (l0, 0.0);
@@ -150,8 +150,8 @@ impl Winch {
     }
 
     /// The instants where the drum's acceleration jumps, and those where a link is wholly
-    /// coiled or starts to be released (the coiled length crosses a multiple of `link` [m]),
-    /// with `coiled0` [m] coiled at the start of the schedule.
+    /// coiled or starts to be released (the coiled length crosses a multiple of `link` \[m\]),
+    /// with `coiled0` \[m\] coiled at the start of the schedule.
     pub fn breakpoints(&self, link: f64, coiled0: f64) -> Vec<f64> {
         let mut out = Vec::new();
         for (j, p) in self.phases.iter().enumerate() {
@@ -280,12 +280,12 @@ fn phases(segments: &[WinchSegment], accel: Option<f64>) -> Vec<Phase> {
 pub struct Coiling {
     /// q_r: index of the first link that is (partly) released. Elements 1..=q_r are coiled.
     pub first: usize,
-    /// Given length of link q_r [m], in (0, l_link].
+    /// Given length of link q_r \[m\], in (0, l_link].
     pub partial: f64,
 }
 
 impl Coiling {
-    /// Eq. (7): from the full length, the released length and the link length [m]. `max_first`
+    /// Eq. (7): from the full length, the released length and the link length \[m\]. `max_first`
     /// keeps at least one element released.
     pub fn at(full: f64, released: f64, link: f64, max_first: usize) -> Self {
         let coiled = (full - released).max(0.0);
