@@ -486,3 +486,81 @@ fn a_tether_partly_on_the_drum_deploys_per_eq_7() {
         assert!(worst < bound, "{ends}: {worst}");
     }
 }
+
+/// A tether partly on a drum at its `to` end computes what the same tether with the drum at
+/// its `from` end computes: 60 m, 25 m released between a fixed ROV 20 m below a drum and the
+/// drum, paid out by 15 m over 15 s into a current (the scene's `from` and `to` swapped, the
+/// polyline reversed). Columns must agree with `from` and `to` swapped.
+#[test]
+fn a_partly_coiled_tether_with_the_drum_at_the_to_end_mirrors_the_from_end() {
+    let scene = |drum_at: &str| {
+        let (from, to, shape) = if drum_at == "From" {
+            (
+                "drum",
+                "rov",
+                "[(0.0, 0.0, 0.0), (-7.5, 0.0, -10.0), (0.0, 0.0, -20.0)]",
+            )
+        } else {
+            (
+                "rov",
+                "drum",
+                "[(0.0, 0.0, -20.0), (-7.5, 0.0, -10.0), (0.0, 0.0, 0.0)]",
+            )
+        };
+        format!(
+            r#"Scene(
+    name: "deploy-to-rov", duration: 25.0, gravity: 9.81,
+    water: Some(Water(density: 1024.0, current: Uniform((-0.5, 0.0, 0.0)))),
+    solver: Dopri5(rtol: 1e-6, atol: 1e-9),
+    output: Output(dt: 0.5),
+    points: [
+        Point(name: "drum", motion: Fixed((0.0, 0.0, 0.0))),
+        Point(name: "rov", motion: Fixed((0.0, 0.0, -20.0))),
+    ],
+    tethers: [Tether(
+        name: "umbilical", from: Mount(at: "{from}"), to: Mount(at: "{to}"),
+        length: 60.0, elements: 29, diameter: 0.02, linear_density: 0.5,
+        drag: Drag(normal: 1.2, tangential: 0.1, lateral: 0.0), added_mass: 1.0,
+        model: Aceam(regulator: Exact, t0: 0.1, t1: 0.025, ends: Constraint),
+        initial_shape: Polyline({shape}),
+        winch: Some(Winch(at: {drum_at}, segments: [(from: 2.0, until: 17.0, rate: 1.0)],
+                          initial_length: Some(25.0), max_accel: Some(1.0))),
+    )],
+)"#
+        )
+    };
+    let a = run(from_text(&scene("From")));
+    let b = run(from_text(&scene("To")));
+    let mut worst: f64 = 0.0;
+    for (ca, cb) in [
+        ("tension_from", "tension_to"),
+        ("tension_to", "tension_from"),
+        ("force_from_z", "force_to_z"),
+        ("length", "length"),
+        ("paid_out", "paid_out"),
+        ("released_elements", "released_elements"),
+    ] {
+        let (va, vb) = (
+            a.rows.col(&format!("umbilical.{ca}")),
+            b.rows.col(&format!("umbilical.{cb}")),
+        );
+        let scale = max_abs(&va).max(1e-12);
+        for (x, y) in va.iter().zip(&vb) {
+            worst = worst.max((x - y).abs() / scale);
+        }
+    }
+    let released = a.rows.col("umbilical.released_elements");
+    eprintln!(
+        "partly coiled, drum at to against drum at from: largest relative difference \
+         {worst:.2e}; released elements {} -> {}; max |length error| {:.2e} / {:.2e}",
+        released[0],
+        released[released.len() - 1],
+        a.summary("umbilical", "max_abs_length_error"),
+        b.summary("umbilical", "max_abs_length_error")
+    );
+    // 25 m of 60 / 30 m links released: 12 elements; 40 m: 19. (The 1.2 % length error is at
+    // t = 0: the V's apex falls mid-link, whose chord is short; the regulator closes it in
+    // 0.3 s.)
+    assert_eq!((released[0], released[released.len() - 1]), (12.0, 19.0));
+    assert!(worst < 1e-9, "{worst}");
+}
