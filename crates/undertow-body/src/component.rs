@@ -129,6 +129,8 @@ pub struct Body {
     ports: Vec<BodyPort>,
     env: Option<Env>,
     yaw_ref: f64,
+    /// thruster commands set by a controller ([`Component::set_inputs`]), replacing `command`
+    live: Option<Vec<f64>>,
     /// body-to-world rotation and medium at the last publish, for the ports' cross inverse masses
     r_wb_last: Matrix3<f64>,
     in_water_last: bool,
@@ -264,6 +266,7 @@ impl Body {
             ports: Vec::new(),
             env: None,
             yaw_ref,
+            live: None,
             r_wb_last: Matrix3::identity(),
             in_water_last: true,
         })
@@ -343,6 +346,9 @@ impl Body {
     /// The current command of thruster `i` at time `t`.
     #[inline]
     fn command_of(&self, t: f64, i: usize) -> f64 {
+        if let Some(u) = &self.live {
+            return u[i];
+        }
         match &self.command {
             Command::None => 0.0,
             Command::Thrusters(steps) => {
@@ -477,6 +483,40 @@ impl Component for Body {
 
     fn ports(&self) -> Vec<PortId> {
         self.ports.iter().map(|p| p.id).collect()
+    }
+
+    fn inputs(&self) -> Vec<String> {
+        self.model
+            .thrusters()
+            .iter()
+            .map(|t| format!("{}.command", t.name))
+            .collect()
+    }
+
+    fn set_inputs(&mut self, values: &[f64]) -> Result<(), String> {
+        let thrusters = self.model.thrusters();
+        if values.len() != thrusters.len() {
+            return Err(format!(
+                "body `{}`: {} inputs given, expected one command per thruster ({})",
+                self.name,
+                values.len(),
+                thrusters.len()
+            ));
+        }
+        // commands beyond [command_min, command_max] saturate in the thruster model
+        for (t, &u) in thrusters.iter().zip(values) {
+            if !u.is_finite() {
+                return Err(format!(
+                    "body `{}`: thruster `{}` command = {u}: expected a finite number",
+                    self.name, t.name
+                ));
+            }
+        }
+        match &mut self.live {
+            Some(u) => u.copy_from_slice(values),
+            None => self.live = Some(values.to_vec()),
+        }
+        Ok(())
     }
 
     fn cross_inverse_mass(&self, p: PortId, q: PortId) -> Option<Matrix3<f64>> {

@@ -118,3 +118,44 @@ fn a_force_at_one_port_accelerates_another_by_the_cross_inverse_mass() {
     assert!((a0 - predicted).norm() < 1e-10 * a0.norm().max(1.0));
     assert!(b.cross_inverse_mass(p0, PortId(7)).is_none());
 }
+
+/// A controller's thruster commands replace the schedule the body was built with: each
+/// thruster's state then follows dn/dt = (sat(u) - n) / T_n with the new u (a command beyond
+/// the limits saturates); a wrong count or a non-finite value is refused with a message.
+#[test]
+fn set_inputs_replace_the_command_schedule_and_refuse_bad_values() {
+    use undertow_body::component::THRUSTERS;
+    let (mut b, env) = rov();
+    let mut y = vec![0.0; b.state_len()];
+    b.initial_state(&mut y);
+    let mut ports = Ports::new(2);
+    let thrusters = b.model().thrusters().to_vec();
+    let names = b.inputs();
+    assert_eq!(names.len(), thrusters.len());
+    assert!(names[0].ends_with(".command"), "{names:?}");
+    let mut u: Vec<f64> = (0..thrusters.len())
+        .map(|i| -0.6 + 0.2 * i as f64)
+        .collect();
+    u[7] = 5.0; // beyond command_max: saturates
+    b.set_inputs(&u).unwrap();
+    b.publish(0.5, &y, &mut ports);
+    let mut dydt = vec![0.0; y.len()];
+    b.derivative(0.5, &env, &y, &mut ports, &mut dydt).unwrap();
+    for (i, t) in thrusters.iter().enumerate() {
+        let n = y[THRUSTERS + i];
+        let want = (u[i].clamp(t.command_min, t.command_max) - n) / t.time_constant;
+        assert!(
+            (dydt[THRUSTERS + i] - want).abs() < 1e-12,
+            "thruster {i}: {} against {want}",
+            dydt[THRUSTERS + i]
+        );
+    }
+    let e = b.set_inputs(&[0.1; 3]).unwrap_err();
+    assert!(e.contains("3 inputs given") && e.contains("(8)"), "{e}");
+    let mut bad = u.clone();
+    bad[2] = f64::NAN;
+    assert!(b
+        .set_inputs(&bad)
+        .unwrap_err()
+        .contains("expected a finite number"));
+}

@@ -133,6 +133,19 @@ pub trait Component: Send {
         Vec::new()
     }
 
+    /// Names of this component's inputs (a body's thruster commands), in the order
+    /// [`Component::set_inputs`] takes them; empty for a component without inputs. Set-up only.
+    fn inputs(&self) -> Vec<String> {
+        Vec::new()
+    }
+
+    /// Sets the inputs, held from now on until set again (they replace any schedule the
+    /// component was built with): what a controller does between integration intervals, as
+    /// MuJoCo's `ctrl`. Errors name the expected count or the bad value.
+    fn set_inputs(&mut self, _values: &[f64]) -> Result<(), String> {
+        Err(format!("component `{}` has no inputs", self.name()))
+    }
+
     /// The ports this component owns (a node) or attaches to (an edge). Set-up only.
     fn ports(&self) -> Vec<PortId> {
         Vec::new()

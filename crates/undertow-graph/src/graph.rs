@@ -86,6 +86,18 @@ impl Graph {
         self.coupling_on = on;
     }
 
+    /// Sets the inputs of the component named `name` ([`Component::set_inputs`]: a body's
+    /// thruster commands), held until set again; for a controller that runs the graph one
+    /// control interval at a time.
+    pub fn set_inputs(&mut self, name: &str, values: &[f64]) -> Result<(), String> {
+        let c = self
+            .components
+            .iter_mut()
+            .find(|c| c.name() == name)
+            .ok_or_else(|| format!("no component named `{name}`"))?;
+        c.set_inputs(values)
+    }
+
     /// The environment.
     pub fn env(&self) -> &Env {
         &self.env
