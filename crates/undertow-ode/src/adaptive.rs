@@ -1,78 +1,15 @@
-//! What the adaptive schemes share: tolerances and step bounds, their validation, and Hairer's
-//! initial-step heuristic.
+//! Hairer's initial-step heuristic, shared by the adaptive schemes.
 
-use crate::api::{Dopri5Settings, Failure, ImplicitSettings, OdeSystem, RhsError, Stats};
+use crate::api::{OdeSystem, RhsError, Stats, Tolerances};
 use crate::norm::{scaled_sq_sum, sum_lanes};
-use crate::schedule::invalid;
-
-/// Tolerances and step bounds of an adaptive run.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Tolerances {
-    pub rtol: f64,
-    pub atol: f64,
-    pub h_init: Option<f64>,
-    pub h_max: f64,
-    pub h_min: f64,
-}
-
-impl From<&Dopri5Settings> for Tolerances {
-    fn from(s: &Dopri5Settings) -> Self {
-        Self {
-            rtol: s.rtol,
-            atol: s.atol,
-            h_init: s.h_init,
-            h_max: s.h_max,
-            h_min: s.h_min,
-        }
-    }
-}
-
-impl From<&ImplicitSettings> for Tolerances {
-    fn from(s: &ImplicitSettings) -> Self {
-        Self {
-            rtol: s.rtol,
-            atol: s.atol,
-            h_init: s.h_init,
-            h_max: s.h_max,
-            h_min: s.h_min,
-        }
-    }
-}
 
 impl Tolerances {
-    /// Positive finite tolerances, a positive finite first step if given, `h_max > 0`,
-    /// `0 <= h_min <= h_max`.
-    pub fn validate(&self, t0: f64) -> Result<(), Failure> {
-        let bad = |m: String| Err(invalid(t0, m));
-        if !(self.rtol > 0.0 && self.rtol.is_finite()) {
-            return bad(format!("rtol = {} must be finite and > 0", self.rtol));
-        }
-        if !(self.atol > 0.0 && self.atol.is_finite()) {
-            return bad(format!("atol = {} must be finite and > 0", self.atol));
-        }
-        if let Some(h) = self.h_init {
-            if !(h > 0.0 && h.is_finite()) {
-                return bad(format!("h_init = {h} s must be finite and > 0"));
-            }
-        }
-        if self.h_max.is_nan() || self.h_max <= 0.0 {
-            return bad(format!("h_max = {} s must be > 0", self.h_max));
-        }
-        if !(self.h_min >= 0.0 && self.h_min.is_finite() && self.h_min <= self.h_max) {
-            return bad(format!(
-                "h_min = {} s must be finite, >= 0 and <= h_max = {} s",
-                self.h_min, self.h_max
-            ));
-        }
-        Ok(())
-    }
-
     /// Hairer's initial step (`hinit` in `dopri5.f`) for a scheme whose local error is
     /// `O(h^(order))`-controlled: an explicit Euler probe of size `0.01 ||y|| / ||f||`
     /// estimates the second derivative, and the step makes the local error about 0.01 in the
     /// weighted norm. Costs one RHS evaluation (into `f1`, with `ytmp` as scratch).
     #[allow(clippy::too_many_arguments)]
-    pub fn initial_step<S: OdeSystem + ?Sized>(
+    pub(crate) fn initial_step<S: OdeSystem + ?Sized>(
         &self,
         sys: &mut S,
         t0: f64,

@@ -125,9 +125,11 @@ pub enum ImplicitScheme {
     Esdirk43,
 }
 
-/// Settings of the adaptive Dormand–Prince scheme.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Dopri5Settings {
+/// Tolerances and step bounds of an adaptive scheme: the one definition, validated once
+/// ([`Tolerances::validate`]) when an [`crate::Integrator`] is made. They are DOPRI5's whole
+/// settings ([`Dopri5Settings`]) and part of [`ImplicitSettings`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tolerances {
     /// Relative tolerance, > 0.
     pub rtol: f64,
     /// Absolute tolerance (state units), > 0.
@@ -140,7 +142,7 @@ pub struct Dopri5Settings {
     pub h_min: f64,
 }
 
-impl Dopri5Settings {
+impl Tolerances {
     /// Tolerances with the defaults for the rest (automatic first step, no h_max, h_min 1e-12 s).
     pub fn new(rtol: f64, atol: f64) -> Self {
         Self {
@@ -149,6 +151,48 @@ impl Dopri5Settings {
             h_init: None,
             h_max: f64::INFINITY,
             h_min: 1e-12,
+        }
+    }
+
+    /// Positive finite tolerances, a positive finite first step if given, `h_max > 0`,
+    /// `0 <= h_min <= h_max`; the error says which value breaks which rule.
+    pub fn validate(&self) -> Result<(), String> {
+        if !(self.rtol > 0.0 && self.rtol.is_finite()) {
+            return Err(format!("rtol = {} must be finite and > 0", self.rtol));
+        }
+        if !(self.atol > 0.0 && self.atol.is_finite()) {
+            return Err(format!("atol = {} must be finite and > 0", self.atol));
+        }
+        if let Some(h) = self.h_init {
+            if !(h > 0.0 && h.is_finite()) {
+                return Err(format!("h_init = {h} s must be finite and > 0"));
+            }
+        }
+        if self.h_max.is_nan() || self.h_max <= 0.0 {
+            return Err(format!("h_max = {} s must be > 0", self.h_max));
+        }
+        if !(self.h_min >= 0.0 && self.h_min.is_finite() && self.h_min <= self.h_max) {
+            return Err(format!(
+                "h_min = {} s must be finite, >= 0 and <= h_max = {} s",
+                self.h_min, self.h_max
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Settings of the adaptive Dormand–Prince scheme: its tolerances and step bounds.
+pub type Dopri5Settings = Tolerances;
+
+impl ImplicitSettings {
+    /// The tolerances and step bounds of these settings.
+    pub fn tolerances(&self) -> Tolerances {
+        Tolerances {
+            rtol: self.rtol,
+            atol: self.atol,
+            h_init: self.h_init,
+            h_max: self.h_max,
+            h_min: self.h_min,
         }
     }
 }

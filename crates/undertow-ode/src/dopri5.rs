@@ -5,13 +5,10 @@
 //! Nørsett & Wanner, *Solving ODEs I*, 2nd ed., §II.4–II.6) so that step sequences are
 //! comparable with the reference code.
 
-use crate::adaptive::Tolerances;
-use crate::api::{
-    Dopri5Settings, Failure, FailureReason, Flow, Observer, OdeSystem, RhsError, Span, Stats,
-};
+use crate::api::{FailureReason, OdeSystem, RhsError, Stats, Tolerances};
+use crate::driver::{underflow_reason, AdaptiveScheme, Attempt, Trial};
 use crate::fixed_step::{FixedStep, StepTimes};
 use crate::norm::{first_non_finite, max_nan};
-use crate::schedule::Schedule;
 
 const C2: f64 = 0.2;
 const C3: f64 = 0.3;
@@ -65,6 +62,7 @@ pub const FAC_MIN: f64 = 0.2;
 pub const FAC_MAX: f64 = 10.0;
 
 /// The stage vectors of one step and the trial state.
+#[derive(Clone)]
 pub(crate) struct Stages {
     k1: Vec<f64>,
     k2: Vec<f64>,
@@ -245,6 +243,7 @@ fn worst_error(
 
 /// Dense-output coefficients of the last accepted step (Hairer's `rcont2..5`; `rcont1` is the
 /// state at the start of the step) and the buffer that receives interpolated states.
+#[derive(Clone)]
 struct Dense {
     r2: Vec<f64>,
     r3: Vec<f64>,
@@ -314,6 +313,7 @@ impl Dense {
 }
 
 /// The PI step-size controller of `dopri5.f`.
+#[derive(Clone)]
 struct Controller {
     /// Error of the last accepted step (at least 1e-4), for the PI term.
     facold: f64,
@@ -355,176 +355,129 @@ impl Controller {
     }
 }
 
-/// Adaptive DOPRI5 over `span`; see [`crate::integrate`].
-pub(crate) fn integrate_adaptive<S: OdeSystem + ?Sized, O: Observer + ?Sized>(
-    sys: &mut S,
-    set: &Dopri5Settings,
-    span: &Span,
-    y: &mut [f64],
-    obs: &mut O,
-) -> Result<Stats, Failure> {
-    let tol = Tolerances::from(set);
-    tol.validate(span.t0)?;
-    let mut sched = Schedule::new(span)?;
-    let n = y.len();
-    let mut st = Stages::new(n);
-    let mut y0 = y.to_vec();
-    let mut dense = Dense::new(if span.outputs.is_empty() { 0 } else { n });
-    let mut stats = Stats::default();
-    let mut t = sched.t0;
+/// Adaptive DOPRI5 as a scheme of the shared driver ([`crate::driver`]): its stages, dense
+/// output, PI controller and what it remembers for a failure report.
+#[derive(Clone)]
+pub(crate) struct Dopri5 {
+    st: Stages,
+    dense: Dense,
+    ctrl: Controller,
+    /// Index of the first non-finite entry of the last trial, if it was not finite.
+    non_finite: Option<usize>,
+    /// The entry with the largest weighted error in the last rejected trial.
+    worst: Option<usize>,
+    /// The last trial was accepted with this step, and its stages are still in place (swapped:
+    /// its start state in `st.y1`, its k7 in `st.k1`), so that an underflow after steps that
+    /// shrank without a rejection can still name the entry that drove them.
+    accepted_last: Option<f64>,
+}
 
-    // On every exit the caller's slice receives the state the run ended on.
-    macro_rules! finish {
-        ($state:expr) => {{
-            y.copy_from_slice($state);
-            return Ok(stats);
-        }};
+impl Dopri5 {
+    pub fn new(n: usize) -> Self {
+        Self {
+            st: Stages::new(n),
+            dense: Dense::new(n),
+            ctrl: Controller::new(),
+            non_finite: None,
+            worst: None,
+            accepted_last: None,
+        }
     }
-    macro_rules! fail {
-        ($t:expr, $reason:expr) => {{
-            y.copy_from_slice(&y0);
-            return Err(Failure {
-                t: $t,
-                reason: $reason,
-                stats,
-            });
-        }};
-    }
+}
 
-    if sched.emit_outputs_at(t, &y0, obs) == Flow::Stop {
-        finish!(&y0);
-    }
-    if let Err(e) = st.first(sys, t, &y0, &mut stats) {
-        fail!(t, FailureReason::Rhs(e));
-    }
-    let mut h = match set.h_init {
-        Some(h) => h.min(set.h_max),
-        None => {
-            let Stages { k1, k2, ytmp, .. } = &mut st;
-            match tol.initial_step(sys, t, &y0, k1, 5, ytmp, k2, &mut stats) {
-                Ok(h) => h,
-                Err(e) => fail!(t, FailureReason::Rhs(e)),
+impl AdaptiveScheme for Dopri5 {
+    fn start<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        tol: &Tolerances,
+        t: f64,
+        y0: &[f64],
+        stats: &mut Stats,
+    ) -> Result<f64, RhsError> {
+        self.st.first(sys, t, y0, stats)?;
+        match tol.h_init {
+            Some(h) => Ok(h.min(tol.h_max)),
+            None => {
+                let Stages { k1, k2, ytmp, .. } = &mut self.st;
+                tol.initial_step(sys, t, y0, k1, 5, ytmp, k2, stats)
             }
         }
-    };
-    let mut ctrl = Controller::new();
-    // Index of the first non-finite entry of the last trial, if it was not finite.
-    let mut non_finite: Option<usize> = None;
-    // The entry with the largest weighted error in the last rejected trial.
-    let mut worst: Option<usize> = None;
-    // The last trial was accepted with this step, and its stages are still in place (swapped:
-    // its start state in `st.y1`, its k7 in `st.k1`), so that an underflow after steps that
-    // shrank without a rejection can still name the entry that drove them.
-    let mut accepted_last: Option<f64> = None;
+    }
 
-    loop {
-        // Hairer's test `0.1 |h| <= |t| uround`: t + h would not move t.
-        if h < set.h_min || 0.1 * h <= t.abs() * f64::EPSILON {
-            if let Some(h_last) = accepted_last {
-                worst = worst_error(h_last, &st.ytmp, &st.k1, &st.y1, &y0, set.atol, set.rtol);
-            }
-            let reason = match non_finite {
-                Some(index) => FailureReason::NonFinite {
-                    index,
-                    what: sys.describe(index),
-                },
-                None => FailureReason::StepSizeUnderflow {
-                    h,
-                    index: worst,
-                    what: worst.map(|i| sys.describe(i)).unwrap_or_default(),
-                },
-            };
-            fail!(t, reason);
-        }
-        let (stop, is_breakpoint) = sched.next_stop();
-        // Stretch by up to 1 % (within h_max) rather than leave a sliver before the stop.
-        let lands = stop - t <= (1.01 * h).min(set.h_max);
-        let (h_step, t_new) = if lands { (stop - t, stop) } else { (h, t + h) };
-        let t_last = if lands && is_breakpoint {
-            stop.next_down()
-        } else {
-            t_new
-        };
-        if let Err(e) = st.compute(sys, t, h_step, t_last, &y0, &mut stats) {
-            fail!(t, FailureReason::Rhs(e));
-        }
-        let err = st.error_norm(h_step, &y0, set.atol, set.rtol);
-        accepted_last = None;
+    fn attempt<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        tol: &Tolerances,
+        step: Trial,
+        y0: &[f64],
+        stats: &mut Stats,
+    ) -> Result<Attempt, RhsError> {
+        let Trial { t, h, t_last, .. } = step;
+        self.st.compute(sys, t, h, t_last, y0, stats)?;
+        let err = self.st.error_norm(h, y0, tol.atol, tol.rtol);
+        self.accepted_last = None;
         if !err.is_finite() {
-            stats.rejected += 1;
             // None when only the norm overflowed: then an underflow is reported as such, in
             // the entry whose error overflowed.
-            non_finite = st.first_non_finite();
-            if non_finite.is_none() {
-                worst = st.worst_error(h_step, &y0, set.atol, set.rtol);
+            self.non_finite = self.st.first_non_finite();
+            if self.non_finite.is_none() {
+                self.worst = self.st.worst_error(h, y0, tol.atol, tol.rtol);
             }
-            h = ctrl.non_finite(h_step);
-            continue;
+            return Ok(Attempt::Rejected(self.ctrl.non_finite(h)));
         }
-        non_finite = None;
+        self.non_finite = None;
         if err > 1.0 {
-            stats.rejected += 1;
-            worst = st.worst_error(h_step, &y0, set.atol, set.rtol);
-            h = ctrl.rejected(err, h_step);
-            continue;
+            self.worst = self.st.worst_error(h, y0, tol.atol, tol.rtol);
+            return Ok(Attempt::Rejected(self.ctrl.rejected(err, h)));
         }
+        Ok(Attempt::Accepted(self.ctrl.accepted(err, h)))
+    }
 
-        stats.accepted += 1;
-        let mut h_next = ctrl.accepted(err, h_step).min(set.h_max);
-        if lands && h_next >= h_step {
-            // The step was clipped to the stop, not limited by its error: keep the proposal made
-            // before clipping instead of shrinking the history to the clipped length.
-            h_next = h_next.max(h);
+    fn accept(&mut self, y0: &mut Vec<f64>, h: f64, dense: bool) {
+        if dense {
+            self.dense.prepare(h, y0, &self.st);
         }
-        let interior_output = matches!(sched.next_output(), Some(o) if o < t_new);
-        if interior_output {
-            dense.prepare(h_step, &y0, &st);
-        }
-        let t_old = t;
-        t = t_new;
         // FSAL: k7 = f(t_new, y1) is the next step's k1. After the swap `st.y1` holds the state
         // at the start of the step, which the interpolant needs.
-        std::mem::swap(&mut y0, &mut st.y1);
-        std::mem::swap(&mut st.k1, &mut st.k7);
-        accepted_last = Some(h_step);
+        std::mem::swap(y0, &mut self.st.y1);
+        std::mem::swap(&mut self.st.k1, &mut self.st.k7);
+        self.accepted_last = Some(h);
+    }
 
-        if obs.accepted_step(t, &y0) == Flow::Stop {
-            finish!(&y0);
+    fn interpolate(&mut self, theta: f64, _h: f64, _y_new: &[f64], out: &mut [f64]) {
+        out.copy_from_slice(self.dense.eval(theta, &self.st.y1));
+    }
+
+    fn restart<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        y0: &[f64],
+        _jacobian_jumps: bool,
+        stats: &mut Stats,
+    ) -> Result<(), RhsError> {
+        self.accepted_last = None;
+        self.st.first(sys, t.next_up(), y0, stats)
+    }
+
+    fn underflow<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &S,
+        tol: &Tolerances,
+        h: f64,
+        y0: &[f64],
+    ) -> FailureReason {
+        if let Some(h_last) = self.accepted_last {
+            let st = &self.st;
+            self.worst = worst_error(h_last, &st.ytmp, &st.k1, &st.y1, y0, tol.atol, tol.rtol);
         }
-        while let Some(o) = sched.next_output() {
-            if o > t {
-                break;
-            }
-            sched.pop_output();
-            if o == t {
-                if obs.output(o, &y0) == Flow::Stop {
-                    finish!(&y0);
-                }
-            } else {
-                let ys = dense.eval((o - t_old) / h_step, &st.y1);
-                if obs.output(o, ys) == Flow::Stop {
-                    finish!(&dense.yout);
-                }
-            }
-        }
-        if lands {
-            if !is_breakpoint {
-                finish!(&y0);
-            }
-            sched.pass_breakpoint();
-            // f may jump here: the FSAL stage was evaluated on the left of the breakpoint, the
-            // next step needs the value on its right.
-            accepted_last = None;
-            if let Err(e) = st.first(sys, t.next_up(), &y0, &mut stats) {
-                fail!(t, FailureReason::Rhs(e));
-            }
-        }
-        h = h_next;
+        underflow_reason(sys, h, self.non_finite, self.worst)
     }
 }
 
 /// Dormand–Prince's fifth-order solution with a fixed step (no error control, seven RHS
 /// evaluations per step: no FSAL), for convergence studies.
+#[derive(Clone)]
 pub(crate) struct Dopri5Fixed {
     st: Stages,
 }

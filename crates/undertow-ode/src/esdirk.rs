@@ -11,16 +11,12 @@
 //! system declares a band) is kept across steps while Newton converges fast, and refactorized
 //! only when `h γ` changes.
 
-use crate::adaptive::Tolerances;
-use crate::api::{
-    Failure, FailureReason, Flow, ImplicitScheme, ImplicitSettings, Observer, OdeSystem, RhsError,
-    Span, Stats,
-};
+use crate::api::{FailureReason, ImplicitScheme, OdeSystem, RhsError, Stats, Tolerances};
 use crate::band_lu::Singular;
+use crate::driver::{underflow_reason, AdaptiveScheme, Attempt, Trial};
 use crate::fixed_step::{FixedStep, StepTimes};
 use crate::jacobian::NewtonMatrix;
 use crate::norm::{first_non_finite, max_nan, sum_lanes};
-use crate::schedule::{invalid, Schedule};
 
 /// Most stages of a tableau (the explicit one included).
 const MAX_STAGES: usize = 6;
@@ -171,6 +167,7 @@ enum StageFailure {
 }
 
 /// Stage vectors and Newton work space of one step.
+#[derive(Clone)]
 pub(crate) struct Stages {
     /// Stage derivatives `k_1..k_s`; `k_1` is f at the start of the step.
     k: Vec<Vec<f64>>,
@@ -439,254 +436,239 @@ fn hermite(theta: f64, h: f64, y0: &[f64], f0: &[f64], y1: &[f64], f1: &[f64], o
     }
 }
 
-/// Adaptive ESDIRK over `span`; see [`crate::integrate`].
-pub(crate) fn integrate_adaptive<S: OdeSystem + ?Sized, O: Observer + ?Sized>(
-    sys: &mut S,
-    set: &ImplicitSettings,
-    span: &Span,
-    y: &mut [f64],
-    obs: &mut O,
-) -> Result<Stats, Failure> {
-    let tol = Tolerances::from(set);
-    tol.validate(span.t0)?;
-    let tab = set.scheme.tableau();
-    let mut sched = Schedule::new(span)?;
-    let n = y.len();
-    let mut st = Stages::new(n, tab);
-    let mut newton = NewtonMatrix::new(n, sys.jacobian_bandwidth(), sys.kinematic_mask())
-        .map_err(|s| invalid(span.t0, s))?;
-    let mut y0 = y.to_vec();
-    let mut yout = vec![0.0; if span.outputs.is_empty() { 0 } else { n }];
-    let mut stats = Stats::default();
-    let mut t = sched.t0;
-    let last = tab.stages - 1;
-    // Local error O(h^(p̂+1)) for an embedded order p̂.
-    let expo = -1.0 / (tab.embedded + 1) as f64;
+/// Adaptive ESDIRK as a scheme of the shared driver ([`crate::driver`]): its stages, the Newton
+/// matrix and when to renew it, its step controller, and what it remembers for a failure report.
+#[derive(Clone)]
+pub(crate) struct Esdirk {
+    tab: &'static Tableau,
+    st: Stages,
+    newton: NewtonMatrix,
+    /// Local error O(h^(p̂+1)) for an embedded order p̂: the controller's exponent.
+    expo: f64,
+    /// Whether k_1 is a true evaluation of f at the start of the step (not the FSAL stage
+    /// derivative), so that it can serve as the base point of a difference Jacobian.
+    k1_evaluated: bool,
+    need_jacobian: bool,
+    /// The Jacobian was estimated at the current (t, y0): a Newton failure cannot be blamed on
+    /// an old Jacobian.
+    jacobian_fresh: bool,
+    factored_hg: f64,
+    rejected_last: bool,
+    non_finite: Option<usize>,
+    /// The entry that decided the last rejection (largest weighted error or Newton increment).
+    worst: Option<usize>,
+    /// The last trial was accepted: its filtered error is still in `st.dz` (and its start state
+    /// in `st.z`), so that an underflow after steps that shrank without a rejection can still
+    /// name the entry that drove them.
+    accepted_last: bool,
+    /// The step starts on a discontinuity: start-of-step evaluations one ulp after it.
+    after_breakpoint: bool,
+}
 
-    macro_rules! finish {
-        ($state:expr) => {{
-            y.copy_from_slice($state);
-            return Ok(stats);
-        }};
+impl Esdirk {
+    pub fn new(
+        n: usize,
+        scheme: ImplicitScheme,
+        bandwidth: Option<(usize, usize)>,
+        mask: Option<&[bool]>,
+    ) -> Result<Self, String> {
+        let tab = scheme.tableau();
+        Ok(Self {
+            tab,
+            st: Stages::new(n, tab),
+            newton: NewtonMatrix::new(n, bandwidth, mask)?,
+            expo: -1.0 / (tab.embedded + 1) as f64,
+            k1_evaluated: false,
+            need_jacobian: true,
+            jacobian_fresh: false,
+            factored_hg: f64::NAN,
+            rejected_last: false,
+            non_finite: None,
+            worst: None,
+            accepted_last: false,
+            after_breakpoint: false,
+        })
     }
-    macro_rules! fail {
-        ($t:expr, $reason:expr) => {{
-            y.copy_from_slice(&y0);
-            return Err(Failure {
-                t: $t,
-                reason: $reason,
-                stats,
-            });
-        }};
-    }
+}
 
-    if sched.emit_outputs_at(t, &y0, obs) == Flow::Stop {
-        finish!(&y0);
-    }
-    stats.rhs_evals += 1;
-    if let Err(e) = sys.rhs(t, &y0, &mut st.k[0]) {
-        fail!(t, FailureReason::Rhs(e));
-    }
-    // Whether k_1 is a true evaluation of f at the start of the step (not the FSAL stage
-    // derivative), so that it can serve as the base point of a difference Jacobian.
-    let mut k1_evaluated = true;
-    let mut h = match tol.h_init {
-        Some(h) => h.min(tol.h_max),
-        None => {
-            let Stages { k, r, fz, .. } = &mut st;
-            match tol.initial_step(sys, t, &y0, &k[0], tab.embedded + 1, r, fz, &mut stats) {
-                Ok(h) => h,
-                Err(e) => fail!(t, FailureReason::Rhs(e)),
+impl AdaptiveScheme for Esdirk {
+    fn start<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        tol: &Tolerances,
+        t: f64,
+        y0: &[f64],
+        stats: &mut Stats,
+    ) -> Result<f64, RhsError> {
+        stats.rhs_evals += 1;
+        sys.rhs(t, y0, &mut self.st.k[0])?;
+        self.k1_evaluated = true;
+        match tol.h_init {
+            Some(h) => Ok(h.min(tol.h_max)),
+            None => {
+                let Stages { k, r, fz, .. } = &mut self.st;
+                let order = self.tab.embedded + 1;
+                tol.initial_step(sys, t, y0, &k[0], order, r, fz, stats)
             }
         }
-    };
-    let mut need_jacobian = true;
-    // The Jacobian was estimated at the current (t, y0): a Newton failure cannot be blamed on
-    // an old Jacobian.
-    let mut jacobian_fresh = false;
-    let mut factored_hg = f64::NAN;
-    let mut rejected_last = false;
-    let mut non_finite: Option<usize> = None;
-    // The entry that decided the last rejection (largest weighted error or Newton increment).
-    let mut worst: Option<usize> = None;
-    // The last trial was accepted: its filtered error is still in `st.dz` (and its start state
-    // in `st.z`), so that an underflow after steps that shrank without a rejection can still
-    // name the entry that drove them.
-    let mut accepted_last = false;
-    let mut after_breakpoint = false;
+    }
 
-    loop {
-        if h < tol.h_min || 0.1 * h <= t.abs() * f64::EPSILON {
-            if accepted_last {
-                worst = st.worst_error(&y0, tol.atol, tol.rtol);
-            }
-            let reason = match non_finite {
-                Some(index) => FailureReason::NonFinite {
-                    index,
-                    what: sys.describe(index),
-                },
-                None => FailureReason::StepSizeUnderflow {
-                    h,
-                    index: worst,
-                    what: worst.map(|i| sys.describe(i)).unwrap_or_default(),
-                },
-            };
-            fail!(t, reason);
-        }
-        let t_first = if after_breakpoint { t.next_up() } else { t };
-        if need_jacobian {
-            if !k1_evaluated {
-                stats.rhs_evals += 1;
-                if let Err(e) = sys.rhs(t_first, &y0, &mut st.k[0]) {
-                    fail!(t, FailureReason::Rhs(e));
-                }
-                k1_evaluated = true;
-            }
-            if let Err(e) = newton.evaluate(sys, t_first, &y0, &st.k[0], &mut stats) {
-                fail!(t, FailureReason::Rhs(e));
-            }
-            need_jacobian = false;
-            jacobian_fresh = true;
-            factored_hg = f64::NAN;
-        }
-        let (stop, is_breakpoint) = sched.next_stop();
-        let lands = stop - t <= (1.01 * h).min(tol.h_max);
-        let (h_step, t_new) = if lands { (stop - t, stop) } else { (h, t + h) };
-        let t_last = if lands && is_breakpoint {
-            stop.next_down()
+    fn attempt<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        tol: &Tolerances,
+        step: Trial,
+        y0: &[f64],
+        stats: &mut Stats,
+    ) -> Result<Attempt, RhsError> {
+        let Trial { t, h, t_last } = step;
+        let tab = self.tab;
+        let t_first = if self.after_breakpoint {
+            t.next_up()
         } else {
-            t_new
+            t
         };
-        let hg = h_step * tab.gamma;
+        if self.need_jacobian {
+            if !self.k1_evaluated {
+                stats.rhs_evals += 1;
+                sys.rhs(t_first, y0, &mut self.st.k[0])?;
+                self.k1_evaluated = true;
+            }
+            self.newton
+                .evaluate(sys, t_first, y0, &self.st.k[0], stats)?;
+            self.need_jacobian = false;
+            self.jacobian_fresh = true;
+            self.factored_hg = f64::NAN;
+        }
+        let hg = h * tab.gamma;
         let mut outcome = Ok(());
         let mut singular = false;
-        if hg != factored_hg {
-            match newton.factor(hg, &mut stats) {
-                Ok(()) => factored_hg = hg,
+        if hg != self.factored_hg {
+            match self.newton.factor(hg, stats) {
+                Ok(()) => self.factored_hg = hg,
                 Err(Singular { .. }) => {
-                    factored_hg = f64::NAN;
+                    self.factored_hg = f64::NAN;
                     singular = true;
                     outcome = Err(StageFailure::Newton);
                 }
             }
         }
+        let st = &mut self.st;
         if outcome.is_ok() {
-            st.set_scale(&y0, tol.atol, tol.rtol);
-            outcome = st.compute(sys, tab, t, h_step, t_last, &y0, &mut newton, &mut stats);
+            st.set_scale(y0, tol.atol, tol.rtol);
+            outcome = st.compute(sys, tab, t, h, t_last, y0, &mut self.newton, stats);
         }
-        accepted_last = false;
+        self.accepted_last = false;
         match outcome {
             Ok(()) => {}
-            Err(StageFailure::Rhs(e)) => fail!(t, FailureReason::Rhs(e)),
+            Err(StageFailure::Rhs(e)) => return Err(e),
             Err(failure) => {
-                stats.rejected += 1;
-                rejected_last = true;
-                non_finite = match failure {
+                self.rejected_last = true;
+                self.non_finite = match failure {
                     StageFailure::NonFinite(i) => Some(i),
                     _ => None,
                 };
                 if !singular {
-                    worst = st.worst_increment();
-                }
-                if jacobian_fresh {
-                    h = h_step * NEWTON_FAILURE_SHRINK;
-                } else {
-                    // Blame the old Jacobian first: re-estimate it and retry the same step.
-                    need_jacobian = true;
-                    h = h_step;
+                    self.worst = st.worst_increment();
                 }
                 // A Newton failure says nothing about the convergence rate to expect next.
                 st.eta = 1.0;
-                continue;
+                return Ok(Attempt::Rejected(if self.jacobian_fresh {
+                    h * NEWTON_FAILURE_SHRINK
+                } else {
+                    // Blame the old Jacobian first: re-estimate it and retry the same step.
+                    self.need_jacobian = true;
+                    h
+                }));
             }
         }
-        let err = st.error_norm(tab, h_step, &y0, tol.atol, tol.rtol, &mut newton);
+        let err = st.error_norm(tab, h, y0, tol.atol, tol.rtol, &mut self.newton);
         if !err.is_finite() {
-            stats.rejected += 1;
-            rejected_last = true;
-            non_finite = first_non_finite(&st.z);
-            if non_finite.is_none() {
-                worst = st.worst_error(&y0, tol.atol, tol.rtol);
+            self.rejected_last = true;
+            self.non_finite = first_non_finite(&st.z);
+            if self.non_finite.is_none() {
+                self.worst = st.worst_error(y0, tol.atol, tol.rtol);
             }
-            h = h_step * FAC_MIN;
-            continue;
+            return Ok(Attempt::Rejected(h * FAC_MIN));
         }
-        non_finite = None;
-        let fac = (SAFETY * err.powf(expo)).clamp(FAC_MIN, FAC_MAX);
+        self.non_finite = None;
+        let fac = (SAFETY * err.powf(self.expo)).clamp(FAC_MIN, FAC_MAX);
         if err > 1.0 {
-            stats.rejected += 1;
-            rejected_last = true;
-            worst = st.worst_error(&y0, tol.atol, tol.rtol);
-            h = h_step * fac.min(1.0);
-            continue;
+            self.rejected_last = true;
+            self.worst = st.worst_error(y0, tol.atol, tol.rtol);
+            return Ok(Attempt::Rejected(h * fac.min(1.0)));
         }
-
-        stats.accepted += 1;
-        let mut h_next = h_step * if rejected_last { fac.min(1.0) } else { fac };
-        rejected_last = false;
+        let mut h_next = h * if self.rejected_last {
+            fac.min(1.0)
+        } else {
+            fac
+        };
+        self.rejected_last = false;
         if st.theta_max > JACOBIAN_REUSE_RATE {
-            need_jacobian = true;
+            self.need_jacobian = true;
         }
-        if !need_jacobian && h_next >= h_step && h_next < KEEP_STEP_BELOW * h_step {
+        if !self.need_jacobian && h_next >= h && h_next < KEEP_STEP_BELOW * h {
             // Not worth a refactorization.
-            h_next = h_step;
+            h_next = h;
         }
-        h_next = h_next.min(tol.h_max);
-        if lands && h_next >= h_step {
-            h_next = h_next.max(h);
-        }
-        jacobian_fresh = false;
-        let t_old = t;
-        t = t_new;
+        self.jacobian_fresh = false;
+        Ok(Attempt::Accepted(h_next))
+    }
+
+    fn accept(&mut self, y0: &mut Vec<f64>, _h: f64, _dense: bool) {
         // FSAL: the last stage derivative is f at the new state (up to the Newton tolerance).
         // After the swaps `st.z` and `st.k[last]` hold the state and derivative at the start
         // of the step, for the interpolant.
-        std::mem::swap(&mut y0, &mut st.z);
-        st.k.swap(0, last);
-        accepted_last = true;
-        k1_evaluated = false;
-        after_breakpoint = false;
+        std::mem::swap(y0, &mut self.st.z);
+        self.st.k.swap(0, self.tab.stages - 1);
+        self.accepted_last = true;
+        self.k1_evaluated = false;
+        self.after_breakpoint = false;
+    }
 
-        if obs.accepted_step(t, &y0) == Flow::Stop {
-            finish!(&y0);
+    fn interpolate(&mut self, theta: f64, h: f64, y_new: &[f64], out: &mut [f64]) {
+        let st = &self.st;
+        let last = self.tab.stages - 1;
+        hermite(theta, h, &st.z, &st.k[last], y_new, &st.k[0], out);
+    }
+
+    fn restart<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        y0: &[f64],
+        jacobian_jumps: bool,
+        stats: &mut Stats,
+    ) -> Result<(), RhsError> {
+        // f (and, at a component's breakpoint, its Jacobian) may jump here: fresh evaluations
+        // on the right of it.
+        stats.rhs_evals += 1;
+        sys.rhs(t.next_up(), y0, &mut self.st.k[0])?;
+        self.k1_evaluated = true;
+        self.after_breakpoint = true;
+        if jacobian_jumps {
+            self.need_jacobian = true;
         }
-        while let Some(o) = sched.next_output() {
-            if o > t {
-                break;
-            }
-            sched.pop_output();
-            if o == t {
-                if obs.output(o, &y0) == Flow::Stop {
-                    finish!(&y0);
-                }
-            } else {
-                let theta = (o - t_old) / h_step;
-                hermite(theta, h_step, &st.z, &st.k[last], &y0, &st.k[0], &mut yout);
-                if obs.output(o, &yout) == Flow::Stop {
-                    finish!(&yout);
-                }
-            }
+        Ok(())
+    }
+
+    fn underflow<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &S,
+        tol: &Tolerances,
+        h: f64,
+        y0: &[f64],
+    ) -> FailureReason {
+        if self.accepted_last {
+            self.worst = self.st.worst_error(y0, tol.atol, tol.rtol);
         }
-        if lands {
-            if !is_breakpoint {
-                finish!(&y0);
-            }
-            sched.pass_breakpoint();
-            // f (and its Jacobian) may jump here: fresh evaluations on the right of it.
-            stats.rhs_evals += 1;
-            if let Err(e) = sys.rhs(t.next_up(), &y0, &mut st.k[0]) {
-                fail!(t, FailureReason::Rhs(e));
-            }
-            k1_evaluated = true;
-            after_breakpoint = true;
-            need_jacobian = true;
-        }
-        h = h_next;
+        underflow_reason(sys, h, self.non_finite, self.worst)
     }
 }
 
 /// An ESDIRK scheme with a fixed step, a fresh Jacobian every step and a tight Newton
 /// tolerance, for convergence studies.
+#[derive(Clone)]
 pub(crate) struct EsdirkFixed {
     tab: &'static Tableau,
     st: Stages,

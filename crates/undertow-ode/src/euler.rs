@@ -13,6 +13,7 @@ use crate::api::{OdeSystem, RhsError, Stats};
 use crate::fixed_step::{FixedStep, StepTimes};
 
 /// The kinematic mask and the derivative buffer.
+#[derive(Clone)]
 pub(crate) struct SymplecticEuler {
     /// All ones for kinematic entries, zero for dynamic ones (from the system's mask at
     /// set-up): the updates select bitwise, which vectorizes where a branch on a `bool` per

@@ -2,7 +2,7 @@
 //! that would cross a breakpoint, an output instant or t_end shortened to end exactly on it (and
 //! the grid re-anchored there), so that outputs are states of the scheme, not interpolations.
 
-use crate::api::{Failure, FailureReason, Flow, Observer, OdeSystem, RhsError, Span, Stats};
+use crate::api::{Failure, FailureReason, Flow, Observer, OdeSystem, RhsError, Stats};
 use crate::norm::{all_finite, first_non_finite};
 use crate::schedule::{invalid, Schedule};
 
@@ -22,7 +22,7 @@ pub(crate) struct StepTimes {
 }
 
 /// One step of a fixed-step scheme.
-pub(crate) trait FixedStep {
+pub(crate) trait FixedStep: Clone {
     /// Writes the state after one step from `y` into `y_new`, counting RHS evaluations.
     fn step<S: OdeSystem + ?Sized>(
         &mut self,
@@ -38,109 +38,165 @@ pub(crate) trait FixedStep {
 /// a sliver step (the grid points `anchor + k h` carry rounding errors of a few ulp).
 const LAND_SLACK: f64 = 1e-9;
 
-/// Runs `scheme` with nominal step `h` over `span`; see [`crate::integrate`].
-pub(crate) fn run<F: FixedStep, S: OdeSystem + ?Sized, O: Observer + ?Sized>(
-    scheme: &mut F,
+/// A fixed-step scheme's time loop, warm across calls of [`FixedDriver::advance_to`]: every
+/// target is landed on exactly (outputs and targets are states of the scheme), and the grid is
+/// re-anchored there.
+#[derive(Clone)]
+pub(crate) struct FixedDriver<F> {
+    scheme: F,
     h: f64,
-    sys: &mut S,
-    span: &Span,
-    y: &mut [f64],
-    obs: &mut O,
-) -> Result<Stats, Failure> {
-    if !(h > 0.0 && h.is_finite()) {
-        return Err(invalid(
-            span.t0,
-            format!("step h = {h} s must be finite and > 0"),
-        ));
-    }
-    let mut sched = Schedule::new(span)?;
-    let mut cur = y.to_vec();
-    let mut next = vec![0.0; y.len()];
-    let mut stats = Stats::default();
-    let mut t = sched.t0;
-    let mut anchor = t;
-    let mut k: u64 = 0;
-    let mut at_breakpoint = false;
+    sched: Schedule,
+    t: f64,
+    cur: Vec<f64>,
+    next: Vec<f64>,
+    anchor: f64,
+    k: u64,
+    /// The next step starts on a discontinuity of f.
+    at_breakpoint: bool,
+    started: bool,
+    stats: Stats,
+}
 
-    if sched.emit_outputs_at(t, &cur, obs) == Flow::Stop {
-        y.copy_from_slice(&cur);
-        return Ok(stats);
+impl<F: FixedStep> FixedDriver<F> {
+    /// A driver at (t0, y0) with nominal step `h` \[s\] (checked: finite, > 0).
+    pub fn new(scheme: F, h: f64, sched: Schedule, t0: f64, y0: &[f64]) -> Result<Self, Failure> {
+        if !(h > 0.0 && h.is_finite()) {
+            return Err(invalid(
+                t0,
+                format!("step h = {h} s must be finite and > 0"),
+            ));
+        }
+        Ok(Self {
+            scheme,
+            h,
+            sched,
+            t: t0,
+            cur: y0.to_vec(),
+            next: vec![0.0; y0.len()],
+            anchor: t0,
+            k: 0,
+            at_breakpoint: false,
+            started: false,
+            stats: Stats::default(),
+        })
     }
-    loop {
-        let (stop, is_breakpoint) = sched.next_stop();
-        let event = match sched.next_output() {
-            Some(o) if o < stop => o,
-            _ => stop,
-        };
-        let nominal = anchor + (k + 1) as f64 * h;
-        let lands = nominal >= event - LAND_SLACK * h;
-        let t_new = if lands { event } else { nominal };
-        if t_new <= t {
-            // h is below the resolution of t: the grid would not advance.
-            y.copy_from_slice(&cur);
-            return Err(Failure {
-                t,
-                reason: FailureReason::StepSizeUnderflow {
+
+    pub fn t(&self) -> f64 {
+        self.t
+    }
+
+    pub fn y(&self) -> &[f64] {
+        &self.cur
+    }
+
+    pub fn stats(&self) -> Stats {
+        self.stats
+    }
+
+    pub fn step_size(&self) -> f64 {
+        self.h
+    }
+
+    /// f is discontinuous at the current time from now on.
+    pub fn discontinuity(&mut self) {
+        self.at_breakpoint = true;
+    }
+
+    /// Replaces the state; the grid is re-anchored at `t`.
+    pub fn set_state(&mut self, t: f64, y: &[f64]) {
+        self.t = t;
+        self.cur.copy_from_slice(y);
+        self.anchor = t;
+        self.k = 0;
+        self.at_breakpoint = true;
+        self.sched.seek(t);
+    }
+
+    fn fail(&self, t: f64, reason: FailureReason) -> Failure {
+        Failure {
+            t,
+            reason,
+            stats: self.stats,
+        }
+    }
+
+    /// Integrates until exactly `target` \[s\].
+    pub fn advance_to<S: OdeSystem + ?Sized, O: Observer + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        target: f64,
+        obs: &mut O,
+    ) -> Result<Flow, Failure> {
+        if !self.started {
+            self.started = true;
+            if self.sched.emit_outputs_at(self.t, &self.cur, obs) == Flow::Stop {
+                return Ok(Flow::Stop);
+            }
+        }
+        let h = self.h;
+        while self.t < target {
+            let t = self.t;
+            let (stop, is_breakpoint) = match self.sched.next_breakpoint() {
+                Some(b) if b <= target => (b, true),
+                _ => (target, false),
+            };
+            let event = match self.sched.next_output() {
+                Some(o) if o < stop => o,
+                _ => stop,
+            };
+            let nominal = self.anchor + (self.k + 1) as f64 * h;
+            let lands = nominal >= event - LAND_SLACK * h;
+            let t_new = if lands { event } else { nominal };
+            if t_new <= t {
+                // h is below the resolution of t: the grid would not advance.
+                let reason = FailureReason::StepSizeUnderflow {
                     h,
                     index: None,
                     what: String::new(),
+                };
+                return Err(self.fail(t, reason));
+            }
+            let ends_on_breakpoint = lands && is_breakpoint && event == stop;
+            let tm = StepTimes {
+                t,
+                h: t_new - t,
+                t_first: if self.at_breakpoint { t.next_up() } else { t },
+                t_last: if ends_on_breakpoint {
+                    t_new.next_down()
+                } else {
+                    t_new
                 },
-                stats,
-            });
-        }
-        let ends_on_breakpoint = lands && is_breakpoint && event == stop;
-        let tm = StepTimes {
-            t,
-            h: t_new - t,
-            t_first: if at_breakpoint { t.next_up() } else { t },
-            t_last: if ends_on_breakpoint {
-                t_new.next_down()
+            };
+            let stepped = self
+                .scheme
+                .step(sys, tm, &self.cur, &mut self.next, &mut self.stats);
+            if let Err(e) = stepped {
+                return Err(self.fail(t, FailureReason::Rhs(e)));
+            }
+            if !all_finite(&self.next) {
+                let index = first_non_finite(&self.next).unwrap_or(0);
+                let what = sys.describe(index);
+                return Err(self.fail(t, FailureReason::NonFinite { index, what }));
+            }
+            std::mem::swap(&mut self.cur, &mut self.next);
+            self.stats.accepted += 1;
+            self.t = t_new;
+            if lands {
+                self.anchor = t_new;
+                self.k = 0;
             } else {
-                t_new
-            },
-        };
-        if let Err(e) = scheme.step(sys, tm, &cur, &mut next, &mut stats) {
-            y.copy_from_slice(&cur);
-            return Err(Failure {
-                t,
-                reason: FailureReason::Rhs(e),
-                stats,
-            });
+                self.k += 1;
+            }
+            if obs.accepted_step(t_new, &self.cur) == Flow::Stop
+                || self.sched.emit_outputs_at(t_new, &self.cur, obs) == Flow::Stop
+            {
+                return Ok(Flow::Stop);
+            }
+            self.at_breakpoint = ends_on_breakpoint;
+            if ends_on_breakpoint {
+                self.sched.pass_breakpoint();
+            }
         }
-        if !all_finite(&next) {
-            let index = first_non_finite(&next).unwrap_or(0);
-            y.copy_from_slice(&cur);
-            return Err(Failure {
-                t,
-                reason: FailureReason::NonFinite {
-                    index,
-                    what: sys.describe(index),
-                },
-                stats,
-            });
-        }
-        std::mem::swap(&mut cur, &mut next);
-        stats.accepted += 1;
-        t = t_new;
-        if lands {
-            anchor = t;
-            k = 0;
-        } else {
-            k += 1;
-        }
-        if obs.accepted_step(t, &cur) == Flow::Stop
-            || sched.emit_outputs_at(t, &cur, obs) == Flow::Stop
-        {
-            break;
-        }
-        at_breakpoint = ends_on_breakpoint;
-        if ends_on_breakpoint {
-            sched.pass_breakpoint();
-        }
-        if lands && event == stop && !is_breakpoint {
-            break;
-        }
+        Ok(Flow::Continue)
     }
-    y.copy_from_slice(&cur);
-    Ok(stats)
 }

@@ -25,12 +25,14 @@ fn perturbation(y: f64) -> f64 {
     (y + d) - y
 }
 
+#[derive(Clone)]
 enum Storage {
     Band { jac: BandMatrix, lu: BandLu },
     Dense { jac: DenseMatrix, lu: DenseLu },
 }
 
 /// A Jacobian estimate and the LU factors of `I - scale J`.
+#[derive(Clone)]
 pub(crate) struct NewtonMatrix {
     storage: Storage,
     ypert: Vec<f64>,

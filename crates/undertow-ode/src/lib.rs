@@ -3,7 +3,14 @@
 //! small system trait.
 //!
 //! The problem (an [`OdeSystem`]), the scheme and its settings (a [`Method`]) and the run's
-//! outcome ([`Stats`] or [`Failure`]) are separate types; [`integrate`] runs any of them. After
+//! outcome ([`Stats`] or [`Failure`]) are separate types; [`integrate`] runs any of them. An
+//! [`Integrator`] is a run in progress, warm across [`Integrator::advance_to`] calls (step size,
+//! step controller, first-same-as-last stage, Newton matrix), so that a caller advances in
+//! intervals; an input change between them is declared with [`Integrator::discontinuity`], a
+//! breakpoint (one RHS evaluation on its right), not a fresh start. Landing on a target is
+//! either exact or by dense output ([`Landing`]). [`integrate`] is one `advance_to` of a new
+//! integrator, and DOPRI5 and the ESDIRKs share one adaptive driver (the step loop, clipping,
+//! outputs, breakpoints, failure reports), as the fixed-step schemes share theirs. After
 //! set-up (work vectors, a sorted copy of the breakpoints) no scheme allocates: the step loop
 //! only reads and writes slices allocated once.
 //!
@@ -105,9 +112,11 @@ mod api;
 mod band_lu;
 mod dense_lu;
 mod dopri5;
+mod driver;
 mod esdirk;
 mod euler;
 mod fixed_step;
+mod integrator;
 mod jacobian;
 mod norm;
 mod rk4;
@@ -115,6 +124,8 @@ mod schedule;
 mod second_order;
 
 pub use api::*;
+pub use driver::Landing;
+pub use integrator::Integrator;
 pub use jacobian::measure_jacobian_band;
 
 /// The constants of the DOPRI5 PI step-size controller (Hairer & Wanner, `dopri5.f`).
@@ -131,10 +142,10 @@ pub mod implicit {
     pub use crate::jacobian::{newton_matrix_bytes, MAX_NEWTON_MATRIX_BYTES};
 }
 
-use norm::first_non_finite;
-use schedule::invalid;
+use schedule::Schedule;
 
-/// Integrates `sys` from `span.t0` to `span.t_end` with `method`.
+/// Integrates `sys` from `span.t0` to `span.t_end` with `method`: one
+/// [`Integrator::advance_to`] landing exactly on `t_end`.
 ///
 /// `y` holds y(t0) on entry and, on return, y(t_end), or the state last handed to the observer
 /// if it returned [`Flow::Stop`] (the state at that output instant or accepted step). On
@@ -151,31 +162,15 @@ pub fn integrate<S: OdeSystem + ?Sized, O: Observer + ?Sized>(
     y: &mut [f64],
     obs: &mut O,
 ) -> Result<Stats, Failure> {
-    check_problem(sys, span, y)?;
-    let n = y.len();
-    match method {
-        Method::Dopri5(set) => dopri5::integrate_adaptive(sys, set, span, y, obs),
-        Method::Implicit(set) => esdirk::integrate_adaptive(sys, set, span, y, obs),
-        Method::Rk4 { h } => fixed_step::run(&mut rk4::Rk4::new(n), *h, sys, span, y, obs),
-        Method::SymplecticEuler { h } => {
-            let mut scheme = match sys.kinematic_mask() {
-                None => {
-                    return Err(invalid(
-                        span.t0,
-                        "semi-implicit Euler needs a kinematic mask (the system gave none)"
-                            .to_string(),
-                    ))
-                }
-                Some(mask) => euler::SymplecticEuler::new(mask, n).ok_or_else(|| {
-                    invalid(
-                        span.t0,
-                        format!("kinematic mask has {} entries for {n} states", mask.len()),
-                    )
-                })?,
-            };
-            fixed_step::run(&mut scheme, *h, sys, span, y, obs)
-        }
-    }
+    integrator::check_problem(sys, span.t0, y)?;
+    let sched = Schedule::new(span)?;
+    run_once(
+        sys,
+        Integrator::with_schedule(sys, method, sched, y)?,
+        span,
+        y,
+        obs,
+    )
 }
 
 /// Dormand–Prince's fifth-order solution with a **fixed** step `h` \[s\] (no error control, no
@@ -188,9 +183,15 @@ pub fn dopri5_fixed<S: OdeSystem + ?Sized, O: Observer + ?Sized>(
     y: &mut [f64],
     obs: &mut O,
 ) -> Result<Stats, Failure> {
-    check_problem(sys, span, y)?;
-    let n = y.len();
-    fixed_step::run(&mut dopri5::Dopri5Fixed::new(n), h, sys, span, y, obs)
+    integrator::check_problem(sys, span.t0, y)?;
+    let sched = Schedule::new(span)?;
+    run_once(
+        sys,
+        Integrator::dopri5_fixed(sys, h, sched, y)?,
+        span,
+        y,
+        obs,
+    )
 }
 
 /// Kværnø's ESDIRK 3(2) third-order solution with a **fixed** step `h` \[s\]: a fresh
@@ -205,34 +206,26 @@ pub fn esdirk_fixed<S: OdeSystem + ?Sized, O: Observer + ?Sized>(
     y: &mut [f64],
     obs: &mut O,
 ) -> Result<Stats, Failure> {
-    check_problem(sys, span, y)?;
-    let mut scheme = esdirk::EsdirkFixed::new(
-        y.len(),
-        sys.jacobian_bandwidth(),
-        sys.kinematic_mask(),
-        ImplicitScheme::Esdirk32,
+    integrator::check_problem(sys, span.t0, y)?;
+    let sched = Schedule::new(span)?;
+    run_once(
+        sys,
+        Integrator::esdirk_fixed(sys, h, sched, y)?,
+        span,
+        y,
+        obs,
     )
-    .map_err(|s| invalid(span.t0, s))?;
-    fixed_step::run(&mut scheme, h, sys, span, y, obs)
 }
 
-/// Checks that the state fits the system and is finite.
-fn check_problem<S: OdeSystem + ?Sized>(sys: &S, span: &Span, y: &[f64]) -> Result<(), Failure> {
-    if y.len() != sys.dim() {
-        return Err(invalid(
-            span.t0,
-            format!("state has {} entries, the system {}", y.len(), sys.dim()),
-        ));
-    }
-    if let Some(index) = first_non_finite(y) {
-        return Err(Failure {
-            t: span.t0,
-            reason: FailureReason::NonFinite {
-                index,
-                what: sys.describe(index),
-            },
-            stats: Stats::default(),
-        });
-    }
-    Ok(())
+/// Runs `it` to `span.t_end` exactly and hands the state it ended on to `y`.
+fn run_once<S: OdeSystem + ?Sized, O: Observer + ?Sized>(
+    sys: &mut S,
+    mut it: Integrator,
+    span: &Span,
+    y: &mut [f64],
+    obs: &mut O,
+) -> Result<Stats, Failure> {
+    let r = it.advance_to(sys, span.t_end, Landing::Exact, obs);
+    y.copy_from_slice(it.y());
+    r.map(|_| it.stats())
 }

@@ -5,6 +5,7 @@ use crate::api::{OdeSystem, RhsError, Stats};
 use crate::fixed_step::{FixedStep, StepTimes};
 
 /// Stage buffers of RK4.
+#[derive(Clone)]
 pub(crate) struct Rk4 {
     k1: Vec<f64>,
     k2: Vec<f64>,

@@ -11,22 +11,22 @@ pub(crate) fn invalid(t: f64, message: String) -> Failure {
     }
 }
 
-/// A validated [`Span`] with cursors over its breakpoints and outputs.
-pub(crate) struct Schedule<'a> {
+/// Validated instants (breakpoints, outputs) with cursors over them. Owns its vectors (allocated
+/// once at set-up) so that a stepping integrator keeps it across calls.
+#[derive(Debug, Clone)]
+pub(crate) struct Schedule {
     /// Start time \[s\].
     pub t0: f64,
-    /// End time \[s\].
-    pub t_end: f64,
     /// Breakpoints strictly inside (t0, t_end), increasing, without duplicates \[s\].
     breakpoints: Vec<f64>,
     next_bp: usize,
-    outputs: &'a [f64],
+    outputs: Vec<f64>,
     next_out: usize,
 }
 
-impl<'a> Schedule<'a> {
+impl Schedule {
     /// Checks the span and sorts its breakpoints (the only allocation of the schedule).
-    pub fn new(span: &'a Span) -> Result<Self, Failure> {
+    pub fn new(span: &Span) -> Result<Self, Failure> {
         let (t0, t_end) = (span.t0, span.t_end);
         if !t0.is_finite() || !t_end.is_finite() {
             return Err(invalid(
@@ -40,11 +40,22 @@ impl<'a> Schedule<'a> {
                 format!("t_end = {t_end} s must exceed t0 = {t0} s"),
             ));
         }
-        if let Some(b) = span.breakpoints.iter().find(|b| b.is_nan()) {
+        Self::build(t0, t_end, &span.breakpoints, &span.outputs)
+    }
+
+    /// An open-ended schedule from `t0` \[s\] (a stepping integrator's).
+    pub fn open(t0: f64, breakpoints: &[f64], outputs: &[f64]) -> Result<Self, Failure> {
+        if !t0.is_finite() {
+            return Err(invalid(t0, format!("t0 = {t0} must be finite")));
+        }
+        Self::build(t0, f64::INFINITY, breakpoints, outputs)
+    }
+
+    fn build(t0: f64, t_end: f64, bps: &[f64], outputs: &[f64]) -> Result<Self, Failure> {
+        if let Some(b) = bps.iter().find(|b| b.is_nan()) {
             return Err(invalid(t0, format!("breakpoint {b} is not a number")));
         }
-        let mut breakpoints: Vec<f64> = span
-            .breakpoints
+        let mut breakpoints: Vec<f64> = bps
             .iter()
             .copied()
             .filter(|&b| b > t0 && b < t_end)
@@ -52,7 +63,7 @@ impl<'a> Schedule<'a> {
         breakpoints.sort_by(f64::total_cmp);
         breakpoints.dedup();
         let mut prev = t0;
-        for &o in &span.outputs {
+        for &o in outputs {
             if !(o >= t0 && o <= t_end) {
                 return Err(invalid(
                     t0,
@@ -69,21 +80,23 @@ impl<'a> Schedule<'a> {
         }
         Ok(Self {
             t0,
-            t_end,
             breakpoints,
             next_bp: 0,
-            outputs: &span.outputs,
+            outputs: outputs.to_vec(),
             next_out: 0,
         })
     }
 
-    /// The next instant a step must end on: the next breakpoint, or t_end. The flag says whether
-    /// it is a breakpoint (a discontinuity of f).
-    pub fn next_stop(&self) -> (f64, bool) {
-        match self.breakpoints.get(self.next_bp) {
-            Some(&b) => (b, true),
-            None => (self.t_end, false),
-        }
+    /// The next breakpoint not yet passed.
+    pub fn next_breakpoint(&self) -> Option<f64> {
+        self.breakpoints.get(self.next_bp).copied()
+    }
+
+    /// Moves the cursors to time `t` \[s\]: breakpoints and outputs at or before it count as
+    /// passed (a state restored or reset to `t`).
+    pub fn seek(&mut self, t: f64) {
+        self.next_bp = self.breakpoints.partition_point(|&b| b <= t);
+        self.next_out = self.outputs.partition_point(|&o| o <= t);
     }
 
     /// Moves past the breakpoint the run has just landed on.
@@ -139,11 +152,11 @@ mod tests {
     fn breakpoints_are_sorted_deduplicated_and_clipped_to_the_open_span() {
         let s = span(vec![0.7, 0.0, 1.0, 0.3, 0.7, -2.0, 5.0], vec![]);
         let mut sch = Schedule::new(&s).unwrap();
-        assert_eq!(sch.next_stop(), (0.3, true));
+        assert_eq!(sch.next_breakpoint(), Some(0.3));
         sch.pass_breakpoint();
-        assert_eq!(sch.next_stop(), (0.7, true));
+        assert_eq!(sch.next_breakpoint(), Some(0.7));
         sch.pass_breakpoint();
-        assert_eq!(sch.next_stop(), (1.0, false));
+        assert_eq!(sch.next_breakpoint(), None);
     }
 
     #[test]

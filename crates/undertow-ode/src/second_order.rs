@@ -22,6 +22,7 @@ use crate::band_lu::{BandLu, BandMatrix, Singular};
 const NONE: usize = usize::MAX;
 
 /// The reduced Newton matrix and its factors.
+#[derive(Clone)]
 pub(crate) struct Reduced {
     /// Whether each entry is kinematic.
     kinematic: Vec<bool>,
