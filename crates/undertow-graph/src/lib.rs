@@ -15,5 +15,5 @@ mod run;
 
 pub use builder::{BuildError, Builder};
 pub use graph::{Graph, Shape};
-pub use point::{Motion, Point, VelocitySegment};
+pub use point::{Harmonic, HarmonicComponent, Motion, Piecewise, Point, VelocitySegment};
 pub use run::{run, Recorder};

@@ -35,13 +35,13 @@ fn triangle(n: usize) -> Vec<Vector3<f64>> {
 /// The paper's scene 5.1 with `n` LMS elements (the fast end moving or, if `free`, hanging
 /// free), in the -1 m/s current.
 fn paper_lms(n: usize, damping: f64, free: bool) -> undertow_graph::Graph {
-    let fast = Motion::Piecewise {
-        start: Vector3::new(0.0, 0.0, -50.0),
-        segments: vec![VelocitySegment {
+    let fast = Motion::piecewise(
+        Vector3::new(0.0, 0.0, -50.0),
+        vec![VelocitySegment {
             until: 10.0,
             velocity: Vector3::new(0.0, 0.0, 1.0),
         }],
-    };
+    );
     let positions = triangle(n);
     // Velocities that differ element to element, so that no drag or damping entry vanishes.
     let velocities = (0..n)
