@@ -4,13 +4,20 @@
 //! vertical force V - k w, so tan(theta_k) = (V - k w) / H with theta_k its angle below the
 //! horizontal; (H, V) follow from sum l cos(theta_k) = span and sum l sin(theta_k) = drop.
 //! The end tensions are sqrt(H^2 + V^2) and sqrt(H^2 + (V - N w)^2).
+//!
+//! The same chain started at `Equilibrium` (the static Newton solve of
+//! `undertow_tether::equilibrium`) must already be that catenary at t = 0 and stay still.
 
 mod common;
 
 use common::*;
 use nalgebra::Vector3;
+use undertow_core::PortId;
 use undertow_graph::Motion;
-use undertow_tether::{lay_along_polyline, DragCoefficients, Ends, Regulator};
+use undertow_ocean::Current;
+use undertow_tether::{
+    equilibrium, lay_along_polyline, DragCoefficients, Ends, FarEnd, InternalModel, Regulator,
+};
 
 const SPAN: f64 = 20.0;
 const LENGTH: f64 = 30.0;
@@ -74,6 +81,27 @@ fn parabola() -> Vec<Vector3<f64>> {
     shape(hi)
 }
 
+/// The catenary test's tether with `model`, laid at `positions`.
+fn chain(model: InternalModel, positions: Vec<Vector3<f64>>) -> TetherSpec {
+    TetherSpec {
+        length: LENGTH,
+        elements: N,
+        diameter: DIAMETER,
+        linear_density: LINEAR_DENSITY,
+        // generous drag: it only damps the approach to rest, the end state has no flow
+        drag: DragCoefficients {
+            normal: 5.0,
+            tangential: 1.0,
+            lateral: 0.0,
+        },
+        added_mass: 1.0,
+        model,
+        initial_positions: positions,
+        initial_velocities: Vec::new(),
+        winch: None,
+    }
+}
+
 fn settle(ends: Ends, t_end: f64) -> (f64, f64, f64, f64) {
     let l = LENGTH / (N + 1) as f64;
     let positions = lay_along_polyline(&parabola(), l, N).unwrap();
@@ -82,23 +110,7 @@ fn settle(ends: Ends, t_end: f64) -> (f64, f64, f64, f64) {
         water(RHO, Vector3::zeros()),
         Vector3::zeros(),
         Some(right),
-        TetherSpec {
-            length: LENGTH,
-            elements: N,
-            diameter: DIAMETER,
-            linear_density: LINEAR_DENSITY,
-            // generous drag: it only damps the approach to rest, the end state has no flow
-            drag: DragCoefficients {
-                normal: 5.0,
-                tangential: 1.0,
-                lateral: 0.0,
-            },
-            added_mass: 1.0,
-            model: aceam(Regulator::Exact, ends),
-            initial_positions: positions,
-            initial_velocities: Vec::new(),
-            winch: None,
-        },
+        chain(aceam(Regulator::Exact, ends), positions),
     );
     // Rows every second, then densely over the last TAIL seconds: the paper's end springs have
     // no damping, and the quadratic drag hardly damps their tiny, fast (~5000 rad/s for
@@ -190,4 +202,151 @@ fn static_catenary_end_tensions_match_discrete_chain() {
 #[test]
 fn static_catenary_end_tensions_match_discrete_chain_with_stiff_end_springs() {
     check(Ends::Spring { k: 1e7 });
+}
+
+/// The static shape of the chain with `model` in `env`, from the root at the origin to the
+/// right mount (or free), solved by `undertow_tether::equilibrium`.
+fn solved(model: InternalModel, env: &undertow_core::Env, free: bool) -> Vec<Vector3<f64>> {
+    let to = if free {
+        FarEnd::Free
+    } else {
+        FarEnd::Port(PortId(1))
+    };
+    let params = tether_params(chain(model, Vec::new()), PortId(0), to);
+    let right = (!free).then(|| Vector3::new(SPAN, 0.0, 0.0));
+    equilibrium(&params, env, Vector3::zeros(), right).expect("the static solve converges")
+}
+
+/// Runs the chain from `positions` for `t_end` s with outputs every `dt`; returns the rows and
+/// the largest element speed at any output.
+fn still(
+    model: InternalModel,
+    env: undertow_core::Env,
+    positions: Vec<Vector3<f64>>,
+    free: bool,
+    t_end: f64,
+    dt: f64,
+) -> (Rows, f64) {
+    let right = (!free).then(|| Motion::Fixed(Vector3::new(SPAN, 0.0, 0.0)));
+    let mut g = scene(env, Vector3::zeros(), right, chain(model, positions));
+    let sp = span(&g, t_end, dt);
+    let mut rows = Rows::keeping_states();
+    run(&mut g, &dopri5(1e-8, 1e-10), &sp, &mut rows);
+    let v_max = rows
+        .states
+        .iter()
+        .flat_map(|y| (1..=N).map(|i| element_velocity(y, i).norm()))
+        .fold(0.0f64, f64::max);
+    (rows, v_max)
+}
+
+fn started_at_equilibrium_is_the_catenary_and_stays_still(ends: Ends) {
+    let env = water(RHO, Vector3::zeros());
+    let model = aceam(Regulator::Exact, ends);
+    let x = solved(model, &env, false);
+    // the theory's nodes: link k at angle theta_k below the horizontal
+    let l = LENGTH / (N + 1) as f64;
+    let area = std::f64::consts::PI * DIAMETER * DIAMETER / 4.0;
+    let w = (LINEAR_DENSITY - RHO * area) * l * G;
+    let (h, v) = discrete_catenary(N + 1, l, w, SPAN, 0.0);
+    let mut p = Vector3::zeros();
+    let mut worst: f64 = 0.0;
+    for (k, xk) in x.iter().enumerate() {
+        let th = ((v - k as f64 * w) / h).atan();
+        p += Vector3::new(l * th.cos(), 0.0, -l * th.sin());
+        worst = worst.max((xk - p).norm());
+    }
+    let (left, right) = theory();
+    let (rows, v_max) = still(model, env, x, false, 10.0, 0.05);
+    let t_from = rows.col("umbilical.tension_from");
+    let t_to = rows.col("umbilical.tension_to");
+    let e_from = t_from[0] / left - 1.0;
+    let e_to = t_to[0] / right - 1.0;
+    eprintln!(
+        "{ends:?} from Equilibrium: nodes within {worst:.2e} m of the discrete catenary, \
+         tensions at t = 0 {:+.2e} / {:+.2e} relative, largest element speed over 10 s \
+         {v_max:.2e} m/s",
+        e_from, e_to
+    );
+    // with end springs the end links are stretched by T / k: the nodes move by that much
+    let shape_tol = match ends {
+        Ends::Constraint => 1e-9,
+        Ends::Spring { k } => 2.0 * left / k * l * 30.0,
+    };
+    assert!(worst < shape_tol, "nodes {worst} m off the catenary");
+    assert!(e_from.abs() < 1e-6 && e_to.abs() < 1e-6, "{e_from} {e_to}");
+    assert!(v_max < 1e-6, "not still: {v_max} m/s");
+}
+
+#[test]
+fn equilibrium_start_is_the_discrete_catenary_and_stays_still() {
+    started_at_equilibrium_is_the_catenary_and_stays_still(Ends::Constraint);
+}
+
+#[test]
+fn equilibrium_start_with_stiff_end_springs_stays_still() {
+    started_at_equilibrium_is_the_catenary_and_stays_still(Ends::Spring { k: 1e7 });
+}
+
+/// The spread max |T - T(0)| of the top tension over a run, relative to `reference` \[N\].
+fn spread(rows: &Rows, reference: f64) -> f64 {
+    let t = rows.col("umbilical.tension_from");
+    t.iter().fold(0.0f64, |a, ti| a.max((ti - t[0]).abs())) / reference
+}
+
+#[test]
+fn lms_line_started_at_equilibrium_is_prestressed_and_shows_no_drop() {
+    let env = water(RHO, Vector3::zeros());
+    let model = InternalModel::LumpedMass {
+        stiffness: 1e4,
+        damping: 0.0,
+    };
+    let x = solved(model, &env, false);
+    let (rows, v_max) = still(model, env.clone(), x, false, 10.0, 0.01);
+    let (left, _) = theory();
+    let s_eq = spread(&rows, left);
+    // the same line laid unstretched on the parabola drops and rings
+    let l = LENGTH / (N + 1) as f64;
+    let laid = lay_along_polyline(&parabola(), l, N).unwrap();
+    let (rows_laid, _) = still(model, env, laid, false, 10.0, 0.01);
+    let s_laid = spread(&rows_laid, left);
+    let t0 = rows.col("umbilical.tension_from")[0];
+    eprintln!(
+        "LMS k = 1e4 N: from Equilibrium top tension {t0:.6} N (rigid chain {left:.6} N), \
+         spread over 10 s {s_eq:.2e}, largest speed {v_max:.2e} m/s; laid on the parabola: \
+         spread {s_laid:.2e}"
+    );
+    assert!(s_eq < 1e-6, "top tension moves by {s_eq} relative");
+    assert!(v_max < 1e-6, "not still: {v_max} m/s");
+    assert!(s_laid > 1e-2, "the unstretched start should drop: {s_laid}");
+    // the springs stretch by about T / k per unit length: the tension is near the rigid chain's
+    assert!((t0 / left - 1.0).abs() < 0.02, "{t0} vs {left}");
+}
+
+#[test]
+fn free_line_in_a_current_started_at_equilibrium_stays_still() {
+    let mut env = water(RHO, Vector3::zeros());
+    let profile = vec![
+        (-40.0, Vector3::new(0.2, 0.0, 0.0)),
+        (0.0, Vector3::new(0.6, 0.1, 0.0)),
+    ];
+    env.water.as_mut().unwrap().current = Current::Profile(profile);
+    for model in [
+        aceam(Regulator::Exact, Ends::Constraint),
+        InternalModel::LumpedMass {
+            stiffness: 1e4,
+            damping: 0.0,
+        },
+    ] {
+        let x = solved(model, &env, true);
+        let (_, v_max) = still(model, env.clone(), x.clone(), true, 10.0, 0.05);
+        eprintln!(
+            "free end in a sheared current ({model:?}): end at {:.4?}, largest speed over 10 s \
+             {v_max:.2e} m/s",
+            x[N - 1]
+        );
+        // down-current and down, and still
+        assert!(x[N - 1].x > 1.0 && x[N - 1].z < -10.0, "{}", x[N - 1]);
+        assert!(v_max < 1e-6, "{model:?}: not still: {v_max} m/s");
+    }
 }

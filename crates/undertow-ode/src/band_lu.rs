@@ -9,7 +9,7 @@
 
 /// A square band matrix: `kl` sub-diagonals, `ku` super-diagonals.
 #[derive(Debug, Clone)]
-pub(crate) struct BandMatrix {
+pub struct BandMatrix {
     n: usize,
     kl: usize,
     ku: usize,
@@ -92,14 +92,14 @@ impl BandMatrix {
 
 /// The matrix was singular to working precision (a zero pivot in column `column`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) struct Singular {
+pub struct Singular {
     /// Column of the zero pivot.
     pub column: usize,
 }
 
 /// LU factors of a band matrix with row interchanges (`P A = L U`).
 #[derive(Debug, Clone)]
-pub(crate) struct BandLu {
+pub struct BandLu {
     n: usize,
     kl: usize,
     ku: usize,
@@ -129,8 +129,20 @@ impl BandLu {
         2 * self.kl + self.ku + 1
     }
 
+    /// Factorizes `a` itself (a static Newton solve's Jacobian).
+    pub fn factor(&mut self, a: &BandMatrix) -> Result<(), Singular> {
+        self.load(a, 0.0, -1.0);
+        self.factor_in_place()
+    }
+
     /// Factorizes `I - scale * a` (the Newton iteration matrix of an implicit stage).
     pub fn factor_shifted(&mut self, a: &BandMatrix, scale: f64) -> Result<(), Singular> {
+        self.load(a, 1.0, scale);
+        self.factor_in_place()
+    }
+
+    /// Puts `diag * I - scale * a` into the factor storage.
+    fn load(&mut self, a: &BandMatrix, diag: f64, scale: f64) {
         debug_assert!(a.n == self.n && a.kl == self.kl && a.ku == self.ku);
         let (n, kl, ku, ld) = (self.n, self.kl, self.ku, self.ld());
         let kv = kl + ku;
@@ -140,11 +152,10 @@ impl BandLu {
             col.fill(0.0);
             let (r0, r1) = a.rows(j);
             for i in r0..=r1 {
-                let d = if i == j { 1.0 } else { 0.0 };
+                let d = if i == j { diag } else { 0.0 };
                 col[kv + i - j] = d - scale * a.get(i, j);
             }
         }
-        self.factor_in_place()
     }
 
     /// Factorizes the matrix held in `ab` (LAPACK `dgbtf2`: column-wise, unblocked).

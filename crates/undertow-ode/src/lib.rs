@@ -115,6 +115,7 @@ mod schedule;
 mod second_order;
 
 pub use api::*;
+pub use band_lu::{BandLu, BandMatrix, Singular};
 pub use jacobian::measure_jacobian_band;
 
 /// The constants of the DOPRI5 PI step-size controller (Hairer & Wanner, `dopri5.f`).

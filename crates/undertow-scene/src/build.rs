@@ -5,7 +5,7 @@ use std::collections::HashMap;
 
 use nalgebra::Vector3;
 use undertow_core::{Env, PortId};
-use undertow_graph::{BuildError, Builder, Graph, Motion as GMotion, Point, VelocitySegment};
+use undertow_graph::{BuildError, Builder, Graph, Point};
 use undertow_ocean::{Current as OCurrent, Water as OWater};
 use undertow_ode::{Dopri5Settings, ImplicitSettings, Method, Span};
 use undertow_tether::{
@@ -62,19 +62,7 @@ pub fn build(scene: &SceneFile) -> Result<Simulation, BuildError> {
     }
     for p in &scene.points {
         let port = b.new_port();
-        let motion = match &p.motion {
-            schema::Motion::Fixed(x) => GMotion::Fixed(v3(*x)),
-            schema::Motion::Piecewise { start, segments } => GMotion::Piecewise {
-                start: v3(*start),
-                segments: segments
-                    .iter()
-                    .map(|s| VelocitySegment {
-                        until: s.until,
-                        velocity: v3(s.velocity),
-                    })
-                    .collect(),
-            },
-        };
+        let motion = p.motion.to_graph();
         ports.insert(&p.name, (port, v3(p.motion.start())));
         b.add(Box::new(Point::new(p.name.clone(), motion, port)))?;
     }
@@ -241,15 +229,35 @@ fn build_tether(
         winch,
     };
     let l_link = params.link_length();
+    params.initial_positions = match &t.initial_shape {
+        schema::InitialShape::Equilibrium => {
+            undertow_tether::equilibrium(&params, env, from_p, to.map(|(_, p)| p))
+                .map_err(|m| err(format!("initial_shape: {m}")))?
+        }
+        shape => laid_out(t, shape, from_p, to.map(|(_, p)| p), l_link)
+            .map_err(|m| err(format!("initial_shape: {m}")))?,
+    };
+    Tether::new(params, env).map_err(|e| BuildError(e.to_string()))
+}
+
+/// The element positions \[m\] of a tether laid along its `Straight` or `Polyline` shape, a
+/// partly coiled one with its coiled elements behind the drum.
+fn laid_out(
+    t: &schema::Tether,
+    shape: &schema::InitialShape,
+    from_p: Vector3<f64>,
+    to: Option<Vector3<f64>>,
+    l_link: f64,
+) -> Result<Vec<Vector3<f64>>, String> {
     let released = t
         .winch
         .as_ref()
         .and_then(|w| w.initial_length)
         .unwrap_or(t.length);
-    let mut vertices: Vec<Vector3<f64>> = match &t.initial_shape {
+    let mut vertices: Vec<Vector3<f64>> = match shape {
         schema::InitialShape::Polyline(v) => v.iter().map(|p| v3(*p)).collect(),
-        schema::InitialShape::Straight => match to {
-            Some((_, p)) => vec![from_p, p],
+        schema::InitialShape::Straight | schema::InitialShape::Equilibrium => match to {
+            Some(p) => vec![from_p, p],
             None => vec![from_p, from_p - Vector3::new(0.0, 0.0, released)],
         },
     };
@@ -265,13 +273,11 @@ fn build_tether(
         vertices = truncated_reversed(&vertices, released, end);
     }
     let mut positions =
-        lay_along_polyline_behind(&vertices, l_link, t.elements, t.length - released)
-            .map_err(|m| err(format!("initial_shape: {m}")))?;
+        lay_along_polyline_behind(&vertices, l_link, t.elements, t.length - released)?;
     if at_to {
         positions.reverse();
     }
-    params.initial_positions = positions;
-    Tether::new(params, env).map_err(|e| BuildError(e.to_string()))
+    Ok(positions)
 }
 
 /// The tether crate's winch for a scene's: its end, segments and acceleration limit.

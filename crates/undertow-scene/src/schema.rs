@@ -182,56 +182,93 @@ pub enum Motion {
         /// Velocity segments in time order (`until` strictly increasing, > 0).
         segments: Vec<Segment>,
     },
+    /// A sum of harmonics about `mean`: p = d(t) + r(t) sum a sin(2 pi t / period + phase),
+    /// with d the mean moved by `drift` and r the ramp-in (docs/scene.md).
+    Harmonic {
+        /// Mean position, m, world frame.
+        mean: Vec3,
+        /// The harmonic components (at least one).
+        components: Vec<HarmonicComponent>,
+        /// Ramp-in time, s, > 0: the motion grows from rest by a quintic smoothstep over it.
+        /// Default `None`: the full motion from t = 0.
+        #[serde(default)]
+        ramp: Option<f64>,
+        /// Piecewise-constant velocity of the mean, as `Piecewise`'s segments. Default `[]`.
+        #[serde(default)]
+        drift: Vec<Segment>,
+    },
+}
+
+/// One component of a [`Motion::Harmonic`], written `(amplitude: .., period: .., phase: ..)`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HarmonicComponent {
+    /// Amplitude per axis, m, world frame.
+    pub amplitude: Vec3,
+    /// Period, s, > 0.
+    pub period: f64,
+    /// Phase at t = 0, rad. Default 0.
+    #[serde(default)]
+    pub phase: f64,
 }
 
 impl Motion {
+    /// The simulator's motion (one definition of how a point moves: the graph crate's).
+    pub fn to_graph(&self) -> undertow_graph::Motion {
+        use undertow_graph::{Harmonic, HarmonicComponent as C, Motion as G, VelocitySegment};
+        let v = |a: Vec3| nalgebra::Vector3::new(a[0], a[1], a[2]);
+        let segs = |s: &[Segment]| {
+            s.iter()
+                .map(|s| VelocitySegment {
+                    until: s.until,
+                    velocity: v(s.velocity),
+                })
+                .collect()
+        };
+        match self {
+            Motion::Fixed(p) => G::Fixed(v(*p)),
+            Motion::Piecewise { start, segments } => G::piecewise(v(*start), segs(segments)),
+            Motion::Harmonic {
+                mean,
+                components,
+                ramp,
+                drift,
+            } => G::Harmonic(Harmonic::new(
+                v(*mean),
+                components
+                    .iter()
+                    .map(|c| C {
+                        amplitude: v(c.amplitude),
+                        period: c.period,
+                        phase: c.phase,
+                    })
+                    .collect(),
+                *ramp,
+                segs(drift),
+            )),
+        }
+    }
+
     /// Position at t = 0, m, world frame.
     pub fn start(&self) -> Vec3 {
         match self {
             Motion::Fixed(p) => *p,
             Motion::Piecewise { start, .. } => *start,
+            Motion::Harmonic { .. } => self.position_at(0.0),
         }
     }
 
-    /// Position at time `t` (s), m, world frame. Before t = 0 the point is at its start.
+    /// Position at time `t` (s), m, world frame. Before t = 0 a piecewise motion is at its
+    /// start.
     pub fn position_at(&self, t: f64) -> Vec3 {
-        match self {
-            Motion::Fixed(p) => *p,
-            Motion::Piecewise { start, segments } => {
-                let mut p = *start;
-                let mut t0 = 0.0_f64;
-                for s in segments {
-                    if t <= t0 {
-                        break;
-                    }
-                    let dt = t.min(s.until) - t0;
-                    if dt > 0.0 {
-                        for (pk, vk) in p.iter_mut().zip(s.velocity) {
-                            *pk += vk * dt;
-                        }
-                    }
-                    t0 = t0.max(s.until);
-                }
-                p
-            }
-        }
+        self.to_graph().at(t).0.into()
     }
 
     /// Velocity at time `t` (s), m/s, world frame. At a switch instant `until` the velocity of
-    /// the segment that ends there is returned (segments are closed on the right).
+    /// the segment that starts there is returned (segments are closed on the left), as in the
+    /// simulator.
     pub fn velocity_at(&self, t: f64) -> Vec3 {
-        match self {
-            Motion::Fixed(_) => [0.0; 3],
-            Motion::Piecewise { segments, .. } => {
-                if t < 0.0 {
-                    return [0.0; 3];
-                }
-                segments
-                    .iter()
-                    .find(|s| t <= s.until)
-                    .map_or([0.0; 3], |s| s.velocity)
-            }
-        }
+        self.to_graph().at(t).1.into()
     }
 }
 
@@ -380,6 +417,10 @@ pub enum InitialShape {
     Polyline(Vec<Vec3>),
     /// Straight from the `from` mount to the `to` mount; for a free end, hanging straight down.
     Straight,
+    /// At rest in static equilibrium under weight, buoyancy and the current's drag between its
+    /// mounts (a free end hangs straight down-current), solved before the run; an LMS line is
+    /// prestressed. Needs the whole tether released (docs/model.md, "Static equilibrium").
+    Equilibrium,
 }
 
 /// A winch that pays out or hauls in the tether at one end.

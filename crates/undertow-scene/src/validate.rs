@@ -271,28 +271,59 @@ impl Checker {
             }
             Motion::Piecewise { start, segments } => {
                 self.finite_vec(&format!("{f}.motion.start"), *start, "position, m");
-                let mut prev = 0.0;
-                for (i, s) in segments.iter().enumerate() {
-                    let g = format!("{f}.motion.segments[{i}]");
-                    let until = format!("{g}.until");
-                    if self.finite(&until, s.until, "end time of the segment, s") {
-                        if s.until <= prev {
-                            let what = if i == 0 {
-                                "an end time > 0 s".to_string()
-                            } else {
-                                format!(
-                                    "an end time after the previous segment's ({} s): \
-                                     `until` must strictly increase",
-                                    num(prev)
-                                )
-                            };
-                            self.bad(&until, num(s.until), what);
-                        }
-                        prev = prev.max(s.until);
-                    }
-                    self.finite_vec(&format!("{g}.velocity"), s.velocity, "velocity, m/s");
-                }
+                self.segments(&format!("{f}.motion.segments"), segments);
             }
+            Motion::Harmonic {
+                mean,
+                components,
+                ramp,
+                drift,
+            } => {
+                let g = format!("{f}.motion");
+                self.finite_vec(&format!("{g}.mean"), *mean, "mean position, m");
+                if components.is_empty() {
+                    self.bad(
+                        &format!("{g}.components"),
+                        "[]".into(),
+                        "at least one harmonic component",
+                    );
+                }
+                for (i, c) in components.iter().enumerate() {
+                    let h = format!("{g}.components[{i}]");
+                    self.finite_vec(&format!("{h}.amplitude"), c.amplitude, "amplitude, m");
+                    self.positive(&format!("{h}.period"), c.period, "period, s");
+                    self.finite(&format!("{h}.phase"), c.phase, "phase, rad");
+                }
+                if let Some(r) = ramp {
+                    self.positive(&format!("{g}.ramp"), *r, "ramp-in time, s");
+                }
+                self.segments(&format!("{g}.drift"), drift);
+            }
+        }
+    }
+
+    /// Velocity segments: `until` finite and strictly increasing from > 0, velocities finite.
+    fn segments(&mut self, f: &str, segments: &[Segment]) {
+        let mut prev = 0.0;
+        for (i, s) in segments.iter().enumerate() {
+            let g = format!("{f}[{i}]");
+            let until = format!("{g}.until");
+            if self.finite(&until, s.until, "end time of the segment, s") {
+                if s.until <= prev {
+                    let what = if i == 0 {
+                        "an end time > 0 s".to_string()
+                    } else {
+                        format!(
+                            "an end time after the previous segment's ({} s): \
+                             `until` must strictly increase",
+                            num(prev)
+                        )
+                    };
+                    self.bad(&until, num(s.until), what);
+                }
+                prev = prev.max(s.until);
+            }
+            self.finite_vec(&format!("{g}.velocity"), s.velocity, "velocity, m/s");
         }
     }
 
@@ -502,6 +533,45 @@ impl Checker {
                             "Straight between mounts at the same position".into(),
                             "a Polyline: both mounts start at the same position, so a straight \
                              tether has no direction",
+                        );
+                    }
+                }
+            }
+            InitialShape::Equilibrium => {
+                if length < t.length {
+                    self.bad(
+                        &g,
+                        "Equilibrium".into(),
+                        format!(
+                            "Straight or Polyline: the winch starts with {what} released, and \
+                             Equilibrium needs the whole tether released"
+                        ),
+                    );
+                }
+                if let (Some(a), Some(b)) = (from, to) {
+                    let d = distance(a, b);
+                    let rigid = matches!(
+                        t.model,
+                        TetherModelSpec::Aceam {
+                            ends: Ends::Constraint,
+                            ..
+                        }
+                    );
+                    if rigid && d > length * (1.0 + LENGTH_RTOL) {
+                        self.bad_derived(
+                            &g,
+                            format!("Equilibrium between mounts {} m apart", short(d)),
+                            format!(
+                                "mounts no farther apart than {what}: its links are held at \
+                                 their length (they start {} m apart)",
+                                short(d)
+                            ),
+                        );
+                    } else if d < MOUNT_TOL {
+                        self.bad_derived(
+                            &g,
+                            "Equilibrium between mounts at the same position".into(),
+                            "mounts at different positions",
                         );
                     }
                 }

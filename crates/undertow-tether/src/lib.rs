@@ -15,12 +15,14 @@
 
 pub mod aceam;
 pub mod drag;
+pub mod equilibrium;
 pub mod lms;
 mod params;
 pub mod shape;
 mod tether;
 pub mod winch;
 
+pub use equilibrium::equilibrium;
 pub use params::{DragCoefficients, Ends, FarEnd, InternalModel, Regulator, Slack, TetherParams};
 pub use shape::{lay_along_polyline, lay_along_polyline_behind};
 pub use tether::{Tether, TetherError};

@@ -1,7 +1,9 @@
 //! The immutable parameters of one tether (its model), as the scene gives them.
 
 use nalgebra::Vector3;
-use undertow_core::PortId;
+use undertow_core::{Env, PortId};
+
+use crate::drag::DragConstants;
 
 use crate::winch::Winch;
 
@@ -131,5 +133,22 @@ impl TetherParams {
     /// Length of one link l_link \[m\] (eq. 4 with the two end links).
     pub fn link_length(&self) -> f64 {
         self.length / self.links() as f64
+    }
+
+    /// Weight less buoyancy of one element \[N\], world frame (z up), fully submerged in `env`.
+    pub fn element_net_weight(&self, env: &Env) -> Vector3<f64> {
+        let l_link = self.link_length();
+        let volume = std::f64::consts::PI * self.diameter * self.diameter / 4.0 * l_link;
+        let mass = self.linear_density * l_link;
+        Vector3::new(0.0, 0.0, -(mass - env.density() * volume) * env.gravity)
+    }
+
+    /// The drag constants 0.5 rho S c of one element in `env` [kg/m].
+    pub fn drag_constants(&self, env: &Env) -> DragConstants {
+        let (rho, d, l_link) = (env.density(), self.diameter, self.link_length());
+        DragConstants {
+            tangential: 0.5 * rho * std::f64::consts::PI * d * l_link * self.drag.tangential,
+            normal: 0.5 * rho * d * l_link * self.drag.normal,
+        }
     }
 }

@@ -103,6 +103,25 @@ pub const NO_DRAG: DragCoefficients = DragCoefficients {
     lateral: 0.0,
 };
 
+/// The tether `umbilical` of `spec` from the port `from` to `to`.
+pub fn tether_params(spec: TetherSpec, from: PortId, to: FarEnd) -> TetherParams {
+    TetherParams {
+        name: "umbilical".into(),
+        length: spec.length,
+        elements: spec.elements,
+        diameter: spec.diameter,
+        linear_density: spec.linear_density,
+        drag: spec.drag,
+        added_mass: spec.added_mass,
+        model: spec.model,
+        from,
+        to,
+        initial_positions: spec.initial_positions,
+        initial_velocities: spec.initial_velocities,
+        winch: spec.winch,
+    }
+}
+
 /// A scene: a point `root` (fixed at `root`), optionally a point `end` moving as `end`, and one
 /// tether `umbilical` from `root` to `end` (or free).
 pub fn scene(env: Env, root: Vector3<f64>, end: Option<Motion>, spec: TetherSpec) -> Graph {
@@ -118,21 +137,7 @@ pub fn scene(env: Env, root: Vector3<f64>, end: Option<Motion>, spec: TetherSpec
         }
         None => FarEnd::Free,
     };
-    let params = TetherParams {
-        name: "umbilical".into(),
-        length: spec.length,
-        elements: spec.elements,
-        diameter: spec.diameter,
-        linear_density: spec.linear_density,
-        drag: spec.drag,
-        added_mass: spec.added_mass,
-        model: spec.model,
-        from: p_root,
-        to,
-        initial_positions: spec.initial_positions,
-        initial_velocities: spec.initial_velocities,
-        winch: spec.winch,
-    };
+    let params = tether_params(spec, p_root, to);
     let tether = Tether::new(params, &env).expect("valid tether");
     b.add(Box::new(tether)).unwrap();
     b.finish()

@@ -1,0 +1,484 @@
+//! The static shape of a tether: where its elements rest under weight, buoyancy and the drag of
+//! the current on still elements, between its end positions (docs/model.md, "Static
+//! equilibrium").
+//!
+//! Unknowns: the element positions p_1..p_N and the link tensions T_k, ordered
+//! (T_0, p_1, T_1, p_2, ..., p_N, T_N) (no T_N for a free end). Equations, in the same order:
+//! one per link, its law at rest, and three per element, its force balance
+//!
+//! T_i e_i - T_{i-1} e_{i-1} + w + D(e_i, -u(p_i)) = 0,
+//!
+//! with e_k the unit vector of link k, w the element's weight less buoyancy, D the drag of
+//! [`crate::drag::force`] on the element's own link (a free end's: the link before it) and u the
+//! current. A link the ACEAM regulator holds has its given length l_k = l_link; a spring link
+//! (LMS, or ACEAM's end springs) carries T_k = k (l_k - l_link) / l_link, so an LMS line comes
+//! out prestressed. Every equation involves only neighbouring unknowns: the Jacobian is a band
+//! of 6 sub- and 6 super-diagonals, found by central differences in 13 colour groups and
+//! factored by the band LU, so each Newton step is O(N). Steps are damped by backtracking on
+//! the squared residual.
+
+use nalgebra::Vector3;
+use undertow_core::Env;
+use undertow_ode::{BandLu, BandMatrix};
+
+use crate::drag::{self, DragConstants};
+use crate::params::{Ends, FarEnd, InternalModel, Slack, TetherParams};
+
+type V3 = Vector3<f64>;
+
+/// Newton iterations allowed before the solve gives up.
+pub const MAX_ITERATIONS: usize = 100;
+
+/// Converged when every scaled residual is below this: force balances relative to the largest
+/// external force on an element, link laws relative to l_link.
+pub const TOLERANCE: f64 = 1e-11;
+
+/// Half-width of the Jacobian's band.
+const BAND: usize = 6;
+
+/// How a link behaves at rest.
+#[derive(Debug, Clone, Copy)]
+enum Law {
+    /// held at its given length by the regulator
+    Rigid,
+    /// a spring of `ks` [N/m] that cannot push
+    Spring(f64),
+}
+
+struct Problem<'a> {
+    n: usize,
+    links: usize,
+    l_link: f64,
+    from: V3,
+    to: Option<V3>,
+    weight: V3,
+    drag: DragConstants,
+    env: &'a Env,
+    laws: Vec<Law>,
+    /// force scale \[N\]
+    f_scale: f64,
+    /// per link, the unit vector and length of the last residual
+    e: Vec<V3>,
+    len: Vec<f64>,
+}
+
+impl Problem<'_> {
+    fn size(&self) -> usize {
+        3 * self.n + self.links
+    }
+
+    fn node(&self, x: &[f64], k: usize) -> V3 {
+        if k == 0 {
+            self.from
+        } else if k == self.n + 1 {
+            self.to.expect("node n + 1 exists only with a `to` port")
+        } else {
+            V3::new(x[4 * k - 3], x[4 * k - 2], x[4 * k - 1])
+        }
+    }
+
+    /// The external force \[N\] on element i, at rest, with tangent `t`.
+    fn external(&self, p: &V3, t: &V3) -> V3 {
+        self.weight + drag::force(&self.drag, t, &(-self.env.current_at(p)))
+    }
+
+    /// The element's tangent: its own link, or for a free end the link before it.
+    fn tangent(&self, i: usize) -> V3 {
+        self.e[i.min(self.links - 1)]
+    }
+
+    fn residual(&mut self, x: &[f64], r: &mut [f64]) {
+        for k in 0..self.links {
+            let d = self.node(x, k + 1) - self.node(x, k);
+            let l = d.norm();
+            self.len[k] = l;
+            self.e[k] = d / l;
+            let stretch = l - self.l_link;
+            r[4 * k] = match self.laws[k] {
+                Law::Rigid => stretch,
+                Law::Spring(ks) => x[4 * k] / ks - stretch,
+            } / self.l_link;
+        }
+        for i in 1..=self.n {
+            let p = self.node(x, i);
+            let mut f = self.external(&p, &self.tangent(i)) - self.e[i - 1] * x[4 * (i - 1)];
+            if i < self.links {
+                f += self.e[i] * x[4 * i];
+            }
+            for a in 0..3 {
+                r[4 * i - 3 + a] = f[a] / self.f_scale;
+            }
+        }
+    }
+
+    /// The Jacobian of [`Problem::residual`] by central differences, 13 columns at a time (the
+    /// columns of one group are further apart than the band is wide, so no row sees two).
+    fn jacobian(&mut self, x: &mut [f64], jac: &mut BandMatrix, rp: &mut [f64], rm: &mut [f64]) {
+        let m = self.size();
+        let (h_t, h_p) = (1e-3 * self.f_scale, 1e-5 * self.l_link);
+        let step = |j: usize| if j % 4 == 0 { h_t } else { h_p };
+        for g in 0..(2 * BAND + 1).min(m) {
+            for j in (g..m).step_by(2 * BAND + 1) {
+                x[j] += step(j);
+            }
+            self.residual(x, rp);
+            for j in (g..m).step_by(2 * BAND + 1) {
+                x[j] -= 2.0 * step(j);
+            }
+            self.residual(x, rm);
+            for j in (g..m).step_by(2 * BAND + 1) {
+                let h = step(j);
+                x[j] += h;
+                let (r0, r1) = jac.rows(j);
+                for i in r0..=r1 {
+                    jac.set(i, j, (rp[i] - rm[i]) / (2.0 * h));
+                }
+            }
+        }
+    }
+}
+
+fn max_abs(r: &[f64]) -> f64 {
+    r.iter().fold(0.0, |a, v| a.max(v.abs()))
+}
+
+/// The element positions \[m\], world frame, at which the tether described by `params` rests in
+/// `env` with its root at `from` \[m\] and its far end at `to` \[m\] (`None` for a free end, which
+/// then hangs straight along the force on its elements: down, and down-current in a current).
+/// The Newton iterations start from `params.initial_positions` if it holds N positions, else
+/// from a parabola of the tether's length sagging between the mounts. Errors say why: a tether
+/// partly on its drum, a singular system, or no convergence (after how many iterations, with
+/// what residual).
+pub fn equilibrium(
+    params: &TetherParams,
+    env: &Env,
+    from: V3,
+    to: Option<V3>,
+) -> Result<Vec<V3>, String> {
+    let n = params.elements;
+    if let Some(l0) = params.winch.as_ref().and_then(|w| w.initial_length()) {
+        if l0 < params.length {
+            return Err(format!(
+                "Equilibrium needs the whole tether released, but the winch starts with {l0} m of \
+                 {} m released: lay a partly coiled tether out with Straight or Polyline",
+                params.length
+            ));
+        }
+    }
+    if n == 0 || matches!(params.to, FarEnd::Port(_)) != to.is_some() {
+        return Err("Equilibrium: the end positions do not match the tether's ends".into());
+    }
+    let links = params.links();
+    let l_link = params.link_length();
+    let (laws, rod) = match params.model {
+        InternalModel::LumpedMass { stiffness, .. } => {
+            (vec![Law::Spring(stiffness / l_link); links], false)
+        }
+        InternalModel::Aceam { ends, slack, .. } => {
+            let mut laws = vec![Law::Rigid; links];
+            if let Ends::Spring { k } = ends {
+                laws[0] = Law::Spring(k / l_link);
+                if to.is_some() {
+                    laws[links - 1] = Law::Spring(k / l_link);
+                }
+            }
+            (laws, slack == Slack::Rod)
+        }
+    };
+    let mut pb = Problem {
+        n,
+        links,
+        l_link,
+        from,
+        to,
+        weight: params.element_net_weight(env),
+        drag: params.drag_constants(env),
+        env,
+        laws,
+        f_scale: 1.0,
+        e: vec![V3::zeros(); links],
+        len: vec![0.0; links],
+    };
+    let guess = if params.initial_positions.len() == n {
+        params.initial_positions.clone()
+    } else {
+        first_guess(&pb)?
+    };
+    let m = pb.size();
+    let mut x = vec![0.0; m];
+    for (i, p) in guess.iter().enumerate() {
+        x[4 * i + 1..4 * i + 4].copy_from_slice(p.as_slice());
+    }
+    // the force scale: the largest external force on an element of the first guess
+    let mut r = vec![0.0; m];
+    pb.residual(&x, &mut r);
+    pb.f_scale = (1..=n)
+        .map(|i| pb.external(&pb.node(&x, i), &pb.tangent(i)).norm())
+        .fold(0.0, f64::max);
+    if pb.f_scale == 0.0 {
+        return Err(
+            "Equilibrium: no force acts on the elements (neutrally buoyant, no current): the \
+             static shape is not unique; lay the tether out with Straight or Polyline"
+                .into(),
+        );
+    }
+    least_squares_tensions(&pb, &x)
+        .into_iter()
+        .enumerate()
+        .for_each(|(k, t)| x[4 * k] = t);
+
+    let mut jac = BandMatrix::zeros(m, BAND, BAND);
+    let mut lu = BandLu::new(m, BAND, BAND);
+    let (mut rp, mut rm, mut dx, mut trial) = (vec![0.0; m], vec![0.0; m], vec![0.0; m], x.clone());
+    pb.residual(&x, &mut r);
+    let mut res = max_abs(&r);
+    let mut iterations = 0;
+    while res > TOLERANCE {
+        if iterations == MAX_ITERATIONS {
+            return Err(format!(
+                "Equilibrium: Newton did not converge in {MAX_ITERATIONS} iterations: largest \
+                 scaled residual {res:.3e} (tolerance {TOLERANCE:.0e})"
+            ));
+        }
+        iterations += 1;
+        pb.jacobian(&mut x, &mut jac, &mut rp, &mut rm);
+        lu.factor(&jac).map_err(|s| {
+            format!(
+                "Equilibrium: the static equations are singular at iteration {iterations} \
+                 (unknown {}, {}), largest scaled residual {res:.3e}",
+                s.column,
+                describe(s.column)
+            )
+        })?;
+        dx.iter_mut().zip(&r).for_each(|(d, ri)| *d = -ri);
+        lu.solve(&mut dx);
+        // backtracking on the squared residual (Armijo, halving the step)
+        let phi0: f64 = r.iter().map(|v| v * v).sum();
+        let mut lambda = 1.0;
+        loop {
+            trial
+                .iter_mut()
+                .zip(x.iter().zip(&dx))
+                .for_each(|(t, (xi, d))| *t = xi + lambda * d);
+            pb.residual(&trial, &mut rp);
+            let phi: f64 = rp.iter().map(|v| v * v).sum();
+            if phi.is_finite() && phi <= (1.0 - 1e-4 * lambda) * phi0 {
+                break;
+            }
+            lambda *= 0.5;
+            if lambda < 1e-10 {
+                return Err(format!(
+                    "Equilibrium: Newton stalled at iteration {iterations}: no step along the \
+                     Newton direction lowers the largest scaled residual {res:.3e} (tolerance \
+                     {TOLERANCE:.0e}); the mounts may be farther apart than the tether can reach"
+                ));
+            }
+        }
+        std::mem::swap(&mut x, &mut trial);
+        std::mem::swap(&mut r, &mut rp);
+        res = max_abs(&r);
+    }
+    pb.residual(&x, &mut r);
+    for k in 0..links {
+        let t = x[4 * k];
+        let pushes = match pb.laws[k] {
+            Law::Spring(_) => t < 0.0,
+            Law::Rigid => !rod && t < 0.0,
+        };
+        if pushes {
+            return Err(format!(
+                "Equilibrium: link {k} would have to push ({t:.6e} N) to hold the static shape, \
+                 which a rope or a spring link cannot"
+            ));
+        }
+    }
+    Ok((1..=n).map(|i| pb.node(&x, i)).collect())
+}
+
+/// Which unknown column `j` of the system is.
+fn describe(j: usize) -> String {
+    match j % 4 {
+        0 => format!("the tension of link {}", j / 4),
+        a => format!("coordinate {} of element {}", a - 1, j / 4 + 1),
+    }
+}
+
+/// The tensions that balance the external forces best on the shape `x` (least squares): the
+/// normal equations (E^T E) T = -E^T f are tridiagonal, with E the map from tensions to element
+/// forces. Without them Newton would start from T = 0, where the system is singular.
+fn least_squares_tensions(pb: &Problem, x: &[f64]) -> Vec<f64> {
+    let (n, links) = (pb.n, pb.links);
+    let e: Vec<V3> = (0..links)
+        .map(|k| (pb.node(x, k + 1) - pb.node(x, k)).normalize())
+        .collect();
+    let tangent = |i: usize| e[i.min(links - 1)];
+    let f: Vec<V3> = (1..=n)
+        .map(|i| pb.external(&pb.node(x, i), &tangent(i)))
+        .collect();
+    let mut a = BandMatrix::zeros(links, 1, 1);
+    let mut b = vec![0.0; links];
+    for k in 0..links {
+        // link k pulls element k (if any) by +T e_k and element k + 1 (if any) by -T e_k
+        let mut d = 0.0;
+        if k >= 1 {
+            d += 1.0;
+            b[k] -= e[k].dot(&f[k - 1]);
+        }
+        if k < n {
+            d += 1.0;
+            b[k] += e[k].dot(&f[k]);
+        }
+        a.set(k, k, d);
+        if k + 1 < links {
+            let c = -e[k].dot(&e[k + 1]);
+            a.set(k, k + 1, c);
+            a.set(k + 1, k, c);
+        }
+    }
+    let mut lu = BandLu::new(links, 1, 1);
+    match lu.factor(&a) {
+        Ok(()) => {
+            lu.solve(&mut b);
+            b
+        }
+        Err(_) => vec![pb.f_scale * n as f64; links],
+    }
+}
+
+/// Where Newton starts without a given shape: for a free end, straight along the force on its
+/// elements; between two mounts, a parabola of the tether's length sagging along the force's
+/// part normal to the chord (the straight chord if the mounts are a length or more apart).
+fn first_guess(pb: &Problem) -> Result<Vec<V3>, String> {
+    let (n, l) = (pb.n, pb.l_link);
+    let Some(to) = pb.to else {
+        let mut t = -V3::z();
+        for _ in 0..50 {
+            match pb.external(&pb.from, &t).try_normalize(0.0) {
+                Some(u) => t = u,
+                None => break,
+            }
+        }
+        return Ok((1..=n).map(|i| pb.from + t * (i as f64 * l)).collect());
+    };
+    let chord = to - pb.from;
+    let span = chord.norm();
+    let length = l * pb.links as f64;
+    if span == 0.0 {
+        return Err("Equilibrium: the two mounts coincide at t = 0".into());
+    }
+    let c = chord / span;
+    if span >= length {
+        return Ok((1..=n)
+            .map(|i| pb.from + chord * (i as f64 / (n + 1) as f64))
+            .collect());
+    }
+    let f = pb.external(&pb.from, &c);
+    let sag_dir = (f - c * c.dot(&f))
+        .try_normalize(1e-12)
+        .or_else(|| (-V3::z() - c * (-c.z)).try_normalize(1e-12))
+        .unwrap_or_else(|| c.cross(&V3::x()).normalize());
+    let vertices = 16 * (n + 1);
+    let shape = |h: f64| -> Vec<V3> {
+        (0..=vertices)
+            .map(|j| {
+                let s = j as f64 / vertices as f64;
+                pb.from + chord * s + sag_dir * (4.0 * h * s * (1.0 - s))
+            })
+            .collect()
+    };
+    let arc = |v: &[V3]| -> f64 { v.windows(2).map(|w| (w[1] - w[0]).norm()).sum() };
+    let (mut lo, mut hi) = (0.0, length);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if arc(&shape(mid)) < length {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    crate::shape::lay_along_polyline(&shape(hi), l, n)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::{DragCoefficients, Regulator};
+    use undertow_core::PortId;
+    use undertow_ocean::{Current, Water};
+
+    fn params(model: InternalModel, to: FarEnd) -> TetherParams {
+        TetherParams {
+            name: "line".into(),
+            length: 30.0,
+            elements: 29,
+            diameter: 0.01,
+            linear_density: 0.3,
+            drag: DragCoefficients {
+                normal: 1.2,
+                tangential: 0.01,
+                lateral: 0.0,
+            },
+            added_mass: 1.0,
+            model,
+            from: PortId(0),
+            to,
+            initial_positions: Vec::new(),
+            initial_velocities: Vec::new(),
+            winch: None,
+        }
+    }
+
+    fn sea(current: V3) -> Env {
+        Env {
+            gravity: 9.81,
+            water: Some(Water {
+                density: 1024.0,
+                current: Current::Uniform(current),
+            }),
+        }
+    }
+
+    const ACEAM: InternalModel = InternalModel::Aceam {
+        regulator: Regulator::Exact,
+        t0: 0.1,
+        t1: 0.025,
+        ends: Ends::Constraint,
+        slack: Slack::Rope,
+    };
+
+    #[test]
+    fn a_free_line_in_a_current_hangs_straight_along_the_force_on_its_elements() {
+        let p = params(ACEAM, FarEnd::Free);
+        let env = sea(V3::new(0.5, 0.0, 0.0));
+        let x = equilibrium(&p, &env, V3::zeros(), None).unwrap();
+        let l = p.link_length();
+        let t = (x[0] / l).normalize();
+        // every element on the line from the root, one link apart
+        for (i, xi) in x.iter().enumerate() {
+            assert!(
+                (xi - t * (l * (i + 1) as f64)).norm() < 1e-9,
+                "element {}",
+                i + 1
+            );
+        }
+        // the line leans down-current, and the force on an element is along it
+        assert!(t.x > 0.05 && t.z < 0.0, "{t}");
+        let f = p.element_net_weight(&env)
+            + drag::force(&p.drag_constants(&env), &t, &V3::new(-0.5, 0.0, 0.0));
+        assert!(f.normalize().cross(&t).norm() < 1e-9);
+    }
+
+    #[test]
+    fn mounts_farther_apart_than_the_length_are_refused_with_the_residual() {
+        let p = params(ACEAM, FarEnd::Port(PortId(1)));
+        let err = equilibrium(
+            &p,
+            &sea(V3::zeros()),
+            V3::zeros(),
+            Some(V3::new(31.0, 0.0, 0.0)),
+        )
+        .unwrap_err();
+        assert!(err.contains("residual"), "{err}");
+        assert!(err.contains("iteration"), "{err}");
+    }
+}
