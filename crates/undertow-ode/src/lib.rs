@@ -124,6 +124,7 @@ mod schedule;
 mod second_order;
 
 pub use api::*;
+pub use band_lu::{BandLu, BandMatrix, Singular};
 pub use driver::Landing;
 pub use integrator::Integrator;
 pub use jacobian::measure_jacobian_band;
