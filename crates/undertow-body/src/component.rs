@@ -218,11 +218,20 @@ impl Body {
             Command::Thrusters(steps) => {
                 check_times(steps.iter().map(|s| s.t))?;
                 for s in steps {
-                    if s.values.len() != nt || s.values.iter().any(|v| !v.is_finite()) {
+                    if s.values.len() != nt {
                         return Err(BodyError::invalid(format!(
-                            "thruster command at t = {} s: {nt} finite values expected, got {}",
+                            "thruster command at t = {} s: {nt} values expected (one per \
+                             thruster), got {}",
                             s.t,
                             s.values.len()
+                        )));
+                    }
+                    if let Some((k, v)) = s.values.iter().enumerate().find(|(_, v)| !v.is_finite())
+                    {
+                        return Err(BodyError::invalid(format!(
+                            "thruster command at t = {} s: finite values expected, value {k} \
+                             is {v}",
+                            s.t
                         )));
                     }
                 }

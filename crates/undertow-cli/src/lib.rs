@@ -6,9 +6,12 @@
 
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
 
 use anyhow::{anyhow, Result};
 use clap::{Parser, Subcommand};
+use undertow_scene::Limits;
 
 pub mod paper;
 pub mod runner;
@@ -19,6 +22,57 @@ pub mod runner;
 pub struct Cli {
     #[command(subcommand)]
     command: Command,
+}
+
+/// The resource limits of a scene (docs/limits.md), each raisable for a user who means it.
+#[derive(Debug, Clone, clap::Args)]
+struct LimitArgs {
+    /// Most rows of timeseries.csv (output instants).
+    #[arg(long, value_name = "N", default_value_t = Limits::default().max_output_rows)]
+    max_output_rows: u64,
+    /// Most rows of nodes.csv (output instants times tether nodes).
+    #[arg(long, value_name = "N", default_value_t = Limits::default().max_node_rows)]
+    max_node_rows: u64,
+    /// Most steps implied by a fixed step `h` or a largest step `h_max`.
+    #[arg(long, value_name = "N", default_value_t = Limits::default().max_steps)]
+    max_steps: u64,
+    /// Most wave components of one body's sea.
+    #[arg(long, value_name = "N", default_value_t = Limits::default().max_wave_components)]
+    max_wave_components: u64,
+    /// Most elements of all tethers together.
+    #[arg(long, value_name = "N", default_value_t = Limits::default().max_elements)]
+    max_elements: u64,
+    /// Most breakpoints (segment ends, links coiled or released).
+    #[arg(long, value_name = "N", default_value_t = Limits::default().max_breakpoints)]
+    max_breakpoints: u64,
+    /// Most initial-shape polyline vertices of all tethers together.
+    #[arg(long, value_name = "N", default_value_t = Limits::default().max_vertices)]
+    max_vertices: u64,
+}
+
+impl LimitArgs {
+    fn limits(&self) -> Limits {
+        Limits {
+            max_output_rows: self.max_output_rows,
+            max_node_rows: self.max_node_rows,
+            max_steps: self.max_steps,
+            max_wave_components: self.max_wave_components,
+            max_elements: self.max_elements,
+            max_breakpoints: self.max_breakpoints,
+            max_vertices: self.max_vertices,
+        }
+    }
+}
+
+/// A flag that SIGINT and SIGTERM set (the run then stops at its next step and writes what it
+/// has); a second signal while it is set ends the program at once.
+fn stop_on_signals() -> Result<Arc<AtomicBool>> {
+    let flag = Arc::new(AtomicBool::new(false));
+    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        signal_hook::flag::register_conditional_shutdown(sig, 130, Arc::clone(&flag))?;
+        signal_hook::flag::register(sig, Arc::clone(&flag))?;
+    }
+    Ok(flag)
 }
 
 #[derive(Debug, Subcommand)]
@@ -36,6 +90,11 @@ enum Command {
         /// Do not draw figures even if the scene asks for them.
         #[arg(long)]
         no_figures: bool,
+        /// No progress bar.
+        #[arg(long, short)]
+        quiet: bool,
+        #[command(flatten)]
+        limits: LimitArgs,
     },
     /// Reproduce the paper: scenarios 5.1 and 5.2, the LMS comparison, Figures 5-8 and
     /// paper_table.md, all in DIR.
@@ -51,6 +110,8 @@ enum Command {
     Check {
         /// The scene file (RON).
         scene: PathBuf,
+        #[command(flatten)]
+        limits: LimitArgs,
     },
     /// Redraw a run's figures from its CSV files, without running it again.
     Plot {
@@ -79,11 +140,26 @@ fn execute(cli: Cli) -> Result<()> {
             out,
             nodes,
             no_figures,
+            quiet,
+            limits,
         } => {
-            let mut sim = runner::load_simulation(&scene)?;
+            let mut sim = runner::load_simulation_with(&scene, &limits.limits(), nodes)?;
             let figures = sim.figures && !no_figures;
             let with_nodes = sim.nodes || nodes || figures;
-            let report = runner::run_simulation(&mut sim, &out, with_nodes)?;
+            let opts = runner::RunOptions {
+                progress: !quiet,
+                stop: Some(stop_on_signals()?),
+            };
+            let report = runner::run_simulation_with(&mut sim, &out, with_nodes, &opts)?;
+            if report.interrupted {
+                return Err(anyhow!(
+                    "{}: interrupted at t = {:.6} s of {} s; the rows up to then are in {}",
+                    scene.display(),
+                    report.t_reached,
+                    sim.span.t_end,
+                    out.display()
+                ));
+            }
             if let Some(msg) = &report.diverged {
                 return Err(anyhow!(
                     "{}: the run diverged: {msg} (rows up to then are in {})",
@@ -123,8 +199,8 @@ fn execute(cli: Cli) -> Result<()> {
             Ok(())
         }
         Command::Bench(args) => undertow_bench::bench_command(args),
-        Command::Check { scene } => {
-            let sim = runner::load_simulation(&scene)?;
+        Command::Check { scene, limits } => {
+            let sim = runner::load_simulation_with(&scene, &limits.limits(), false)?;
             println!(
                 "{}: ok ({} state variables, {} output instants)",
                 scene.display(),

@@ -3,6 +3,8 @@
 use std::fs::{self, File};
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::Instant;
 
 use anyhow::{anyhow, Context, Result};
@@ -11,7 +13,7 @@ use serde_json::{json, Map, Value};
 use undertow_core::Role;
 use undertow_graph::{Graph, Recorder};
 use undertow_ode::{Flow, Method, Stats};
-use undertow_scene::Simulation;
+use undertow_scene::{Limits, Simulation};
 
 /// What a finished run reports.
 #[derive(Debug, Clone)]
@@ -26,22 +28,74 @@ pub struct RunReport {
     pub dir: PathBuf,
     /// The divergence message, if the run diverged (rows up to then are kept).
     pub diverged: Option<String>,
+    /// The run was stopped by a signal (SIGINT or SIGTERM) before its end time.
+    pub interrupted: bool,
+    /// The last time the run reached (an accepted step) \[s\].
+    pub t_reached: f64,
 }
 
-/// Loads, validates and builds a scene; errors name the file, line, column and field.
+/// How a run is shown and stopped.
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    /// Show a progress bar on stderr (only when stderr is a terminal).
+    pub progress: bool,
+    /// Set (by a signal handler) to stop the run at its next step, as finished so far.
+    pub stop: Option<Arc<AtomicBool>>,
+}
+
+/// Loads, validates and builds a scene with the default limits; errors name the file, line,
+/// column and field.
 pub fn load_simulation(path: &Path) -> Result<Simulation> {
-    let scene = undertow_scene::load(path).map_err(|e| anyhow!("{e}"))?;
-    undertow_scene::build(&scene).map_err(|e| anyhow!("{}: {e}", path.display()))
+    load_simulation_with(path, &Limits::default(), false)
+}
+
+/// [`load_simulation`] with every resource checked against `limits` (`nodes`: nodes.csv is
+/// written even if the scene does not ask for it).
+pub fn load_simulation_with(path: &Path, limits: &Limits, nodes: bool) -> Result<Simulation> {
+    undertow_scene::load_simulation(path, limits, nodes).map_err(|e| anyhow!("{e}"))
+}
+
+/// A CSV file being written: its writes' errors name it (a full disk says which file).
+struct Sink {
+    path: PathBuf,
+    w: BufWriter<File>,
+}
+
+impl Sink {
+    fn create(path: PathBuf) -> Result<Self> {
+        let f = File::create(&path).with_context(|| format!("creating {}", path.display()))?;
+        Ok(Self {
+            path,
+            w: BufWriter::with_capacity(1 << 16, f),
+        })
+    }
+
+    fn flush(&mut self) -> Result<()> {
+        self.w
+            .flush()
+            .map_err(|e| named(&self.path, e))
+    }
+}
+
+/// An I/O error that names the file it happened on.
+fn named(path: &Path, e: std::io::Error) -> anyhow::Error {
+    anyhow!("writing {}: {e}", path.display())
 }
 
 struct CsvRecorder {
-    ts: BufWriter<File>,
-    nodes: Option<BufWriter<File>>,
+    ts: Sink,
+    nodes: Option<Sink>,
     shapes: Vec<undertow_graph::Shape>,
     names: Vec<String>,
-    io_error: Option<std::io::Error>,
+    io_error: Option<anyhow::Error>,
     /// time spent formatting and writing rows \[s\], taken out of the integration wall time
     writing: f64,
+    /// a row is formatted here first, then written whole: a stopped run ends on a whole row
+    line: Vec<u8>,
+    progress: Progress,
+    stop: Option<Arc<AtomicBool>>,
+    interrupted: bool,
+    t_reached: f64,
 }
 
 impl CsvRecorder {
@@ -51,33 +105,90 @@ impl CsvRecorder {
         t: f64,
         y: &[f64],
         row: &[f64],
-    ) -> std::io::Result<()> {
+    ) -> Result<()> {
+        let line = &mut self.line;
+        line.clear();
         let mut first = true;
         for v in row {
             if !first {
-                self.ts.write_all(b",")?;
+                line.push(b',');
             }
             first = false;
-            write!(self.ts, "{v}")?;
+            write!(line, "{v}")?;
         }
-        self.ts.write_all(b"\n")?;
+        line.push(b'\n');
+        self.ts
+            .w
+            .write_all(line)
+            .map_err(|e| named(&self.ts.path, e))?;
         if let Some(w) = self.nodes.as_mut() {
             graph.shapes(t, y, &mut self.shapes);
             for (ci, pts) in &self.shapes {
                 let name = &self.names[*ci];
                 for (k, (p, active)) in pts.iter().enumerate() {
+                    line.clear();
                     writeln!(
-                        w,
+                        line,
                         "{t},{name},{k},{},{},{},{}",
                         p.x,
                         p.y,
                         p.z,
                         u8::from(*active)
                     )?;
+                    w.w.write_all(line).map_err(|e| named(&w.path, e))?;
                 }
             }
         }
         Ok(())
+    }
+}
+
+/// The progress bar of a long run: simulated time reached and the real-time factor.
+struct Progress {
+    bar: Option<indicatif::ProgressBar>,
+    duration: f64,
+    start: Instant,
+    steps: u64,
+}
+
+impl Progress {
+    fn new(show: bool, duration: f64) -> Self {
+        let bar = (show && std::io::IsTerminal::is_terminal(&std::io::stderr())).then(|| {
+            let bar = indicatif::ProgressBar::new(1000);
+            bar.set_style(
+                indicatif::ProgressStyle::with_template("{bar:30} {msg} [{elapsed_precise}]")
+                    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            );
+            bar
+        });
+        Self {
+            bar,
+            duration,
+            start: Instant::now(),
+            steps: 0,
+        }
+    }
+
+    fn step(&mut self, t: f64) {
+        self.steps += 1;
+        // formatting costs more than a cheap step: every 64th step is plenty for a terminal
+        let Some(bar) = &self.bar else { return };
+        if self.steps % 64 != 0 {
+            return;
+        }
+        let wall = self.start.elapsed().as_secs_f64();
+        bar.set_position((1000.0 * t / self.duration) as u64);
+        bar.set_message(format!(
+            "t = {t:.3} / {:.3} s, real-time factor {:.3}",
+            self.duration,
+            t / wall.max(1e-9)
+        ));
+    }
+
+    fn finish(&self) {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
     }
 }
 
@@ -93,6 +204,20 @@ impl Recorder for CsvRecorder {
                 Flow::Stop
             }
         }
+    }
+
+    fn step(&mut self, t: f64) -> Flow {
+        self.t_reached = t;
+        self.progress.step(t);
+        if self
+            .stop
+            .as_ref()
+            .is_some_and(|s| s.load(Ordering::Relaxed))
+        {
+            self.interrupted = true;
+            return Flow::Stop;
+        }
+        Flow::Continue
     }
 }
 
@@ -110,17 +235,127 @@ fn method_name(m: &Method) -> &'static str {
 
 /// Runs `sim` and writes timeseries.csv, summary.json and (if asked) nodes.csv into `out`.
 pub fn run_simulation(sim: &mut Simulation, out: &Path, with_nodes: bool) -> Result<RunReport> {
-    fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
-    let ts_path = out.join("timeseries.csv");
-    let mut ts = BufWriter::new(
-        File::create(&ts_path).with_context(|| format!("creating {}", ts_path.display()))?,
-    );
-    writeln!(ts, "{}", sim.graph.columns().join(","))?;
+    run_simulation_with(sim, out, with_nodes, &RunOptions::default())
+}
+
+/// [`run_simulation`], shown and stopped as `opts` says. The files are written into a new
+/// directory beside `out` and moved into place when the run ends (finished, diverged or
+/// stopped), replacing an earlier run there: `out` never mixes two runs' files.
+pub fn run_simulation_with(
+    sim: &mut Simulation,
+    out: &Path,
+    with_nodes: bool,
+    opts: &RunOptions,
+) -> Result<RunReport> {
+    let staging = OutputDir::begin(out)?;
+    let report = write_run(sim, staging.path(), with_nodes, opts);
+    match report {
+        Ok(mut r) => {
+            staging.commit()?;
+            r.dir = out.to_path_buf();
+            Ok(r)
+        }
+        Err(e) => {
+            staging.abandon();
+            Err(e)
+        }
+    }
+}
+
+/// A run's files while they are written: a hidden directory beside the final one.
+struct OutputDir {
+    tmp: PathBuf,
+    out: PathBuf,
+}
+
+/// Files an earlier run may have left in its directory: a directory holding anything else is
+/// not replaced (`--out .` must not delete a user's files).
+fn is_run_file(name: &str) -> bool {
+    [".csv", ".json", ".png", ".md", ".gif"]
+        .iter()
+        .any(|ext| name.ends_with(ext))
+}
+
+impl OutputDir {
+    fn begin(out: &Path) -> Result<Self> {
+        if out.exists() {
+            let entries =
+                fs::read_dir(out).with_context(|| format!("reading {}", out.display()))?;
+            for e in entries {
+                let e = e.with_context(|| format!("reading {}", out.display()))?;
+                let name = e.file_name().to_string_lossy().into_owned();
+                let file = e.file_type().map(|t| t.is_file()).unwrap_or(false);
+                if !file || !is_run_file(&name) {
+                    return Err(anyhow!(
+                        "--out {}: the directory holds `{name}`, which no run writes; a run \
+                         replaces its output directory as a whole, so give a new or empty \
+                         directory, or one an earlier run wrote",
+                        out.display()
+                    ));
+                }
+            }
+        }
+        let parent = match out.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        fs::create_dir_all(&parent).with_context(|| format!("creating {}", parent.display()))?;
+        let name = out
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "run".into());
+        let tmp = parent.join(format!(".{name}.partial-{}", std::process::id()));
+        if tmp.exists() {
+            fs::remove_dir_all(&tmp).with_context(|| format!("removing {}", tmp.display()))?;
+        }
+        fs::create_dir(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
+        Ok(Self {
+            tmp,
+            out: out.to_path_buf(),
+        })
+    }
+
+    fn path(&self) -> &Path {
+        &self.tmp
+    }
+
+    /// Moves the new run into place: the earlier one is renamed away first, then removed.
+    fn commit(self) -> Result<()> {
+        let old = self.tmp.with_extension("old");
+        let had_old = self.out.exists();
+        if had_old {
+            fs::rename(&self.out, &old)
+                .with_context(|| format!("moving the earlier run {} away", self.out.display()))?;
+        }
+        fs::rename(&self.tmp, &self.out).with_context(|| {
+            format!(
+                "moving {} into place at {}",
+                self.tmp.display(),
+                self.out.display()
+            )
+        })?;
+        if had_old {
+            fs::remove_dir_all(&old).with_context(|| format!("removing {}", old.display()))?;
+        }
+        Ok(())
+    }
+
+    fn abandon(self) {
+        let _ = fs::remove_dir_all(&self.tmp);
+    }
+}
+
+fn write_run(
+    sim: &mut Simulation,
+    out: &Path,
+    with_nodes: bool,
+    opts: &RunOptions,
+) -> Result<RunReport> {
+    let mut ts = Sink::create(out.join("timeseries.csv"))?;
+    writeln!(ts.w, "{}", sim.graph.columns().join(",")).map_err(|e| named(&ts.path, e))?;
     let nodes = if with_nodes {
-        let p = out.join("nodes.csv");
-        let mut w =
-            BufWriter::new(File::create(&p).with_context(|| format!("creating {}", p.display()))?);
-        writeln!(w, "t,tether,node,x,y,z,released")?;
+        let mut w = Sink::create(out.join("nodes.csv"))?;
+        writeln!(w.w, "t,tether,node,x,y,z,released").map_err(|e| named(&w.path, e))?;
         Some(w)
     } else {
         None
@@ -138,17 +373,23 @@ pub fn run_simulation(sim: &mut Simulation, out: &Path, with_nodes: bool) -> Res
         names,
         io_error: None,
         writing: 0.0,
+        line: Vec::with_capacity(1024),
+        progress: Progress::new(opts.progress, sim.span.t_end - sim.span.t0),
+        stop: opts.stop.clone(),
+        interrupted: false,
+        t_reached: sim.span.t0,
     };
     let mut y = sim.graph.initial_state();
     let start = Instant::now();
     let result = undertow_graph::run(&mut sim.graph, &sim.method, &sim.span, &mut y, &mut rec);
     let wall = (start.elapsed().as_secs_f64() - rec.writing).max(0.0);
+    rec.progress.finish();
+    if let Some(e) = rec.io_error {
+        return Err(e);
+    }
     rec.ts.flush()?;
     if let Some(w) = rec.nodes.as_mut() {
         w.flush()?;
-    }
-    if let Some(e) = rec.io_error {
-        return Err(anyhow!("writing {}: {e}", out.display()));
     }
     let (stats, diverged) = match result {
         Ok(s) => (s, None),
@@ -196,16 +437,19 @@ pub fn run_simulation(sim: &mut Simulation, out: &Path, with_nodes: bool) -> Res
         "bodies": others,
         "current_w": current,
         "diverged": diverged,
+        "interrupted": rec.interrupted,
+        "t_reached": if diverged.is_none() && !rec.interrupted { sim.span.t_end } else { rec.t_reached },
     });
     let sp = out.join("summary.json");
-    fs::write(&sp, serde_json::to_string_pretty(&summary)? + "\n")
-        .with_context(|| format!("writing {}", sp.display()))?;
+    fs::write(&sp, serde_json::to_string_pretty(&summary)? + "\n").map_err(|e| named(&sp, e))?;
     Ok(RunReport {
         stats,
         wall_seconds: wall,
         summary,
         dir: out.to_path_buf(),
         diverged,
+        interrupted: rec.interrupted,
+        t_reached: rec.t_reached,
     })
 }
 

@@ -13,6 +13,12 @@ pub trait Recorder {
     /// One output row at `t` \[s\] (columns as [`Graph::columns`]); `graph` has just been
     /// evaluated at (t, y), so shapes and caches are current.
     fn row(&mut self, graph: &mut Graph, t: f64, y: &[f64], row: &[f64]) -> Flow;
+
+    /// After every accepted step, at `t` \[s\]: where a long run shows its progress or is
+    /// told to stop (returning [`Flow::Stop`] ends the run as finished so far).
+    fn step(&mut self, _t: f64) -> Flow {
+        Flow::Continue
+    }
 }
 
 /// Integrates `graph` from `y` (updated in place) over `span` with `method`, calling the
@@ -90,7 +96,7 @@ struct Obs<'a, 'g, R> {
 impl<R: Recorder> Observer for Obs<'_, '_, R> {
     fn accepted_step(&mut self, t: f64, y: &[f64]) -> Flow {
         self.g.borrow_mut().accepted_step(t, y);
-        Flow::Continue
+        self.rec.step(t)
     }
 
     fn output(&mut self, t: f64, y: &[f64]) -> Flow {

@@ -14,7 +14,34 @@ use undertow_tether::{
     WinchEnd as TWinchEnd, WinchSegment as TWinchSegment,
 };
 
+use crate::limits::{excesses, Limits};
 use crate::schema::{self, SceneFile};
+
+/// A build-stage failure with the path of the field that caused it (placed in the source by
+/// [`crate::load_simulation`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BuildFailure {
+    /// Path of the field, e.g. `tethers[0].initial_shape`.
+    pub field: String,
+    /// The field's value, when it is known here (else the source's text is shown).
+    pub value: Option<String>,
+    /// What went wrong, phrased as what was expected.
+    pub expected: String,
+}
+
+impl std::fmt::Display for BuildFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}: expected {}", self.field, self.expected)
+    }
+}
+
+fn at(field: impl Into<String>, expected: impl std::fmt::Display) -> BuildFailure {
+    BuildFailure {
+        field: field.into(),
+        value: None,
+        expected: expected.to_string(),
+    }
+}
 
 /// What a run needs: the frozen graph, the scheme, the time span and what to write.
 pub struct Simulation {
@@ -36,8 +63,28 @@ fn v3(a: [f64; 3]) -> Vector3<f64> {
     Vector3::new(a[0], a[1], a[2])
 }
 
-/// Builds the simulation of a scene that [`crate::validate`] accepted.
+/// Builds the simulation of a scene that [`crate::validate`] accepted, with the default
+/// [`Limits`].
 pub fn build(scene: &SceneFile) -> Result<Simulation, BuildError> {
+    build_with(scene, &Limits::default(), false).map_err(|e| BuildError(e.to_string()))
+}
+
+/// Builds the simulation of a scene that [`crate::validate`] accepted; first refuses any
+/// resource over `limits` (`nodes`: `nodes.csv` is written even if the scene does not ask).
+/// Errors name the field that caused them.
+pub fn build_with(
+    scene: &SceneFile,
+    limits: &Limits,
+    nodes: bool,
+) -> Result<Simulation, BuildFailure> {
+    let nodes = nodes || scene.output.nodes || scene.output.figures;
+    if let Some(e) = excesses(scene, limits, nodes).into_iter().next() {
+        return Err(BuildFailure {
+            field: e.field.clone(),
+            value: Some(e.value.clone()),
+            expected: e.expected(),
+        });
+    }
     let water = scene.water.as_ref().map(|w| OWater {
         density: w.density,
         current: match &w.current {
@@ -55,12 +102,17 @@ pub fn build(scene: &SceneFile) -> Result<Simulation, BuildError> {
     // points: name -> (port, start position)
     let mut ports: HashMap<&str, (PortId, Vector3<f64>)> = HashMap::new();
     let mut bodies = Vec::with_capacity(scene.bodies.len());
-    for spec in &scene.bodies {
-        let body = undertow_body::spec::build_in(spec, &env)
-            .map_err(|e| BuildError(format!("body `{}`: {e}", spec.name)))?;
+    for (i, spec) in scene.bodies.iter().enumerate() {
+        let body = undertow_body::spec::build_in(spec, &env).map_err(|e| match e {
+            undertow_body::BodyError::Spec { field, message, .. } => {
+                at(format!("bodies[{i}].{field}"), message)
+            }
+            other => at(format!("bodies[{i}]"), format!("a body the model accepts: {other}")),
+        })?;
         bodies.push((spec, body));
     }
-    for p in &scene.points {
+    let added = |field: String| move |e: BuildError| at(field, format!("a unique name: {e}"));
+    for (i, p) in scene.points.iter().enumerate() {
         let port = b.new_port();
         let motion = match &p.motion {
             schema::Motion::Fixed(x) => GMotion::Fixed(v3(*x)),
@@ -76,11 +128,12 @@ pub fn build(scene: &SceneFile) -> Result<Simulation, BuildError> {
             },
         };
         ports.insert(&p.name, (port, v3(p.motion.start())));
-        b.add(Box::new(Point::new(p.name.clone(), motion, port)))?;
+        b.add(Box::new(Point::new(p.name.clone(), motion, port)))
+            .map_err(added(format!("points[{i}].name")))?;
     }
     // tether ends on bodies get a port of their own at their offset
     let mut tethers = Vec::with_capacity(scene.tethers.len());
-    for t in &scene.tethers {
+    for (i, t) in scene.tethers.iter().enumerate() {
         let mut end_ports = ports.clone();
         for end in [&t.from, &t.to] {
             if let schema::End::Mount { at, offset } = end {
@@ -92,13 +145,18 @@ pub fn build(scene: &SceneFile) -> Result<Simulation, BuildError> {
                 }
             }
         }
-        tethers.push(build_tether(t, &end_ports, &env)?);
+        tethers.push(
+            build_tether(t, &end_ports, &env, scene.duration)
+                .map_err(|(f, m)| at(format!("tethers[{i}]{f}"), m))?,
+        );
     }
-    for (_, body) in bodies {
-        b.add(Box::new(body))?;
+    for (i, (_, body)) in bodies.into_iter().enumerate() {
+        b.add(Box::new(body))
+            .map_err(added(format!("bodies[{i}].name")))?;
     }
-    for t in tethers {
-        b.add(Box::new(t))?;
+    for (i, t) in tethers.into_iter().enumerate() {
+        b.add(Box::new(t))
+            .map_err(added(format!("tethers[{i}].name")))?;
     }
     let graph = b.finish();
     let method = match scene.solver {
@@ -172,26 +230,38 @@ pub fn output_instants(duration: f64, dt: f64) -> Vec<f64> {
     out
 }
 
+/// A tether's build failure: the field under the tether's path (`.initial_shape`, or empty
+/// for the tether as a whole) and what was expected.
+type TetherFailure = (&'static str, String);
+
 fn build_tether(
     t: &schema::Tether,
     ports: &HashMap<&str, (PortId, Vector3<f64>)>,
     env: &Env,
-) -> Result<Tether, BuildError> {
-    let err = |m: String| BuildError(format!("tether `{}`: {m}", t.name));
-    let mount =
-        |end: &schema::End, which: &str| -> Result<Option<(PortId, Vector3<f64>)>, BuildError> {
-            match end {
-                schema::End::Free => Ok(None),
-                schema::End::Mount { at, .. } => ports
-                    .get(at.as_str())
-                    .copied()
-                    .map(Some)
-                    .ok_or_else(|| err(format!("{which}: `{at}` names no point"))),
+    duration: f64,
+) -> Result<Tether, TetherFailure> {
+    let mount = |end: &schema::End,
+                 which: &'static str|
+     -> Result<Option<(PortId, Vector3<f64>)>, TetherFailure> {
+        match end {
+            schema::End::Free => Ok(None),
+            schema::End::Mount { at, .. } => {
+                ports.get(at.as_str()).copied().map(Some).ok_or_else(|| {
+                    (
+                        which,
+                        format!("the name of a point or body (`{at}` names none)"),
+                    )
+                })
             }
-        };
-    let (from, from_p) = mount(&t.from, "from")?
-        .ok_or_else(|| err("from: Free: expected a Mount (the root must be attached)".into()))?;
-    let to = mount(&t.to, "to")?;
+        }
+    };
+    let (from, from_p) = mount(&t.from, ".from.at")?.ok_or_else(|| {
+        (
+            ".from",
+            "a Mount (the root must be attached)".to_string(),
+        )
+    })?;
+    let to = mount(&t.to, ".to.at")?;
     let model = match &t.model {
         schema::TetherModelSpec::Aceam {
             regulator,
@@ -220,7 +290,7 @@ fn build_tether(
             damping: *damping,
         },
     };
-    let winch = t.winch.as_ref().map(tether_winch);
+    let winch = t.winch.as_ref().map(|w| tether_winch(w, duration));
     let mut params = TetherParams {
         name: t.name.clone(),
         length: t.length,
@@ -246,10 +316,19 @@ fn build_tether(
         .as_ref()
         .and_then(|w| w.initial_length)
         .unwrap_or(t.length);
+    // Straight between mounts closer than the released length: the elements are spaced evenly
+    // between them, so every link starts shorter than its rest length by the same factor.
+    let mut spacing = 1.0;
     let mut vertices: Vec<Vector3<f64>> = match &t.initial_shape {
         schema::InitialShape::Polyline(v) => v.iter().map(|p| v3(*p)).collect(),
         schema::InitialShape::Straight => match to {
-            Some((_, p)) => vec![from_p, p],
+            Some((_, p)) => {
+                let d = (p - from_p).norm();
+                if d < released {
+                    spacing = d / released;
+                }
+                vec![from_p, p]
+            }
             None => vec![from_p, from_p - Vector3::new(0.0, 0.0, released)],
         },
     };
@@ -261,21 +340,27 @@ fn build_tether(
         .as_ref()
         .is_some_and(|w| w.at == schema::WinchEnd::To);
     if at_to {
-        let end = point_along_polyline(&vertices, released);
-        vertices = truncated_reversed(&vertices, released, end);
+        let end = point_along_polyline(&vertices, released * spacing);
+        vertices = truncated_reversed(&vertices, released * spacing, end);
     }
-    let mut positions =
-        lay_along_polyline_behind(&vertices, l_link, t.elements, t.length - released)
-            .map_err(|m| err(format!("initial_shape: {m}")))?;
+    let mut positions = lay_along_polyline_behind(
+        &vertices,
+        l_link * spacing,
+        t.elements,
+        (t.length - released) * spacing,
+    )
+    .map_err(|m| (".initial_shape", format!("a shape the tether can be laid on: {m}")))?;
     if at_to {
         positions.reverse();
     }
     params.initial_positions = positions;
-    Tether::new(params, env).map_err(|e| BuildError(e.to_string()))
+    Tether::new(params, env).map_err(|e| ("", format!("a tether the model accepts: {e}")))
 }
 
-/// The tether crate's winch for a scene's: its end, segments and acceleration limit.
-pub(crate) fn tether_winch(w: &schema::Winch) -> TWinch {
+/// The tether crate's winch for a scene's: its end, segments and acceleration limit. Segments
+/// are cut at `duration` \[s\]: what the drum would do after the run is not scheduled (a
+/// segment far past the end would otherwise give breakpoints nobody reaches).
+pub(crate) fn tether_winch(w: &schema::Winch, duration: f64) -> TWinch {
     let at = match w.at {
         schema::WinchEnd::From => TWinchEnd::From,
         schema::WinchEnd::To => TWinchEnd::To,
@@ -283,9 +368,10 @@ pub(crate) fn tether_winch(w: &schema::Winch) -> TWinch {
     let segments = w
         .segments
         .iter()
+        .filter(|s| s.from < duration)
         .map(|s| TWinchSegment {
             from: s.from,
-            until: s.until,
+            until: s.until.min(duration),
             rate: s.rate,
         })
         .collect();

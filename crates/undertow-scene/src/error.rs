@@ -30,8 +30,33 @@ impl std::fmt::Display for SceneError {
         } else {
             write!(f, "{}:{}:{}: ", e.file, e.line, e.column)?;
         }
-        write!(f, "{} = {}: expected {}", e.field, e.value, e.expected)
+        write!(
+            f,
+            "{} = {}: expected {}",
+            one_line(&e.field),
+            one_line(&e.value),
+            one_line(&e.expected)
+        )
     }
+}
+
+/// The text with every line break and control character escaped (`\n`, `\u{2028}`): a
+/// message is one line, whatever a name in the file holds.
+fn one_line(s: &str) -> std::borrow::Cow<'_, str> {
+    let breaks = |c: char| c.is_control() || matches!(c, '\u{2028}' | '\u{2029}' | '\u{85}');
+    if !s.chars().any(breaks) {
+        return s.into();
+    }
+    s.chars()
+        .map(|c| {
+            if breaks(c) {
+                c.escape_unicode().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect::<String>()
+        .into()
 }
 
 impl std::error::Error for SceneError {}

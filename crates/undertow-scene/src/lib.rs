@@ -7,6 +7,7 @@
 
 pub mod build;
 pub mod error;
+pub mod limits;
 pub mod load;
 pub mod locate;
 pub mod schema;
@@ -14,5 +15,6 @@ pub mod validate;
 
 pub use build::{build, output_instants, Simulation};
 pub use error::SceneError;
-pub use load::{load, parse};
+pub use limits::Limits;
+pub use load::{load, load_simulation, load_with, parse, parse_with};
 pub use schema::*;

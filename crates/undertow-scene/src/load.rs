@@ -4,30 +4,93 @@ use std::path::Path;
 
 use ron::error::{Error as RonError, SpannedError};
 
+use crate::build::{build_with, Simulation};
 use crate::error::SceneError;
+use crate::limits::Limits;
 use crate::locate::{line_col, locate, offset_of, path_at, skip_trivia, token_at};
 use crate::schema::SceneFile;
-use crate::validate::{validate, Issue};
+use crate::validate::{validate_with, Issue};
+
+/// How many problems [`check`] places in the source at most: placing one scans the file, so
+/// placing every problem of a file with thousands would take time quadratic in its size.
+pub const MAX_REPORTED: usize = 20;
+
+/// Largest scene file read \[bytes\]: the asset scenes are a few kB.
+pub const MAX_FILE_BYTES: u64 = 64 << 20;
 
 /// Reads, parses and validates the scene file at `path`. Errors name `path` as given.
 pub fn load(path: &Path) -> Result<SceneFile, SceneError> {
+    load_with(path, &Limits::default())
+}
+
+/// [`load`] with the resources checked against `limits`.
+pub fn load_with(path: &Path, limits: &Limits) -> Result<SceneFile, SceneError> {
+    let (source, file) = read(path)?;
+    parse_with(&source, &file, limits)
+}
+
+fn read(path: &Path) -> Result<(String, String), SceneError> {
     let file = path.display().to_string();
-    let source = std::fs::read_to_string(path).map_err(|e| SceneError {
+    let unreadable = |expected: String| SceneError {
         file: file.clone(),
         line: 0,
         column: 0,
         field: "scene".into(),
         value: "(unreadable)".into(),
-        expected: format!("a readable UTF-8 text file ({e})"),
-    })?;
-    parse(&source, &file)
+        expected,
+    };
+    let size = std::fs::metadata(path)
+        .map_err(|e| unreadable(format!("a readable UTF-8 text file ({e})")))?
+        .len();
+    if size > MAX_FILE_BYTES {
+        return Err(SceneError {
+            value: format!("{size} bytes"),
+            ..unreadable(format!(
+                "a scene file of at most {MAX_FILE_BYTES} bytes (is this a scene?)"
+            ))
+        });
+    }
+    let source = std::fs::read_to_string(path)
+        .map_err(|e| unreadable(format!("a readable UTF-8 text file ({e})")))?;
+    Ok((source, file))
+}
+
+/// Reads, parses, validates and builds the scene at `path`, checking every resource against
+/// `limits` (`nodes`: `nodes.csv` is written even if the scene does not ask for it). Errors of
+/// every stage, the build's included, name the file, line, column and field.
+pub fn load_simulation(path: &Path, limits: &Limits, nodes: bool) -> Result<Simulation, SceneError> {
+    let (source, file) = read(path)?;
+    let scene = parse_unvalidated(&source, &file)?;
+    if let Some(e) = check_with(&scene, &source, &file, limits, nodes).into_iter().next() {
+        return Err(e);
+    }
+    build_with(&scene, limits, nodes).map_err(|f| {
+        place(
+            Issue {
+                field: f.field,
+                show_source: f.value.is_none(),
+                value: f.value.unwrap_or_default(),
+                expected: f.expected,
+            },
+            &source,
+            &file,
+        )
+    })
 }
 
 /// Parses and validates a scene from its text; `file_name` is only used in errors.
 /// Returns the first problem in the file.
 pub fn parse(source: &str, file_name: &str) -> Result<SceneFile, SceneError> {
+    parse_with(source, file_name, &Limits::default())
+}
+
+/// [`parse`] with the resources checked against `limits`.
+pub fn parse_with(source: &str, file_name: &str, limits: &Limits) -> Result<SceneFile, SceneError> {
     let scene = parse_unvalidated(source, file_name)?;
-    match check(&scene, source, file_name).into_iter().next() {
+    match check_with(&scene, source, file_name, limits, false)
+        .into_iter()
+        .next()
+    {
         Some(e) => Err(e),
         None => Ok(scene),
     }
@@ -40,11 +103,24 @@ pub fn parse_unvalidated(source: &str, file_name: &str) -> Result<SceneFile, Sce
         .map_err(|e| from_ron(&e, source, file_name))
 }
 
-/// Validates a parsed scene; returns every problem, each placed in `source` (the text the
-/// scene was parsed from), in file order. Empty: the scene is valid.
+/// Validates a parsed scene with the default [`Limits`]; returns the first [`MAX_REPORTED`]
+/// problems, each placed in `source` (the text the scene was parsed from), in file order.
+/// Empty: the scene is valid.
 pub fn check(scene: &SceneFile, source: &str, file_name: &str) -> Vec<SceneError> {
-    validate(scene)
+    check_with(scene, source, file_name, &Limits::default(), false)
+}
+
+/// [`check`] with the resources checked against `limits`.
+pub fn check_with(
+    scene: &SceneFile,
+    source: &str,
+    file_name: &str,
+    limits: &Limits,
+    nodes: bool,
+) -> Vec<SceneError> {
+    validate_with(scene, limits, nodes)
         .into_iter()
+        .take(MAX_REPORTED)
         .map(|issue| place(issue, source, file_name))
         .collect()
 }

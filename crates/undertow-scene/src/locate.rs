@@ -14,6 +14,21 @@ use std::ops::Range;
 /// overflow the stack. ron itself stops at 128 levels.
 const MAX_DEPTH: usize = 256;
 
+thread_local! {
+    static SCANNED: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
+}
+
+fn scanned(bytes: usize) {
+    SCANNED.with(|c| c.set(c.get().saturating_add(bytes as u64)));
+}
+
+/// Bytes of source text this thread's scans (tree scans and line counts) have read so far:
+/// the work of placing errors, which tests bound to a multiple of the file's size.
+#[doc(hidden)]
+pub fn scanned_bytes() -> u64 {
+    SCANNED.with(std::cell::Cell::get)
+}
+
 /// Where a field path was found in the source.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Location {
@@ -111,6 +126,7 @@ pub fn path_at(source: &str, line: usize, column: usize) -> String {
 pub fn line_col(source: &str, offset: usize) -> (usize, usize) {
     let bytes = source.as_bytes();
     let end = offset.min(bytes.len());
+    scanned(end);
     let mut line = 1;
     let mut column = 1;
     for &b in &bytes[..end] {
@@ -291,6 +307,7 @@ struct Tree {
 
 impl Tree {
     fn scan(source: &str) -> Tree {
+        scanned(source.len());
         let mut sc = Scanner::new(source.as_bytes());
         // `#![enable(...)]` attributes come before the value.
         loop {

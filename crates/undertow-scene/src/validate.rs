@@ -6,11 +6,8 @@
 
 use std::collections::HashSet;
 
+use crate::limits::{excesses, Limits};
 use crate::schema::*;
-
-/// Largest number of elements a tether may have: beyond this the scene is far more likely a
-/// typo than a model (and the builder would try to allocate it).
-pub const MAX_ELEMENTS: usize = 100_000;
 
 /// Relative tolerance on lengths compared against the tether's length (the spec's polyline,
 /// written with 7 significant digits, is 3e-7 m shorter than its 100 m tether).
@@ -33,10 +30,23 @@ pub struct Issue {
     pub expected: String,
 }
 
-/// Checks every value of `scene`; returns all problems found, in file order (empty: valid).
+/// Checks every value of `scene` with the default [`Limits`]; returns all problems found, in
+/// file order (empty: valid).
 pub fn validate(scene: &SceneFile) -> Vec<Issue> {
+    validate_with(scene, &Limits::default(), false)
+}
+
+/// Checks every value of `scene`, then (if they are all valid) the resources it implies against
+/// `limits`; `nodes`: `nodes.csv` is written even if the scene does not ask for it.
+pub fn validate_with(scene: &SceneFile, limits: &Limits, nodes: bool) -> Vec<Issue> {
     let mut v = Checker::default();
     v.scene(scene);
+    if v.issues.is_empty() {
+        let nodes = nodes || scene.output.nodes || scene.output.figures;
+        for e in excesses(scene, limits, nodes) {
+            v.bad_derived(&e.field, e.value.clone(), e.expected());
+        }
+    }
     v.issues
 }
 
@@ -152,7 +162,10 @@ impl Checker {
             self.bad(
                 field,
                 value,
-                format!("a unique {kind} name: another {kind} is already called {name:?}"),
+                format!(
+                    "a unique {kind} name: a point, body or tether is already called {name:?} \
+                     (names share one namespace: summary.json and the figures look them up)"
+                ),
             );
         }
     }
@@ -189,9 +202,8 @@ impl Checker {
                 "point or body",
             );
         }
-        let mut tether_names = HashSet::new();
         for (i, t) in s.tethers.iter().enumerate() {
-            self.tether(&format!("tethers[{i}]"), t, s, &mut tether_names);
+            self.tether(&format!("tethers[{i}]"), t, s, &mut names);
         }
     }
 
@@ -354,12 +366,6 @@ impl Checker {
         let el = format!("{f}.elements");
         if t.elements == 0 {
             self.bad(&el, "0".into(), "at least 1 element");
-        } else if t.elements > MAX_ELEMENTS {
-            self.bad(
-                &el,
-                t.elements.to_string(),
-                format!("at most {MAX_ELEMENTS} elements"),
-            );
         }
         self.positive(&format!("{f}.diameter"), t.diameter, "outer diameter, m");
         self.positive(
@@ -628,7 +634,7 @@ impl Checker {
         }
         // The released length as the drum runs it (ramped at max_accel): monotonic between the
         // drum's phase boundaries, so its extremes over the run are found there.
-        let drum = crate::build::tether_winch(w);
+        let drum = crate::build::tether_winch(w, duration);
         let ((l_min, t_min), (l_max, t_max)) = drum.extremes(released_at_start(t), duration);
         // the segment that was running (or whose ramp was) when the extreme was reached
         let segment = |at: f64| {

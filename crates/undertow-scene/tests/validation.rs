@@ -390,8 +390,15 @@ fn duplicate_tether_names_are_rejected_on_the_second() {
         ("tethers[1].name", 52, 19),
         "{e}"
     );
-    assert!(e.expected.contains("another tether"), "{e}");
-    // A tether may share its name with a point: their output columns differ.
+    assert!(e.expected.contains("is already called \"umbilical\""), "{e}");
+}
+
+#[test]
+fn a_tether_named_like_a_point_is_refused_at_its_name() {
+    // one namespace for points, bodies and tethers (docs/scene.md): the run's components are
+    // looked up by name, so the builder could not take both
     let shared = SPEC.replacen("name: \"umbilical\"", "name: \"root\"", 1);
-    assert!(parse(&shared, "case.ron").is_ok());
+    let e = parse(&shared, "case.ron").unwrap_err();
+    assert_eq!(e.field, "tethers[0].name", "{e}");
+    assert!(e.line > 0 && e.expected.contains("a point, body or tether"), "{e}");
 }
