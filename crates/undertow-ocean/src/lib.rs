@@ -1,4 +1,5 @@
-//! The environment every component sees: gravity, water (density) and current.
+//! The environment every component sees: gravity, water (density) and current; and what a
+//! scene's tethers and bodies can touch: a seabed, obstacles, and the contact law.
 //!
 //! Frame: world, right-handed, z up, origin at the mean free surface (depth is negative z).
 //! Units: SI. Designed so that a depth profile of the current costs nothing for scenes that
@@ -6,6 +7,17 @@
 #![warn(missing_docs)]
 
 use nalgebra::Vector3;
+
+pub mod contact;
+pub mod obstacles;
+pub mod seabed;
+
+pub use contact::{
+    contact_force, ContactForce, ContactPoint, Coulomb, Friction, Terrain, Touch, MOORDYN_DAMPING,
+    MOORDYN_STIFFNESS,
+};
+pub use obstacles::{Obstacle, ObstacleShape, Obstacles};
+pub use seabed::{Bathymetry, BathymetryError, Seabed};
 
 /// The environment of a scene. Immutable during a run (model, not state).
 #[derive(Debug, Clone, PartialEq)]

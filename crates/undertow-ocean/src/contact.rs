@@ -1,0 +1,291 @@
+//! The contact law (a plain function of one contact point's state) and the scene's contact
+//! geometry (a seabed and obstacles) that tethers and bodies query.
+//!
+//! Normal: a penalty on the contact area A (diameter x contact length for a tether element),
+//! F_n = A max(0, k_b delta - c_b v_n), so the contact never pulls a point down as it leaves.
+//! Friction: Coulomb in the point's natural frame (axial along the element's axis projected on
+//! the surface, lateral across it), with static and kinetic levels, regularised below a slip
+//! speed (docs/model.md, "Seabed and obstacle contact").
+
+use std::sync::Arc;
+
+use nalgebra::Vector3;
+
+use crate::obstacles::Obstacles;
+use crate::seabed::Seabed;
+
+/// One contact: the surface's outward unit normal (world frame) and how deep the point's
+/// sphere is in it \[m\], > 0.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Touch {
+    /// Outward unit normal of the surface at the contact, world frame.
+    pub normal: Vector3<f64>,
+    /// Penetration \[m\], > 0.
+    pub depth: f64,
+}
+
+/// Coulomb friction levels in one direction (dimensionless coefficients).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Coulomb {
+    /// Static coefficient mu_s: the largest friction / normal force before sliding.
+    pub static_: f64,
+    /// Kinetic coefficient mu_k, once sliding (slip beyond twice the slip speed).
+    pub kinetic: f64,
+}
+
+/// Friction of a contact.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Friction {
+    /// Along the element's axis (for a body's contact point: every direction).
+    pub axial: Coulomb,
+    /// Across the element's axis.
+    pub lateral: Coulomb,
+    /// Regularisation slip speed v_s [m/s], > 0: below it friction grows linearly with the
+    /// slip up to the static level; from v_s to 2 v_s it moves linearly to the kinetic level.
+    pub slip_speed: f64,
+}
+
+impl Friction {
+    /// No friction.
+    pub const NONE: Friction = Friction {
+        axial: Coulomb {
+            static_: 0.0,
+            kinetic: 0.0,
+        },
+        lateral: Coulomb {
+            static_: 0.0,
+            kinetic: 0.0,
+        },
+        slip_speed: 1e-3,
+    };
+}
+
+/// The contact law's parameters for one contact point (set up once per tether or body).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactPoint {
+    /// Radius of the point's sphere \[m\] (half the diameter of a tether element): the point
+    /// touches a surface when its centre is this close.
+    pub radius: f64,
+    /// Normal stiffness k_b A [N/m]: the stiffness per area \[Pa/m\] times the contact area.
+    pub stiffness: f64,
+    /// Normal damping c_b A [N s/m].
+    pub damping: f64,
+    /// Friction.
+    pub friction: Friction,
+}
+
+/// The stiffness per area MoorDyn uses by default, k_b = 3e6 Pa/m.
+pub const MOORDYN_STIFFNESS: f64 = 3.0e6;
+/// The damping per area MoorDyn uses by default, c_b = 3e5 Pa s/m.
+pub const MOORDYN_DAMPING: f64 = 3.0e5;
+
+impl ContactPoint {
+    /// The contact of a point with contact area `area` \[m^2\] (diameter x link length for a
+    /// tether element), stiffness per area `kb` \[Pa/m\], and damping per area `cb` \[Pa s/m\],
+    /// or, with `cb = None`, the damping that makes the contact critically damped for a point
+    /// of mass `mass` \[kg\] (added mass included): c = 2 sqrt(k_b A m).
+    pub fn new(
+        radius: f64,
+        area: f64,
+        mass: f64,
+        kb: f64,
+        cb: Option<f64>,
+        friction: Friction,
+    ) -> Self {
+        let stiffness = kb * area;
+        let damping = cb.map_or(2.0 * (stiffness * mass).sqrt(), |c| c * area);
+        Self {
+            radius,
+            stiffness,
+            damping,
+            friction,
+        }
+    }
+}
+
+/// The force of one contact on a point, split into its normal and friction parts \[N\], world
+/// frame.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ContactForce {
+    /// The normal reaction \[N\] (along the surface normal, never pulling).
+    pub normal: Vector3<f64>,
+    /// The friction \[N\] (in the surface's tangent plane).
+    pub friction: Vector3<f64>,
+}
+
+impl ContactForce {
+    /// normal + friction \[N\].
+    #[inline]
+    pub fn total(&self) -> Vector3<f64> {
+        self.normal + self.friction
+    }
+}
+
+/// The regularised Coulomb level at slip speed `u` (>= 0) for levels `c`: mu_s u / v_s up to
+/// v_s, then linearly to mu_k at 2 v_s, then mu_k.
+#[inline]
+fn level(c: &Coulomb, u: f64, vs: f64) -> f64 {
+    if u <= vs {
+        c.static_ * u / vs
+    } else if u <= 2.0 * vs {
+        c.static_ + (c.kinetic - c.static_) * (u - vs) / vs
+    } else {
+        c.kinetic
+    }
+}
+
+/// The contact law: the force on a point at velocity `v` [m/s] (world frame; the surface is
+/// fixed) in contact `t`, with axis `axis` (unit, world frame; a tether element's tangent, or
+/// zero for a body's point, whose friction is then the axial one in every direction).
+#[inline]
+pub fn contact_force(
+    t: &Touch,
+    v: &Vector3<f64>,
+    axis: &Vector3<f64>,
+    c: &ContactPoint,
+) -> ContactForce {
+    let n = t.normal;
+    let vn = v.dot(&n);
+    let fn_ = (c.stiffness * t.depth - c.damping * vn).max(0.0);
+    let vt = v - n * vn;
+    let u = vt.norm();
+    let fr = &c.friction;
+    let friction = if u > 0.0 && fn_ > 0.0 {
+        // the axis in the tangent plane; slip along it is axial, the rest lateral
+        let a = axis - n * axis.dot(&n);
+        let an = a.norm();
+        let (va, vl) = if an > 1e-9 {
+            let a = a / an;
+            let va = a * vt.dot(&a);
+            (va, vt - va)
+        } else {
+            (vt, Vector3::zeros())
+        };
+        let (la, ll) = if an > 1e-9 {
+            (
+                level(&fr.axial, u, fr.slip_speed),
+                level(&fr.lateral, u, fr.slip_speed),
+            )
+        } else if axis.norm_squared() > 0.0 {
+            // an element standing on end: every slip is across its axis
+            let l = level(&fr.lateral, u, fr.slip_speed);
+            (l, l)
+        } else {
+            let l = level(&fr.axial, u, fr.slip_speed);
+            (l, l)
+        };
+        -(va * la + vl * ll) * (fn_ / u)
+    } else {
+        Vector3::zeros()
+    };
+    ContactForce {
+        normal: n * fn_,
+        friction,
+    }
+}
+
+/// What a scene's components collide with: a seabed, obstacles, or both. Shared (read only)
+/// by every tether and body of the scene.
+#[derive(Debug, Default)]
+pub struct Terrain {
+    /// The seabed, if any.
+    pub seabed: Option<Seabed>,
+    /// The obstacles, if any.
+    pub obstacles: Option<Obstacles>,
+}
+
+impl Terrain {
+    /// A terrain to share, or `None` when there is nothing to touch (the scene then pays
+    /// nothing for contact).
+    pub fn shared(seabed: Option<Seabed>, obstacles: Option<Obstacles>) -> Option<Arc<Terrain>> {
+        let obstacles = obstacles.filter(|o| !o.is_empty());
+        (seabed.is_some() || obstacles.is_some()).then(|| Arc::new(Terrain { seabed, obstacles }))
+    }
+
+    /// The total contact force on a point at `p_w` \[m\] with velocity `v_w` [m/s] and axis
+    /// `axis` (world frame), summed over every surface it touches, and whether it touches the
+    /// seabed. Allocates nothing.
+    #[inline]
+    pub fn force(
+        &self,
+        p_w: &Vector3<f64>,
+        v_w: &Vector3<f64>,
+        axis: &Vector3<f64>,
+        c: &ContactPoint,
+    ) -> (ContactForce, bool) {
+        let mut f = ContactForce::default();
+        let mut on_seabed = false;
+        if let Some(s) = &self.seabed {
+            if let Some(t) = s.touch(p_w, c.radius) {
+                f = contact_force(&t, v_w, axis, c);
+                on_seabed = true;
+            }
+        }
+        if let Some(o) = &self.obstacles {
+            o.for_each_touch(p_w, c.radius, |t| {
+                let g = contact_force(&t, v_w, axis, c);
+                f.normal += g.normal;
+                f.friction += g.friction;
+            });
+        }
+        (f, on_seabed)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn point(friction: Friction) -> ContactPoint {
+        ContactPoint::new(0.01, 0.02, 1.0, MOORDYN_STIFFNESS, None, friction)
+    }
+
+    const FLAT: Touch = Touch {
+        normal: Vector3::new(0.0, 0.0, 1.0),
+        depth: 1e-4,
+    };
+
+    #[test]
+    fn the_default_damping_is_critical_for_the_points_mass() {
+        let c = point(Friction::NONE);
+        // zeta = c / (2 sqrt(k m)) with m = 1 kg
+        assert!((c.damping / (2.0 * c.stiffness.sqrt()) - 1.0).abs() < 1e-12);
+        assert_eq!(c.stiffness, 3e6 * 0.02);
+    }
+
+    #[test]
+    fn the_normal_force_never_pulls_a_leaving_point_down() {
+        let c = point(Friction::NONE);
+        let f = contact_force(&FLAT, &Vector3::new(0.0, 0.0, 0.0), &Vector3::x(), &c);
+        assert!((f.normal.z - c.stiffness * 1e-4).abs() < 1e-9);
+        let f = contact_force(&FLAT, &Vector3::new(0.0, 0.0, 10.0), &Vector3::x(), &c);
+        assert_eq!(f.normal.z, 0.0);
+    }
+
+    #[test]
+    fn friction_is_axial_or_lateral_by_the_elements_axis_with_static_and_kinetic_levels() {
+        let fr = Friction {
+            axial: Coulomb {
+                static_: 0.6,
+                kinetic: 0.5,
+            },
+            lateral: Coulomb {
+                static_: 1.2,
+                kinetic: 1.0,
+            },
+            slip_speed: 1e-3,
+        };
+        let c = point(fr);
+        let fz = c.stiffness * 1e-4;
+        let axis = Vector3::x();
+        let slide = |v: Vector3<f64>| contact_force(&FLAT, &v, &axis, &c).friction;
+        // sliding fast along the axis: kinetic axial level, against the slip
+        assert!((slide(Vector3::new(1.0, 0.0, 0.0)).x + 0.5 * fz).abs() < 1e-9);
+        // across: kinetic lateral level
+        assert!((slide(Vector3::new(0.0, -1.0, 0.0)).y - 1.0 * fz).abs() < 1e-9);
+        // at the slip speed: the static level
+        assert!((slide(Vector3::new(1e-3, 0.0, 0.0)).x + 0.6 * fz).abs() < 1e-9);
+        // below it: linear in the slip (regularised)
+        assert!((slide(Vector3::new(0.5e-3, 0.0, 0.0)).x + 0.3 * fz).abs() < 1e-9);
+    }
+}

@@ -1,0 +1,324 @@
+//! Fixed obstacles placed by pose (pipelines, jacket legs, a cage's frame, rocks), their
+//! geometry and point queries through parry3d-f64, found through a bounding-volume hierarchy.
+//!
+//! parry is glam-based; this file is the one boundary: shapes and poses are converted once at
+//! set-up, and a query converts only the query point (three numbers) and its answer.
+
+use nalgebra::{UnitQuaternion, Vector3};
+use parry3d_f64::bounding_volume::Aabb;
+use parry3d_f64::math::{Pose, Rotation, Vector};
+use parry3d_f64::partitioning::{Bvh, BvhBuildStrategy};
+use parry3d_f64::shape::{SharedShape, TriMeshFlags};
+
+use crate::contact::Touch;
+
+/// An obstacle's shape in its own axes \[m\].
+#[derive(Debug, Clone, PartialEq)]
+pub enum ObstacleShape {
+    /// A box with the given half extents along its x, y, z axes.
+    Box {
+        /// Half extents \[m\], each > 0.
+        half_extents: Vector3<f64>,
+    },
+    /// A cylinder along its own x axis (a pipeline along x at zero rotation).
+    Cylinder {
+        /// Radius \[m\], > 0.
+        radius: f64,
+        /// Length \[m\], > 0.
+        length: f64,
+    },
+    /// A capsule (a cylinder with hemispherical ends) along its own x axis.
+    Capsule {
+        /// Radius \[m\], > 0.
+        radius: f64,
+        /// Length of the cylindrical part \[m\], > 0.
+        length: f64,
+    },
+    /// A sphere.
+    Sphere {
+        /// Radius \[m\], > 0.
+        radius: f64,
+    },
+    /// A closed triangle mesh (inside and outside from its pseudo-normals; a triangle's
+    /// vertices counter-clockwise seen from outside).
+    Mesh {
+        /// Vertices \[m\], in the obstacle's axes.
+        vertices: Vec<Vector3<f64>>,
+        /// Triangles as indices into `vertices`.
+        triangles: Vec<[u32; 3]>,
+    },
+}
+
+/// An obstacle: a shape and where it is (fixed during a run).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Obstacle {
+    /// Name (for messages).
+    pub name: String,
+    /// The shape, in the obstacle's axes.
+    pub shape: ObstacleShape,
+    /// Position of the obstacle's origin \[m\], world frame.
+    pub position: Vector3<f64>,
+    /// Orientation: the rotation from the obstacle's axes to the world frame.
+    pub orientation: UnitQuaternion<f64>,
+}
+
+/// The obstacles of a scene, ready for queries.
+pub struct Obstacles {
+    shapes: Vec<(SharedShape, Pose)>,
+    bvh: Bvh,
+    /// the union of every obstacle's box (world frame), nalgebra, so that a point far from
+    /// every obstacle is turned away before anything is converted
+    lo: Vector3<f64>,
+    hi: Vector3<f64>,
+}
+
+impl std::fmt::Debug for Obstacles {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Obstacles({} shapes)", self.shapes.len())
+    }
+}
+
+#[inline]
+fn v(p: &Vector3<f64>) -> Vector {
+    Vector::new(p.x, p.y, p.z)
+}
+
+impl Obstacles {
+    /// Builds the shapes and their hierarchy. Errors name the obstacle and what is wrong (a
+    /// non-positive size, a mesh without triangles or with an index out of range, a non-finite
+    /// pose).
+    pub fn new(list: &[Obstacle]) -> Result<Self, String> {
+        let mut shapes = Vec::with_capacity(list.len());
+        for o in list {
+            shapes.push(build(o).map_err(|m| format!("obstacle `{}`: {m}", o.name))?);
+        }
+        let boxes: Vec<Aabb> = shapes.iter().map(|(s, p)| s.compute_aabb(p)).collect();
+        let mut lo = Vector3::repeat(f64::INFINITY);
+        let mut hi = Vector3::repeat(f64::NEG_INFINITY);
+        for b in &boxes {
+            lo = lo.inf(&Vector3::new(b.mins.x, b.mins.y, b.mins.z));
+            hi = hi.sup(&Vector3::new(b.maxs.x, b.maxs.y, b.maxs.z));
+        }
+        let bvh = Bvh::from_leaves(BvhBuildStrategy::default(), &boxes);
+        Ok(Self {
+            shapes,
+            bvh,
+            lo,
+            hi,
+        })
+    }
+
+    /// Number of obstacles.
+    pub fn len(&self) -> usize {
+        self.shapes.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.shapes.is_empty()
+    }
+
+    /// Calls `f` with every contact of the sphere of radius `radius` \[m\] centred at `p_w`
+    /// \[m\] (world frame) with an obstacle: its outward normal and penetration. A centre found
+    /// inside an obstacle is pushed out through the nearest face. Allocates nothing.
+    #[inline]
+    pub fn for_each_touch(&self, p_w: &Vector3<f64>, radius: f64, mut f: impl FnMut(Touch)) {
+        let r = Vector3::repeat(radius);
+        let (a, b) = (p_w - r, p_w + r);
+        if a.x > self.hi.x
+            || a.y > self.hi.y
+            || a.z > self.hi.z
+            || b.x < self.lo.x
+            || b.y < self.lo.y
+            || b.z < self.lo.z
+        {
+            return;
+        }
+        let query = Aabb::new(v(&a), v(&b));
+        let pt = v(p_w);
+        for leaf in self.bvh.intersect_aabb(&query) {
+            let (shape, pose) = &self.shapes[leaf as usize];
+            let proj = shape.project_point(pose, pt, false);
+            let d = Vector3::new(proj.point.x, proj.point.y, proj.point.z) - p_w;
+            let dist = d.norm();
+            if proj.is_inside {
+                if dist > 0.0 {
+                    f(Touch {
+                        normal: d / dist,
+                        depth: dist + radius,
+                    });
+                }
+            } else if dist < radius && dist > 0.0 {
+                f(Touch {
+                    normal: -d / dist,
+                    depth: radius - dist,
+                });
+            }
+        }
+    }
+}
+
+fn positive(what: &str, x: f64) -> Result<f64, String> {
+    if x.is_finite() && x > 0.0 {
+        Ok(x)
+    } else {
+        Err(format!("{what} {x}: expected a finite number > 0"))
+    }
+}
+
+fn build(o: &Obstacle) -> Result<(SharedShape, Pose), String> {
+    let q = o.orientation.quaternion();
+    if !o
+        .position
+        .iter()
+        .chain(q.coords.iter())
+        .all(|c| c.is_finite())
+    {
+        return Err(format!(
+            "pose (position {:?}, orientation {:?}): expected finite numbers",
+            o.position.as_slice(),
+            q.coords.as_slice()
+        ));
+    }
+    let mut rot = Rotation::from_xyzw(q.i, q.j, q.k, q.w);
+    // parry's cylinders and capsules run along their y axis; ours along x
+    let y_to_x = Rotation::from_rotation_z(-std::f64::consts::FRAC_PI_2);
+    let shape = match &o.shape {
+        ObstacleShape::Box { half_extents: h } => SharedShape::cuboid(
+            positive("half extent x", h.x)?,
+            positive("half extent y", h.y)?,
+            positive("half extent z", h.z)?,
+        ),
+        ObstacleShape::Sphere { radius } => SharedShape::ball(positive("radius", *radius)?),
+        ObstacleShape::Cylinder { radius, length } => {
+            rot = rot * y_to_x;
+            SharedShape::cylinder(
+                0.5 * positive("length", *length)?,
+                positive("radius", *radius)?,
+            )
+        }
+        ObstacleShape::Capsule { radius, length } => SharedShape::capsule_x(
+            0.5 * positive("length", *length)?,
+            positive("radius", *radius)?,
+        ),
+        ObstacleShape::Mesh {
+            vertices,
+            triangles,
+        } => {
+            if triangles.is_empty() {
+                return Err("mesh with no triangles: expected at least one".into());
+            }
+            if let Some(k) = vertices
+                .iter()
+                .position(|p| !p.iter().all(|c| c.is_finite()))
+            {
+                return Err(format!("mesh vertex {k}: expected finite coordinates"));
+            }
+            if let Some(t) = triangles
+                .iter()
+                .position(|t| t.iter().any(|&i| i as usize >= vertices.len()))
+            {
+                return Err(format!(
+                    "mesh triangle {t} {:?}: expected vertex indices below {}",
+                    triangles[t],
+                    vertices.len()
+                ));
+            }
+            SharedShape::trimesh_with_flags(
+                vertices.iter().map(v).collect(),
+                triangles.clone(),
+                TriMeshFlags::ORIENTED,
+            )
+            .map_err(|e| format!("mesh: {e:?}"))?
+        }
+    };
+    Ok((shape, Pose::from_parts(v(&o.position), rot)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ob(shape: ObstacleShape, position: Vector3<f64>) -> Obstacle {
+        Obstacle {
+            name: "o".into(),
+            shape,
+            position,
+            orientation: UnitQuaternion::identity(),
+        }
+    }
+
+    fn touches(o: &Obstacles, p: Vector3<f64>, r: f64) -> Vec<Touch> {
+        let mut out = Vec::new();
+        o.for_each_touch(&p, r, |t| out.push(t));
+        out
+    }
+
+    #[test]
+    fn a_pipeline_along_x_pushes_a_touching_sphere_radially_out() {
+        let pipe = ob(
+            ObstacleShape::Cylinder {
+                radius: 0.5,
+                length: 100.0,
+            },
+            Vector3::new(0.0, 0.0, -99.5),
+        );
+        let o = Obstacles::new(&[pipe]).unwrap();
+        // 0.55 m above the axis at x = 30 (well inside the length, which runs along x)
+        let t = touches(&o, Vector3::new(30.0, 0.0, -98.95), 0.1);
+        assert_eq!(t.len(), 1);
+        assert!((t[0].normal - Vector3::z()).norm() < 1e-9);
+        assert!((t[0].depth - 0.05).abs() < 1e-9);
+        // inside: pushed out through the nearest face
+        let t = touches(&o, Vector3::new(30.0, 0.3, -99.5), 0.1);
+        assert!((t[0].normal - Vector3::y()).norm() < 1e-9);
+        assert!((t[0].depth - 0.3).abs() < 1e-9);
+        assert!(touches(&o, Vector3::new(30.0, 0.0, -98.0), 0.1).is_empty());
+    }
+
+    #[test]
+    fn a_closed_mesh_knows_its_inside() {
+        // a tetrahedron, faces counter-clockwise from outside
+        let vertices = vec![
+            Vector3::new(0.0, 0.0, 0.0),
+            Vector3::new(1.0, 0.0, 0.0),
+            Vector3::new(0.0, 1.0, 0.0),
+            Vector3::new(0.0, 0.0, 1.0),
+        ];
+        let triangles = vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]];
+        let o = Obstacles::new(&[ob(
+            ObstacleShape::Mesh {
+                vertices,
+                triangles,
+            },
+            Vector3::zeros(),
+        )])
+        .unwrap();
+        let t = touches(&o, Vector3::new(0.2, 0.2, 0.05), 0.01);
+        assert_eq!(t.len(), 1);
+        assert!((t[0].normal + Vector3::z()).norm() < 1e-9);
+        assert!((t[0].depth - 0.06).abs() < 1e-9);
+    }
+
+    #[test]
+    fn bad_geometry_is_refused_with_the_obstacle_named() {
+        let e = Obstacles::new(&[ob(ObstacleShape::Sphere { radius: -1.0 }, Vector3::zeros())])
+            .unwrap_err();
+        assert!(e.contains("`o`") && e.contains("radius -1"));
+        let e = Obstacles::new(&[ob(
+            ObstacleShape::Mesh {
+                vertices: vec![],
+                triangles: vec![],
+            },
+            Vector3::zeros(),
+        )])
+        .unwrap_err();
+        assert!(e.contains("no triangles"));
+        let e = Obstacles::new(&[ob(
+            ObstacleShape::Sphere { radius: 1.0 },
+            Vector3::new(f64::NAN, 0.0, 0.0),
+        )])
+        .unwrap_err();
+        assert!(e.contains("pose"));
+    }
+}
