@@ -191,7 +191,7 @@ fn build(o: &Obstacle) -> Result<(SharedShape, Pose), String> {
         ),
         ObstacleShape::Sphere { radius } => SharedShape::ball(positive("radius", *radius)?),
         ObstacleShape::Cylinder { radius, length } => {
-            rot = rot * y_to_x;
+            rot *= y_to_x;
             SharedShape::cylinder(
                 0.5 * positive("length", *length)?,
                 positive("radius", *radius)?,
