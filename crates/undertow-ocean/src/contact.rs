@@ -79,26 +79,33 @@ pub const MOORDYN_STIFFNESS: f64 = 3.0e6;
 /// The damping per area MoorDyn uses by default, c_b = 3e5 Pa s/m.
 pub const MOORDYN_DAMPING: f64 = 3.0e5;
 
-impl ContactPoint {
-    /// The contact of a point with contact area `area` \[m^2\] (diameter x link length for a
-    /// tether element), stiffness per area `kb` \[Pa/m\], and damping per area `cb` \[Pa s/m\],
-    /// or, with `cb = None`, the damping that makes the contact critically damped for a point
-    /// of mass `mass` \[kg\] (added mass included): c = 2 sqrt(k_b A m).
-    pub fn new(
-        radius: f64,
-        area: f64,
-        mass: f64,
-        kb: f64,
-        cb: Option<f64>,
-        friction: Friction,
-    ) -> Self {
-        let stiffness = kb * area;
-        let damping = cb.map_or(2.0 * (stiffness * mass).sqrt(), |c| c * area);
-        Self {
+/// The contact law's parameters of a scene: per contact area, so that one law serves
+/// elements and points of every size.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactLaw {
+    /// Normal stiffness per contact area k_b \[Pa/m\] (MoorDyn's default: 3e6).
+    pub stiffness: f64,
+    /// Normal damping per contact area c_b \[Pa s/m\], or `None`: critical damping for each
+    /// point's mass (MoorDyn's default: 3e5).
+    pub damping: Option<f64>,
+    /// Friction.
+    pub friction: Friction,
+}
+
+impl ContactLaw {
+    /// The contact of a point of radius `radius` \[m\], contact area `area` \[m^2\] (diameter x
+    /// link length for a tether element) and mass `mass` \[kg\] (added mass included): k = k_b A
+    /// and c = c_b A, or c = 2 sqrt(k m) (critical) without a damping per area.
+    pub fn point(&self, radius: f64, area: f64, mass: f64) -> ContactPoint {
+        let stiffness = self.stiffness * area;
+        let damping = self
+            .damping
+            .map_or(2.0 * (stiffness * mass).sqrt(), |c| c * area);
+        ContactPoint {
             radius,
             stiffness,
             damping,
-            friction,
+            friction: self.friction,
         }
     }
 }
@@ -202,9 +209,9 @@ impl Terrain {
         (seabed.is_some() || obstacles.is_some()).then(|| Arc::new(Terrain { seabed, obstacles }))
     }
 
-    /// The total contact force on a point at `p_w` \[m\] with velocity `v_w` [m/s] and axis
-    /// `axis` (world frame), summed over every surface it touches, and whether it touches the
-    /// seabed. Allocates nothing.
+    /// The contact forces on a point at `p_w` \[m\] with velocity `v_w` [m/s] and axis `axis`
+    /// (world frame): the seabed's (`None` when clear of it) and the obstacles' (summed over
+    /// every obstacle it touches). Allocates nothing.
     #[inline]
     pub fn force(
         &self,
@@ -212,15 +219,13 @@ impl Terrain {
         v_w: &Vector3<f64>,
         axis: &Vector3<f64>,
         c: &ContactPoint,
-    ) -> (ContactForce, bool) {
+    ) -> (Option<ContactForce>, ContactForce) {
+        let seabed = self
+            .seabed
+            .as_ref()
+            .and_then(|s| s.touch(p_w, c.radius))
+            .map(|t| contact_force(&t, v_w, axis, c));
         let mut f = ContactForce::default();
-        let mut on_seabed = false;
-        if let Some(s) = &self.seabed {
-            if let Some(t) = s.touch(p_w, c.radius) {
-                f = contact_force(&t, v_w, axis, c);
-                on_seabed = true;
-            }
-        }
         if let Some(o) = &self.obstacles {
             o.for_each_touch(p_w, c.radius, |t| {
                 let g = contact_force(&t, v_w, axis, c);
@@ -228,7 +233,20 @@ impl Terrain {
                 f.friction += g.friction;
             });
         }
-        (f, on_seabed)
+        (seabed, f)
+    }
+
+    /// The total contact force \[N\] on a point (seabed and obstacles), world frame.
+    #[inline]
+    pub fn total_force(
+        &self,
+        p_w: &Vector3<f64>,
+        v_w: &Vector3<f64>,
+        axis: &Vector3<f64>,
+        c: &ContactPoint,
+    ) -> Vector3<f64> {
+        let (s, o) = self.force(p_w, v_w, axis, c);
+        s.map_or(Vector3::zeros(), |s| s.total()) + o.total()
     }
 }
 
@@ -237,7 +255,12 @@ mod tests {
     use super::*;
 
     fn point(friction: Friction) -> ContactPoint {
-        ContactPoint::new(0.01, 0.02, 1.0, MOORDYN_STIFFNESS, None, friction)
+        let law = ContactLaw {
+            stiffness: MOORDYN_STIFFNESS,
+            damping: None,
+            friction,
+        };
+        law.point(0.01, 0.02, 1.0)
     }
 
     const FLAT: Touch = Touch {

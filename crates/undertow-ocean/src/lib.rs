@@ -13,8 +13,8 @@ pub mod obstacles;
 pub mod seabed;
 
 pub use contact::{
-    contact_force, ContactForce, ContactPoint, Coulomb, Friction, Terrain, Touch, MOORDYN_DAMPING,
-    MOORDYN_STIFFNESS,
+    contact_force, ContactForce, ContactLaw, ContactPoint, Coulomb, Friction, Terrain, Touch,
+    MOORDYN_DAMPING, MOORDYN_STIFFNESS,
 };
 pub use obstacles::{Obstacle, ObstacleShape, Obstacles};
 pub use seabed::{Bathymetry, BathymetryError, Seabed};

@@ -110,6 +110,9 @@ fn err(line: usize, message: String) -> BathymetryError {
 /// The most grid nodes a bathymetry may have (16 Mi nodes, 128 MiB of heights).
 pub const MAX_GRID_NODES: usize = 1 << 24;
 
+/// The largest bathymetry file read (1 GiB).
+pub const MAX_FILE_BYTES: u64 = 1 << 30;
+
 impl Bathymetry {
     /// A grid from its ticks \[m\] and z \[m\] per node, `z[j][i]` at (xs\[i\], ys\[j\]).
     /// Errors name the row or tick and the expectation.
@@ -242,6 +245,26 @@ impl Bathymetry {
             ));
         }
         Ok(Self { xs, ys, z })
+    }
+
+    /// Reads a MoorDyn bathymetry file ([`Bathymetry::from_moordyn`]); errors name the file
+    /// and line (`FILE:LINE: ...`). The file's size is checked before it is read.
+    pub fn read_moordyn(path: &std::path::Path) -> Result<Self, String> {
+        let name = path.display();
+        let size = std::fs::metadata(path)
+            .map_err(|e| format!("{name}: cannot be read ({e})"))?
+            .len();
+        if size > MAX_FILE_BYTES {
+            return Err(format!(
+                "{name}: {size} bytes: at most {MAX_FILE_BYTES} are read (refused before reading)"
+            ));
+        }
+        let text =
+            std::fs::read_to_string(path).map_err(|e| format!("{name}: cannot be read ({e})"))?;
+        Self::from_moordyn(&text).map_err(|e| match e.line {
+            0 => format!("{name}: {}", e.message),
+            k => format!("{name}:{k}: {}", e.message),
+        })
     }
 
     /// Height z \[m\] and gradient (dz/dx, dz/dy) at (x, y), bilinear in the cell; outside the

@@ -94,6 +94,12 @@ pub fn build(scene: &SceneFile) -> Result<Simulation, BuildError> {
         }
         tethers.push(build_tether(t, &end_ports, &env)?);
     }
+    if let Some(terrain) = crate::terrain::terrain(scene)? {
+        let law = crate::terrain::contact_law(&scene.contact);
+        for t in &mut tethers {
+            t.set_contact(terrain.clone(), &law);
+        }
+    }
     for (_, body) in bodies {
         b.add(Box::new(body))?;
     }

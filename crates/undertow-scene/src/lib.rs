@@ -10,6 +10,7 @@ pub mod error;
 pub mod load;
 pub mod locate;
 pub mod schema;
+pub mod terrain;
 pub mod validate;
 
 pub use build::{build, output_instants, Simulation};

@@ -6,7 +6,7 @@ use ron::error::{Error as RonError, SpannedError};
 
 use crate::error::SceneError;
 use crate::locate::{line_col, locate, offset_of, path_at, skip_trivia, token_at};
-use crate::schema::SceneFile;
+use crate::schema::{SceneFile, SeabedSpec};
 use crate::validate::{validate, Issue};
 
 /// Reads, parses and validates the scene file at `path`. Errors name `path` as given.
@@ -20,7 +20,20 @@ pub fn load(path: &Path) -> Result<SceneFile, SceneError> {
         value: "(unreadable)".into(),
         expected: format!("a readable UTF-8 text file ({e})"),
     })?;
-    parse(&source, &file)
+    let mut scene = parse_unvalidated(&source, &file)?;
+    // a bathymetry file named relative to the scene is read from the scene's directory
+    if let Some(SeabedSpec::MoorDyn { file: f }) = &mut scene.seabed {
+        let p = Path::new(f.as_str());
+        if p.is_relative() {
+            if let Some(dir) = path.parent() {
+                *f = dir.join(p).display().to_string();
+            }
+        }
+    }
+    match check(&scene, &source, &file).into_iter().next() {
+        Some(e) => Err(e),
+        None => Ok(scene),
+    }
 }
 
 /// Parses and validates a scene from its text; `file_name` is only used in errors.

@@ -34,6 +34,178 @@ pub struct SceneFile {
     pub bodies: Vec<BodySpec>,
     /// Tethers, each between two mounts (or hanging free from one).
     pub tethers: Vec<Tether>,
+    /// The seabed; default `None`: no seabed (tethers and bodies fall through any depth).
+    #[serde(default)]
+    pub seabed: Option<SeabedSpec>,
+    /// Fixed obstacles (pipelines, jacket legs, rocks); default none.
+    #[serde(default)]
+    pub obstacles: Vec<ObstacleSpec>,
+    /// The contact law's parameters for the seabed and the obstacles; default
+    /// [`ContactSpec::default`].
+    #[serde(default)]
+    pub contact: ContactSpec,
+}
+
+/// The seabed, as a height below the mean free surface (depth positive down).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum SeabedSpec {
+    /// Flat at z = -depth.
+    Flat {
+        /// Water depth, m, > 0.
+        depth: f64,
+    },
+    /// A plane z = -depth + slope_x x + slope_y y.
+    Plane {
+        /// Water depth at x = y = 0, m.
+        depth: f64,
+        /// dz/dx of the seabed (tan of its slope along x), dimensionless.
+        slope_x: f64,
+        /// dz/dy of the seabed, dimensionless.
+        slope_y: f64,
+    },
+    /// Bathymetry on a regular grid, bilinear in each cell; outside the grid, the nearest
+    /// edge's depth.
+    Grid {
+        /// x ticks, m, world frame, strictly increasing, at least 2.
+        x: Vec<f64>,
+        /// y ticks, m, world frame, strictly increasing, at least 2.
+        y: Vec<f64>,
+        /// Water depth at every node, m (positive down): one row per y tick, each with one
+        /// value per x tick (`depth[j][i]` at (x\[i\], y\[j\])).
+        depth: Vec<Vec<f64>>,
+    },
+    /// MoorDyn's bathymetry file (MoorDyn-C's seafloor file: `nx ny`, the x ticks, the y
+    /// ticks, then `x y depth` rows); a relative path is relative to the scene file.
+    MoorDyn {
+        /// Path of the file.
+        file: String,
+    },
+}
+
+/// A fixed obstacle placed by pose.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleSpec {
+    /// Name, unique among obstacles (for messages).
+    pub name: String,
+    /// The shape in the obstacle's own axes.
+    pub shape: ShapeSpec,
+    /// Position of the obstacle's origin, m, world frame.
+    pub position: Vec3,
+    /// zyx Euler angles (roll, pitch, yaw) of the obstacle's axes in the world frame, rad;
+    /// default zero.
+    #[serde(default)]
+    pub orientation: Vec3,
+}
+
+/// An obstacle's shape, in its own axes, centred on its origin.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum ShapeSpec {
+    /// A box with these half extents along its x, y, z axes, m, each > 0.
+    Box {
+        /// Half extents, m.
+        half_extents: Vec3,
+    },
+    /// A cylinder along its own x axis (a pipeline along x at zero orientation).
+    Cylinder {
+        /// Radius, m, > 0.
+        radius: f64,
+        /// Length, m, > 0.
+        length: f64,
+    },
+    /// A capsule (hemispherical ends) along its own x axis.
+    Capsule {
+        /// Radius, m, > 0.
+        radius: f64,
+        /// Length of the cylindrical part, m, > 0.
+        length: f64,
+    },
+    /// A sphere.
+    Sphere {
+        /// Radius, m, > 0.
+        radius: f64,
+    },
+    /// A closed triangle mesh, faces counter-clockwise seen from outside.
+    Mesh {
+        /// Vertices, m, in the obstacle's axes.
+        vertices: Vec<Vec3>,
+        /// Triangles as indices into `vertices`, at least one.
+        triangles: Vec<[u32; 3]>,
+    },
+}
+
+/// The contact law's parameters (docs/model.md, "Seabed and obstacle contact").
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactSpec {
+    /// Normal stiffness per contact area, Pa/m (N per m of penetration per m^2 of contact
+    /// area, diameter x link length); default 3e6, MoorDyn's.
+    #[serde(default = "default_contact_stiffness")]
+    pub stiffness: f64,
+    /// Normal damping per contact area, Pa s/m; default `None`: critical damping for each
+    /// element's mass (MoorDyn's default is `Some(3e5)`).
+    #[serde(default)]
+    pub damping: Option<f64>,
+    /// Friction; default none.
+    #[serde(default)]
+    pub friction: FrictionSpec,
+}
+
+fn default_contact_stiffness() -> f64 {
+    undertow_ocean::MOORDYN_STIFFNESS
+}
+
+impl Default for ContactSpec {
+    fn default() -> Self {
+        Self {
+            stiffness: default_contact_stiffness(),
+            damping: None,
+            friction: FrictionSpec::default(),
+        }
+    }
+}
+
+/// Coulomb friction in a tether element's natural frame (a body's contact points use `axial`
+/// in every direction).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FrictionSpec {
+    /// Along the element's axis; default zero.
+    #[serde(default)]
+    pub axial: CoulombSpec,
+    /// Across the element's axis; default zero.
+    #[serde(default)]
+    pub lateral: CoulombSpec,
+    /// Slip speed below which friction is regularised (grows linearly to the static level),
+    /// m/s, > 0; default 0.01.
+    #[serde(default = "default_slip_speed")]
+    pub slip_speed: f64,
+}
+
+fn default_slip_speed() -> f64 {
+    0.01
+}
+
+impl Default for FrictionSpec {
+    fn default() -> Self {
+        Self {
+            axial: CoulombSpec::default(),
+            lateral: CoulombSpec::default(),
+            slip_speed: default_slip_speed(),
+        }
+    }
+}
+
+/// Static and kinetic friction coefficients, dimensionless, >= 0, static >= kinetic.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CoulombSpec {
+    /// Static coefficient.
+    pub mu_static: f64,
+    /// Kinetic coefficient.
+    pub mu_kinetic: f64,
 }
 
 /// The water: density and current.

@@ -8,6 +8,9 @@ use std::collections::HashSet;
 
 use crate::schema::*;
 
+mod terrain;
+pub use terrain::{MAX_OBSTACLES, MAX_TRIANGLES};
+
 /// Largest number of elements a tether may have: beyond this the scene is far more likely a
 /// typo than a model (and the builder would try to allocate it).
 pub const MAX_ELEMENTS: usize = 100_000;
@@ -193,6 +196,7 @@ impl Checker {
         for (i, t) in s.tethers.iter().enumerate() {
             self.tether(&format!("tethers[{i}]"), t, s, &mut tether_names);
         }
+        self.terrain(s);
     }
 
     fn water(&mut self, w: &Water) {

@@ -14,6 +14,7 @@
 #![warn(missing_docs)]
 
 pub mod aceam;
+pub mod contact;
 pub mod drag;
 pub mod lms;
 mod params;
@@ -21,6 +22,7 @@ pub mod shape;
 mod tether;
 pub mod winch;
 
+pub use contact::{ContactTally, ElementContact};
 pub use params::{DragCoefficients, Ends, FarEnd, InternalModel, Regulator, Slack, TetherParams};
 pub use shape::{lay_along_polyline, lay_along_polyline_behind};
 pub use tether::{Tether, TetherError};

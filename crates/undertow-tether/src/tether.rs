@@ -4,6 +4,7 @@ use nalgebra::Vector3;
 use undertow_core::{Component, Env, PortId, PortKinematics, Ports, RhsError, Role};
 
 use crate::aceam::exact;
+use crate::contact::ElementContact;
 use crate::drag::{self, DragConstants};
 use crate::params::{Ends, FarEnd, InternalModel, Regulator, Slack, TetherParams};
 use crate::winch::{Coiling, WinchEnd};
@@ -47,6 +48,8 @@ pub struct Tether {
     /// the winch is at the scene's `to` end: the tether runs from that end (its `from` and `to`
     /// ports swapped, its elements numbered from there), and what it reports is swapped back
     flipped: bool,
+    /// contact with the scene's seabed and obstacles (none: the tether pays nothing for it)
+    contact: Option<ElementContact>,
     data: Data,
 }
 
@@ -366,9 +369,43 @@ impl Tether {
             wet: rho > 0.0,
             to,
             flipped,
+            contact: None,
             data: Data::new(n, links, l_link),
             params,
         })
+    }
+
+    /// Puts the tether's elements in contact with `terrain` under `law` (crate::contact).
+    pub fn set_contact(
+        &mut self,
+        terrain: std::sync::Arc<undertow_ocean::Terrain>,
+        law: &undertow_ocean::ContactLaw,
+    ) {
+        let d = self.params.diameter;
+        self.contact = Some(ElementContact::new(terrain, law, d, self.l_link, self.mu));
+    }
+
+    /// The contact columns (crate::contact::COLUMNS) at `y`, with the tangents of the last
+    /// evaluation, every element given its arc length from the scene's `from` end.
+    fn contact_outputs(&self, c: &ElementContact, y: &[f64]) -> [f64; 5] {
+        let (n, first, d) = (self.n, self.data.first, &self.data);
+        let coiled = self.params.length - d.paid_out;
+        let at = |i: usize| {
+            let s = &y[STRIDE * (i - 1)..STRIDE * i];
+            (V3::new(s[0], s[1], s[2]), V3::new(s[3], s[4], s[5]))
+        };
+        let elements = (first + 1..=n).map(|i| {
+            let (p, v) = at(i);
+            let axis = d.soa.e(if i == n && self.to.is_none() {
+                n - 1
+            } else {
+                i
+            });
+            let s = i as f64 * self.l_link - coiled;
+            (p, v, axis, if self.flipped { d.paid_out - s } else { s })
+        });
+        let higher = n > first + 1 && at(first + 1).0.z > at(n).0.z;
+        c.outputs(elements, higher != self.flipped)
     }
 
     /// The parameters this tether runs with: those it was built from, except that for a winch
@@ -1473,6 +1510,19 @@ impl Component for Tether {
         let (weight, dc) = (self.net_weight, self.drag);
         // one copy of the passes per medium, so that the element loops test nothing about it
         match &env.water {
+            _ if self.contact.is_some() => {
+                let contact = self.contact.clone().expect("contact is set");
+                let wet = self.wet;
+                let ext = move |p: &V3, v: &V3, i: &V3| {
+                    let drag = if wet {
+                        drag::force(&dc, i, &(v - env.current_at(p)))
+                    } else {
+                        V3::zeros()
+                    };
+                    weight + drag + contact.force(p, v, i)
+                };
+                self.rhs(ext, y, from, to, c, dydt)?
+            }
             _ if !self.wet => self.rhs(|_: &V3, _: &V3, _: &V3| weight, y, from, to, c, dydt)?,
             Some(w) if w.current.is_uniform() => {
                 let vc = w.current.velocity_at(&Vector3::zeros());
@@ -1533,11 +1583,16 @@ impl Component for Tether {
             "released_elements",
         ]
         .iter()
+        .chain(if self.contact.is_some() {
+            crate::contact::COLUMNS.iter()
+        } else {
+            [].iter()
+        })
         .map(|s| s.to_string())
         .collect()
     }
 
-    fn outputs(&self, _t: f64, _y: &[f64], out: &mut [f64]) {
+    fn outputs(&self, _t: f64, y: &[f64], out: &mut [f64]) {
         let d = &self.data;
         let (ff, ft) = self.swap_back(d.force_from, d.force_to);
         let vals = [
@@ -1556,7 +1611,10 @@ impl Component for Tether {
             d.slack_links as f64,
             (self.n - d.first) as f64,
         ];
-        out.copy_from_slice(&vals);
+        out[..vals.len()].copy_from_slice(&vals);
+        if let Some(c) = &self.contact {
+            out[vals.len()..].copy_from_slice(&self.contact_outputs(c, y));
+        }
     }
 
     fn accepted_step(&mut self, t: f64, y: &[f64], ports: &Ports) {

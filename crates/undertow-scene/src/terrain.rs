@@ -1,0 +1,116 @@
+//! From the scene's seabed, obstacles and contact parameters to the ocean crate's terrain and
+//! contact law.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use nalgebra::{UnitQuaternion, Vector3};
+use undertow_graph::BuildError;
+use undertow_ocean::{
+    Bathymetry, ContactLaw, Coulomb, Friction, Obstacle, ObstacleShape, Obstacles, Seabed,
+    Terrain,
+};
+
+use crate::schema::{ContactSpec, CoulombSpec, SceneFile, SeabedSpec, ShapeSpec};
+
+fn v3(a: [f64; 3]) -> Vector3<f64> {
+    Vector3::new(a[0], a[1], a[2])
+}
+
+/// The scene's terrain, or `None` when it has neither a seabed nor obstacles.
+pub fn terrain(scene: &SceneFile) -> Result<Option<Arc<Terrain>>, BuildError> {
+    let seabed = scene.seabed.as_ref().map(seabed).transpose()?;
+    let obstacles = if scene.obstacles.is_empty() {
+        None
+    } else {
+        let list: Vec<Obstacle> = scene
+            .obstacles
+            .iter()
+            .map(|o| Obstacle {
+                name: o.name.clone(),
+                shape: shape(&o.shape),
+                position: v3(o.position),
+                orientation: UnitQuaternion::from_euler_angles(
+                    o.orientation[0],
+                    o.orientation[1],
+                    o.orientation[2],
+                ),
+            })
+            .collect();
+        Some(Obstacles::new(&list).map_err(BuildError)?)
+    };
+    Ok(Terrain::shared(seabed, obstacles))
+}
+
+fn seabed(s: &SeabedSpec) -> Result<Seabed, BuildError> {
+    Ok(match s {
+        SeabedSpec::Flat { depth } => Seabed::Flat { depth: *depth },
+        SeabedSpec::Plane {
+            depth,
+            slope_x,
+            slope_y,
+        } => Seabed::Plane {
+            depth: *depth,
+            slope_x: *slope_x,
+            slope_y: *slope_y,
+        },
+        SeabedSpec::Grid { x, y, depth } => {
+            let z = depth
+                .iter()
+                .map(|row| row.iter().map(|d| -d).collect())
+                .collect();
+            Seabed::Grid(
+                Bathymetry::new(x.clone(), y.clone(), z)
+                    .map_err(|e| BuildError(format!("seabed: {e}")))?,
+            )
+        }
+        SeabedSpec::MoorDyn { file } => Seabed::Grid(
+            Bathymetry::read_moordyn(Path::new(file))
+                .map_err(|e| BuildError(format!("seabed: {e}")))?,
+        ),
+    })
+}
+
+fn shape(s: &ShapeSpec) -> ObstacleShape {
+    match s {
+        ShapeSpec::Box { half_extents } => ObstacleShape::Box {
+            half_extents: v3(*half_extents),
+        },
+        ShapeSpec::Cylinder { radius, length } => ObstacleShape::Cylinder {
+            radius: *radius,
+            length: *length,
+        },
+        ShapeSpec::Capsule { radius, length } => ObstacleShape::Capsule {
+            radius: *radius,
+            length: *length,
+        },
+        ShapeSpec::Sphere { radius } => ObstacleShape::Sphere { radius: *radius },
+        ShapeSpec::Mesh {
+            vertices,
+            triangles,
+        } => ObstacleShape::Mesh {
+            vertices: vertices.iter().map(|p| v3(*p)).collect(),
+            triangles: triangles.clone(),
+        },
+    }
+}
+
+fn coulomb(c: &CoulombSpec) -> Coulomb {
+    Coulomb {
+        static_: c.mu_static,
+        kinetic: c.mu_kinetic,
+    }
+}
+
+/// The scene's contact law.
+pub fn contact_law(c: &ContactSpec) -> ContactLaw {
+    ContactLaw {
+        stiffness: c.stiffness,
+        damping: c.damping,
+        friction: Friction {
+            axial: coulomb(&c.friction.axial),
+            lateral: coulomb(&c.friction.lateral),
+            slip_speed: c.friction.slip_speed,
+        },
+    }
+}
