@@ -18,6 +18,7 @@
 //! velocity columns are the low-frequency ν.
 
 use crate::allocation::{Allocation, Allocator};
+use crate::contact::{BodyContact, BodyContactPoint};
 use crate::fossen::skew;
 use crate::fossen::{BodyModel, Fluid, MotionState};
 use crate::frames::{
@@ -134,6 +135,8 @@ pub struct Body {
     /// body-to-world rotation and medium at the last publish, for the ports' cross inverse masses
     r_wb_last: Matrix3<f64>,
     in_water_last: bool,
+    /// contact points against the scene's seabed and obstacles (none: nothing is computed)
+    contact: Option<BodyContact>,
 }
 
 /// Wave-frequency displacement of the body, world frame: translation, its rates, and the small
@@ -269,6 +272,7 @@ impl Body {
             live: None,
             r_wb_last: Matrix3::identity(),
             in_water_last: true,
+            contact: None,
         })
     }
 
@@ -303,6 +307,18 @@ impl Body {
     /// `a_w` holds only the wave-frequency part (zero without waves).
     pub fn set_env(&mut self, env: &Env) {
         self.env = Some(env.clone());
+    }
+
+    /// Puts the body's contact `points` in contact with `terrain` under `law`
+    /// ([`crate::contact`]); their default damping is critical for the body's heave mass.
+    pub fn set_contact(
+        &mut self,
+        terrain: std::sync::Arc<undertow_ocean::Terrain>,
+        law: &undertow_ocean::ContactLaw,
+        points: &[BodyContactPoint],
+    ) {
+        let mass = self.model.mass_matrix(true)[(2, 2)];
+        self.contact = Some(BodyContact::new(terrain, law, points, mass));
     }
 
     /// Attaches port `id` at `offset_b` \[m\], body FLU, from the body origin. Its effective
@@ -407,6 +423,10 @@ impl Body {
                 tau_b += Vector6::new(f_b.x, f_b.y, f_b.z, m_b.x, m_b.y, m_b.z);
             }
             tau += flu6_to_frd(&tau_b);
+        }
+        if let Some(c) = &self.contact {
+            let (v_b, w_b) = (nu_b.fixed_rows::<3>(0).into(), nu_b.fixed_rows::<3>(3).into());
+            tau += flu6_to_frd(&c.wrench_b(&p_w, r_wb, &v_b, &w_b));
         }
         // Pose and current in NED/FRD.
         let p_ned = world_to_ned(&p_w);
@@ -671,6 +691,9 @@ impl Component for Body {
                 ["alloc_unmet_force", "alloc_unmet_moment", "alloc_saturated"].map(String::from),
             );
         }
+        if self.contact.is_some() {
+            c.extend(crate::contact::COLUMNS.map(String::from));
+        }
         c
     }
 
@@ -710,6 +733,13 @@ impl Component for Body {
                 None => (0.0, 0.0, 0.0),
             };
             out[12 + nt..15 + nt].copy_from_slice(&[f, m, s]);
+        }
+        if let Some(c) = &self.contact {
+            let v_b = Vector3::new(y[NU], y[NU + 1], y[NU + 2]);
+            let w_b = Vector3::new(y[NU + 3], y[NU + 4], y[NU + 5]);
+            let p_w = Vector3::new(y[0], y[1], y[2]);
+            let k = out.len() - crate::contact::COLUMNS.len();
+            out[k..].copy_from_slice(&c.outputs(&p_w, &r_wb, &v_b, &w_b));
         }
     }
 

@@ -10,6 +10,7 @@
 //! * [`waves`]: RAO tables, regular and JONSWAP seas (seeded), wave-frequency motion;
 //! * [`presets`]: the three presets with every number's origin;
 //! * [`component`]: [`Body`], the scene component (`Role::Node`);
+//! * [`contact`]: a body's contact points against the seabed and obstacles;
 //! * [`spec`]: the serde types of a scene's `Body(...)` entry and [`spec::build`];
 //! * [`system`]: one body alone in an environment as an ODE system (tests, examples).
 //!
@@ -18,6 +19,7 @@
 
 pub mod allocation;
 pub mod component;
+pub mod contact;
 pub mod fossen;
 pub mod frames;
 pub mod kinematics;

@@ -51,6 +51,22 @@ pub struct BodySpec {
     /// about waves is computed).
     #[serde(default)]
     pub waves: Option<WavesSpec>,
+    /// Contact points against the scene's seabed and obstacles (skids, a cage's base corners);
+    /// default none.
+    #[serde(default)]
+    pub contact_points: Vec<ContactPointSpec>,
+}
+
+/// One contact point of a body, `(offset: (x, y, z), radius: r, area: a)`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename = "ContactPoint", deny_unknown_fields)]
+pub struct ContactPointSpec {
+    /// Position \[m\], body FLU axes, from the body origin.
+    pub offset: [f64; 3],
+    /// Radius of the point's sphere \[m\], > 0.
+    pub radius: f64,
+    /// Contact area \[m^2\], > 0 (a skid's width x length).
+    pub area: f64,
 }
 
 /// The model of a body.

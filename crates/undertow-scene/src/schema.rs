@@ -85,7 +85,7 @@ pub enum SeabedSpec {
 
 /// A fixed obstacle placed by pose.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(rename = "Obstacle", deny_unknown_fields)]
 pub struct ObstacleSpec {
     /// Name, unique among obstacles (for messages).
     pub name: String,
@@ -138,7 +138,7 @@ pub enum ShapeSpec {
 
 /// The contact law's parameters (docs/model.md, "Seabed and obstacle contact").
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(rename = "Contact", deny_unknown_fields)]
 pub struct ContactSpec {
     /// Normal stiffness per contact area, Pa/m (N per m of penetration per m^2 of contact
     /// area, diameter x link length); default 3e6, MoorDyn's.
@@ -170,7 +170,7 @@ impl Default for ContactSpec {
 /// Coulomb friction in a tether element's natural frame (a body's contact points use `axial`
 /// in every direction).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(rename = "Friction", deny_unknown_fields)]
 pub struct FrictionSpec {
     /// Along the element's axis; default zero.
     #[serde(default)]
@@ -200,7 +200,7 @@ impl Default for FrictionSpec {
 
 /// Static and kinetic friction coefficients, dimensionless, >= 0, static >= kinetic.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(rename = "Coulomb", deny_unknown_fields)]
 pub struct CoulombSpec {
     /// Static coefficient.
     pub mu_static: f64,

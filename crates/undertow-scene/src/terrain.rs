@@ -5,6 +5,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 use nalgebra::{UnitQuaternion, Vector3};
+use undertow_body::contact::BodyContactPoint;
 use undertow_graph::BuildError;
 use undertow_ocean::{
     Bathymetry, ContactLaw, Coulomb, Friction, Obstacle, ObstacleShape, Obstacles, Seabed,
@@ -100,6 +101,18 @@ fn coulomb(c: &CoulombSpec) -> Coulomb {
         static_: c.mu_static,
         kinetic: c.mu_kinetic,
     }
+}
+
+/// A body's contact points as its scene entry gives them.
+pub fn body_points(spec: &crate::schema::BodySpec) -> Vec<BodyContactPoint> {
+    spec.contact_points
+        .iter()
+        .map(|p| BodyContactPoint {
+            offset_b: v3(p.offset),
+            radius: p.radius,
+            area: p.area,
+        })
+        .collect()
 }
 
 /// The scene's contact law.

@@ -47,6 +47,14 @@ impl Checker {
             }
             self.obstacle_shape(&format!("{f}.shape"), &o.shape);
         }
+        for (i, b) in s.bodies.iter().enumerate() {
+            for (k, p) in b.contact_points.iter().enumerate() {
+                let f = format!("bodies[{i}].contact_points[{k}]");
+                self.finite_vec(&format!("{f}.offset"), p.offset, "offset, m, body FLU");
+                self.positive(&format!("{f}.radius"), p.radius, "radius, m");
+                self.positive(&format!("{f}.area"), p.area, "contact area, m^2");
+            }
+        }
         self.contact(&s.contact);
     }
 
