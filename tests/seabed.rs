@@ -110,12 +110,14 @@ fn catenary_scene(elements: usize, duration: f64, contact: &str, drift: f64) -> 
     let h = -za;
     // the polyline anchor -> b -> fairlead with |ab| + |bf| = LENGTH
     let b = (LENGTH * LENGTH - SPAN * SPAN - h * h) / (2.0 * (LENGTH - SPAN));
+    // (drifting on past the end, so that the last row is still sliding)
+    let until = 2.0 * duration;
     let motion = |p: [f64; 3]| {
         if drift == 0.0 {
             format!("Fixed(({:?}, {:?}, {:?}))", p[0], p[1], p[2])
         } else {
             format!(
-                "Piecewise(start: ({:?}, {:?}, {:?}), segments: [(until: {duration:?}, velocity: ({drift:?}, 0.0, 0.0))])",
+                "Piecewise(start: ({:?}, {:?}, {:?}), segments: [(until: {until:?}, velocity: ({drift:?}, 0.0, 0.0))])",
                 p[0], p[1], p[2]
             )
         }
@@ -176,4 +178,231 @@ fn catenary_with_a_grounded_part_matches_the_closed_form_touchdown_laid_length_a
     assert!(e_laid.abs() < 0.01, "laid length error {e_laid:.3e}");
     assert!(e_td.abs() < 0.01, "touchdown error {e_td:.3e}");
     assert!(e_h.abs() < 0.01, "horizontal tension error {e_h:.3e}");
+}
+
+#[test]
+fn catenary_with_friction_sliding_toward_the_fairlead_loses_mu_w_laid_length_to_the_anchor() {
+    // Both mounts drift toward the fairlead's side at 0.02 m/s, ten times the slip speed: the
+    // laid part slides, its friction fully mobilised toward the anchor, so the tension falls
+    // from H at the touchdown to H - mu_k w L_b at the anchor (the suspended part, and so H,
+    // is the frictionless one: the friction acts on the laid part only).
+    let (mu_s, mu_k) = (0.25, 0.2);
+    let contact = format!(
+        "Contact(friction: Friction(axial: Coulomb(mu_static: {mu_s:?}, mu_kinetic: {mu_k:?}), \
+         lateral: Coulomb(mu_static: 0.5, mu_kinetic: 0.4), slip_speed: 0.002))"
+    );
+    let elements = 239;
+    let out = run(from_text(&catenary_scene(elements, 120.0, &contact, 0.02)));
+    let w = wet_weight();
+    let (hz, laid, _) = grounded_catenary(LENGTH, -rest_z(DEPTH), SPAN, w);
+    let expected = hz - mu_k * w * laid;
+    let r = &out.rows;
+    let t_anchor = tail_mean(&r.col("line.tension_from"), 20);
+    let friction = tail_mean(&r.col("line.seabed_friction"), 20);
+    let e = (t_anchor - expected) / expected;
+    println!(
+        "closed form: H {hz:.3} N, mu_k w L_b {:.3} N, anchor tension {expected:.3} N; model: \
+         anchor tension {t_anchor:.3} N, seabed friction {friction:.3} N; error {e:.2e}",
+        mu_k * w * laid
+    );
+    assert!(e.abs() < 0.02, "anchor tension error {e:.3e}");
+}
+
+/// A free point pushed by a constant force `force` along `axis` and by the tether's load (no
+/// weight, no water): a force-controlled puller for a tether end.
+struct Puller {
+    port: undertow::core::PortId,
+    start: nalgebra::Vector3<f64>,
+    axis: nalgebra::Vector3<f64>,
+    mass: f64,
+    force: f64,
+}
+
+impl undertow::core::Component for Puller {
+    fn name(&self) -> &str {
+        "puller"
+    }
+    fn role(&self) -> undertow::core::Role {
+        undertow::core::Role::Node
+    }
+    fn state_len(&self) -> usize {
+        6
+    }
+    fn initial_state(&self, y: &mut [f64]) {
+        y[..3].copy_from_slice(self.start.as_slice());
+        y[3..].fill(0.0);
+    }
+    fn kinematic_mask(&self, mask: &mut [bool]) {
+        mask.copy_from_slice(&[true, true, true, false, false, false]);
+    }
+    fn ports(&self) -> Vec<undertow::core::PortId> {
+        vec![self.port]
+    }
+    fn publish(&mut self, _t: f64, y: &[f64], ports: &mut undertow::core::Ports) {
+        let k = &mut ports.kinematics[self.port.0 as usize];
+        k.p_w = nalgebra::Vector3::new(y[0], y[1], y[2]);
+        k.v_w = nalgebra::Vector3::new(y[3], y[4], y[5]);
+        k.a_w = self.axis * (self.force / self.mass);
+        k.inv_mass_w = nalgebra::Matrix3::identity() / self.mass;
+    }
+    fn derivative(
+        &mut self,
+        _t: f64,
+        _env: &undertow::core::Env,
+        y: &[f64],
+        ports: &mut undertow::core::Ports,
+        dydt: &mut [f64],
+    ) -> Result<(), undertow::ode::RhsError> {
+        let a = (self.axis * self.force + ports.force_w[self.port.0 as usize]) / self.mass;
+        dydt.copy_from_slice(&[y[3], y[4], y[5], a.x, a.y, a.z]);
+        Ok(())
+    }
+    fn columns(&self) -> Vec<String> {
+        vec!["speed".into()]
+    }
+    fn outputs(&self, _t: f64, y: &[f64], out: &mut [f64]) {
+        out[0] = nalgebra::Vector3::new(y[3], y[4], y[5]).norm();
+    }
+}
+
+/// A tether of `length` lying straight along x on `seabed` (at z = `z` \[m\]), its `from` end
+/// on a puller pushed by `pull` \[N\] along x, its `to` end free. Returns the puller's speed
+/// [m/s] after `duration` \[s\].
+fn slide(
+    length: f64,
+    seabed: undertow::ocean::Seabed,
+    z: f64,
+    pull: f64,
+    friction: undertow::ocean::Friction,
+    duration: f64,
+) -> f64 {
+    use nalgebra::Vector3;
+    use undertow::ocean::{ContactLaw, Current, Terrain, Water};
+    use undertow::tether::{
+        DragCoefficients, Ends, FarEnd, InternalModel, Regulator, Slack, Tether, TetherParams,
+    };
+    let env = undertow::core::Env {
+        gravity: G,
+        water: Some(Water {
+            density: RHO,
+            current: Current::Uniform(Vector3::zeros()),
+        }),
+    };
+    let mut b = undertow::graph::Builder::new(env.clone());
+    let port = b.new_port();
+    b.add(Box::new(Puller {
+        port,
+        start: Vector3::new(0.0, 0.0, z),
+        axis: Vector3::x(),
+        mass: 1.0,
+        force: pull,
+    }))
+    .unwrap();
+    let elements = 80;
+    let l_link = length / elements as f64;
+    let params = TetherParams {
+        name: "line".into(),
+        length,
+        elements,
+        diameter: D,
+        linear_density: LINEAR_DENSITY,
+        drag: DragCoefficients {
+            normal: 1.2,
+            tangential: 0.01,
+            lateral: 0.0,
+        },
+        added_mass: 1.0,
+        model: InternalModel::Aceam {
+            regulator: Regulator::Exact,
+            t0: 0.1,
+            t1: 0.025,
+            ends: Ends::Constraint,
+            slack: Slack::Rod,
+        },
+        from: port,
+        to: FarEnd::Free,
+        initial_positions: (1..=elements)
+            .map(|i| Vector3::new(i as f64 * l_link, 0.0, z))
+            .collect(),
+        initial_velocities: Vec::new(),
+        winch: None,
+    };
+    let mut t = Tether::new(params, &env).unwrap();
+    let law = ContactLaw {
+        stiffness: KB,
+        damping: None,
+        friction,
+    };
+    t.set_contact(Terrain::shared(Some(seabed), None).unwrap(), &law);
+    b.add(Box::new(t)).unwrap();
+    let mut g = b.finish();
+    let mut y = g.initial_state();
+    let span = undertow::ode::Span {
+        t0: 0.0,
+        t_end: duration,
+        breakpoints: vec![],
+        outputs: vec![0.0, duration],
+    };
+    let method = undertow::ode::Method::Dopri5(undertow::ode::Dopri5Settings::new(1e-6, 1e-7));
+    let mut rows = Rows::default();
+    undertow::graph::run(&mut g, &method, &span, &mut y, &mut rows).unwrap();
+    *rows.col("puller.speed").last().expect("rows")
+}
+
+const FRICTION: undertow::ocean::Friction = undertow::ocean::Friction {
+    axial: undertow::ocean::Coulomb {
+        static_: 0.6,
+        kinetic: 0.5,
+    },
+    lateral: undertow::ocean::Coulomb {
+        static_: 0.9,
+        kinetic: 0.8,
+    },
+    slip_speed: 1e-3,
+};
+
+#[test]
+fn tether_on_a_flat_seabed_pulled_axially_slides_only_beyond_mu_static_times_its_wet_weight() {
+    let length = 20.0;
+    // the seabed carries the whole wet weight w L (the puller has none)
+    let threshold = FRICTION.axial.static_ * wet_weight() * length;
+    let flat = || undertow::ocean::Seabed::Flat { depth: 20.0 };
+    let below = slide(length, flat(), rest_z(20.0), 0.98 * threshold, FRICTION, 10.0);
+    let above = slide(length, flat(), rest_z(20.0), 1.02 * threshold, FRICTION, 10.0);
+    let slip = FRICTION.slip_speed;
+    println!(
+        "axial: threshold mu_s w L = {threshold:.2} N; speed after 10 s at 0.98 of it \
+         {below:.3e} m/s, at 1.02 of it {above:.3e} m/s (slip speed {slip:.0e})"
+    );
+    // held: creeping within the regularisation band; pulled harder: sliding away
+    assert!(below < slip, "moved at 0.98 of the threshold: {below:.3e}");
+    assert!(above > 100.0 * slip, "held at 1.02 of the threshold: {above:.3e}");
+}
+
+#[test]
+fn tether_across_a_slope_slides_sideways_only_beyond_the_lateral_static_coefficient() {
+    // Lying along x on a seabed sloping across it (dz/dy = s), every element is pushed
+    // sideways by w sin(theta) against a friction limit mu_lat w cos(theta): it slides when
+    // s = tan(theta) exceeds mu_lat (the axial coefficient, lower, must not matter).
+    let length = 20.0;
+    let mu = FRICTION.lateral.static_;
+    let speed = |s: f64| {
+        let cos = 1.0 / (1.0 + s * s).sqrt();
+        // the centre a radius (less the static penetration) off the plane along its normal
+        let off = 0.5 * D - wet_weight() * cos / (KB * D);
+        let seabed = undertow::ocean::Seabed::Plane {
+            depth: 20.0,
+            slope_x: 0.0,
+            slope_y: s,
+        };
+        slide(length, seabed, -20.0 + off / cos, 0.0, FRICTION, 10.0)
+    };
+    let (below, above) = (speed(0.98 * mu), speed(1.02 * mu));
+    let slip = FRICTION.slip_speed;
+    println!(
+        "lateral: slope at 0.98 mu_s,lat: speed after 10 s {below:.3e} m/s; at 1.02 mu_s,lat: \
+         {above:.3e} m/s (slip speed {slip:.0e})"
+    );
+    assert!(below < slip, "slid at 0.98 of the threshold: {below:.3e}");
+    assert!(above > 100.0 * slip, "held at 1.02 of the threshold: {above:.3e}");
 }
