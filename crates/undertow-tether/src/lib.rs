@@ -16,6 +16,7 @@
 pub mod aceam;
 pub mod contact;
 pub mod drag;
+pub mod equilibrium;
 pub mod lms;
 mod params;
 pub mod shape;
@@ -23,6 +24,7 @@ mod tether;
 pub mod winch;
 
 pub use contact::{ContactTally, ElementContact};
+pub use equilibrium::equilibrium;
 pub use params::{DragCoefficients, Ends, FarEnd, InternalModel, Regulator, Slack, TetherParams};
 pub use shape::{lay_along_polyline, lay_along_polyline_behind};
 pub use tether::{Tether, TetherError};
