@@ -138,6 +138,17 @@ pub fn build_with(
                 .map_err(|(f, m)| at(format!("tethers[{i}]{f}"), m))?,
         );
     }
+    let terrain = crate::terrain::terrain(scene)
+        .map_err(|e| at("seabed", format!("a seabed and obstacles the model accepts: {e}")))?;
+    if let Some(terrain) = terrain {
+        let law = crate::terrain::contact_law(&scene.contact);
+        for t in &mut tethers {
+            t.set_contact(terrain.clone(), &law);
+        }
+        for (spec, body) in bodies.iter_mut().filter(|(s, _)| !s.contact_points.is_empty()) {
+            body.set_contact(terrain.clone(), &law, &crate::terrain::body_points(spec));
+        }
+    }
     for (i, (_, body)) in bodies.into_iter().enumerate() {
         b.add(Box::new(body))
             .map_err(added(format!("bodies[{i}].name")))?;

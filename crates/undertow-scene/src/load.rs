@@ -8,7 +8,7 @@ use crate::build::{build_with, Simulation};
 use crate::error::SceneError;
 use crate::limits::Limits;
 use crate::locate::{line_col, locate, offset_of, path_at, skip_trivia, token_at};
-use crate::schema::SceneFile;
+use crate::schema::{SceneFile, SeabedSpec};
 use crate::validate::{validate_with, Issue};
 
 /// How many problems [`check`] places in the source at most: placing one scans the file, so
@@ -26,7 +26,27 @@ pub fn load(path: &Path) -> Result<SceneFile, SceneError> {
 /// [`load`] with the resources checked against `limits`.
 pub fn load_with(path: &Path, limits: &Limits) -> Result<SceneFile, SceneError> {
     let (source, file) = read(path)?;
-    parse_with(&source, &file, limits)
+    let mut scene = parse_unvalidated(&source, &file)?;
+    resolve_files(&mut scene, path);
+    match check_with(&scene, &source, &file, limits, false)
+        .into_iter()
+        .next()
+    {
+        Some(e) => Err(e),
+        None => Ok(scene),
+    }
+}
+
+/// A bathymetry file named relative to the scene is read from the scene's directory.
+fn resolve_files(scene: &mut SceneFile, path: &Path) {
+    if let Some(SeabedSpec::MoorDyn { file: f }) = &mut scene.seabed {
+        let p = Path::new(f.as_str());
+        if p.is_relative() {
+            if let Some(dir) = path.parent() {
+                *f = dir.join(p).display().to_string();
+            }
+        }
+    }
 }
 
 fn read(path: &Path) -> Result<(String, String), SceneError> {
@@ -60,7 +80,8 @@ fn read(path: &Path) -> Result<(String, String), SceneError> {
 /// every stage, the build's included, name the file, line, column and field.
 pub fn load_simulation(path: &Path, limits: &Limits, nodes: bool) -> Result<Simulation, SceneError> {
     let (source, file) = read(path)?;
-    let scene = parse_unvalidated(&source, &file)?;
+    let mut scene = parse_unvalidated(&source, &file)?;
+    resolve_files(&mut scene, path);
     if let Some(e) = check_with(&scene, &source, &file, limits, nodes).into_iter().next() {
         return Err(e);
     }

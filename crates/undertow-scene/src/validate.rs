@@ -9,6 +9,9 @@ use std::collections::HashSet;
 use crate::limits::{excesses, Limits};
 use crate::schema::*;
 
+mod terrain;
+pub use terrain::{MAX_OBSTACLES, MAX_TRIANGLES};
+
 /// Relative tolerance on lengths compared against the tether's length (the spec's polyline,
 /// written with 7 significant digits, is 3e-7 m shorter than its 100 m tether).
 const LENGTH_RTOL: f64 = 1e-6;
@@ -205,6 +208,7 @@ impl Checker {
         for (i, t) in s.tethers.iter().enumerate() {
             self.tether(&format!("tethers[{i}]"), t, s, &mut names);
         }
+        self.terrain(s);
     }
 
     fn water(&mut self, w: &Water) {

@@ -14,6 +14,7 @@
 #![warn(missing_docs)]
 
 pub mod aceam;
+pub mod contact;
 pub mod drag;
 pub mod equilibrium;
 pub mod lms;
@@ -22,6 +23,7 @@ pub mod shape;
 mod tether;
 pub mod winch;
 
+pub use contact::{ContactTally, ElementContact};
 pub use equilibrium::equilibrium;
 pub use params::{DragCoefficients, Ends, FarEnd, InternalModel, Regulator, Slack, TetherParams};
 pub use shape::{lay_along_polyline, lay_along_polyline_behind};

@@ -1,0 +1,408 @@
+//! Tethers on the seabed and against obstacles, against closed forms (docs/model.md, "Seabed
+//! and obstacle contact"): the catenary with a grounded part, friction on a laid tether, no
+//! tunnelling through flat, sloped and grid seabeds, a tether dragged over a cylinder.
+
+mod common;
+
+use common::*;
+
+const RHO: f64 = 1024.0;
+const G: f64 = 9.81;
+const D: f64 = 0.03;
+const LINEAR_DENSITY: f64 = 2.0;
+/// MoorDyn's (and our default) contact stiffness per area, Pa/m
+const KB: f64 = 3.0e6;
+
+/// Net (wet) weight per metre, N/m.
+fn wet_weight() -> f64 {
+    (LINEAR_DENSITY - RHO * std::f64::consts::PI * D * D / 4.0) * G
+}
+
+/// Where the centres of laid elements rest: a radius above the seabed, less the static
+/// penetration w / (k_b d) of the penalty contact.
+fn rest_z(depth: f64) -> f64 {
+    -depth + 0.5 * D - wet_weight() / (KB * D)
+}
+
+struct Setup<'a> {
+    duration: f64,
+    solver: &'a str,
+    points: String,
+    tether: String,
+    seabed: &'a str,
+    obstacles: &'a str,
+    contact: &'a str,
+    current: &'a str,
+}
+
+impl Setup<'_> {
+    fn text(&self) -> String {
+        format!(
+            "Scene(name: \"seabed-test\", duration: {d:?}, gravity: {G:?},
+             water: Some(Water(density: {RHO:?}, current: {cur})),
+             solver: {solver}, output: Output(dt: 0.5),
+             points: [{points}], tethers: [{tether}],
+             seabed: {seabed}, obstacles: [{obstacles}], contact: {contact})",
+            d = self.duration,
+            cur = self.current,
+            solver = self.solver,
+            points = self.points,
+            tether = self.tether,
+            seabed = self.seabed,
+            obstacles = self.obstacles,
+            contact = self.contact,
+        )
+    }
+}
+
+fn tether(to: &str, length: f64, elements: usize, shape: &str) -> String {
+    format!(
+        "Tether(name: \"line\", from: Mount(at: \"a\"), to: {to}, length: {length:?},
+         elements: {elements}, diameter: {D:?}, linear_density: {LINEAR_DENSITY:?},
+         drag: Drag(normal: 1.2, tangential: 0.01, lateral: 0.0), added_mass: 1.0,
+         model: Aceam(regulator: Exact, t0: 0.1, t1: 0.025, ends: Constraint),
+         initial_shape: {shape}, winch: None)"
+    )
+}
+
+/// The mean of the last `k` rows (what is left of the settling swing averages out).
+fn tail_mean(v: &[f64], k: usize) -> f64 {
+    v[v.len() - k..].iter().sum::<f64>() / k as f64
+}
+
+/// Largest minus smallest of the last `k` rows.
+fn tail_spread(v: &[f64], k: usize) -> f64 {
+    let t = &v[v.len() - k..];
+    t.iter().copied().fold(f64::MIN, f64::max) - t.iter().copied().fold(f64::MAX, f64::min)
+}
+
+/// The inextensible catenary with a grounded part on a frictionless flat seabed (Faltinsen,
+/// Sea Loads on Ships and Offshore Structures, 1990, section 8.1; Irvine, Cable Structures,
+/// 1981): a line of length `l` and wet weight `w` per metre from an anchor on the seabed to a
+/// fairlead `h` above it and `x` away horizontally. With a = H / w, the suspended part has
+/// length sqrt(h^2 + 2 a h) and horizontal extent a acosh(1 + h / a), so
+/// x = l - sqrt(h^2 + 2 a h) + a acosh(1 + h / a). Returns (H, laid length, top tension H + w h).
+fn grounded_catenary(l: f64, h: f64, x: f64, w: f64) -> (f64, f64, f64) {
+    let span = |a: f64| l - (h * h + 2.0 * a * h).sqrt() + a * (1.0 + h / a).acosh();
+    let (mut lo, mut hi) = (1e-6, 1e6);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if span(mid) > x {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    let a = 0.5 * (lo + hi);
+    (a * w, l - (h * h + 2.0 * a * h).sqrt(), a * w + w * h)
+}
+
+const DEPTH: f64 = 20.0;
+const LENGTH: f64 = 60.0;
+const SPAN: f64 = 50.0;
+
+/// The catenary scene: anchor `a` on the seabed at x = 0, fairlead `f` at the surface, the
+/// tether laid first along the seabed then straight up to the fairlead (a polyline of its own
+/// length), frictionless unless `contact` says otherwise; both mounts move at `drift` m/s
+/// along x.
+fn catenary_scene(elements: usize, duration: f64, contact: &str, drift: f64) -> String {
+    let za = rest_z(DEPTH);
+    let h = -za;
+    // the polyline anchor -> b -> fairlead with |ab| + |bf| = LENGTH
+    let b = (LENGTH * LENGTH - SPAN * SPAN - h * h) / (2.0 * (LENGTH - SPAN));
+    // (drifting on past the end, so that the last row is still sliding)
+    let until = 2.0 * duration;
+    let motion = |p: [f64; 3]| {
+        if drift == 0.0 {
+            format!("Fixed(({:?}, {:?}, {:?}))", p[0], p[1], p[2])
+        } else {
+            format!(
+                "Piecewise(start: ({:?}, {:?}, {:?}), segments: [(until: {until:?}, velocity: ({drift:?}, 0.0, 0.0))])",
+                p[0], p[1], p[2]
+            )
+        }
+    };
+    Setup {
+        duration,
+        solver: "Dopri5(rtol: 1e-5, atol: 1e-6)",
+        points: format!(
+            "Point(name: \"a\", motion: {}), Point(name: \"f\", motion: {})",
+            motion([0.0, 0.0, za]),
+            motion([SPAN, 0.0, 0.0])
+        ),
+        tether: tether(
+            "Mount(at: \"f\")",
+            LENGTH,
+            elements,
+            &format!("Polyline([(0.0, 0.0, {za:?}), ({b:?}, 0.0, {za:?}), ({SPAN:?}, 0.0, 0.0)])"),
+        ),
+        seabed: &format!("Some(Flat(depth: {DEPTH:?}))"),
+        obstacles: "",
+        contact,
+        current: "Uniform((0.0, 0.0, 0.0))",
+    }
+    .text()
+}
+
+#[test]
+fn catenary_with_a_grounded_part_matches_the_closed_form_touchdown_laid_length_and_top_tension() {
+    let elements = 239;
+    let out = run(from_text(&catenary_scene(elements, 120.0, "Contact()", 0.0)));
+    let w = wet_weight();
+    let h = -rest_z(DEPTH);
+    let (hz, laid, top) = grounded_catenary(LENGTH, h, SPAN, w);
+    let l_link = LENGTH / (elements + 1) as f64;
+    let r = &out.rows;
+    // the last 10 s (20 rows)
+    let t_top = tail_mean(&r.col("line.tension_to"), 20);
+    let reaction = tail_mean(&r.col("line.seabed_reaction"), 20);
+    let touchdown = tail_mean(&r.col("line.touchdown"), 20);
+    let h_anchor = tail_mean(&r.col("line.force_from_x"), 20).abs();
+    // the laid length from the seabed's reaction (it carries the laid part's weight), and
+    // the touchdown element's arc length (resolved to one link)
+    let laid_from_reaction = reaction / w;
+    let e_top = (t_top - top) / top;
+    let e_laid = (laid_from_reaction - laid) / laid;
+    let e_td = (touchdown - laid) / laid;
+    let e_h = (h_anchor - hz) / hz;
+    println!(
+        "closed form: H {hz:.3} N, laid {laid:.4} m, top {top:.3} N; model: H {h_anchor:.3}, \
+         laid (reaction / w) {laid_from_reaction:.4}, touchdown {touchdown:.4} (link {l_link:.3}), \
+         top {t_top:.3}; errors: top {e_top:.2e}, laid {e_laid:.2e}, touchdown {e_td:.2e}, H {e_h:.2e}"
+    );
+    // settled: what is left of the swing is well inside the tolerance
+    let swing = tail_spread(&r.col("line.tension_to"), 20) / top;
+    println!("top tension swing over the last 10 s: {swing:.2e} of it");
+    assert!(swing < 3e-3, "not settled: {swing:.2e}");
+    assert!(e_top.abs() < 0.01, "top tension error {e_top:.3e}");
+    assert!(e_laid.abs() < 0.01, "laid length error {e_laid:.3e}");
+    assert!(e_td.abs() < 0.01, "touchdown error {e_td:.3e}");
+    assert!(e_h.abs() < 0.01, "horizontal tension error {e_h:.3e}");
+}
+
+#[test]
+fn catenary_with_friction_sliding_toward_the_fairlead_loses_mu_w_laid_length_to_the_anchor() {
+    // Both mounts drift toward the fairlead's side at 0.02 m/s, ten times the slip speed: the
+    // laid part slides, its friction fully mobilised toward the anchor, so the tension falls
+    // from H at the touchdown to H - mu_k w L_b at the anchor (the suspended part, and so H,
+    // is the frictionless one: the friction acts on the laid part only).
+    let (mu_s, mu_k) = (0.25, 0.2);
+    let contact = format!(
+        "Contact(friction: Friction(axial: Coulomb(mu_static: {mu_s:?}, mu_kinetic: {mu_k:?}), \
+         lateral: Coulomb(mu_static: 0.5, mu_kinetic: 0.4), slip_speed: 0.002))"
+    );
+    let elements = 239;
+    let out = run(from_text(&catenary_scene(elements, 120.0, &contact, 0.02)));
+    let w = wet_weight();
+    let (hz, laid, _) = grounded_catenary(LENGTH, -rest_z(DEPTH), SPAN, w);
+    let expected = hz - mu_k * w * laid;
+    let r = &out.rows;
+    let t_anchor = tail_mean(&r.col("line.tension_from"), 20);
+    let friction = tail_mean(&r.col("line.seabed_friction"), 20);
+    let e = (t_anchor - expected) / expected;
+    println!(
+        "closed form: H {hz:.3} N, mu_k w L_b {:.3} N, anchor tension {expected:.3} N; model: \
+         anchor tension {t_anchor:.3} N, seabed friction {friction:.3} N; error {e:.2e}",
+        mu_k * w * laid
+    );
+    assert!(e.abs() < 0.02, "anchor tension error {e:.3e}");
+}
+
+/// A free point pushed by a constant force `force` along `axis` and by the tether's load (no
+/// weight, no water): a force-controlled puller for a tether end.
+struct Puller {
+    port: undertow::core::PortId,
+    start: nalgebra::Vector3<f64>,
+    axis: nalgebra::Vector3<f64>,
+    mass: f64,
+    force: f64,
+}
+
+impl undertow::core::Component for Puller {
+    fn name(&self) -> &str {
+        "puller"
+    }
+    fn role(&self) -> undertow::core::Role {
+        undertow::core::Role::Node
+    }
+    fn state_len(&self) -> usize {
+        6
+    }
+    fn initial_state(&self, y: &mut [f64]) {
+        y[..3].copy_from_slice(self.start.as_slice());
+        y[3..].fill(0.0);
+    }
+    fn kinematic_mask(&self, mask: &mut [bool]) {
+        mask.copy_from_slice(&[true, true, true, false, false, false]);
+    }
+    fn ports(&self) -> Vec<undertow::core::PortId> {
+        vec![self.port]
+    }
+    fn publish(&mut self, _t: f64, y: &[f64], ports: &mut undertow::core::Ports) {
+        let k = &mut ports.kinematics[self.port.0 as usize];
+        k.p_w = nalgebra::Vector3::new(y[0], y[1], y[2]);
+        k.v_w = nalgebra::Vector3::new(y[3], y[4], y[5]);
+        k.a_w = self.axis * (self.force / self.mass);
+        k.inv_mass_w = nalgebra::Matrix3::identity() / self.mass;
+    }
+    fn derivative(
+        &mut self,
+        _t: f64,
+        _env: &undertow::core::Env,
+        y: &[f64],
+        ports: &mut undertow::core::Ports,
+        dydt: &mut [f64],
+    ) -> Result<(), undertow::ode::RhsError> {
+        let a = (self.axis * self.force + ports.force_w[self.port.0 as usize]) / self.mass;
+        dydt.copy_from_slice(&[y[3], y[4], y[5], a.x, a.y, a.z]);
+        Ok(())
+    }
+    fn columns(&self) -> Vec<String> {
+        vec!["speed".into()]
+    }
+    fn outputs(&self, _t: f64, y: &[f64], out: &mut [f64]) {
+        out[0] = nalgebra::Vector3::new(y[3], y[4], y[5]).norm();
+    }
+}
+
+/// A tether of `length` lying straight along x on `seabed` (at z = `z` \[m\]), its `from` end
+/// on a puller pushed by `pull` \[N\] along x, its `to` end free. Returns the puller's speed
+/// [m/s] after `duration` \[s\].
+fn slide(
+    length: f64,
+    seabed: undertow::ocean::Seabed,
+    z: f64,
+    pull: f64,
+    friction: undertow::ocean::Friction,
+    duration: f64,
+) -> f64 {
+    use nalgebra::Vector3;
+    use undertow::ocean::{ContactLaw, Current, Terrain, Water};
+    use undertow::tether::{
+        DragCoefficients, Ends, FarEnd, InternalModel, Regulator, Slack, Tether, TetherParams,
+    };
+    let env = undertow::core::Env {
+        gravity: G,
+        water: Some(Water {
+            density: RHO,
+            current: Current::Uniform(Vector3::zeros()),
+        }),
+    };
+    let mut b = undertow::graph::Builder::new(env.clone());
+    let port = b.new_port();
+    b.add(Box::new(Puller {
+        port,
+        start: Vector3::new(0.0, 0.0, z),
+        axis: Vector3::x(),
+        mass: 1.0,
+        force: pull,
+    }))
+    .unwrap();
+    let elements = 80;
+    let l_link = length / elements as f64;
+    let params = TetherParams {
+        name: "line".into(),
+        length,
+        elements,
+        diameter: D,
+        linear_density: LINEAR_DENSITY,
+        drag: DragCoefficients {
+            normal: 1.2,
+            tangential: 0.01,
+            lateral: 0.0,
+        },
+        added_mass: 1.0,
+        model: InternalModel::Aceam {
+            regulator: Regulator::Exact,
+            t0: 0.1,
+            t1: 0.025,
+            ends: Ends::Constraint,
+            slack: Slack::Rod,
+        },
+        from: port,
+        to: FarEnd::Free,
+        initial_positions: (1..=elements)
+            .map(|i| Vector3::new(i as f64 * l_link, 0.0, z))
+            .collect(),
+        initial_velocities: Vec::new(),
+        winch: None,
+    };
+    let mut t = Tether::new(params, &env).unwrap();
+    let law = ContactLaw {
+        stiffness: KB,
+        damping: None,
+        friction,
+    };
+    t.set_contact(Terrain::shared(Some(seabed), None).unwrap(), &law);
+    b.add(Box::new(t)).unwrap();
+    let mut g = b.finish();
+    let mut y = g.initial_state();
+    let span = undertow::ode::Span {
+        t0: 0.0,
+        t_end: duration,
+        breakpoints: vec![],
+        outputs: vec![0.0, duration],
+    };
+    let method = undertow::ode::Method::Dopri5(undertow::ode::Dopri5Settings::new(1e-6, 1e-7));
+    let mut rows = Rows::default();
+    undertow::graph::run(&mut g, &method, &span, &mut y, &mut rows).unwrap();
+    *rows.col("puller.speed").last().expect("rows")
+}
+
+const FRICTION: undertow::ocean::Friction = undertow::ocean::Friction {
+    axial: undertow::ocean::Coulomb {
+        static_: 0.6,
+        kinetic: 0.5,
+    },
+    lateral: undertow::ocean::Coulomb {
+        static_: 0.9,
+        kinetic: 0.8,
+    },
+    slip_speed: 1e-3,
+};
+
+#[test]
+fn tether_on_a_flat_seabed_pulled_axially_slides_only_beyond_mu_static_times_its_wet_weight() {
+    let length = 20.0;
+    // the seabed carries the whole wet weight w L (the puller has none)
+    let threshold = FRICTION.axial.static_ * wet_weight() * length;
+    let flat = || undertow::ocean::Seabed::Flat { depth: 20.0 };
+    let below = slide(length, flat(), rest_z(20.0), 0.98 * threshold, FRICTION, 10.0);
+    let above = slide(length, flat(), rest_z(20.0), 1.02 * threshold, FRICTION, 10.0);
+    let slip = FRICTION.slip_speed;
+    println!(
+        "axial: threshold mu_s w L = {threshold:.2} N; speed after 10 s at 0.98 of it \
+         {below:.3e} m/s, at 1.02 of it {above:.3e} m/s (slip speed {slip:.0e})"
+    );
+    // held: creeping within the regularisation band; pulled harder: sliding away
+    assert!(below < slip, "moved at 0.98 of the threshold: {below:.3e}");
+    assert!(above > 100.0 * slip, "held at 1.02 of the threshold: {above:.3e}");
+}
+
+#[test]
+fn tether_across_a_slope_slides_sideways_only_beyond_the_lateral_static_coefficient() {
+    // Lying along x on a seabed sloping across it (dz/dy = s), every element is pushed
+    // sideways by w sin(theta) against a friction limit mu_lat w cos(theta): it slides when
+    // s = tan(theta) exceeds mu_lat (the axial coefficient, lower, must not matter).
+    let length = 20.0;
+    let mu = FRICTION.lateral.static_;
+    let speed = |s: f64| {
+        let cos = 1.0 / (1.0 + s * s).sqrt();
+        // the centre a radius (less the static penetration) off the plane along its normal
+        let off = 0.5 * D - wet_weight() * cos / (KB * D);
+        let seabed = undertow::ocean::Seabed::Plane {
+            depth: 20.0,
+            slope_x: 0.0,
+            slope_y: s,
+        };
+        slide(length, seabed, -20.0 + off / cos, 0.0, FRICTION, 10.0)
+    };
+    let (below, above) = (speed(0.98 * mu), speed(1.02 * mu));
+    let slip = FRICTION.slip_speed;
+    println!(
+        "lateral: slope at 0.98 mu_s,lat: speed after 10 s {below:.3e} m/s; at 1.02 mu_s,lat: \
+         {above:.3e} m/s (slip speed {slip:.0e})"
+    );
+    assert!(below < slip, "slid at 0.98 of the threshold: {below:.3e}");
+    assert!(above > 100.0 * slip, "held at 1.02 of the threshold: {above:.3e}");
+}
