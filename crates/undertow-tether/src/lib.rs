@@ -15,6 +15,7 @@
 
 pub mod aceam;
 pub mod drag;
+mod layout;
 pub mod lms;
 mod params;
 pub mod shape;
@@ -22,7 +23,7 @@ mod tether;
 pub mod winch;
 
 pub use params::{DragCoefficients, Ends, FarEnd, InternalModel, Regulator, Slack, TetherParams};
-pub use shape::{lay_along_polyline, lay_along_polyline_behind};
+pub use shape::{lay_along_polyline, lay_along_polyline_behind, lay_tether};
 pub use tether::{Tether, TetherError};
 pub use winch::{Winch, WinchEnd, WinchSegment};
 

@@ -2,6 +2,69 @@
 
 use nalgebra::Vector3;
 
+use crate::layout::Layout;
+use crate::winch::WinchEnd;
+
+/// Initial positions \[m\] of a tether's `n` elements at `spacing` along the polyline
+/// `vertices` (world frame, from the `from` mount), numbered from the `from` end, with `coiled`
+/// \[m\] of it on a drum at `drum` (if any). The coiled elements lie behind the drum (see
+/// [`lay_along_polyline_behind`]); for a drum at the `to` end the tether is laid from there,
+/// over the polyline's first `released` \[m\] (its length less `coiled`), and the list put in the
+/// scene's order by the one mapping the tether itself runs on.
+pub fn lay_tether(
+    vertices: &[Vector3<f64>],
+    spacing: f64,
+    n: usize,
+    released: f64,
+    coiled: f64,
+    drum: Option<WinchEnd>,
+) -> Result<Vec<Vector3<f64>>, String> {
+    let layout = Layout::from_drum(drum, n);
+    let reversed;
+    let line = if layout.flipped() {
+        let end = point_along_polyline(vertices, released);
+        reversed = truncated_reversed(vertices, released, end);
+        &reversed[..]
+    } else {
+        vertices
+    };
+    let mut positions = lay_along_polyline_behind(line, spacing, n, coiled)?;
+    layout.reorder(&mut positions);
+    Ok(positions)
+}
+
+/// The point at arc length `s` \[m\] along `vertices` (the last vertex beyond its end).
+fn point_along_polyline(vertices: &[Vector3<f64>], s: f64) -> Vector3<f64> {
+    let mut left = s;
+    for w in vertices.windows(2) {
+        let d = (w[1] - w[0]).norm();
+        if left <= d && d > 0.0 {
+            return w[0] + (w[1] - w[0]) * (left / d);
+        }
+        left -= d;
+    }
+    vertices.last().copied().unwrap_or_else(Vector3::zeros)
+}
+
+/// The polyline's first `s` \[m\], ending at `end`, from its end back to its start.
+fn truncated_reversed(vertices: &[Vector3<f64>], s: f64, end: Vector3<f64>) -> Vec<Vector3<f64>> {
+    let mut out = vec![vertices[0]];
+    let mut acc = 0.0;
+    for w in vertices.windows(2) {
+        acc += (w[1] - w[0]).norm();
+        if acc >= s {
+            break;
+        }
+        out.push(w[1]);
+    }
+    // (a polyline a little shorter than `s`, within the validator's tolerance, ends at `end`)
+    if out.last() != Some(&end) {
+        out.push(end);
+    }
+    out.reverse();
+    out
+}
+
 /// Positions \[m\] of `n` elements laid along the polyline `vertices` \[m\] (world frame) at arc
 /// lengths `spacing`, 2 `spacing`, ..., n `spacing` from its first vertex. Errors when the
 /// polyline is shorter than n `spacing` (a tolerance of 1e-9 relative is allowed at the end).

@@ -1,0 +1,261 @@
+//! The tether as a component of the scene graph: its state, ports, outputs and statistics, and
+//! one evaluation of its right-hand side around the passes of the other files.
+
+use nalgebra::Vector3;
+use undertow_core::{Component, Env, PortId, Ports, RhsError, Role};
+
+use super::{Tether, STRIDE};
+use crate::params::{Ends, InternalModel};
+
+impl Tether {
+    /// Largest relative error |l - l_g| / l_g over the links held by the regulator (or, for
+    /// LMS, over all released links) in the last evaluation.
+    fn link_error(&self, first: usize) -> f64 {
+        let d = &self.data;
+        let (lo, hi) = match self.params.model {
+            InternalModel::Aceam {
+                ends: Ends::Spring { .. },
+                ..
+            } => (first + 1, self.n.saturating_sub(1)),
+            // every link is held (constraint ends) or a spring (LMS); on a winch, the partly
+            // coiled link's relative error is meaningless as its given length goes to zero
+            _ if self.params.winch.is_some() => (first + 1, self.links - 1),
+            _ => (first, self.links - 1),
+        };
+        (lo..=hi.min(self.links - 1))
+            .filter(|&k| k < self.links)
+            .map(|k| {
+                let lg = self.given(k);
+                ((d.len[k] - lg) / lg).abs()
+            })
+            .fold(0.0, f64::max)
+    }
+}
+
+impl Component for Tether {
+    fn name(&self) -> &str {
+        &self.params.name
+    }
+
+    fn role(&self) -> Role {
+        Role::Edge
+    }
+
+    fn state_len(&self) -> usize {
+        STRIDE * self.n
+    }
+
+    fn initial_state(&self, y: &mut [f64]) {
+        for i in 0..self.n {
+            let j = self.layout.element(i);
+            let p = self.params.initial_positions[j];
+            let v = self
+                .params
+                .initial_velocities
+                .get(j)
+                .copied()
+                .unwrap_or_else(Vector3::zeros);
+            y[STRIDE * i..STRIDE * (i + 1)].copy_from_slice(&[p.x, p.y, p.z, v.x, v.y, v.z]);
+        }
+    }
+
+    fn kinematic_mask(&self, mask: &mut [bool]) {
+        for (i, m) in mask.iter_mut().enumerate() {
+            *m = i % STRIDE < 3;
+        }
+    }
+
+    fn describe(&self, index: usize) -> String {
+        const NAMES: [&str; 6] = ["x", "y", "z", "vx", "vy", "vz"];
+        // numbered from the scene's `from` end
+        let element = self.layout.element(index / STRIDE) + 1;
+        format!(
+            "tether {}, element {element}, {}",
+            self.params.name,
+            NAMES[index % STRIDE]
+        )
+    }
+
+    fn ports(&self) -> Vec<PortId> {
+        std::iter::once(self.from).chain(self.to).collect()
+    }
+
+    fn force_depends_on_acceleration(&self, port: PortId) -> bool {
+        // a regulated end link's tension follows from the acceleration its port is given
+        matches!(
+            self.params.model,
+            InternalModel::Aceam {
+                ends: Ends::Constraint,
+                ..
+            }
+        ) && self.ports().contains(&port)
+    }
+
+    fn jacobian_bandwidth(&self) -> Option<(usize, usize)> {
+        // LMS couples each element to its neighbours only. In the interleaved layout the
+        // acceleration rows of element i (6i + 3 .. 6i + 5) reach the position of i - 1 (from
+        // column 6i - 6: 11 below the diagonal) and that of i + 1 (to 6i + 8: 5 above); only
+        // axial damping reaches the neighbours' velocities (to 6i + 11: 8 above). Declaring
+        // the damped band for an undamped tether would cost 3 needless evaluations of the 17
+        // per Jacobian. A regulator's solve couples every element: dense.
+        match self.params.model {
+            InternalModel::LumpedMass { damping, .. } if damping > 0.0 => {
+                Some((2 * STRIDE - 1, STRIDE + 2))
+            }
+            InternalModel::LumpedMass { .. } => Some((2 * STRIDE - 1, STRIDE - 1)),
+            InternalModel::Aceam { .. } => None,
+        }
+    }
+
+    fn breakpoints(&self) -> Vec<f64> {
+        match &self.params.winch {
+            Some(w) => w.breakpoints(
+                self.l_link,
+                self.params.length - w.initial_length().unwrap_or(self.params.length),
+            ),
+            None => Vec::new(),
+        }
+    }
+
+    fn derivative(
+        &mut self,
+        t: f64,
+        env: &Env,
+        y: &[f64],
+        ports: &mut Ports,
+        dydt: &mut [f64],
+    ) -> Result<(), RhsError> {
+        let c = self.coiling(t);
+        let first = c.first;
+        let paid_out = self.paid_out(t);
+        let feed = self.feed_forward(t, paid_out, first);
+        let d = &mut self.data;
+        d.first = first;
+        d.paid_out = paid_out;
+        d.lg_feed = feed;
+        d.force_from = Vector3::zeros();
+        d.force_to = Vector3::zeros();
+        d.lg_first = first;
+        d.lg_partial = c.partial;
+        self.clear_coiled(first);
+        // borrowed, not copied: at N = 10 the copies are a measurable part of the call
+        let from = ports.kin(self.from);
+        let to = self.to.map(|id| ports.kin(id));
+        self.rhs_in(env, y, from, to, c, dydt)?;
+        if first > 0 {
+            self.track_coiled(t, c, from, y, dydt);
+        }
+        let d = &self.data;
+        ports.add_force(self.from, d.force_from);
+        if let Some(to) = self.to {
+            ports.add_force(to, d.force_to);
+        }
+        Ok(())
+    }
+
+    fn columns(&self) -> Vec<String> {
+        [
+            "tension_from",
+            "tension_to",
+            "force_from_x",
+            "force_from_y",
+            "force_from_z",
+            "force_to_x",
+            "force_to_y",
+            "force_to_z",
+            "length",
+            "paid_out",
+            "length_error",
+            "max_link_error",
+            "slack_links",
+            "released_elements",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect()
+    }
+
+    fn outputs(&self, _t: f64, _y: &[f64], out: &mut [f64]) {
+        let d = &self.data;
+        let (ff, ft) = self.layout.ends(d.force_from, d.force_to);
+        let vals = [
+            ff.norm(),
+            ft.norm(),
+            ff.x,
+            ff.y,
+            ff.z,
+            ft.x,
+            ft.y,
+            ft.z,
+            d.length,
+            d.paid_out,
+            (d.length - d.paid_out) / d.paid_out,
+            self.link_error(d.first),
+            d.slack_links as f64,
+            (self.n - d.first) as f64,
+        ];
+        out.copy_from_slice(&vals);
+    }
+
+    fn accepted_step(&mut self, t: f64, y: &[f64], ports: &Ports) {
+        let c = self.coiling(t);
+        let from = ports.kin(self.from).p_w;
+        let to = self.to.map(|id| ports.kin(id).p_w);
+        // node k: the `from` port (or, for coiled elements, the drum in slot `first`), the
+        // elements, the `to` port
+        let node = |k: usize| {
+            if k == c.first {
+                from
+            } else if k <= self.n {
+                let s = &y[STRIDE * (k - 1)..STRIDE * k - 3];
+                Vector3::new(s[0], s[1], s[2])
+            } else {
+                to.unwrap_or(from)
+            }
+        };
+        let mut total = 0.0;
+        for k in c.first..self.links {
+            let l = (node(k + 1) - node(k)).norm();
+            self.data.len[k] = l;
+            total += l;
+        }
+        self.data.lg_first = c.first;
+        self.data.lg_partial = c.partial;
+        let released = self.paid_out(t);
+        let err = ((total - released) / released).abs();
+        let link_err = self.link_error(c.first);
+        let d = &mut self.data;
+        d.max_abs_length_error = d.max_abs_length_error.max(err);
+        d.max_link_error = d.max_link_error.max(link_err);
+        d.max_tension_from = d.max_tension_from.max(d.force_from.norm());
+        d.max_tension_to = d.max_tension_to.max(d.force_to.norm());
+        d.max_slack_links = d.max_slack_links.max(d.slack_links);
+    }
+
+    fn summary(&self) -> Vec<(String, f64)> {
+        let d = &self.data;
+        let (tf, tt) = self.layout.ends(d.max_tension_from, d.max_tension_to);
+        vec![
+            ("max_abs_length_error".into(), d.max_abs_length_error),
+            ("max_tension_from".into(), tf),
+            ("max_tension_to".into(), tt),
+            ("max_link_error".into(), d.max_link_error),
+            ("max_slack_links".into(), d.max_slack_links as f64),
+        ]
+    }
+
+    fn shape(&self, t: f64, y: &[f64], ports: &Ports, out: &mut Vec<(Vector3<f64>, bool)>) {
+        let first = self.coiling(t).first;
+        let start = out.len();
+        out.push((ports.kin(self.from).p_w, true));
+        for i in 0..self.n {
+            let s = &y[STRIDE * i..STRIDE * i + 3];
+            out.push((Vector3::new(s[0], s[1], s[2]), i >= first));
+        }
+        if let Some(to) = self.to {
+            out.push((ports.kin(to).p_w, true));
+        }
+        // listed from the scene's `from` end
+        self.layout.reorder(&mut out[start..]);
+    }
+}

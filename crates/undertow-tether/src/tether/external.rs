@@ -1,0 +1,75 @@
+//! The external force on an element (gravity, buoyancy, drag on the velocity relative to the
+//! water), in one place: `ext(p, v, tangent)` is chosen here once per evaluation for the medium
+//! (vacuum, uniform current, varying current), so that the element loops it is inlined into test
+//! nothing about the medium. A new per-element load is one more term here.
+
+use undertow_core::{Env, PortKinematics, RhsError};
+
+use super::data::Nodes;
+use super::{Tether, STRIDE, V3};
+use crate::drag;
+use crate::winch::Coiling;
+
+impl Tether {
+    /// The passes of one evaluation with the external force of the medium `env`: one copy of
+    /// them per medium.
+    pub(super) fn rhs_in(
+        &mut self,
+        env: &Env,
+        y: &[f64],
+        from: &PortKinematics,
+        to: Option<&PortKinematics>,
+        c: Coiling,
+        dydt: &mut [f64],
+    ) -> Result<(), RhsError> {
+        let (weight, dc) = (self.net_weight, self.drag);
+        match &env.water {
+            _ if !self.wet => self.rhs(|_: &V3, _: &V3, _: &V3| weight, y, from, to, c, dydt),
+            Some(w) if w.current.is_uniform() => {
+                let vc = w.current.velocity_at(&V3::zeros());
+                let ext = move |_: &V3, v: &V3, i: &V3| weight + drag::force(&dc, i, &(v - vc));
+                self.rhs(ext, y, from, to, c, dydt)
+            }
+            _ => {
+                let ext =
+                    |p: &V3, v: &V3, i: &V3| weight + drag::force(&dc, i, &(v - env.current_at(p)));
+                self.rhs(ext, y, from, to, c, dydt)
+            }
+        }
+    }
+
+    /// The free end's external force (its tangent is the last link's).
+    #[inline(always)]
+    pub(super) fn free_end<E: Fn(&V3, &V3, &V3) -> V3>(&mut self, ext: &E, nodes: &Nodes) {
+        let n = self.n;
+        let s = &mut self.data.soa;
+        let (p, v) = nodes.at(n);
+        let f = ext(&p, &v, &s.e(n - 1));
+        s.set_f(n, &f);
+    }
+}
+
+/// The external force `ext(p, v, e)` on elements (states `yel`) with tangent `e`.
+#[inline(always)]
+pub(super) fn external_kernel<E: Fn(&V3, &V3, &V3) -> V3>(
+    ext: &E,
+    [ex, ey, ez]: [&[f64]; 3],
+    yel: &[[f64; STRIDE]],
+    [fx, fy, fz]: [&mut [f64]; 3],
+) {
+    let m = yel.len();
+    let (ex, ey, ez, fx, fy, fz) = (
+        &ex[..m],
+        &ey[..m],
+        &ez[..m],
+        &mut fx[..m],
+        &mut fy[..m],
+        &mut fz[..m],
+    );
+    for k in 0..m {
+        let st = &yel[k];
+        let (p, v) = (V3::new(st[0], st[1], st[2]), V3::new(st[3], st[4], st[5]));
+        let f = ext(&p, &v, &V3::new(ex[k], ey[k], ez[k]));
+        (fx[k], fy[k], fz[k]) = (f.x, f.y, f.z);
+    }
+}

@@ -1,0 +1,291 @@
+//! The tether component (Blintsov 2017): its model (the parameters and the constants derived
+//! from them, immutable during a run) and the order of the passes of one right-hand-side
+//! evaluation. The passes live one idea per file: the links ([`links`]), the external force
+//! ([`external`]), ACEAM's end links ([`ends`]), the exact regulator ([`exact`]), the paper's
+//! axial regulator ([`axial`]), the lumped-mass springs ([`lumped`]), the accelerations
+//! ([`accel`]) and the winch ([`coiling`]); the buffers they work in are in [`data`], and the
+//! tether as a scene component in [`component`].
+
+mod accel;
+mod axial;
+mod coiling;
+mod component;
+mod data;
+mod ends;
+mod exact;
+mod external;
+mod links;
+mod lumped;
+
+use nalgebra::Vector3;
+use undertow_core::{Env, PortId, PortKinematics, RhsError};
+
+use crate::drag::DragConstants;
+use crate::layout::Layout;
+use crate::params::{Ends, FarEnd, InternalModel, Regulator, Slack, TetherParams};
+use crate::winch::Coiling;
+use accel::{Computed, Known};
+use data::{Data, Nodes};
+use exact::exact_q;
+
+/// A tether that cannot be built from its parameters.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TetherError {
+    /// The tether's name.
+    pub tether: String,
+    /// What is wrong, with the value and what was expected.
+    pub message: String,
+}
+
+impl std::fmt::Display for TetherError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "tether `{}`: {}", self.tether, self.message)
+    }
+}
+
+impl std::error::Error for TetherError {}
+
+/// Entries per element in the state block: position (3) then velocity (3), world frame.
+const STRIDE: usize = 6;
+
+type V3 = Vector3<f64>;
+
+/// One tether: its parameters, the constants derived from them and the environment (the model),
+/// and the buffers one right-hand-side evaluation works in (the data), allocated once.
+pub struct Tether {
+    params: TetherParams,
+    n: usize,
+    links: usize,
+    l_link: f64,
+    mu: f64,
+    inv_mu: f64,
+    net_weight: Vector3<f64>,
+    drag: DragConstants,
+    wet: bool,
+    /// the ports the tether runs from and to (for a winch at the scene's `to` end, swapped:
+    /// see [`Layout`])
+    from: PortId,
+    to: Option<PortId>,
+    layout: Layout,
+    data: Data,
+}
+
+impl Tether {
+    /// Builds a tether in the environment `env` (its density sets buoyancy, drag and added
+    /// mass). Errors name the tether, the value and what was expected.
+    pub fn new(params: TetherParams, env: &Env) -> Result<Self, TetherError> {
+        let err = |message: String| TetherError {
+            tether: params.name.clone(),
+            message,
+        };
+        let n = params.elements;
+        if n == 0 {
+            return Err(err("elements = 0: expected at least 1".into()));
+        }
+        let positive = |what: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(err(format!(
+                    "{what} = {v}: expected a positive finite number"
+                )))
+            }
+        };
+        positive("length", params.length)?;
+        positive("diameter", params.diameter)?;
+        positive("linear_density", params.linear_density)?;
+        if params.initial_positions.len() != n {
+            return Err(err(format!(
+                "{} initial positions for {n} elements",
+                params.initial_positions.len()
+            )));
+        }
+        if !params.initial_velocities.is_empty() && params.initial_velocities.len() != n {
+            return Err(err(format!(
+                "{} initial velocities for {n} elements",
+                params.initial_velocities.len()
+            )));
+        }
+        match params.model {
+            InternalModel::Aceam {
+                regulator,
+                t0,
+                t1,
+                ends,
+                ..
+            } => {
+                positive("t0", t0)?;
+                positive("t1", t1)?;
+                if let Ends::Spring { k } = ends {
+                    positive("ends.k", k)?;
+                }
+                if regulator == Regulator::Axial && ends == Ends::Constraint {
+                    return Err(err(
+                        "ends: Constraint needs regulator: Exact (the paper's axial regulator \
+                         holds its end links by the proportional law: use ends: Spring(k: ...))"
+                            .into(),
+                    ));
+                }
+            }
+            InternalModel::LumpedMass { stiffness, damping } => {
+                positive("stiffness", stiffness)?;
+                if !(damping.is_finite() && damping >= 0.0) {
+                    return Err(err(format!("damping = {damping}: expected >= 0")));
+                }
+            }
+        }
+        if let Some(l0) = params.winch.as_ref().and_then(|w| w.initial_length()) {
+            if !(l0 > 0.0 && l0 <= params.length) {
+                return Err(err(format!(
+                    "winch initial length = {l0}: expected a released length in (0, length = {}]",
+                    params.length
+                )));
+            }
+        }
+        let layout = Layout::new(params.winch.as_ref(), n);
+        let scene_to = match params.to {
+            FarEnd::Port(id) => Some(id),
+            FarEnd::Free => None,
+        };
+        let (from, to) = match (layout.flipped(), scene_to) {
+            (false, _) => (params.from, scene_to),
+            (true, Some(to)) => (to, Some(params.from)),
+            (true, None) => {
+                return Err(err(
+                    "a winch at the `to` end needs a `to` port (the end is free)".into(),
+                ))
+            }
+        };
+        let links = params.links();
+        let l_link = params.link_length();
+        let rho = env.density();
+        let area = std::f64::consts::PI * params.diameter * params.diameter / 4.0;
+        let volume = area * l_link;
+        let mass = params.linear_density * l_link;
+        let mu = mass + params.added_mass * rho * volume;
+        let net_weight = Vector3::new(0.0, 0.0, -(mass - rho * volume) * env.gravity);
+        let drag = DragConstants {
+            tangential: 0.5
+                * rho
+                * std::f64::consts::PI
+                * params.diameter
+                * l_link
+                * params.drag.tangential,
+            normal: 0.5 * rho * params.diameter * l_link * params.drag.normal,
+        };
+        Ok(Self {
+            n,
+            links,
+            l_link,
+            mu,
+            inv_mu: 1.0 / mu,
+            net_weight,
+            drag,
+            wet: rho > 0.0,
+            from,
+            to,
+            layout,
+            data: Data::new(n, links, l_link),
+            params,
+        })
+    }
+
+    /// The parameters this tether was built from, in the scene's order (elements from the
+    /// `from` end, whichever end a winch is at).
+    pub fn params(&self) -> &TetherParams {
+        &self.params
+    }
+
+    /// Mass of one element with its added mass, mu \[kg\].
+    pub fn element_mass(&self) -> f64 {
+        self.mu
+    }
+
+    /// Length of one link \[m\].
+    pub fn link_length(&self) -> f64 {
+        self.l_link
+    }
+
+    /// Link tensions \[N\] of the last evaluation (link k joins node k and k + 1; node 0 is the
+    /// `from` port, or the `to` port for a winch there). Links wholly coiled on a winch read 0.
+    pub fn tensions(&self) -> &[f64] {
+        &self.data.tension
+    }
+
+    /// Link lengths \[m\] of the last evaluation, numbered as [`Tether::tensions`].
+    pub fn link_lengths(&self) -> &[f64] {
+        &self.data.len
+    }
+
+    /// Force \[N\], world frame, the tether exerted on its `from` and `to` ports in the last
+    /// evaluation (the paper's F_root and F_fast).
+    pub fn end_forces(&self) -> (Vector3<f64>, Vector3<f64>) {
+        self.layout.ends(self.data.force_from, self.data.force_to)
+    }
+
+    /// The right-hand side for one medium: `ext(p, v, tangent)` is the external force on an
+    /// element (gravity, buoyancy and drag).
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn rhs<E: Fn(&V3, &V3, &V3) -> V3>(
+        &mut self,
+        ext: E,
+        y: &[f64],
+        from: &PortKinematics,
+        to: Option<&PortKinematics>,
+        c: Coiling,
+        dydt: &mut [f64],
+    ) -> Result<(), RhsError> {
+        let nodes = Nodes {
+            y,
+            from,
+            to,
+            first: c.first,
+            n: self.n,
+        };
+        match self.params.model {
+            InternalModel::LumpedMass { stiffness, damping } => {
+                self.lms(&nodes, c, stiffness, damping)?;
+            }
+            InternalModel::Aceam {
+                regulator,
+                t0,
+                t1,
+                ends,
+                slack,
+            } => {
+                let inv_t = (1.0 / t0, 1.0 / t1);
+                let spring = match ends {
+                    Ends::Spring { k } => Some(k),
+                    Ends::Constraint => None,
+                };
+                match regulator {
+                    Regulator::Exact => {
+                        self.links_pass(&ext, &nodes, c, |lk, g| exact_q(lk, g, inv_t))
+                    }
+                    Regulator::Axial => self.links_pass(&ext, &nodes, c, |_, _| 0.0),
+                }
+                if spring.is_none() && self.params.winch.is_some() {
+                    self.drum_link(&nodes, c, inv_t);
+                }
+                let springs = self.aceam_ends(&ext, &nodes, c, spring)?;
+                match (regulator, slack) {
+                    (Regulator::Axial, _) => self.axial(&nodes, springs, inv_t),
+                    (Regulator::Exact, Slack::Rod) => {
+                        self.exact_rod(from, to, c.first, spring.is_none(), springs)?
+                    }
+                    (Regulator::Exact, Slack::Rope) => {
+                        self.rope(from, to, c.first, spring.is_none(), springs)?
+                    }
+                }
+            }
+        }
+        match self.params.model {
+            InternalModel::LumpedMass { .. } => self.accel_pass(Computed(&ext), y, c.first, dydt),
+            InternalModel::Aceam { .. } => {
+                self.accel_pass(Known::of(&self.data.soa), y, c.first, dydt)
+            }
+        }
+        Ok(())
+    }
+}
