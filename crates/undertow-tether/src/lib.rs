@@ -17,6 +17,7 @@ pub mod aceam;
 pub mod contact;
 pub mod drag;
 pub mod equilibrium;
+mod layout;
 pub mod lms;
 mod params;
 pub mod shape;
@@ -26,7 +27,7 @@ pub mod winch;
 pub use contact::{ContactTally, ElementContact};
 pub use equilibrium::equilibrium;
 pub use params::{DragCoefficients, Ends, FarEnd, InternalModel, Regulator, Slack, TetherParams};
-pub use shape::{lay_along_polyline, lay_along_polyline_behind};
+pub use shape::{lay_along_polyline, lay_along_polyline_behind, lay_tether};
 pub use tether::{Tether, TetherError};
 pub use winch::{Winch, WinchEnd, WinchSegment};
 
