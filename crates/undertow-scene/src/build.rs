@@ -216,9 +216,10 @@ pub fn body_point_start(spec: &schema::BodySpec, offset: [f64; 3]) -> [f64; 3] {
     [p.x, p.y, p.z]
 }
 
-/// 0, dt, 2 dt, ... and the end time itself (computed as k dt, not by summation).
+/// 0, dt, 2 dt, ... and the end time itself (computed as k dt, not by summation). Allocates
+/// [`crate::limits::output_rows`] instants: [`build_with`] checks them against the limit first.
 pub fn output_instants(duration: f64, dt: f64) -> Vec<f64> {
-    let n = (duration / dt * (1.0 + 1e-12)).floor() as usize;
+    let n = crate::limits::last_output_multiple(duration, dt) as usize;
     let mut out: Vec<f64> = (0..=n).map(|k| k as f64 * dt).collect();
     if let Some(&last) = out.last() {
         if duration - last > 1e-9 * dt {

@@ -5,7 +5,7 @@
 //! count comes from a ratio of times (so that `1e300 / 5e-324` is `inf`, not a wrapped integer)
 //! and with `checked_*` integer arithmetic elsewhere.
 
-use crate::schema::{InitialShape, Motion, SceneFile, Solver, Tether};
+use crate::schema::{End, InitialShape, Motion, SceneFile, Solver, Tether};
 use undertow_body::spec::WavesSpec;
 
 /// Upper bounds on what one scene may ask for. The defaults hold every asset scene with a wide
@@ -86,21 +86,33 @@ fn count_text(x: f64) -> String {
     }
 }
 
-/// Output instants of a run: `floor(duration / dt) + 1`, and one more for the end time; `inf`
-/// when the ratio overflows. Non-finite or non-positive inputs give `inf` too (validation
-/// refuses them before this matters).
-pub fn output_rows(duration: f64, dt: f64) -> f64 {
-    let r = duration / dt;
+/// The last multiple k of `dt` that is an output instant: `floor(duration / dt)`, with a
+/// relative 1e-12 so that a duration of exactly k dt, rounded, still ends on k; `inf` when the
+/// ratio overflows or is not a number (validation refuses such inputs before this matters).
+pub fn last_output_multiple(duration: f64, dt: f64) -> f64 {
+    let r = duration / dt * (1.0 + 1e-12);
     if r.is_finite() && r >= 0.0 {
-        r.floor() + 2.0
+        r.floor()
     } else {
         f64::INFINITY
     }
 }
 
-/// Nodes written per output instant: `elements + 1` per tether.
+/// Output instants of a run, as [`crate::output_instants`] makes them: 0, dt, ..., k dt, and
+/// the end time if it is not k dt.
+pub fn output_rows(duration: f64, dt: f64) -> f64 {
+    let k = last_output_multiple(duration, dt);
+    let end_extra = duration - k * dt > 1e-9 * dt;
+    k + 1.0 + f64::from(u8::from(end_extra))
+}
+
+/// Nodes written per output instant: the `from` attachment, the elements, and the `to` mount.
 fn nodes_per_row(scene: &SceneFile) -> f64 {
-    scene.tethers.iter().map(|t| t.elements as f64 + 1.0).sum()
+    scene
+        .tethers
+        .iter()
+        .map(|t| t.elements as f64 + 1.0 + f64::from(u8::from(matches!(t.to, End::Mount { .. }))))
+        .sum()
 }
 
 /// Breakpoints a tether's winch gives the run, counted from above: two per segment, plus one
@@ -279,7 +291,10 @@ mod tests {
     #[test]
     fn output_rows_of_overflowing_ratios_are_infinite_not_wrapped() {
         assert_eq!(output_rows(1e300, 5e-324), f64::INFINITY);
-        assert_eq!(output_rows(10.0, 0.5), 22.0);
         assert_eq!(output_rows(f64::NAN, 1.0), f64::INFINITY);
+        for (duration, dt) in [(10.0, 0.5), (1.0, 1e-4), (10.25, 0.5), (560.0, 0.01), (1.0, 0.3)] {
+            let n = crate::output_instants(duration, dt).len() as f64;
+            assert_eq!(output_rows(duration, dt), n, "{duration} / {dt}");
+        }
     }
 }
