@@ -485,3 +485,31 @@ pub fn draw_run_figures(dir: &Path) -> Result<Vec<PathBuf>> {
     }
     Ok(out)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_full_disk_names_the_file_it_could_not_write() {
+        // /dev/full fails every write with ENOSPC, unprivileged
+        let path = PathBuf::from("/dev/full");
+        if !path.exists() {
+            return;
+        }
+        let f = fs::OpenOptions::new().write(true).open(&path).unwrap();
+        let mut sink = Sink {
+            path: path.clone(),
+            w: BufWriter::with_capacity(16, f),
+        };
+        let e = sink
+            .w
+            .write_all(&[b'x'; 64])
+            .map_err(|e| named(&sink.path, e))
+            .and_then(|()| sink.flush())
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("writing /dev/full: "), "{e}");
+        assert!(e.contains("No space left on device"), "{e}");
+    }
+}
