@@ -35,27 +35,68 @@ fn split_line(line: &str) -> Vec<String> {
         .collect()
 }
 
-/// Reads and splits a CSV file; every data row must have as many cells as the header.
-pub(crate) fn read_table(path: &Path, why_needed: &str) -> Result<Table, PlotError> {
-    let text = std::fs::read_to_string(path).map_err(|e| {
-        if e.kind() == std::io::ErrorKind::NotFound {
-            PlotError::MissingFile {
-                path: path.to_path_buf(),
-                why: why_needed.to_string(),
+fn open(path: &Path, why_needed: &str) -> Result<std::io::BufReader<std::fs::File>, PlotError> {
+    std::fs::File::open(path)
+        .map(|f| std::io::BufReader::with_capacity(1 << 16, f))
+        .map_err(|e| {
+            if e.kind() == std::io::ErrorKind::NotFound {
+                PlotError::MissingFile {
+                    path: path.to_path_buf(),
+                    why: why_needed.to_string(),
+                }
+            } else {
+                PlotError::Io {
+                    path: path.to_path_buf(),
+                    source: e,
+                }
             }
-        } else {
-            PlotError::Io {
-                path: path.to_path_buf(),
-                source: e,
-            }
+        })
+}
+
+/// Data lines of a CSV file (non-empty lines after the header), counted without keeping them.
+pub(crate) fn count_rows(path: &Path, why_needed: &str) -> Result<usize, PlotError> {
+    use std::io::BufRead;
+    let mut r = open(path, why_needed)?;
+    let mut line = Vec::new();
+    let mut n = 0usize;
+    loop {
+        line.clear();
+        let read = r.read_until(b'\n', &mut line).map_err(|e| PlotError::Io {
+            path: path.to_path_buf(),
+            source: e,
+        })?;
+        if read == 0 {
+            break;
         }
-    })?;
-    let mut lines = text
+        if !line.iter().all(u8::is_ascii_whitespace) {
+            n += 1;
+        }
+    }
+    Ok(n.saturating_sub(1))
+}
+
+/// Reads and splits a CSV file, keeping only the data rows `keep(k, cells)` accepts (`k`: the row's number
+/// among the data rows, from 0); every data row must have as many cells as the header. Read line
+/// by line: memory holds the kept rows only.
+pub(crate) fn read_table_where(
+    path: &Path,
+    why_needed: &str,
+    mut keep: impl FnMut(usize, &[String]) -> bool,
+) -> Result<Table, PlotError> {
+    use std::io::BufRead;
+    let reader = open(path, why_needed)?;
+    let mut lines = reader
         .lines()
         .enumerate()
-        .map(|(i, l)| (i + 1, l.trim_end_matches('\r')))
-        .filter(|(_, l)| !l.trim().is_empty());
-    let Some((header_line, header)) = lines.next() else {
+        .map(|(i, l)| {
+            l.map(|l| (i + 1, l.trim_end_matches('\r').to_string()))
+                .map_err(|e| PlotError::Io {
+                    path: path.to_path_buf(),
+                    source: e,
+                })
+        })
+        .filter(|r| r.as_ref().map_or(true, |(_, l)| !l.trim().is_empty()));
+    let Some((header_line, header)) = lines.next().transpose()? else {
         return Err(PlotError::Parse {
             path: path.to_path_buf(),
             line: 1,
@@ -63,7 +104,7 @@ pub(crate) fn read_table(path: &Path, why_needed: &str) -> Result<Table, PlotErr
             message: "empty file: expected a header row".into(),
         });
     };
-    let header = split_line(header);
+    let header = split_line(&header);
     for (i, h) in header.iter().enumerate() {
         if h.is_empty() {
             return Err(PlotError::Parse {
@@ -84,8 +125,9 @@ pub(crate) fn read_table(path: &Path, why_needed: &str) -> Result<Table, PlotErr
         }
     }
     let mut rows = Vec::new();
-    for (n, line) in lines {
-        let cells = split_line(line);
+    for (k, item) in lines.enumerate() {
+        let (n, line) = item?;
+        let cells = split_line(&line);
         if cells.len() != header.len() {
             return Err(PlotError::Parse {
                 path: path.to_path_buf(),
@@ -98,7 +140,9 @@ pub(crate) fn read_table(path: &Path, why_needed: &str) -> Result<Table, PlotErr
                 ),
             });
         }
-        rows.push((n, cells));
+        if keep(k, &cells) {
+            rows.push((n, cells));
+        }
     }
     Ok(Table { header, rows })
 }

@@ -3,7 +3,7 @@
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 
-use crate::csv::{parse_number, read_table};
+use crate::csv::{count_rows, parse_number, read_table_where};
 use crate::PlotError;
 
 /// File name of the time series inside a run directory.
@@ -12,6 +12,21 @@ pub const TIMESERIES_FILE: &str = "timeseries.csv";
 pub const NODES_FILE: &str = "nodes.csv";
 /// File name of the run summary inside a run directory.
 pub const SUMMARY_FILE: &str = "summary.json";
+
+/// Most rows of `timeseries.csv` a [`Run`] keeps: a longer run is read decimated (every k-th
+/// row and the last), so that figures of any run fit in memory (100,000 rows of 40 columns:
+/// 32 MB).
+pub const MAX_SERIES_ROWS: usize = 100_000;
+/// Most node positions of `nodes.csv` a [`Run`] keeps (all tethers, all kept instants: 5e6
+/// nodes, 160 MB); at most [`MAX_SNAPSHOTS`] instants are kept.
+pub const MAX_NODE_POINTS: usize = 5_000_000;
+/// Most output instants of `nodes.csv` a [`Run`] keeps (figures draw a handful).
+pub const MAX_SNAPSHOTS: usize = 2_000;
+
+/// Every `k`-th of `n` items and the last, with `k` chosen so that at most `max` are kept.
+fn stride(n: usize, max: usize) -> usize {
+    n.div_ceil(max.max(2) - 1).max(1)
+}
 
 /// Suffixes that mark a `timeseries.csv` column as belonging to a tether (`<tether><suffix>`).
 const TETHER_SUFFIXES: [&str; 11] = [
@@ -103,7 +118,10 @@ impl Run {
     /// [`Run::column`]. Empty cells read as NaN and are drawn as gaps.
     pub fn load(dir: &Path) -> Result<Run, PlotError> {
         let ts_path = dir.join(TIMESERIES_FILE);
-        let table = read_table(&ts_path, "every run writes it; is this a run directory?")?;
+        let why = "every run writes it; is this a run directory?";
+        let n = count_rows(&ts_path, why)?;
+        let k = stride(n, MAX_SERIES_ROWS);
+        let table = read_table_where(&ts_path, why, |i, _| i % k == 0 || i + 1 == n)?;
         if table.index("t").is_none() {
             return Err(PlotError::MissingColumn {
                 file: ts_path,
@@ -138,7 +156,7 @@ impl Run {
         }
         let nodes_path = dir.join(NODES_FILE);
         if nodes_path.exists() {
-            run.nodes = Some(load_nodes(&nodes_path)?);
+            run.nodes = Some(load_nodes(&nodes_path, run.times())?);
         }
         let summary_path = dir.join(SUMMARY_FILE);
         if summary_path.exists() {
@@ -268,8 +286,32 @@ pub(crate) fn nearest(times: &[f64], t: f64) -> Option<usize> {
     })
 }
 
-fn load_nodes(path: &Path) -> Result<HashMap<String, NodeTrack>, PlotError> {
-    let table = read_table(path, "node positions")?;
+/// Reads nodes.csv, keeping the instants of `times` (the kept rows of timeseries.csv), thinned
+/// so that at most [`MAX_SNAPSHOTS`] instants and [`MAX_NODE_POINTS`] nodes are held.
+fn load_nodes(path: &Path, times: &[f64]) -> Result<HashMap<String, NodeTrack>, PlotError> {
+    let rows = count_rows(path, "node positions")?;
+    let per_instant = rows.div_ceil(times.len().max(1)).max(1);
+    let snapshots = MAX_SNAPSHOTS.min(MAX_NODE_POINTS / per_instant).max(2);
+    let k = stride(times.len(), snapshots);
+    let mut kept: Vec<f64> = times
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| i % k == 0 || i + 1 == times.len())
+        .map(|(_, t)| *t)
+        .collect();
+    kept.sort_by(f64::total_cmp);
+    let all = k == 1;
+    // `t` is the first column of nodes.csv (docs/outputs.md); a file that has it elsewhere is
+    // only read whole (k = 1) or refused below for its missing instants
+    let table = read_table_where(path, "node positions", |_, cells| {
+        if all {
+            return true;
+        }
+        cells
+            .first()
+            .and_then(|c| c.parse::<f64>().ok())
+            .is_some_and(|t| kept.binary_search_by(|x| x.total_cmp(&t)).is_ok())
+    })?;
     let col = |name: &str| {
         table.index(name).ok_or_else(|| PlotError::MissingColumn {
             file: path.to_path_buf(),
@@ -421,7 +463,7 @@ fn load_summary(path: &Path) -> Result<Summary, PlotError> {
 
 #[cfg(test)]
 mod tests {
-    use super::nearest;
+    use super::*;
 
     #[test]
     fn nearest_picks_the_closer_neighbour_and_clamps_outside() {
@@ -432,5 +474,46 @@ mod tests {
         assert_eq!(nearest(&t, 0.2), Some(2));
         assert_eq!(nearest(&t, 9.0), Some(3));
         assert_eq!(nearest(&[], 1.0), None);
+    }
+
+    #[test]
+    fn a_run_longer_than_the_bounds_is_read_decimated_with_its_first_and_last_rows() {
+        use std::io::Write;
+        let dir =
+            std::env::temp_dir().join(format!("undertow-plot-decimate-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let n = 2 * MAX_SERIES_ROWS + 7;
+        let mut ts =
+            std::io::BufWriter::new(std::fs::File::create(dir.join(TIMESERIES_FILE)).unwrap());
+        let mut nodes =
+            std::io::BufWriter::new(std::fs::File::create(dir.join(NODES_FILE)).unwrap());
+        writeln!(ts, "t,c.length").unwrap();
+        writeln!(nodes, "t,tether,node,x,y,z,released").unwrap();
+        for i in 0..n {
+            let t = i as f64 * 1e-3;
+            writeln!(ts, "{t},{i}").unwrap();
+            for k in 0..3 {
+                writeln!(nodes, "{t},c,{k},{k},0,{i},1").unwrap();
+            }
+        }
+        drop((ts, nodes));
+        let run = Run::load(&dir).unwrap();
+        let t = run.times();
+        assert!(t.len() <= MAX_SERIES_ROWS, "{} rows kept", t.len());
+        assert_eq!(t[0], 0.0);
+        assert_eq!(
+            *t.last().unwrap(),
+            (n - 1) as f64 * 1e-3,
+            "the last row is kept"
+        );
+        let c = run.column("c.length").unwrap();
+        assert_eq!(*c.last().unwrap(), (n - 1) as f64);
+        let nt = run.node_times("c").unwrap();
+        assert!(nt.len() <= MAX_SNAPSHOTS, "{} instants kept", nt.len());
+        let last = run.nodes_at("c", 1e9).unwrap();
+        assert_eq!(last.nodes.len(), 3);
+        assert_eq!(last.nodes[2].position[2], (n - 1) as f64);
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }
