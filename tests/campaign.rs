@@ -18,33 +18,120 @@ use undertow::ode::Flow;
 use undertow::scene::{build::build_with, parse_with, Limits};
 
 const SCENES: &[(&str, &str)] = &[
-    ("spec_paper_5_1.ron", include_str!("../assets/scenes/spec_paper_5_1.ron")),
-    ("paper_5_1.ron", include_str!("../assets/scenes/paper_5_1.ron")),
-    ("paper_5_1_axial.ron", include_str!("../assets/scenes/paper_5_1_axial.ron")),
-    ("paper_5_1_constraint.ron", include_str!("../assets/scenes/paper_5_1_constraint.ron")),
-    ("paper_5_1_lms.ron", include_str!("../assets/scenes/paper_5_1_lms.ron")),
-    ("paper_5_2.ron", include_str!("../assets/scenes/paper_5_2.ron")),
-    ("paper_5_2_constraint.ron", include_str!("../assets/scenes/paper_5_2_constraint.ron")),
-    ("paper_5_2_winch_at_to.ron", include_str!("../assets/scenes/paper_5_2_winch_at_to.ron")),
-    ("body_bluerov2.ron", include_str!("../assets/scenes/body_bluerov2.ron")),
-    ("body_otter.ron", include_str!("../assets/scenes/body_otter.ron")),
-    ("body_supply.ron", include_str!("../assets/scenes/body_supply.ron")),
-    ("tethered_rov.ron", include_str!("../assets/scenes/tethered_rov.ron")),
-    ("tethered_rov_constraint.ron", include_str!("../assets/scenes/tethered_rov_constraint.ron")),
-    ("vessel_cage_rov.ron", include_str!("../assets/scenes/vessel_cage_rov.ron")),
-    ("vessel_cage_rov_constraint.ron", include_str!("../assets/scenes/vessel_cage_rov_constraint.ron")),
+    (
+        "spec_paper_5_1.ron",
+        include_str!("../assets/scenes/spec_paper_5_1.ron"),
+    ),
+    (
+        "paper_5_1.ron",
+        include_str!("../assets/scenes/paper_5_1.ron"),
+    ),
+    (
+        "paper_5_1_axial.ron",
+        include_str!("../assets/scenes/paper_5_1_axial.ron"),
+    ),
+    (
+        "paper_5_1_constraint.ron",
+        include_str!("../assets/scenes/paper_5_1_constraint.ron"),
+    ),
+    (
+        "paper_5_1_lms.ron",
+        include_str!("../assets/scenes/paper_5_1_lms.ron"),
+    ),
+    (
+        "paper_5_2.ron",
+        include_str!("../assets/scenes/paper_5_2.ron"),
+    ),
+    (
+        "paper_5_2_constraint.ron",
+        include_str!("../assets/scenes/paper_5_2_constraint.ron"),
+    ),
+    (
+        "paper_5_2_winch_at_to.ron",
+        include_str!("../assets/scenes/paper_5_2_winch_at_to.ron"),
+    ),
+    (
+        "body_bluerov2.ron",
+        include_str!("../assets/scenes/body_bluerov2.ron"),
+    ),
+    (
+        "body_otter.ron",
+        include_str!("../assets/scenes/body_otter.ron"),
+    ),
+    (
+        "body_supply.ron",
+        include_str!("../assets/scenes/body_supply.ron"),
+    ),
+    (
+        "tethered_rov.ron",
+        include_str!("../assets/scenes/tethered_rov.ron"),
+    ),
+    (
+        "tethered_rov_constraint.ron",
+        include_str!("../assets/scenes/tethered_rov_constraint.ron"),
+    ),
+    (
+        "vessel_cage_rov.ron",
+        include_str!("../assets/scenes/vessel_cage_rov.ron"),
+    ),
+    (
+        "vessel_cage_rov_constraint.ron",
+        include_str!("../assets/scenes/vessel_cage_rov_constraint.ron"),
+    ),
 ];
 
 const NUMBERS: &[&str] = &[
-    "0", "0.0", "-1.0", "-0.0", "NaN", "inf", "-inf", "1e300", "-1e300", "5e-324", "1e-300",
-    "1e9", "1e7", "18446744073709551615", "4294967296", "100000", "3",
+    "0",
+    "0.0",
+    "-1.0",
+    "-0.0",
+    "NaN",
+    "inf",
+    "-inf",
+    "1e300",
+    "-1e300",
+    "5e-324",
+    "1e-300",
+    "1e9",
+    "1e7",
+    "18446744073709551615",
+    "4294967296",
+    "100000",
+    "3",
 ];
 
 const VARIANTS: &[&str] = &[
-    "Dopri5", "Rk4", "Implicit", "SymplecticEuler", "Fixed", "Piecewise", "Free", "Mount",
-    "Straight", "Polyline", "Exact", "Axial", "Spring", "Constraint", "Rope", "Rod", "From", "To",
-    "None", "Some", "Aceam", "LumpedMass", "Uniform", "Profile", "Preset", "Force", "Constant",
-    "Jonswap", "Regular", "Esdirk32", "Esdirk43",
+    "Dopri5",
+    "Rk4",
+    "Implicit",
+    "SymplecticEuler",
+    "Fixed",
+    "Piecewise",
+    "Free",
+    "Mount",
+    "Straight",
+    "Polyline",
+    "Exact",
+    "Axial",
+    "Spring",
+    "Constraint",
+    "Rope",
+    "Rod",
+    "From",
+    "To",
+    "None",
+    "Some",
+    "Aceam",
+    "LumpedMass",
+    "Uniform",
+    "Profile",
+    "Preset",
+    "Force",
+    "Constant",
+    "Jonswap",
+    "Regular",
+    "Esdirk32",
+    "Esdirk43",
 ];
 
 /// Steps a run of one case may take before it is stopped (the case's bound).
@@ -93,12 +180,15 @@ fn numbers(s: &str) -> Vec<(usize, usize)> {
     let mut out = Vec::new();
     let mut i = 0;
     while i < b.len() {
-        let starts = (b[i].is_ascii_digit() || (b[i] == b'-' && b.get(i + 1).is_some_and(u8::is_ascii_digit)))
+        let starts = (b[i].is_ascii_digit()
+            || (b[i] == b'-' && b.get(i + 1).is_some_and(u8::is_ascii_digit)))
             && (i == 0 || !(b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'_'));
         if starts {
             let j0 = i;
             i += 1;
-            while i < b.len() && (b[i].is_ascii_alphanumeric() || matches!(b[i], b'.' | b'-' | b'+')) {
+            while i < b.len()
+                && (b[i].is_ascii_alphanumeric() || matches!(b[i], b'.' | b'-' | b'+'))
+            {
                 i += 1;
             }
             out.push((j0, i));
@@ -226,7 +316,10 @@ fn case(file: &str, text: &str, counts: &Counts) -> Result<(), TestCaseError> {
         Ok(s) => s,
         Err(e) => {
             let msg = e.to_string();
-            prop_assert!(msg.lines().count() == 1, "a message over several lines: {msg}");
+            prop_assert!(
+                msg.lines().count() == 1,
+                "a message over several lines: {msg}"
+            );
             prop_assert!(!e.field.is_empty() && !e.expected.is_empty(), "{msg}");
             counts.parse_errors.fetch_add(1, Ordering::Relaxed);
             return Ok(());
@@ -257,7 +350,11 @@ fn case(file: &str, text: &str, counts: &Counts) -> Result<(), TestCaseError> {
         counts.finished.fetch_add(1, Ordering::Relaxed);
     }
     let ms = start.elapsed().as_millis() as u64;
-    counts.slowest_case_ms.fetch_max(ms, Ordering::Relaxed);
+    if ms > counts.slowest_case_ms.fetch_max(ms, Ordering::Relaxed) {
+        if let Ok(dir) = std::env::var("UNDERTOW_CAMPAIGN_SLOWEST") {
+            let _ = std::fs::write(dir, format!("// {file}, {ms} ms\n{text}"));
+        }
+    }
     Ok(())
 }
 

@@ -85,7 +85,10 @@ fn output_rows_over_the_limit_are_refused_with_the_count_even_when_the_ratio_ove
     refused(
         &small("560.0", DOPRI, "Output(dt: 1e-9)", 5, "None"),
         "output.dt",
-        &["(this asks for 560000000001)", "a larger output.dt (at least 5.600e-5 s)"],
+        &[
+            "(this asks for 560000000001)",
+            "a larger output.dt (at least 5.600e-5 s)",
+        ],
     );
     // raised on purpose, the same scene is accepted up to the new limit
     let lim = Limits {
@@ -99,19 +102,38 @@ fn output_rows_over_the_limit_are_refused_with_the_count_even_when_the_ratio_ove
         ..lim
     };
     let e = parse_with(&text, "case.ron", &lim).unwrap_err();
-    assert!(e.expected.contains("at most 10000 output rows (this asks for 10001)"), "{e}");
+    assert!(
+        e.expected
+            .contains("at most 10000 output rows (this asks for 10001)"),
+        "{e}"
+    );
 }
 
 #[test]
 fn node_rows_are_counted_as_rows_times_nodes_and_refused_with_the_remedy() {
     // 100,001 rows x 1,002 nodes (root, 1,000 elements, fast end) = 100,201,002 > 1e8
     refused(
-        &small("100.0", DOPRI, "Output(dt: 0.001, nodes: true)", 1000, "None"),
+        &small(
+            "100.0",
+            DOPRI,
+            "Output(dt: 0.001, nodes: true)",
+            1000,
+            "None",
+        ),
         "output.nodes",
-        &["nodes.csv rows", "100201002", "`nodes: false`", "--max-node-rows"],
+        &[
+            "nodes.csv rows",
+            "100201002",
+            "`nodes: false`",
+            "--max-node-rows",
+        ],
     );
     // the same rows without nodes.csv are fine
-    assert!(parse(&small("100.0", DOPRI, "Output(dt: 0.001)", 1000, "None"), "c").is_ok());
+    assert!(parse(
+        &small("100.0", DOPRI, "Output(dt: 0.001)", 1000, "None"),
+        "c"
+    )
+    .is_ok());
 }
 
 #[test]
@@ -119,7 +141,11 @@ fn fixed_steps_and_a_tiny_h_max_are_refused_by_check_with_the_step_count() {
     refused(
         &small("3.0", "Rk4(h: 1e-300)", "Output(dt: 0.1)", 5, "None"),
         "solver.h",
-        &["steps (this asks for 3.000e300)", "--max-steps", "a larger fixed step"],
+        &[
+            "steps (this asks for 3.000e300)",
+            "--max-steps",
+            "a larger fixed step",
+        ],
     );
     refused(
         &small(
@@ -175,14 +201,20 @@ fn wave_components_are_refused_before_the_sea_is_realised() {
 fn a_winch_segment_far_past_the_run_gives_no_breakpoints_after_it() {
     // hauling in 1 mm/s until 1e9 s: before the cut at the end time this asked for 1e6 m of
     // coiling, one breakpoint per 1.2 m link, in a loop that allocated until it aborted
-    let winch = "Some(Winch(at: From, segments: [WinchSegment(from: 0.0, until: 1e9, rate: -0.001)], \
+    let winch =
+        "Some(Winch(at: From, segments: [WinchSegment(from: 0.0, until: 1e9, rate: -0.001)], \
                  min_length: Some(1.0)))";
     let text = small("10.0", DOPRI, "Output(dt: 0.1)", 5, winch);
     let scene = parse(&text, "case.ron").unwrap();
     let sim = undertow::scene::build(&scene).unwrap();
-    assert!(sim.span.breakpoints.len() <= 4, "{:?}", sim.span.breakpoints);
+    assert!(
+        sim.span.breakpoints.len() <= 4,
+        "{:?}",
+        sim.span.breakpoints
+    );
     // and many links crossed within the run are refused with their count
-    let winch = "Some(Winch(at: From, segments: [WinchSegment(from: 0.0, until: 10.0, rate: -0.5)], \
+    let winch =
+        "Some(Winch(at: From, segments: [WinchSegment(from: 0.0, until: 10.0, rate: -0.5)], \
                  min_length: Some(0.5)))";
     let text = small("10.0", DOPRI, "Output(dt: 0.1)", 1000, winch);
     let lim = Limits {
@@ -192,7 +224,11 @@ fn a_winch_segment_far_past_the_run_gives_no_breakpoints_after_it() {
     let e = parse_with(&text, "case.ron", &lim).unwrap_err();
     assert_eq!(e.field, "tethers[0].winch.segments", "{e}");
     // 5 m hauled in over 6 mm links: 834 + 2
-    assert!(e.expected.contains("at most 100 breakpoints (this asks for 836)"), "{e}");
+    assert!(
+        e.expected
+            .contains("at most 100 breakpoints (this asks for 836)"),
+        "{e}"
+    );
 }
 
 /// `n` winch segments that all overlap the first: every one is a validation problem.
@@ -218,9 +254,15 @@ fn check_reads_the_file_a_bounded_number_of_times_however_many_problems_it_has()
     let (w16, len16) = work(16_000);
     // placing the first problems scans the text a fixed number of times (not once per problem:
     // 8,000 problems took 18 s before)
-    assert!(w8 <= 2.0 * (undertow::scene::load::MAX_REPORTED as f64 + 1.0) * len8, "{w8} {len8}");
+    assert!(
+        w8 <= 2.0 * (undertow::scene::load::MAX_REPORTED as f64 + 1.0) * len8,
+        "{w8} {len8}"
+    );
     let growth = (w16 / w8) / (len16 / len8);
-    assert!((0.8..1.25).contains(&growth), "work grows {growth} x the size");
+    assert!(
+        (0.8..1.25).contains(&growth),
+        "work grows {growth} x the size"
+    );
 }
 
 #[test]
@@ -237,8 +279,15 @@ fn build_stage_errors_point_at_the_field_with_the_name_once() {
     assert_eq!(e.field, "bodies[0].command", "{msg}");
     let line = text.lines().position(|l| l.contains("Constant(")).unwrap() + 1;
     assert_eq!(e.line, line, "{msg}");
-    assert!(msg.contains("2 values expected (one per thruster), got 1"), "{msg}");
-    assert_eq!(msg.matches("otter").count(), 1, "the body's name repeated: {msg}");
+    assert!(
+        msg.contains("2 values expected (one per thruster), got 1"),
+        "{msg}"
+    );
+    assert_eq!(
+        msg.matches("otter").count(),
+        1,
+        "the body's name repeated: {msg}"
+    );
     // an infinite command names the value, not a count that matches
     let text = otter.replace("Constant([100.0, 80.0])", "Constant([100.0, inf])");
     std::fs::write(&p, &text).unwrap();
@@ -252,10 +301,8 @@ fn build_stage_errors_point_at_the_field_with_the_name_once() {
 
 #[test]
 fn a_name_with_a_line_separator_gives_a_one_line_message() {
-    let text = small("1.0", DOPRI, "Output(dt: 0.1)", 5, "None").replace(
-        "name: \"umbilical\"",
-        "name: \"umb\u{2028}ilical\nx\"",
-    );
+    let text = small("1.0", DOPRI, "Output(dt: 0.1)", 5, "None")
+        .replace("name: \"umbilical\"", "name: \"umb\u{2028}ilical\nx\"");
     let msg = parse(&text, "case.ron").unwrap_err().to_string();
     assert_eq!(msg.lines().count(), 1, "{msg}");
     assert!(!msg.contains('\u{2028}'), "{msg}");
@@ -274,10 +321,17 @@ fn straight_between_mounts_closer_than_the_length_starts_with_evenly_shortened_l
     let mut shapes = Vec::new();
     sim.graph.shapes(0.0, &y, &mut shapes);
     let pts: Vec<_> = shapes[0].1.iter().map(|(p, _)| *p).collect();
-    assert_eq!(pts.len(), 7, "root, 5 elements, fast end: 6 links of 1 m rest length");
+    assert_eq!(
+        pts.len(),
+        7,
+        "root, 5 elements, fast end: 6 links of 1 m rest length"
+    );
     for w in pts.windows(2) {
         let d = (w[1] - w[0]).norm();
-        assert!((d - 4.0 / 6.0).abs() < 1e-12, "link {d} m, expected 4 m / 6");
+        assert!(
+            (d - 4.0 / 6.0).abs() < 1e-12,
+            "link {d} m, expected 4 m / 6"
+        );
     }
 }
 
@@ -289,7 +343,12 @@ fn whole_rows(path: &Path) -> usize {
     let cells = lines.next().unwrap().split(',').count();
     let mut n = 0;
     for l in lines {
-        assert_eq!(l.split(',').count(), cells, "a cut row in {}: {l}", path.display());
+        assert_eq!(
+            l.split(',').count(),
+            cells,
+            "a cut row in {}: {l}",
+            path.display()
+        );
         n += 1;
     }
     n
@@ -306,7 +365,13 @@ fn a_signal_ends_the_run_with_whole_rows_and_a_summary_that_says_interrupted() {
     let scene = dir.join("long.ron");
     std::fs::write(
         &scene,
-        small("1e5", "Rk4(h: 1e-3)", "Output(dt: 0.05, nodes: true)", 5, "None"),
+        small(
+            "1e5",
+            "Rk4(h: 1e-3)",
+            "Output(dt: 0.05, nodes: true)",
+            5,
+            "None",
+        ),
     )
     .unwrap();
     for (sig, name) in [("TERM", "term"), ("INT", "int")] {
@@ -333,7 +398,10 @@ fn a_signal_ends_the_run_with_whole_rows_and_a_summary_that_says_interrupted() {
             if let Some(s) = child.try_wait().unwrap() {
                 break s;
             }
-            assert!(start.elapsed() < Duration::from_secs(60), "no exit after SIG{sig}");
+            assert!(
+                start.elapsed() < Duration::from_secs(60),
+                "no exit after SIG{sig}"
+            );
             std::thread::sleep(Duration::from_millis(20));
         };
         let mut err = String::new();
@@ -347,7 +415,10 @@ fn a_signal_ends_the_run_with_whole_rows_and_a_summary_that_says_interrupted() {
         let rows = whole_rows(&out.join("timeseries.csv"));
         assert!(rows >= 2, "{rows} rows");
         // the rows cover up to where the run stopped, every 0.05 s from 0
-        assert!((rows as f64 - 1.0) * 0.05 <= t + 1e-9, "{rows} rows past t = {t}");
+        assert!(
+            (rows as f64 - 1.0) * 0.05 <= t + 1e-9,
+            "{rows} rows past t = {t}"
+        );
         whole_rows(&out.join("nodes.csv"));
         let leftovers: Vec<_> = std::fs::read_dir(&dir)
             .unwrap()
@@ -408,7 +479,10 @@ fn check_refuses_what_run_would_refuse_and_the_limit_is_raisable_on_the_command_
         .unwrap();
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("output.dt = 0.0001: expected at most 1000 output rows (this asks for 10001)"), "{err}");
+    assert!(
+        err.contains("output.dt = 0.0001: expected at most 1000 output rows (this asks for 10001)"),
+        "{err}"
+    );
     let o = Command::new(BIN)
         .args(["check", "--max-output-rows", "10001"])
         .arg(&scene)

@@ -85,7 +85,10 @@ fn bad_values_name_the_body_and_the_field() {
         ron::from_str(r#"Body(name: "o", model: Preset("otter"), command: Constant([1.0]))"#)
             .unwrap();
     let e = build(&spec).unwrap_err().to_string();
-    assert!(e.contains("2 values expected (one per thruster), got 1"), "{e}");
+    assert!(
+        e.contains("2 values expected (one per thruster), got 1"),
+        "{e}"
+    );
     let spec: BodySpec = ron::from_str(
         r#"Body(name: "o", model: Preset("otter"), waves: Some(Regular(amplitude: 1.0, omega: 0.6, direction: 0.0)))"#,
     )

@@ -71,9 +71,7 @@ impl Sink {
     }
 
     fn flush(&mut self) -> Result<()> {
-        self.w
-            .flush()
-            .map_err(|e| named(&self.path, e))
+        self.w.flush().map_err(|e| named(&self.path, e))
     }
 }
 
@@ -99,13 +97,7 @@ struct CsvRecorder {
 }
 
 impl CsvRecorder {
-    fn write_row(
-        &mut self,
-        graph: &mut Graph,
-        t: f64,
-        y: &[f64],
-        row: &[f64],
-    ) -> Result<()> {
+    fn write_row(&mut self, graph: &mut Graph, t: f64, y: &[f64], row: &[f64]) -> Result<()> {
         let line = &mut self.line;
         line.clear();
         let mut first = true;
@@ -173,7 +165,7 @@ impl Progress {
         self.steps += 1;
         // formatting costs more than a cheap step: every 64th step is plenty for a terminal
         let Some(bar) = &self.bar else { return };
-        if self.steps % 64 != 0 {
+        if !self.steps.is_multiple_of(64) {
             return;
         }
         let wall = self.start.elapsed().as_secs_f64();

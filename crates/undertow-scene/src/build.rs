@@ -107,7 +107,10 @@ pub fn build_with(
             undertow_body::BodyError::Spec { field, message, .. } => {
                 at(format!("bodies[{i}].{field}"), message)
             }
-            other => at(format!("bodies[{i}]"), format!("a body the model accepts: {other}")),
+            other => at(
+                format!("bodies[{i}]"),
+                format!("a body the model accepts: {other}"),
+            ),
         })?;
         bodies.push((spec, body));
     }
@@ -256,12 +259,8 @@ fn build_tether(
             }
         }
     };
-    let (from, from_p) = mount(&t.from, ".from.at")?.ok_or_else(|| {
-        (
-            ".from",
-            "a Mount (the root must be attached)".to_string(),
-        )
-    })?;
+    let (from, from_p) = mount(&t.from, ".from.at")?
+        .ok_or_else(|| (".from", "a Mount (the root must be attached)".to_string()))?;
     let to = mount(&t.to, ".to.at")?;
     let model = match &t.model {
         schema::TetherModelSpec::Aceam {
@@ -350,7 +349,12 @@ fn build_tether(
         t.elements,
         (t.length - released) * spacing,
     )
-    .map_err(|m| (".initial_shape", format!("a shape the tether can be laid on: {m}")))?;
+    .map_err(|m| {
+        (
+            ".initial_shape",
+            format!("a shape the tether can be laid on: {m}"),
+        )
+    })?;
     if at_to {
         positions.reverse();
     }

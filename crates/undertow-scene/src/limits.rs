@@ -292,7 +292,13 @@ mod tests {
     fn output_rows_of_overflowing_ratios_are_infinite_not_wrapped() {
         assert_eq!(output_rows(1e300, 5e-324), f64::INFINITY);
         assert_eq!(output_rows(f64::NAN, 1.0), f64::INFINITY);
-        for (duration, dt) in [(10.0, 0.5), (1.0, 1e-4), (10.25, 0.5), (560.0, 0.01), (1.0, 0.3)] {
+        for (duration, dt) in [
+            (10.0, 0.5),
+            (1.0, 1e-4),
+            (10.25, 0.5),
+            (560.0, 0.01),
+            (1.0, 0.3),
+        ] {
             let n = crate::output_instants(duration, dt).len() as f64;
             assert_eq!(output_rows(duration, dt), n, "{duration} / {dt}");
         }

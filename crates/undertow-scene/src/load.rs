@@ -58,10 +58,17 @@ fn read(path: &Path) -> Result<(String, String), SceneError> {
 /// Reads, parses, validates and builds the scene at `path`, checking every resource against
 /// `limits` (`nodes`: `nodes.csv` is written even if the scene does not ask for it). Errors of
 /// every stage, the build's included, name the file, line, column and field.
-pub fn load_simulation(path: &Path, limits: &Limits, nodes: bool) -> Result<Simulation, SceneError> {
+pub fn load_simulation(
+    path: &Path,
+    limits: &Limits,
+    nodes: bool,
+) -> Result<Simulation, SceneError> {
     let (source, file) = read(path)?;
     let scene = parse_unvalidated(&source, &file)?;
-    if let Some(e) = check_with(&scene, &source, &file, limits, nodes).into_iter().next() {
+    if let Some(e) = check_with(&scene, &source, &file, limits, nodes)
+        .into_iter()
+        .next()
+    {
         return Err(e);
     }
     build_with(&scene, limits, nodes).map_err(|f| {

@@ -390,7 +390,10 @@ fn duplicate_tether_names_are_rejected_on_the_second() {
         ("tethers[1].name", 52, 19),
         "{e}"
     );
-    assert!(e.expected.contains("is already called \"umbilical\""), "{e}");
+    assert!(
+        e.expected.contains("is already called \"umbilical\""),
+        "{e}"
+    );
 }
 
 #[test]
@@ -400,5 +403,8 @@ fn a_tether_named_like_a_point_is_refused_at_its_name() {
     let shared = SPEC.replacen("name: \"umbilical\"", "name: \"root\"", 1);
     let e = parse(&shared, "case.ron").unwrap_err();
     assert_eq!(e.field, "tethers[0].name", "{e}");
-    assert!(e.line > 0 && e.expected.contains("a point, body or tether"), "{e}");
+    assert!(
+        e.line > 0 && e.expected.contains("a point, body or tether"),
+        "{e}"
+    );
 }
