@@ -138,6 +138,10 @@ const VARIANTS: &[&str] = &[
 const STEP_BUDGET: u64 = 200;
 /// Output rows a run of one case may write before it is stopped.
 const ROW_BUDGET: u64 = 400;
+/// Wall time after which a case's run is stopped at its next step \[s\]: a bound, not a
+/// measurement (the paper scene with `solver: Implicit` takes about 0.3 s a step: its exact
+/// regulator's Jacobian is dense, issue 15).
+const TIME_BUDGET: f64 = 2.0;
 
 /// Limits of the campaign: small enough that a case's allocations and each step stay small.
 fn limits() -> Limits {
@@ -277,6 +281,8 @@ fn apply(src: &str, m: &Mutation) -> String {
 struct Budget {
     steps: u64,
     rows: u64,
+    start: Instant,
+    out_of_time: bool,
 }
 
 impl Recorder for Budget {
@@ -290,7 +296,8 @@ impl Recorder for Budget {
     }
     fn step(&mut self, _: f64) -> Flow {
         self.steps += 1;
-        if self.steps >= STEP_BUDGET {
+        self.out_of_time |= self.start.elapsed().as_secs_f64() > TIME_BUDGET;
+        if self.steps >= STEP_BUDGET || self.out_of_time {
             Flow::Stop
         } else {
             Flow::Continue
@@ -305,6 +312,7 @@ struct Counts {
     finished: AtomicU64,
     diverged: AtomicU64,
     stopped_at_budget: AtomicU64,
+    stopped_at_time: AtomicU64,
     slowest_case_ms: AtomicU64,
 }
 
@@ -334,7 +342,12 @@ fn case(file: &str, text: &str, counts: &Counts) -> Result<(), TestCaseError> {
         }
     };
     let mut y = sim.graph.initial_state();
-    let mut rec = Budget { steps: 0, rows: 0 };
+    let mut rec = Budget {
+        steps: 0,
+        rows: 0,
+        start: Instant::now(),
+        out_of_time: false,
+    };
     let r = undertow::graph::run(&mut sim.graph, &sim.method, &sim.span, &mut y, &mut rec);
     let stats = match &r {
         Ok(s) => *s,
@@ -344,6 +357,8 @@ fn case(file: &str, text: &str, counts: &Counts) -> Result<(), TestCaseError> {
     prop_assert!(rec.rows <= ROW_BUDGET, "{} rows", rec.rows);
     if r.is_err() {
         counts.diverged.fetch_add(1, Ordering::Relaxed);
+    } else if rec.out_of_time {
+        counts.stopped_at_time.fetch_add(1, Ordering::Relaxed);
     } else if rec.steps >= STEP_BUDGET || rec.rows >= ROW_BUDGET {
         counts.stopped_at_budget.fetch_add(1, Ordering::Relaxed);
     } else {
@@ -381,13 +396,14 @@ fn mutated_asset_scenes_never_panic_abort_or_run_past_their_bound() {
     let c = |a: &AtomicU64| a.load(Ordering::Relaxed);
     eprintln!(
         "campaign: {cases} cases: {} refused by check, {} refused by the build, {} finished, \
-         {} diverged (reported), {} stopped at the {STEP_BUDGET}-step / {ROW_BUDGET}-row budget; \
-         slowest case {} ms",
+         {} diverged (reported), {} stopped at the {STEP_BUDGET}-step / {ROW_BUDGET}-row budget, \
+         {} at the {TIME_BUDGET} s budget; slowest case {} ms",
         c(&counts.parse_errors),
         c(&counts.build_errors),
         c(&counts.finished),
         c(&counts.diverged),
         c(&counts.stopped_at_budget),
+        c(&counts.stopped_at_time),
         c(&counts.slowest_case_ms),
     );
     if let Err(e) = result {
