@@ -78,7 +78,11 @@ fn read(path: &Path) -> Result<(String, String), SceneError> {
 /// Reads, parses, validates and builds the scene at `path`, checking every resource against
 /// `limits` (`nodes`: `nodes.csv` is written even if the scene does not ask for it). Errors of
 /// every stage, the build's included, name the file, line, column and field.
-pub fn load_simulation(path: &Path, limits: &Limits, nodes: bool) -> Result<Simulation, SceneError> {
+pub fn load_simulation(
+    path: &Path,
+    limits: &Limits,
+    nodes: bool,
+) -> Result<Simulation, SceneError> {
     let (source, file) = read(path)?;
     let mut scene = parse_unvalidated(&source, &file)?;
     resolve_files(&mut scene, path);
