@@ -228,7 +228,11 @@ def main():
     ap.add_argument("--out", type=Path, required=True)
     ap.add_argument("--dt", type=float, default=5e-4, help="MoorDyn dtM [s] (RK4)")
     ap.add_argument("--axial-added-mass", type=float, default=0.0, help="MoorDyn CaAx")
+    ap.add_argument("--added-mass", type=float, default=CA,
+                    help="normal added-mass coefficient of both codes (undertow's isotropic C_a)")
     args = ap.parse_args()
+    global CA
+    CA = args.added_mass
     md = ensure_moordyn()
     args.out.mkdir(parents=True, exist_ok=True)
     res = {"moordyn": run_moordyn(md, args.out / "moordyn", args.dt, args.axial_added_mass)}
