@@ -223,6 +223,7 @@ def stats(r):
 
 
 def main():
+    global CA
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--undertow", type=Path, default=Path("target/release/undertow"))
     ap.add_argument("--out", type=Path, required=True)
@@ -231,7 +232,6 @@ def main():
     ap.add_argument("--added-mass", type=float, default=CA,
                     help="normal added-mass coefficient of both codes (undertow's isotropic C_a)")
     args = ap.parse_args()
-    global CA
     CA = args.added_mass
     md = ensure_moordyn()
     args.out.mkdir(parents=True, exist_ok=True)
