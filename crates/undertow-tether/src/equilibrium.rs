@@ -116,7 +116,7 @@ impl Problem<'_> {
     fn jacobian(&mut self, x: &mut [f64], jac: &mut BandMatrix, rp: &mut [f64], rm: &mut [f64]) {
         let m = self.size();
         let (h_t, h_p) = (1e-3 * self.f_scale, 1e-5 * self.l_link);
-        let step = |j: usize| if j % 4 == 0 { h_t } else { h_p };
+        let step = |j: usize| if j.is_multiple_of(4) { h_t } else { h_p };
         for g in 0..(2 * BAND + 1).min(m) {
             for j in (g..m).step_by(2 * BAND + 1) {
                 x[j] += step(j);
