@@ -406,3 +406,136 @@ fn tether_across_a_slope_slides_sideways_only_beyond_the_lateral_static_coeffici
     assert!(below < slip, "slid at 0.98 of the threshold: {below:.3e}");
     assert!(above > 100.0 * slip, "held at 1.02 of the threshold: {above:.3e}");
 }
+
+/// A point as the scene file writes it.
+fn t3(p: [f64; 3]) -> String {
+    format!("({:?}, {:?}, {:?})", p[0], p[1], p[2])
+}
+
+/// The deepest any element's centre and its sphere went into the seabed over a run, from the
+/// states at every output instant.
+struct Deepest {
+    seabed: undertow::ocean::Seabed,
+    elements: usize,
+    centre: f64,
+    sphere: f64,
+    last: f64,
+}
+
+impl undertow::graph::Recorder for Deepest {
+    fn row(
+        &mut self,
+        _g: &mut undertow::graph::Graph,
+        _t: f64,
+        y: &[f64],
+        _row: &[f64],
+    ) -> undertow::ode::Flow {
+        self.last = 0.0;
+        for i in 0..self.elements {
+            let p = nalgebra::Vector3::new(y[6 * i], y[6 * i + 1], y[6 * i + 2]);
+            // how far the centre is below the surface (negative: above), along the normal
+            let below = self
+                .seabed
+                .touch(&p, 0.5 * D)
+                .map_or(-1.0, |t| t.depth - 0.5 * D);
+            self.centre = self.centre.max(below);
+            let pen = below + 0.5 * D;
+            self.sphere = self.sphere.max(pen);
+            self.last = self.last.max(pen);
+        }
+        undertow::ode::Flow::Continue
+    }
+}
+
+#[test]
+fn elements_dropped_onto_flat_sloped_and_grid_seabeds_stay_above_them_at_the_default_tolerance() {
+    // A 6 m tether of 12 elements hangs from a point 1 m above the seabed, laid out straight
+    // 1 m above it: it swings down and whips onto the seabed. The shipped scenes' tolerance, rtol 1e-3.
+    let depth = 20.0;
+    let xs = [-10.0, -5.0, 0.0, 5.0, 10.0];
+    let bumps = |x: f64, y: f64| depth + 0.4 * (0.7 * x).sin() * (0.5 * y).cos();
+    let grid_rows: Vec<String> = xs
+        .iter()
+        .map(|&y| {
+            let row: Vec<String> = xs.iter().map(|&x| format!("{:?}", bumps(x, y))).collect();
+            format!("[{}]", row.join(", "))
+        })
+        .collect();
+    let grid = format!(
+        "Some(Grid(x: {xs:?}, y: {xs:?}, depth: [{}]))",
+        grid_rows.join(", ")
+    );
+    let grid_z: Vec<Vec<f64>> = xs.iter().map(|&y| xs.iter().map(|&x| -bumps(x, y)).collect()).collect();
+    let cases = [
+        (
+            "flat",
+            "Some(Flat(depth: 20.0))".to_string(),
+            undertow::ocean::Seabed::Flat { depth },
+        ),
+        (
+            "sloped",
+            "Some(Plane(depth: 20.0, slope_x: 0.3, slope_y: -0.1))".to_string(),
+            undertow::ocean::Seabed::Plane {
+                depth,
+                slope_x: 0.3,
+                slope_y: -0.1,
+            },
+        ),
+        (
+            "grid",
+            grid,
+            undertow::ocean::Seabed::Grid(
+                undertow::ocean::Bathymetry::new(xs.to_vec(), xs.to_vec(), grid_z).unwrap(),
+            ),
+        ),
+    ];
+    for (name, spec, seabed) in cases {
+        let (h0, ..) = seabed.height(0.0, 0.0);
+        let top = [0.0, 0.0, h0 + 1.0];
+        let text = Setup {
+            duration: 6.0,
+            solver: "Dopri5(rtol: 1e-3, atol: 1e-6)",
+            points: format!("Point(name: \"a\", motion: Fixed({}))", t3(top)),
+            tether: tether(
+                "Free",
+                6.0,
+                12,
+                &format!(
+                    "Polyline([{}, {}])",
+                    t3(top),
+                    t3([6.0, 0.0, seabed.height(6.0, 0.0).0 + 1.0])
+                ),
+            ),
+            seabed: &spec,
+            obstacles: "",
+            contact: "Contact()",
+            current: "Uniform((0.0, 0.0, 0.0))",
+        }
+        .text();
+        let mut sim = from_text(&text);
+        let mut span = sim.span.clone();
+        span.outputs = (0..=3000).map(|k| k as f64 * 0.002).collect();
+        let mut y = sim.graph.initial_state();
+        let mut rec = Deepest {
+            seabed,
+            elements: 12,
+            centre: f64::NEG_INFINITY,
+            sphere: 0.0,
+            last: 0.0,
+        };
+        undertow::graph::run(&mut sim.graph, &sim.method, &span, &mut y, &mut rec).unwrap();
+        let r = 0.5 * D;
+        println!(
+            "{name}: deepest sphere penetration {:.3e} m ({:.1} % of the radius), centre at \
+             least {:.3e} m above the surface, at rest {:.3e} m (static w / (k_b d) = {:.3e})",
+            rec.sphere,
+            100.0 * rec.sphere / r,
+            -rec.centre,
+            rec.last,
+            wet_weight() / (KB * D)
+        );
+        assert!(rec.centre < 0.0, "{name}: a centre went below the seabed");
+        assert!(rec.sphere < 0.5 * r, "{name}: penetration {:.3e} m", rec.sphere);
+        assert!(rec.last > 0.0, "{name}: the tether did not land");
+    }
+}
