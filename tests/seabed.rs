@@ -539,3 +539,99 @@ fn elements_dropped_onto_flat_sloped_and_grid_seabeds_stay_above_them_at_the_def
         assert!(rec.last > 0.0, "{name}: the tether did not land");
     }
 }
+
+/// How close element centres came to a pipe's surface (a cylinder along y through (0, y, zc)).
+struct PipeClearance {
+    elements: usize,
+    zc: f64,
+    radius: f64,
+    closest: f64,
+    over: bool,
+}
+
+impl undertow::graph::Recorder for PipeClearance {
+    fn row(
+        &mut self,
+        _g: &mut undertow::graph::Graph,
+        _t: f64,
+        y: &[f64],
+        _row: &[f64],
+    ) -> undertow::ode::Flow {
+        for i in 0..self.elements {
+            let (x, z) = (y[6 * i], y[6 * i + 2]);
+            let d = (x * x + (z - self.zc).powi(2)).sqrt() - self.radius;
+            self.closest = self.closest.min(d);
+            // some element has ridden over the top
+            self.over |= x.abs() < 0.05 && z > self.zc;
+        }
+        undertow::ode::Flow::Continue
+    }
+}
+
+#[test]
+fn tether_dragged_across_a_pipeline_rides_over_it_and_stays_outside() {
+    // A 24 m tether between two points 20 m apart, 1 m above a flat seabed, lies on it; both
+    // points move across a pipeline (radius 0.25 m, lying on the seabed along y) at 0.2 m/s
+    // for 60 s and drag the tether over it.
+    let depth = 20.0;
+    let radius = 0.25;
+    let zc = -depth + radius;
+    let z_ends = -depth + 1.0;
+    let points = |y: f64, name: &str| {
+        format!(
+            "Point(name: \"{name}\", motion: Piecewise(start: (-3.0, {y:?}, {z_ends:?}), \
+             segments: [(until: 100.0, velocity: (0.2, 0.0, 0.0))]))"
+        )
+    };
+    let elements = 95;
+    // laid on the seabed in a V trailing behind the points, its length exactly the tether's
+    let z = rest_z(depth);
+    let e = (1.0 + (z_ends - z).powi(2)).sqrt();
+    let xm = -3.0 - ((12.0 - e).powi(2) - 81.0).sqrt();
+    let text = Setup {
+        duration: 60.0,
+        solver: "Dopri5(rtol: 1e-3, atol: 1e-6)",
+        points: format!("{}, {}", points(-10.0, "a"), points(10.0, "b")),
+        tether: tether(
+            "Mount(at: \"b\")",
+            24.0,
+            elements,
+            &format!(
+                "Polyline([(-3.0, -10.0, {z_ends:?}), (-3.0, -9.0, {z:?}), ({xm:?}, 0.0, {z:?}), \
+                 (-3.0, 9.0, {z:?}), (-3.0, 10.0, {z_ends:?})])"
+            ),
+        ),
+        seabed: "Some(Flat(depth: 20.0))",
+        obstacles: &format!(
+            "Obstacle(name: \"pipe\", shape: Cylinder(radius: {radius:?}, length: 100.0), \
+             position: (0.0, 0.0, {zc:?}), orientation: (0.0, 0.0, 1.5707963267948966))"
+        ),
+        contact: "Contact(friction: Friction(axial: Coulomb(mu_static: 0.3, mu_kinetic: 0.3), \
+                  lateral: Coulomb(mu_static: 0.5, mu_kinetic: 0.5)))",
+        current: "Uniform((0.0, 0.0, 0.0))",
+    }
+    .text();
+    let mut sim = from_text(&text);
+    let mut span = sim.span.clone();
+    span.outputs = (0..=6000).map(|k| k as f64 * 0.01).collect();
+    let mut y = sim.graph.initial_state();
+    let mut rec = PipeClearance {
+        elements,
+        zc,
+        radius,
+        closest: f64::INFINITY,
+        over: false,
+    };
+    undertow::graph::run(&mut sim.graph, &sim.method, &span, &mut y, &mut rec).unwrap();
+    let x_mid = y[6 * (elements / 2)];
+    println!(
+        "pipeline: closest element centre {:.3e} m outside the pipe's surface (the element's \
+         radius is {:.3e} m), an element rode over the top: {}, middle element now at x = {x_mid:.2} m",
+        rec.closest,
+        0.5 * D,
+        rec.over
+    );
+    assert!(rec.over, "no element went over the pipe");
+    assert!(x_mid > 1.0, "the tether did not cross: middle at x = {x_mid}");
+    assert!(rec.closest > 0.0, "an element centre went inside the pipe");
+}
