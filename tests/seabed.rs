@@ -635,3 +635,42 @@ fn tether_dragged_across_a_pipeline_rides_over_it_and_stays_outside() {
     assert!(x_mid > 1.0, "the tether did not cross: middle at x = {x_mid}");
     assert!(rec.closest > 0.0, "an element centre went inside the pipe");
 }
+
+#[test]
+fn rov_resting_on_its_skids_is_carried_by_a_seabed_reaction_equal_to_its_wet_weight() {
+    // A BlueROV2 Heavy (13.5 kg, 0.0134 m^3) in fresh water, 5 cm above a flat seabed on four
+    // skid points, settles on them.
+    let rho = 1000.0;
+    let text = format!(
+        "Scene(name: \"rov-on-seabed\", duration: 40.0, gravity: {G:?},
+         water: Some(Water(density: {rho:?}, current: Uniform((0.0, 0.0, 0.0)))),
+         solver: Dopri5(rtol: 1e-6, atol: 1e-8), output: Output(dt: 0.5),
+         points: [], tethers: [],
+         bodies: [Body(name: \"rov\", model: Preset(\"bluerov2_heavy\"),
+             pose: (position: (0.0, 0.0, -19.8), orientation: (0.0, 0.0, 0.0)),
+             contact_points: [
+                 ContactPoint(offset: (0.2, 0.2, -0.15), radius: 0.02, area: 0.01),
+                 ContactPoint(offset: (0.2, -0.2, -0.15), radius: 0.02, area: 0.01),
+                 ContactPoint(offset: (-0.2, 0.2, -0.15), radius: 0.02, area: 0.01),
+                 ContactPoint(offset: (-0.2, -0.2, -0.15), radius: 0.02, area: 0.01),
+             ])],
+         seabed: Some(Flat(depth: 20.0)))"
+    );
+    let out = run(from_text(&text));
+    let wet = (undertow::body::presets::BLUEROV2_MASS - rho * undertow::body::presets::BLUEROV2_VOLUME) * G;
+    let r = &out.rows;
+    let reaction = tail_mean(&r.col("rov.seabed_reaction"), 10);
+    let on = last_row(&r.col("rov.on_seabed"));
+    let e = (reaction - wet) / wet;
+    println!(
+        "ROV on its skids: wet weight {wet:.4} N, seabed reaction {reaction:.4} N ({on} points \
+         in contact), error {e:.2e}; its z {:.5} m",
+        last_row(&r.col("rov.z"))
+    );
+    assert_eq!(on, 4.0);
+    assert!(e.abs() < 0.01, "reaction error {e:.3e}");
+}
+
+fn last_row(v: &[f64]) -> f64 {
+    *v.last().expect("rows")
+}
