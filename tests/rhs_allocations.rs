@@ -99,6 +99,16 @@ fn right_hand_side_allocates_nothing_after_set_up() {
             20.0,
         ),
         (
+            "seabed_touchdown.ron",
+            "a tether on a flat seabed, with friction, in a current profile",
+            5.0,
+        ),
+        (
+            "pipeline_crossing.ron",
+            "a tether on the seabed and over a pipeline (obstacle BVH), an ROV on skids",
+            5.0,
+        ),
+        (
             "vessel_cage_rov_constraint.ron",
             "bodies, two constraint-ended tethers coupled through the cage",
             5.0,

@@ -674,3 +674,24 @@ fn rov_resting_on_its_skids_is_carried_by_a_seabed_reaction_equal_to_its_wet_wei
 fn last_row(v: &[f64]) -> f64 {
     *v.last().expect("rows")
 }
+
+#[test]
+fn shipped_seabed_scenes_ground_their_tethers_and_the_pipeline_is_crossed_from_outside() {
+    let out = run(load("seabed_touchdown.ron"));
+    let r = &out.rows;
+    let (on, td) = (last_row(&r.col("umbilical.on_seabed")), last_row(&r.col("umbilical.touchdown")));
+    println!("seabed_touchdown.ron: {on} elements on the seabed, touchdown at {td:.2} m from the surface end");
+    assert!(on > 5.0 && td > 100.0 && td < 150.0);
+    let out = run(load("pipeline_crossing.ron"));
+    let r = &out.rows;
+    let force = r.col("excursion.obstacle_force");
+    let x = last_row(&r.col("rov.x"));
+    println!(
+        "pipeline_crossing.ron: ROV at x = {x:.2} m at the end, largest pipeline force on the \
+         tether {:.2} N, elements on the seabed at the end {}",
+        max_abs(&force),
+        last_row(&r.col("excursion.on_seabed"))
+    );
+    assert!(x > 6.0, "the ROV did not cross the pipeline");
+    assert!(max_abs(&force) > 0.0, "the tether never touched the pipeline");
+}
