@@ -266,8 +266,8 @@ impl undertow::core::Component for Puller {
 }
 
 /// A tether of `length` lying straight along x on `seabed` (at z = `z` \[m\]), its `from` end
-/// on a puller pushed by `pull` \[N\] along x, its `to` end free. Returns the puller's speed
-/// [m/s] after `duration` \[s\].
+/// on a puller pulled by `pull` \[N\] along -x (away from the tether), its `to` end free. Returns the speed [m/s] of
+/// its middle element after `duration` \[s\].
 fn slide(
     length: f64,
     seabed: undertow::ocean::Seabed,
@@ -293,7 +293,8 @@ fn slide(
     b.add(Box::new(Puller {
         port,
         start: Vector3::new(0.0, 0.0, z),
-        axis: Vector3::x(),
+        // away from the tether, which lies along +x: a pull
+        axis: -Vector3::x(),
         mass: 1.0,
         force: pull,
     }))
@@ -346,7 +347,9 @@ fn slide(
     let method = undertow::ode::Method::Dopri5(undertow::ode::Dopri5Settings::new(1e-6, 1e-7));
     let mut rows = Rows::default();
     undertow::graph::run(&mut g, &method, &span, &mut y, &mut rows).unwrap();
-    *rows.col("puller.speed").last().expect("rows")
+    // the middle element's speed (the weightless puller trails a free slide)
+    let mid = 6 + 6 * (elements / 2 - 1);
+    nalgebra::Vector3::new(y[mid + 3], y[mid + 4], y[mid + 5]).norm()
 }
 
 const FRICTION: undertow::ocean::Friction = undertow::ocean::Friction {
