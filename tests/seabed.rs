@@ -147,7 +147,12 @@ fn catenary_scene(elements: usize, duration: f64, contact: &str, drift: f64) -> 
 #[test]
 fn catenary_with_a_grounded_part_matches_the_closed_form_touchdown_laid_length_and_top_tension() {
     let elements = 239;
-    let out = run(from_text(&catenary_scene(elements, 120.0, "Contact()", 0.0)));
+    let out = run(from_text(&catenary_scene(
+        elements,
+        120.0,
+        "Contact()",
+        0.0,
+    )));
     let w = wet_weight();
     let h = -rest_z(DEPTH);
     let (hz, laid, top) = grounded_catenary(LENGTH, h, SPAN, w);
@@ -370,8 +375,22 @@ fn tether_on_a_flat_seabed_pulled_axially_slides_only_beyond_mu_static_times_its
     // the seabed carries the whole wet weight w L (the puller has none)
     let threshold = FRICTION.axial.static_ * wet_weight() * length;
     let flat = || undertow::ocean::Seabed::Flat { depth: 20.0 };
-    let below = slide(length, flat(), rest_z(20.0), 0.98 * threshold, FRICTION, 10.0);
-    let above = slide(length, flat(), rest_z(20.0), 1.02 * threshold, FRICTION, 10.0);
+    let below = slide(
+        length,
+        flat(),
+        rest_z(20.0),
+        0.98 * threshold,
+        FRICTION,
+        10.0,
+    );
+    let above = slide(
+        length,
+        flat(),
+        rest_z(20.0),
+        1.02 * threshold,
+        FRICTION,
+        10.0,
+    );
     let slip = FRICTION.slip_speed;
     println!(
         "axial: threshold mu_s w L = {threshold:.2} N; speed after 10 s at 0.98 of it \
@@ -379,7 +398,10 @@ fn tether_on_a_flat_seabed_pulled_axially_slides_only_beyond_mu_static_times_its
     );
     // held: creeping within the regularisation band; pulled harder: sliding away
     assert!(below < slip, "moved at 0.98 of the threshold: {below:.3e}");
-    assert!(above > 100.0 * slip, "held at 1.02 of the threshold: {above:.3e}");
+    assert!(
+        above > 100.0 * slip,
+        "held at 1.02 of the threshold: {above:.3e}"
+    );
 }
 
 #[test]
@@ -407,7 +429,10 @@ fn tether_across_a_slope_slides_sideways_only_beyond_the_lateral_static_coeffici
          {above:.3e} m/s (slip speed {slip:.0e})"
     );
     assert!(below < slip, "slid at 0.98 of the threshold: {below:.3e}");
-    assert!(above > 100.0 * slip, "held at 1.02 of the threshold: {above:.3e}");
+    assert!(
+        above > 100.0 * slip,
+        "held at 1.02 of the threshold: {above:.3e}"
+    );
 }
 
 /// A point as the scene file writes it.
@@ -468,7 +493,10 @@ fn elements_dropped_onto_flat_sloped_and_grid_seabeds_stay_above_them_at_the_def
         "Some(Grid(x: {xs:?}, y: {xs:?}, depth: [{}]))",
         grid_rows.join(", ")
     );
-    let grid_z: Vec<Vec<f64>> = xs.iter().map(|&y| xs.iter().map(|&x| -bumps(x, y)).collect()).collect();
+    let grid_z: Vec<Vec<f64>> = xs
+        .iter()
+        .map(|&y| xs.iter().map(|&x| -bumps(x, y)).collect())
+        .collect();
     let cases = [
         (
             "flat",
@@ -538,7 +566,11 @@ fn elements_dropped_onto_flat_sloped_and_grid_seabeds_stay_above_them_at_the_def
             wet_weight() / (KB * D)
         );
         assert!(rec.centre < 0.0, "{name}: a centre went below the seabed");
-        assert!(rec.sphere < 0.5 * r, "{name}: penetration {:.3e} m", rec.sphere);
+        assert!(
+            rec.sphere < 0.5 * r,
+            "{name}: penetration {:.3e} m",
+            rec.sphere
+        );
         assert!(rec.last > 0.0, "{name}: the tether did not land");
     }
 }
@@ -635,7 +667,10 @@ fn tether_dragged_across_a_pipeline_rides_over_it_and_stays_outside() {
         rec.over
     );
     assert!(rec.over, "no element went over the pipe");
-    assert!(x_mid > 1.0, "the tether did not cross: middle at x = {x_mid}");
+    assert!(
+        x_mid > 1.0,
+        "the tether did not cross: middle at x = {x_mid}"
+    );
     assert!(rec.closest > 0.0, "an element centre went inside the pipe");
 }
 
@@ -660,7 +695,9 @@ fn rov_resting_on_its_skids_is_carried_by_a_seabed_reaction_equal_to_its_wet_wei
          seabed: Some(Flat(depth: 20.0)))"
     );
     let out = run(from_text(&text));
-    let wet = (undertow::body::presets::BLUEROV2_MASS - rho * undertow::body::presets::BLUEROV2_VOLUME) * G;
+    let wet = (undertow::body::presets::BLUEROV2_MASS
+        - rho * undertow::body::presets::BLUEROV2_VOLUME)
+        * G;
     let r = &out.rows;
     let reaction = tail_mean(&r.col("rov.seabed_reaction"), 10);
     let on = last_row(&r.col("rov.on_seabed"));
@@ -682,7 +719,10 @@ fn last_row(v: &[f64]) -> f64 {
 fn shipped_seabed_scenes_ground_their_tethers_and_the_pipeline_is_crossed_from_outside() {
     let out = run(load("seabed_touchdown.ron"));
     let r = &out.rows;
-    let (on, td) = (last_row(&r.col("umbilical.on_seabed")), last_row(&r.col("umbilical.touchdown")));
+    let (on, td) = (
+        last_row(&r.col("umbilical.on_seabed")),
+        last_row(&r.col("umbilical.touchdown")),
+    );
     println!("seabed_touchdown.ron: {on} elements on the seabed, touchdown at {td:.2} m from the surface end");
     assert!(on > 5.0 && td > 100.0 && td < 150.0);
     let out = run(load("pipeline_crossing.ron"));
@@ -696,5 +736,8 @@ fn shipped_seabed_scenes_ground_their_tethers_and_the_pipeline_is_crossed_from_o
         last_row(&r.col("excursion.on_seabed"))
     );
     assert!(x > 6.0, "the ROV did not cross the pipeline");
-    assert!(max_abs(&force) > 0.0, "the tether never touched the pipeline");
+    assert!(
+        max_abs(&force) > 0.0,
+        "the tether never touched the pipeline"
+    );
 }

@@ -425,7 +425,10 @@ impl Body {
             tau += flu6_to_frd(&tau_b);
         }
         if let Some(c) = &self.contact {
-            let (v_b, w_b) = (nu_b.fixed_rows::<3>(0).into(), nu_b.fixed_rows::<3>(3).into());
+            let (v_b, w_b) = (
+                nu_b.fixed_rows::<3>(0).into(),
+                nu_b.fixed_rows::<3>(3).into(),
+            );
             tau += flu6_to_frd(&c.wrench_b(&p_w, r_wb, &v_b, &w_b));
         }
         // Pose and current in NED/FRD.

@@ -112,11 +112,6 @@ impl BodyContact {
             }
             obstacle += o;
         });
-        [
-            on as f64,
-            reaction.norm(),
-            friction.norm(),
-            obstacle.norm(),
-        ]
+        [on as f64, reaction.norm(), friction.norm(), obstacle.norm()]
     }
 }

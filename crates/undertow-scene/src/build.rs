@@ -87,7 +87,10 @@ pub fn build(scene: &SceneFile) -> Result<Simulation, BuildError> {
         for t in &mut tethers {
             t.set_contact(terrain.clone(), &law);
         }
-        for (spec, body) in bodies.iter_mut().filter(|(s, _)| !s.contact_points.is_empty()) {
+        for (spec, body) in bodies
+            .iter_mut()
+            .filter(|(s, _)| !s.contact_points.is_empty())
+        {
             body.set_contact(terrain.clone(), &law, &crate::terrain::body_points(spec));
         }
     }

@@ -8,8 +8,7 @@ use nalgebra::{UnitQuaternion, Vector3};
 use undertow_body::contact::BodyContactPoint;
 use undertow_graph::BuildError;
 use undertow_ocean::{
-    Bathymetry, ContactLaw, Coulomb, Friction, Obstacle, ObstacleShape, Obstacles, Seabed,
-    Terrain,
+    Bathymetry, ContactLaw, Coulomb, Friction, Obstacle, ObstacleShape, Obstacles, Seabed, Terrain,
 };
 
 use crate::schema::{ContactSpec, CoulombSpec, SceneFile, SeabedSpec, ShapeSpec};

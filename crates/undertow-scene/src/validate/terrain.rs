@@ -33,7 +33,11 @@ impl Checker {
             let f = format!("obstacles[{i}]");
             self.name(&format!("{f}.name"), &o.name, &mut names, "obstacle");
             self.finite_vec(&format!("{f}.position"), o.position, "position, m");
-            self.finite_vec(&format!("{f}.orientation"), o.orientation, "roll, pitch, yaw, rad");
+            self.finite_vec(
+                &format!("{f}.orientation"),
+                o.orientation,
+                "roll, pitch, yaw, rad",
+            );
             if let ShapeSpec::Mesh { triangles: t, .. } = &o.shape {
                 triangles = triangles.saturating_add(t.len());
                 if triangles > MAX_TRIANGLES {
@@ -134,7 +138,10 @@ impl Checker {
             self.bad(
                 &format!("{f}[{}]", k + 1),
                 num(t[k + 1]),
-                format!("strictly increasing ticks (the one before is {})", num(t[k])),
+                format!(
+                    "strictly increasing ticks (the one before is {})",
+                    num(t[k])
+                ),
             );
             ok = false;
         }
@@ -184,7 +191,11 @@ impl Checker {
     }
 
     fn contact(&mut self, c: &ContactSpec) {
-        self.positive("contact.stiffness", c.stiffness, "stiffness per contact area, Pa/m");
+        self.positive(
+            "contact.stiffness",
+            c.stiffness,
+            "stiffness per contact area, Pa/m",
+        );
         if let Some(d) = c.damping {
             self.non_negative("contact.damping", d, "damping per contact area, Pa s/m");
         }
