@@ -147,7 +147,12 @@ fn catenary_scene(elements: usize, duration: f64, contact: &str, drift: f64) -> 
 #[test]
 fn catenary_with_a_grounded_part_matches_the_closed_form_touchdown_laid_length_and_top_tension() {
     let elements = 239;
-    let out = run(from_text(&catenary_scene(elements, 120.0, "Contact()", 0.0)));
+    let out = run(from_text(&catenary_scene(
+        elements,
+        120.0,
+        "Contact()",
+        0.0,
+    )));
     let w = wet_weight();
     let h = -rest_z(DEPTH);
     let (hz, laid, top) = grounded_catenary(LENGTH, h, SPAN, w);
@@ -266,8 +271,8 @@ impl undertow::core::Component for Puller {
 }
 
 /// A tether of `length` lying straight along x on `seabed` (at z = `z` \[m\]), its `from` end
-/// on a puller pushed by `pull` \[N\] along x, its `to` end free. Returns the puller's speed
-/// [m/s] after `duration` \[s\].
+/// on a puller pulled by `pull` \[N\] along -x (away from the tether), its `to` end free. Returns the speed [m/s] of
+/// its middle element after `duration` \[s\].
 fn slide(
     length: f64,
     seabed: undertow::ocean::Seabed,
@@ -293,7 +298,8 @@ fn slide(
     b.add(Box::new(Puller {
         port,
         start: Vector3::new(0.0, 0.0, z),
-        axis: Vector3::x(),
+        // away from the tether, which lies along +x: a pull
+        axis: -Vector3::x(),
         mass: 1.0,
         force: pull,
     }))
@@ -346,7 +352,9 @@ fn slide(
     let method = undertow::ode::Method::Dopri5(undertow::ode::Dopri5Settings::new(1e-6, 1e-7));
     let mut rows = Rows::default();
     undertow::graph::run(&mut g, &method, &span, &mut y, &mut rows).unwrap();
-    *rows.col("puller.speed").last().expect("rows")
+    // the middle element's speed (the weightless puller trails a free slide)
+    let mid = 6 + 6 * (elements / 2 - 1);
+    nalgebra::Vector3::new(y[mid + 3], y[mid + 4], y[mid + 5]).norm()
 }
 
 const FRICTION: undertow::ocean::Friction = undertow::ocean::Friction {
@@ -367,8 +375,22 @@ fn tether_on_a_flat_seabed_pulled_axially_slides_only_beyond_mu_static_times_its
     // the seabed carries the whole wet weight w L (the puller has none)
     let threshold = FRICTION.axial.static_ * wet_weight() * length;
     let flat = || undertow::ocean::Seabed::Flat { depth: 20.0 };
-    let below = slide(length, flat(), rest_z(20.0), 0.98 * threshold, FRICTION, 10.0);
-    let above = slide(length, flat(), rest_z(20.0), 1.02 * threshold, FRICTION, 10.0);
+    let below = slide(
+        length,
+        flat(),
+        rest_z(20.0),
+        0.98 * threshold,
+        FRICTION,
+        10.0,
+    );
+    let above = slide(
+        length,
+        flat(),
+        rest_z(20.0),
+        1.02 * threshold,
+        FRICTION,
+        10.0,
+    );
     let slip = FRICTION.slip_speed;
     println!(
         "axial: threshold mu_s w L = {threshold:.2} N; speed after 10 s at 0.98 of it \
@@ -376,7 +398,10 @@ fn tether_on_a_flat_seabed_pulled_axially_slides_only_beyond_mu_static_times_its
     );
     // held: creeping within the regularisation band; pulled harder: sliding away
     assert!(below < slip, "moved at 0.98 of the threshold: {below:.3e}");
-    assert!(above > 100.0 * slip, "held at 1.02 of the threshold: {above:.3e}");
+    assert!(
+        above > 100.0 * slip,
+        "held at 1.02 of the threshold: {above:.3e}"
+    );
 }
 
 #[test]
@@ -404,5 +429,315 @@ fn tether_across_a_slope_slides_sideways_only_beyond_the_lateral_static_coeffici
          {above:.3e} m/s (slip speed {slip:.0e})"
     );
     assert!(below < slip, "slid at 0.98 of the threshold: {below:.3e}");
-    assert!(above > 100.0 * slip, "held at 1.02 of the threshold: {above:.3e}");
+    assert!(
+        above > 100.0 * slip,
+        "held at 1.02 of the threshold: {above:.3e}"
+    );
+}
+
+/// A point as the scene file writes it.
+fn t3(p: [f64; 3]) -> String {
+    format!("({:?}, {:?}, {:?})", p[0], p[1], p[2])
+}
+
+/// The deepest any element's centre and its sphere went into the seabed over a run, from the
+/// states at every output instant.
+struct Deepest {
+    seabed: undertow::ocean::Seabed,
+    elements: usize,
+    centre: f64,
+    sphere: f64,
+    last: f64,
+}
+
+impl undertow::graph::Recorder for Deepest {
+    fn row(
+        &mut self,
+        _g: &mut undertow::graph::Graph,
+        _t: f64,
+        y: &[f64],
+        _row: &[f64],
+    ) -> undertow::ode::Flow {
+        self.last = 0.0;
+        for i in 0..self.elements {
+            let p = nalgebra::Vector3::new(y[6 * i], y[6 * i + 1], y[6 * i + 2]);
+            // how far the centre is below the surface (negative: above), along the normal
+            let below = self
+                .seabed
+                .touch(&p, 0.5 * D)
+                .map_or(-1.0, |t| t.depth - 0.5 * D);
+            self.centre = self.centre.max(below);
+            let pen = below + 0.5 * D;
+            self.sphere = self.sphere.max(pen);
+            self.last = self.last.max(pen);
+        }
+        undertow::ode::Flow::Continue
+    }
+}
+
+#[test]
+fn elements_dropped_onto_flat_sloped_and_grid_seabeds_stay_above_them_at_the_default_tolerance() {
+    // A 6 m tether of 12 elements hangs from a point 1 m above the seabed, laid out straight
+    // 1 m above it: it swings down and whips onto the seabed. The shipped scenes' tolerance, rtol 1e-3.
+    let depth = 20.0;
+    let xs = [-10.0, -5.0, 0.0, 5.0, 10.0];
+    let bumps = |x: f64, y: f64| depth + 0.4 * (0.7 * x).sin() * (0.5 * y).cos();
+    let grid_rows: Vec<String> = xs
+        .iter()
+        .map(|&y| {
+            let row: Vec<String> = xs.iter().map(|&x| format!("{:?}", bumps(x, y))).collect();
+            format!("[{}]", row.join(", "))
+        })
+        .collect();
+    let grid = format!(
+        "Some(Grid(x: {xs:?}, y: {xs:?}, depth: [{}]))",
+        grid_rows.join(", ")
+    );
+    let grid_z: Vec<Vec<f64>> = xs
+        .iter()
+        .map(|&y| xs.iter().map(|&x| -bumps(x, y)).collect())
+        .collect();
+    let cases = [
+        (
+            "flat",
+            "Some(Flat(depth: 20.0))".to_string(),
+            undertow::ocean::Seabed::Flat { depth },
+        ),
+        (
+            "sloped",
+            "Some(Plane(depth: 20.0, slope_x: 0.3, slope_y: -0.1))".to_string(),
+            undertow::ocean::Seabed::Plane {
+                depth,
+                slope_x: 0.3,
+                slope_y: -0.1,
+            },
+        ),
+        (
+            "grid",
+            grid,
+            undertow::ocean::Seabed::Grid(
+                undertow::ocean::Bathymetry::new(xs.to_vec(), xs.to_vec(), grid_z).unwrap(),
+            ),
+        ),
+    ];
+    for (name, spec, seabed) in cases {
+        let (h0, ..) = seabed.height(0.0, 0.0);
+        let top = [0.0, 0.0, h0 + 1.0];
+        let text = Setup {
+            duration: 6.0,
+            solver: "Dopri5(rtol: 1e-3, atol: 1e-6)",
+            points: format!("Point(name: \"a\", motion: Fixed({}))", t3(top)),
+            tether: tether(
+                "Free",
+                6.0,
+                12,
+                &format!(
+                    "Polyline([{}, {}])",
+                    t3(top),
+                    t3([6.0, 0.0, seabed.height(6.0, 0.0).0 + 1.0])
+                ),
+            ),
+            seabed: &spec,
+            obstacles: "",
+            contact: "Contact()",
+            current: "Uniform((0.0, 0.0, 0.0))",
+        }
+        .text();
+        let mut sim = from_text(&text);
+        let mut span = sim.span.clone();
+        span.outputs = (0..=3000).map(|k| k as f64 * 0.002).collect();
+        let mut y = sim.graph.initial_state();
+        let mut rec = Deepest {
+            seabed,
+            elements: 12,
+            centre: f64::NEG_INFINITY,
+            sphere: 0.0,
+            last: 0.0,
+        };
+        undertow::graph::run(&mut sim.graph, &sim.method, &span, &mut y, &mut rec).unwrap();
+        let r = 0.5 * D;
+        println!(
+            "{name}: deepest sphere penetration {:.3e} m ({:.1} % of the radius), centre at \
+             least {:.3e} m above the surface, at rest {:.3e} m (static w / (k_b d) = {:.3e})",
+            rec.sphere,
+            100.0 * rec.sphere / r,
+            -rec.centre,
+            rec.last,
+            wet_weight() / (KB * D)
+        );
+        assert!(rec.centre < 0.0, "{name}: a centre went below the seabed");
+        assert!(
+            rec.sphere < 0.5 * r,
+            "{name}: penetration {:.3e} m",
+            rec.sphere
+        );
+        assert!(rec.last > 0.0, "{name}: the tether did not land");
+    }
+}
+
+/// How close element centres came to a pipe's surface (a cylinder along y through (0, y, zc)).
+struct PipeClearance {
+    elements: usize,
+    zc: f64,
+    radius: f64,
+    closest: f64,
+    over: bool,
+}
+
+impl undertow::graph::Recorder for PipeClearance {
+    fn row(
+        &mut self,
+        _g: &mut undertow::graph::Graph,
+        _t: f64,
+        y: &[f64],
+        _row: &[f64],
+    ) -> undertow::ode::Flow {
+        for i in 0..self.elements {
+            let (x, z) = (y[6 * i], y[6 * i + 2]);
+            let d = (x * x + (z - self.zc).powi(2)).sqrt() - self.radius;
+            self.closest = self.closest.min(d);
+            // some element has ridden over the top
+            self.over |= x.abs() < 0.05 && z > self.zc;
+        }
+        undertow::ode::Flow::Continue
+    }
+}
+
+#[test]
+fn tether_dragged_across_a_pipeline_rides_over_it_and_stays_outside() {
+    // A 24 m tether between two points 20 m apart, 1 m above a flat seabed, lies on it; both
+    // points move across a pipeline (radius 0.25 m, lying on the seabed along y) at 0.2 m/s
+    // for 60 s and drag the tether over it.
+    let depth = 20.0;
+    let radius = 0.25;
+    let zc = -depth + radius;
+    let z_ends = -depth + 1.0;
+    let points = |y: f64, name: &str| {
+        format!(
+            "Point(name: \"{name}\", motion: Piecewise(start: (-3.0, {y:?}, {z_ends:?}), \
+             segments: [(until: 100.0, velocity: (0.2, 0.0, 0.0))]))"
+        )
+    };
+    let elements = 95;
+    // laid on the seabed in a V trailing behind the points, its length exactly the tether's
+    let z = rest_z(depth);
+    let e = (1.0 + (z_ends - z).powi(2)).sqrt();
+    let xm = -3.0 - ((12.0 - e).powi(2) - 81.0).sqrt();
+    let text = Setup {
+        duration: 60.0,
+        solver: "Dopri5(rtol: 1e-3, atol: 1e-6)",
+        points: format!("{}, {}", points(-10.0, "a"), points(10.0, "b")),
+        tether: tether(
+            "Mount(at: \"b\")",
+            24.0,
+            elements,
+            &format!(
+                "Polyline([(-3.0, -10.0, {z_ends:?}), (-3.0, -9.0, {z:?}), ({xm:?}, 0.0, {z:?}), \
+                 (-3.0, 9.0, {z:?}), (-3.0, 10.0, {z_ends:?})])"
+            ),
+        ),
+        seabed: "Some(Flat(depth: 20.0))",
+        obstacles: &format!(
+            "Obstacle(name: \"pipe\", shape: Cylinder(radius: {radius:?}, length: 100.0), \
+             position: (0.0, 0.0, {zc:?}), orientation: (0.0, 0.0, 1.5707963267948966))"
+        ),
+        contact: "Contact(friction: Friction(axial: Coulomb(mu_static: 0.3, mu_kinetic: 0.3), \
+                  lateral: Coulomb(mu_static: 0.5, mu_kinetic: 0.5)))",
+        current: "Uniform((0.0, 0.0, 0.0))",
+    }
+    .text();
+    let mut sim = from_text(&text);
+    let mut span = sim.span.clone();
+    span.outputs = (0..=6000).map(|k| k as f64 * 0.01).collect();
+    let mut y = sim.graph.initial_state();
+    let mut rec = PipeClearance {
+        elements,
+        zc,
+        radius,
+        closest: f64::INFINITY,
+        over: false,
+    };
+    undertow::graph::run(&mut sim.graph, &sim.method, &span, &mut y, &mut rec).unwrap();
+    let x_mid = y[6 * (elements / 2)];
+    println!(
+        "pipeline: closest element centre {:.3e} m outside the pipe's surface (the element's \
+         radius is {:.3e} m), an element rode over the top: {}, middle element now at x = {x_mid:.2} m",
+        rec.closest,
+        0.5 * D,
+        rec.over
+    );
+    assert!(rec.over, "no element went over the pipe");
+    assert!(
+        x_mid > 1.0,
+        "the tether did not cross: middle at x = {x_mid}"
+    );
+    assert!(rec.closest > 0.0, "an element centre went inside the pipe");
+}
+
+#[test]
+fn rov_resting_on_its_skids_is_carried_by_a_seabed_reaction_equal_to_its_wet_weight() {
+    // A BlueROV2 Heavy (13.5 kg, 0.0134 m^3) in fresh water, 5 cm above a flat seabed on four
+    // skid points, settles on them.
+    let rho = 1000.0;
+    let text = format!(
+        "Scene(name: \"rov-on-seabed\", duration: 40.0, gravity: {G:?},
+         water: Some(Water(density: {rho:?}, current: Uniform((0.0, 0.0, 0.0)))),
+         solver: Dopri5(rtol: 1e-6, atol: 1e-8), output: Output(dt: 0.5),
+         points: [], tethers: [],
+         bodies: [Body(name: \"rov\", model: Preset(\"bluerov2_heavy\"),
+             pose: (position: (0.0, 0.0, -19.8), orientation: (0.0, 0.0, 0.0)),
+             contact_points: [
+                 ContactPoint(offset: (0.2, 0.2, -0.15), radius: 0.02, area: 0.01),
+                 ContactPoint(offset: (0.2, -0.2, -0.15), radius: 0.02, area: 0.01),
+                 ContactPoint(offset: (-0.2, 0.2, -0.15), radius: 0.02, area: 0.01),
+                 ContactPoint(offset: (-0.2, -0.2, -0.15), radius: 0.02, area: 0.01),
+             ])],
+         seabed: Some(Flat(depth: 20.0)))"
+    );
+    let out = run(from_text(&text));
+    let wet = (undertow::body::presets::BLUEROV2_MASS
+        - rho * undertow::body::presets::BLUEROV2_VOLUME)
+        * G;
+    let r = &out.rows;
+    let reaction = tail_mean(&r.col("rov.seabed_reaction"), 10);
+    let on = last_row(&r.col("rov.on_seabed"));
+    let e = (reaction - wet) / wet;
+    println!(
+        "ROV on its skids: wet weight {wet:.4} N, seabed reaction {reaction:.4} N ({on} points \
+         in contact), error {e:.2e}; its z {:.5} m",
+        last_row(&r.col("rov.z"))
+    );
+    assert_eq!(on, 4.0);
+    assert!(e.abs() < 0.01, "reaction error {e:.3e}");
+}
+
+fn last_row(v: &[f64]) -> f64 {
+    *v.last().expect("rows")
+}
+
+#[test]
+fn shipped_seabed_scenes_ground_their_tethers_and_the_pipeline_is_crossed_from_outside() {
+    let out = run(load("seabed_touchdown.ron"));
+    let r = &out.rows;
+    let (on, td) = (
+        last_row(&r.col("umbilical.on_seabed")),
+        last_row(&r.col("umbilical.touchdown")),
+    );
+    println!("seabed_touchdown.ron: {on} elements on the seabed, touchdown at {td:.2} m from the surface end");
+    assert!(on > 5.0 && td > 100.0 && td < 150.0);
+    let out = run(load("pipeline_crossing.ron"));
+    let r = &out.rows;
+    let force = r.col("excursion.obstacle_force");
+    let x = last_row(&r.col("rov.x"));
+    println!(
+        "pipeline_crossing.ron: ROV at x = {x:.2} m at the end, largest pipeline force on the \
+         tether {:.2} N, elements on the seabed at the end {}",
+        max_abs(&force),
+        last_row(&r.col("excursion.on_seabed"))
+    );
+    assert!(x > 6.0, "the ROV did not cross the pipeline");
+    assert!(
+        max_abs(&force) > 0.0,
+        "the tether never touched the pipeline"
+    );
 }
