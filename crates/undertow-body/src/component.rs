@@ -30,7 +30,9 @@ use crate::kinematics::{
 use crate::waves::{RaoTable, Sea, WaveFrequencyMotion, WaveMotion};
 use crate::BodyError;
 use nalgebra::{Matrix3, Quaternion, SMatrix, Vector3};
-use undertow_core::{Component, Env, PortId, PortKinematics, Ports, RhsError, Role};
+use undertow_core::{
+    Component, Env, InputSpec, PortId, PortKinematics, Ports, RhsError, Role, SensorSpec,
+};
 
 /// Index of the first quaternion entry in the state block.
 pub const QUAT: usize = 3;
@@ -134,6 +136,12 @@ pub struct Body {
     /// body-to-world rotation and medium at the last publish, for the ports' cross inverse masses
     r_wb_last: Matrix3<f64>,
     in_water_last: bool,
+    /// The allocator of the `force` input (None without thrusters), its work buffers, and the
+    /// outcome of its last allocation (saturation, unmet part).
+    allocator: Option<Allocator>,
+    thrust_buf: Vec<f64>,
+    command_buf: Vec<f64>,
+    last_allocation: Option<Allocation>,
 }
 
 /// Wave-frequency displacement of the body, world frame: translation, its rates, and the small
@@ -251,6 +259,12 @@ impl Body {
             }
         }
         let yaw_ref = euler_zyx(&rotation_matrix(&initial.orientation))[2];
+        let n_thrusters = model.thrusters().len();
+        let allocator = if n_thrusters > 0 {
+            Some(Allocator::new(model.thrusters(), None)?)
+        } else {
+            None
+        };
         Ok(Self {
             unit_wrenches: model
                 .thrusters()
@@ -269,7 +283,17 @@ impl Body {
             live: None,
             r_wb_last: Matrix3::identity(),
             in_water_last: true,
+            allocator,
+            thrust_buf: vec![0.0; n_thrusters],
+            command_buf: Vec::with_capacity(n_thrusters),
+            last_allocation: None,
         })
+    }
+
+    /// The outcome of the last allocation of the `force` input (what was achieved, what was
+    /// not met, whether a thruster saturated), body FRD; `None` before the first.
+    pub fn last_allocation(&self) -> Option<&Allocation> {
+        self.last_allocation.as_ref()
     }
 
     /// The model.
@@ -491,6 +515,91 @@ impl Component for Body {
             .iter()
             .map(|t| format!("{}.command", t.name))
             .collect()
+    }
+
+    fn input_specs(&self) -> Vec<InputSpec> {
+        let n = self.model.thrusters().len();
+        if n == 0 {
+            return Vec::new();
+        }
+        vec![
+            InputSpec {
+                name: "thrusters".into(),
+                size: n,
+                units: "thruster command (each thruster's unit)".into(),
+                frame: String::new(),
+            },
+            InputSpec {
+                name: "force".into(),
+                size: 6,
+                units: "N, N m".into(),
+                frame: "body FLU, about the body origin".into(),
+            },
+        ]
+    }
+
+    fn set_input(&mut self, index: usize, values: &[f64]) -> Result<(), String> {
+        match index {
+            0 => self.set_inputs(values),
+            1 => {
+                if values.len() != 6 || values.iter().any(|v| !v.is_finite()) {
+                    return Err(format!(
+                        "body `{}`: force input = {values:?}: expected 6 finite numbers \
+                         (X, Y, Z [N], K, M, N [N m], body FLU)",
+                        self.name
+                    ));
+                }
+                let thrusters = self.model.thrusters();
+                let Some(alloc) = self.allocator.as_mut() else {
+                    return Err(format!("body `{}` has no thrusters", self.name));
+                };
+                let tau = Vector6::from_column_slice(values);
+                let mut thrust = std::mem::take(&mut self.thrust_buf);
+                thrust.resize(thrusters.len(), 0.0);
+                self.last_allocation = Some(alloc.allocate(&flu6_to_frd(&tau), &mut thrust));
+                let mut commands = std::mem::take(&mut self.command_buf);
+                commands.clear();
+                commands.extend(
+                    thrusters
+                        .iter()
+                        .zip(&thrust)
+                        .map(|(th, &f)| th.command_for_thrust(f)),
+                );
+                let r = self.set_inputs(&commands);
+                self.thrust_buf = thrust;
+                self.command_buf = commands;
+                r
+            }
+            _ => Err(format!("body `{}` has no input number {index}", self.name)),
+        }
+    }
+
+    fn sensor_specs(&self) -> Vec<SensorSpec> {
+        let group =
+            |name: &str, columns: std::ops::Range<usize>, units: &str, frame: &str| SensorSpec {
+                name: name.into(),
+                columns: columns.collect(),
+                units: units.into(),
+                frame: frame.into(),
+            };
+        let mut s = vec![
+            group(
+                "pose",
+                0..6,
+                "m, rad",
+                "position world (z up); roll, pitch, yaw of body FLU in world (Euler ZYX)",
+            ),
+            group("position", 0..3, "m", "world (z up)"),
+            group("velocity", 6..12, "m/s, rad/s", "body FLU"),
+            group("heading", 5..6, "rad", "yaw of body FLU in world"),
+        ];
+        s.extend(
+            self.columns()
+                .iter()
+                .enumerate()
+                .map(|(i, c)| SensorSpec::from_column(i, c)),
+        );
+        s
     }
 
     fn set_inputs(&mut self, values: &[f64]) -> Result<(), String> {

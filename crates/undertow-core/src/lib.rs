@@ -88,6 +88,57 @@ impl Ports {
     }
 }
 
+/// One input of a component, as a simulator's input table lists it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct InputSpec {
+    /// Name within the component (the simulator's id is `<component>.<name>`).
+    pub name: String,
+    /// Number of values.
+    pub size: usize,
+    /// Units of the values, e.g. "N, N m" or "thruster command".
+    pub units: String,
+    /// Frame of the values ("world", "body FLU", or "" for scalars).
+    pub frame: String,
+}
+
+/// One sensor of a component: a group of its output columns read together.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SensorSpec {
+    /// Name within the component (the simulator's id is `<component>.<name>`).
+    pub name: String,
+    /// Indices into [`Component::columns`], in the order the sensor gives them.
+    pub columns: Vec<usize>,
+    /// Units of the values.
+    pub units: String,
+    /// Frame of the values ("world", "body FLU", or "" for scalars).
+    pub frame: String,
+}
+
+impl SensorSpec {
+    /// A sensor of one output column, its units and frame from the column-naming conventions
+    /// of the components (`x`/`y`/`z` world position, `u`..`r` body FLU velocities, `tension*`
+    /// and `force*` in N, `*length*` and `paid_out` in m).
+    pub fn from_column(index: usize, column: &str) -> Self {
+        let (units, frame) = match column {
+            "x" | "y" | "z" => ("m", "world"),
+            "roll" | "pitch" | "yaw" => ("rad", "body FLU in world, Euler ZYX"),
+            "u" | "v" | "w" => ("m/s", "body FLU"),
+            "p" | "q" | "r" => ("rad/s", "body FLU"),
+            c if c.starts_with("force_") => ("N", "world"),
+            c if c.starts_with("tension") => ("N", ""),
+            c if c.contains("length") || c == "paid_out" => ("m", ""),
+            c if c.ends_with(".thrust") => ("N", "thruster axis"),
+            _ => ("", ""),
+        };
+        Self {
+            name: column.to_string(),
+            columns: vec![index],
+            units: units.to_string(),
+            frame: frame.to_string(),
+        }
+    }
+}
+
 /// Whether a component owns ports (a node) or connects them (an edge).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Role {
@@ -144,6 +195,31 @@ pub trait Component: Send {
     /// MuJoCo's `ctrl`. Errors name the expected count or the bad value.
     fn set_inputs(&mut self, _values: &[f64]) -> Result<(), String> {
         Err(format!("component `{}` has no inputs", self.name()))
+    }
+
+    /// The table of this component's inputs (set-up only); empty for a component without any.
+    /// Entry `i` is set with [`Component::set_input`]`(i, ..)`.
+    fn input_specs(&self) -> Vec<InputSpec> {
+        Vec::new()
+    }
+
+    /// Sets input `index` of [`Component::input_specs`], held from now on until set again.
+    /// Errors name the expected size or the bad value.
+    fn set_input(&mut self, index: usize, _values: &[f64]) -> Result<(), String> {
+        Err(format!(
+            "component `{}` has no input number {index}",
+            self.name()
+        ))
+    }
+
+    /// The table of this component's sensors (set-up only): by default one per output column
+    /// ([`SensorSpec::from_column`]); components add groups (a body's pose).
+    fn sensor_specs(&self) -> Vec<SensorSpec> {
+        self.columns()
+            .iter()
+            .enumerate()
+            .map(|(i, c)| SensorSpec::from_column(i, c))
+            .collect()
     }
 
     /// The ports this component owns (a node) or attaches to (an edge). Set-up only.

@@ -98,6 +98,28 @@ impl Graph {
         c.set_inputs(values)
     }
 
+    /// Sets input `index` ([`Component::input_specs`]) of component `i` (its index in
+    /// [`Graph::components`]), held until set again.
+    pub fn set_component_input(
+        &mut self,
+        i: usize,
+        index: usize,
+        values: &[f64],
+    ) -> Result<(), String> {
+        self.components[i].set_input(index, values)
+    }
+
+    /// The columns of component `i` within an output row ([`Graph::columns`]).
+    pub fn component_columns(&self, i: usize) -> std::ops::Range<usize> {
+        let o = self.col_offsets[i];
+        let end = self
+            .col_offsets
+            .get(i + 1)
+            .copied()
+            .unwrap_or(self.columns.len());
+        o..end
+    }
+
     /// The environment.
     pub fn env(&self) -> &Env {
         &self.env
@@ -158,6 +180,13 @@ impl Graph {
         let r = self.rhs(t, y, &mut scratch);
         self.scratch = scratch;
         r?;
+        self.fill_row(t, y, row);
+        Ok(())
+    }
+
+    /// Writes one output row at (t, y) from the caches of the last evaluation, which must have
+    /// been at (t, y) ([`Graph::output_row`] makes one first).
+    pub fn fill_row(&self, t: f64, y: &[f64], row: &mut [f64]) {
         row[0] = t;
         for (i, c) in self.components.iter().enumerate() {
             let o = self.col_offsets[i];
@@ -169,7 +198,6 @@ impl Graph {
             let b = self.offsets[i]..self.offsets[i] + c.state_len();
             c.outputs(t, &y[b], &mut row[o..o + n]);
         }
-        Ok(())
     }
 
     /// Lets every component update its running statistics after an accepted step.
