@@ -1,0 +1,60 @@
+//! The closed loop at 10 Hz on the warm integrator (each sample instant an exact landing and a
+//! breakpoint, not a restart) costs less than the loop that restarted the integrator every
+//! interval (2.1x the open loop, docs/control.md before the simulator), and reading the sensors
+//! at exact landings costs no evaluation. The issue's target, 1.15x, is not met: see
+//! docs/control.md (the thrusters' transients after each command change shorten the steps).
+
+use undertow_control::{ControlLoop, StationKeeping, StationKeepingGains};
+use undertow_sim::Simulator;
+
+fn scene(name: &str) -> Simulator {
+    let path = format!(
+        "{}/../../assets/scenes/{name}.ron",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let file = undertow_scene::load(std::path::Path::new(&path)).unwrap();
+    let sim = undertow_scene::build(&file).unwrap();
+    Simulator::new(sim.graph, sim.method).unwrap()
+}
+
+#[test]
+fn station_keeping_at_10_hz_costs_less_than_the_restarting_loop_and_sensors_cost_nothing() {
+    let t_end = 60.0;
+    let mut open = scene("tethered_rov");
+    open.advance_to(t_end).unwrap();
+    let mut sim = scene("tethered_rov");
+    let gains = StationKeepingGains {
+        kp: 150.0,
+        ki: 20.0,
+        kd: 300.0,
+        kp_yaw: 20.0,
+        ki_yaw: 0.0,
+        kd_yaw: 10.0,
+        f_max: 60.0,
+        n_max: 20.0,
+        omega_ref: f64::INFINITY,
+    };
+    let sk = StationKeeping::new(&sim, "rov", [-7.8, 0.0, -20.2, 0.0], gains, 0.1).unwrap();
+    let pose = sim.sensor_id("rov.pose").unwrap();
+    let mut ctl = ControlLoop::new(vec![Box::new(sk)], 0.0).unwrap();
+    ctl.run_until(&mut sim, t_end).unwrap();
+    let p = sim.sensor(pose).unwrap().to_vec();
+    let closed = sim.stats().rhs_evals + sim.sensor_evals();
+    let opened = open.stats().rhs_evals;
+    let ratio = closed as f64 / opened as f64;
+    println!(
+        "closed loop {closed} (sensor evaluations {}), open loop {opened}: ratio {ratio:.3}; \
+         closed steps {} rejected {}, open steps {} rejected {}; end position {:?}",
+        sim.sensor_evals(),
+        sim.stats().accepted,
+        sim.stats().rejected,
+        open.stats().accepted,
+        open.stats().rejected,
+        &p[..3]
+    );
+    let err = ((p[0] + 7.8).powi(2) + p[1].powi(2) + (p[2] + 20.2).powi(2)).sqrt();
+    assert!(err < 0.1, "station not held: {err} m");
+    assert!(ratio < 2.1, "{ratio}");
+    // the only sensor evaluation is the first read, at t = 0, before any step
+    assert!(sim.sensor_evals() <= 1, "{}", sim.sensor_evals());
+}
