@@ -163,10 +163,10 @@ impl Controller for StationKeeping {
         let n_sat = tau[3].abs() > g.n_max;
         tau[3] = tau[3].clamp(-g.n_max, g.n_max);
         self.saturated = f_sat || n_sat;
-        for k in 0..4 {
+        for (k, (i, e)) in self.integral.iter_mut().zip(e).enumerate() {
             let frozen = if k == 3 { n_sat } else { f_sat };
             if !frozen {
-                self.integral[k] += e[k] * dt;
+                *i += e * dt;
             }
         }
         self.tau = [tau[0], tau[1], tau[2], 0.0, 0.0, tau[3]];

@@ -223,7 +223,10 @@ pub struct Simulator {
     sensor_evals: u64,
 }
 
-fn entries_of(c: &dyn Component) -> (Vec<(Entry, usize)>, Vec<(Entry, Vec<usize>)>) {
+/// A component's inputs (entry, index in its table) and sensors (entry, its columns).
+type Entries = (Vec<(Entry, usize)>, Vec<(Entry, Vec<usize>)>);
+
+fn entries_of(c: &dyn Component) -> Entries {
     let inputs = c
         .input_specs()
         .into_iter()
