@@ -106,7 +106,7 @@ fn probe_scene(
     s.duration = duration;
     s.output.dt = out_dt.min(duration);
     s.output.nodes = false;
-    s.output.figures = false;
+    s.output.figures = undertow_scene::Figures::None;
     s
 }
 

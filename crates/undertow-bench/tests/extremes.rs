@@ -16,7 +16,7 @@ fn paper() -> SceneFile {
     let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes/paper_5_1.ron");
     let mut s = undertow_scene::load(&p).expect("the paper scene loads");
     s.output.nodes = false;
-    s.output.figures = false;
+    s.output.figures = undertow_scene::Figures::None;
     s
 }
 

@@ -134,6 +134,8 @@ pub struct Body {
     /// body-to-world rotation and medium at the last publish, for the ports' cross inverse masses
     r_wb_last: Matrix3<f64>,
     in_water_last: bool,
+    /// drawing box (length, width, height) \[m\], body axes; reported in the summary only
+    dimensions: Option<[f64; 3]>,
 }
 
 /// Wave-frequency displacement of the body, world frame: translation, its rates, and the small
@@ -269,6 +271,7 @@ impl Body {
             live: None,
             r_wb_last: Matrix3::identity(),
             in_water_last: true,
+            dimensions: None,
         })
     }
 
@@ -722,6 +725,25 @@ impl Component for Body {
     }
 
     fn summary(&self) -> Vec<(String, f64)> {
+        let mut out = self.allocation_summary();
+        if let Some([l, w, h]) = self.dimensions {
+            out.extend([
+                ("length".to_string(), l),
+                ("width".to_string(), w),
+                ("height".to_string(), h),
+            ]);
+        }
+        for th in self.model.thrusters() {
+            out.push((format!("{}.max_thrust", th.name), th.max_thrust()));
+            out.push((format!("{}.min_thrust", th.name), th.min_thrust()));
+        }
+        out
+    }
+}
+
+impl Body {
+    /// The allocation counters of a `Force` command's plan (empty without one).
+    fn allocation_summary(&self) -> Vec<(String, f64)> {
         if self.plan.is_empty() {
             return Vec::new();
         }
@@ -735,6 +757,17 @@ impl Component for Body {
             ("allocation_infeasible_steps".to_string(), infeasible as f64),
             ("allocation_max_unmet".to_string(), worst),
         ]
+    }
+
+    /// Sets the drawing box (length, width, height) \[m\], body axes, centred on the body
+    /// origin, that the summary reports for figures and the replay (no physics).
+    pub fn set_dimensions(&mut self, dimensions: [f64; 3]) {
+        self.dimensions = Some(dimensions);
+    }
+
+    /// The drawing box set by [`Body::set_dimensions`], if any.
+    pub fn dimensions(&self) -> Option<[f64; 3]> {
+        self.dimensions
     }
 }
 

@@ -31,6 +31,22 @@ pub fn preset(name: &str) -> Result<BodyParams, BodyError> {
     }
 }
 
+/// Outer dimensions (length, width, height) \[m\] of a preset's drawing box, body axes.
+///
+/// * `supply`: length 76.2 m (PVS `supply`, `L`); the beam 18.8 m and height 8 m are not in the
+///   data set and only set the drawing's proportions.
+/// * `otter`: length 2.0 m and beam 1.08 m (PVS `otter`, `L`, `B`); height 0.8 m for drawing.
+/// * `bluerov2_heavy`: 0.457 × 0.575 × 0.254 m, Blue Robotics' published frame size of the Heavy
+///   configuration.
+pub fn preset_dimensions(name: &str) -> Option<[f64; 3]> {
+    match name {
+        "supply" => Some([76.2, 18.8, 8.0]),
+        "otter" => Some([2.0, 1.08, 0.8]),
+        "bluerov2_heavy" => Some([0.457, 0.575, 0.254]),
+        _ => None,
+    }
+}
+
 /// The RAO table that goes with a preset, if it has one (`supply`).
 pub fn preset_rao(name: &str) -> Result<Option<RaoTable>, BodyError> {
     match name {

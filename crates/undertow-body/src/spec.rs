@@ -51,6 +51,12 @@ pub struct BodySpec {
     /// about waves is computed).
     #[serde(default)]
     pub waves: Option<WavesSpec>,
+    /// Outer dimensions (length along body x, width along y, height along z) \[m\] of the box,
+    /// centred on the body origin in body axes (FLU), that figures and the replay draw; drawing
+    /// only, no physics. *Default*: the preset's ([`presets::preset_dimensions`]), none for a
+    /// custom model (then the body is drawn as a marker).
+    #[serde(default)]
+    pub dimensions: Option<[f64; 3]>,
 }
 
 /// The model of a body.
@@ -456,6 +462,21 @@ fn build_with_gravity(spec: &BodySpec, gravity: f64) -> Result<Body, BodyError> 
     };
     let mut body =
         Body::new(name, model, initial, command).map_err(|e| spec_err(name, "command", e))?;
+    let dimensions = match (&spec.dimensions, &spec.model) {
+        (Some(d), _) => Some(*d),
+        (None, ModelSpec::Preset(p)) => presets::preset_dimensions(p),
+        (None, ModelSpec::Custom(_)) => None,
+    };
+    if let Some(d) = dimensions {
+        if !d.iter().all(|x| x.is_finite() && *x > 0.0) {
+            return Err(spec_err(
+                name,
+                "dimensions",
+                format!("{d:?}: expected (length, width, height) in m, each finite and > 0"),
+            ));
+        }
+        body.set_dimensions(d);
+    }
     if let Some(w) = &spec.waves {
         let rao = match &spec.model {
             ModelSpec::Preset(p) => {

@@ -1,4 +1,4 @@
-//! The `undertow` command line: run, check, plot and compare scenes.
+//! The `undertow` command line: run, check, plot, view, animate and compare scenes.
 //!
 //! This is the only crate that knows clap and progress bars; everything it does is a call into
 //! the library crates.
@@ -57,6 +57,24 @@ enum Command {
         /// A directory written by `undertow run`.
         run_dir: PathBuf,
     },
+    /// Write RUN_DIR/replay.html: a self-contained page (opens offline) animating the run's
+    /// tethers, coloured by tension, and bodies, with play, speed, a time slider and an
+    /// orbiting camera; `#t=12.5` in its address seeks.
+    View {
+        /// A directory written by `undertow run` (with nodes.csv when it has tethers).
+        run_dir: PathBuf,
+        /// Bound on the numbers embedded in the page (rows are decimated to fit).
+        #[arg(long, default_value_t = undertow_plot::DEFAULT_MAX_VALUES)]
+        max_values: usize,
+    },
+    /// Write RUN_DIR/complex.gif: the side view of the complex over time.
+    Animate {
+        /// A directory written by `undertow run` (with nodes.csv when it has tethers).
+        run_dir: PathBuf,
+        /// Most frames (rows are decimated to fit).
+        #[arg(long, default_value_t = 150)]
+        frames: usize,
+    },
     /// Overlay two runs of the same tether: lengths, root and fast-end tensions.
     Compare {
         /// The first run directory.
@@ -81,7 +99,7 @@ fn execute(cli: Cli) -> Result<()> {
             no_figures,
         } => {
             let mut sim = runner::load_simulation(&scene)?;
-            let figures = sim.figures && !no_figures;
+            let figures = sim.figures.any() && !no_figures;
             let with_nodes = sim.nodes || nodes || figures;
             let report = runner::run_simulation(&mut sim, &out, with_nodes)?;
             if let Some(msg) = &report.diverged {
@@ -137,6 +155,46 @@ fn execute(cli: Cli) -> Result<()> {
             for p in runner::draw_run_figures(&run_dir)? {
                 println!("wrote {}", p.display());
             }
+            Ok(())
+        }
+        Command::View {
+            run_dir,
+            max_values,
+        } => {
+            let run = undertow_plot::Run::load(&run_dir).map_err(|e| anyhow!("{e}"))?;
+            let info = undertow_plot::replay_html(
+                &run,
+                &run_dir.join(undertow_plot::REPLAY_FILE),
+                max_values,
+            )
+            .map_err(|e| anyhow!("{e}"))?;
+            println!(
+                "wrote {} ({} of {} rows as frames, stride {}, {} numbers, {} bytes)",
+                info.path.display(),
+                info.frames,
+                info.rows,
+                info.stride,
+                info.values,
+                info.bytes
+            );
+            Ok(())
+        }
+        Command::Animate { run_dir, frames } => {
+            let run = undertow_plot::Run::load(&run_dir).map_err(|e| anyhow!("{e}"))?;
+            let info = undertow_plot::side_animation(
+                &run,
+                &run_dir.join(undertow_plot::ANIMATION_FILE),
+                frames,
+                None,
+            )
+            .map_err(|e| anyhow!("{e}"))?;
+            println!(
+                "wrote {} ({} frames, every {} rows, {} ms apart)",
+                info.path.display(),
+                info.frames,
+                info.stride,
+                info.delay_ms
+            );
             Ok(())
         }
         Command::Compare {

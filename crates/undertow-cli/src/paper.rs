@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{anyhow, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use undertow_plot::{CompareNames, Run};
-use undertow_scene::{SceneFile, Solver, TetherModelSpec};
+use undertow_scene::{Ends, Figures, SceneFile, Solver, TetherModelSpec};
 
 use crate::runner::{self, RunReport};
 
@@ -19,8 +19,20 @@ const SCENE_5_1_CONSTRAINT: &str = include_str!("../../../assets/scenes/paper_5_
 const SCENE_5_2: &str = include_str!("../../../assets/scenes/paper_5_2.ron");
 const SCENE_5_2_CONSTRAINT: &str = include_str!("../../../assets/scenes/paper_5_2_constraint.ron");
 
-/// The paper's ACEAM end gain k_acm \[N\] (Table 1).
-const K_ACM: f64 = 10_000.0;
+/// The end gain k_acm \[N\] of the scene's first tether (the paper's Table 1 value lives in the
+/// asset, `ends: Spring(k: ..)`), the unit of the LMS stiffnesses the paper compares.
+fn end_gain(scene: &SceneFile, file: &str) -> Result<f64> {
+    match scene.tethers.first().map(|t| &t.model) {
+        Some(TetherModelSpec::Aceam {
+            ends: Ends::Spring { k },
+            ..
+        }) => Ok(*k),
+        _ => Err(anyhow!(
+            "{file}: the first tether must be `Aceam(.., ends: Spring(k: ..))`: its k is the \
+             LMS comparison's k_acm"
+        )),
+    }
+}
 
 struct Case {
     key: &'static str,
@@ -34,11 +46,12 @@ fn parse(src: &str, name: &str) -> Result<SceneFile> {
 
 fn cases() -> Result<Vec<Case>> {
     let base = parse(SCENE_5_1, "assets/scenes/paper_5_1.ron")?;
+    let k_acm = end_gain(&base, "assets/scenes/paper_5_1.ron")?;
     let lms = |factor: f64, key: &'static str| {
         let mut s = base.clone();
         s.name = format!("paper-5.1-lms-{factor}k");
         s.tethers[0].model = TetherModelSpec::LumpedMass {
-            stiffness: factor * K_ACM,
+            stiffness: factor * k_acm,
             damping: 0.0,
         };
         Case {
@@ -98,6 +111,7 @@ fn cases() -> Result<Vec<Case>> {
 
 struct Done {
     key: &'static str,
+    figures: Figures,
     label: String,
     report: RunReport,
     run: Run,
@@ -157,6 +171,7 @@ pub fn paper_command(out: &Path) -> Result<Vec<PathBuf>> {
         let run = Run::load(&dir).map_err(|e| anyhow!("{e}"))?;
         done.push(Done {
             key: c.key,
+            figures: c.scene.output.figures,
             label: c.label,
             report,
             run,
@@ -171,20 +186,11 @@ pub fn paper_command(out: &Path) -> Result<Vec<PathBuf>> {
     };
     let mut written = Vec::new();
     let fig = |r: Result<Vec<PathBuf>, undertow_plot::PlotError>| r.map_err(|e| anyhow!("{e}"));
-    written.extend(fig(undertow_plot::paper_figures(
-        &get("paper_5_1")?.run,
-        "umbilical",
-        "fig5",
-        Some(0.0003),
-        out,
-    ))?);
-    written.extend(fig(undertow_plot::paper_figures(
-        &get("paper_5_2")?.run,
-        "umbilical",
-        "fig6",
-        Some(0.0007),
-        out,
-    ))?);
+    // The figure sets (names, the paper's bounds) are the scenes' own `output.figures`.
+    for key in ["paper_5_1", "paper_5_2"] {
+        let d = get(key)?;
+        written.extend(runner::draw_figures(&d.run, &d.figures, out)?);
+    }
     let aceam = &get("paper_5_1")?.run;
     let names40 = CompareNames {
         lengths: "fig7a_lengths_lms40.png".into(),

@@ -11,7 +11,7 @@ use serde_json::{json, Map, Value};
 use undertow_core::Role;
 use undertow_graph::{Graph, Recorder};
 use undertow_ode::{Flow, Method, Stats};
-use undertow_scene::Simulation;
+use undertow_scene::{Figures, Simulation};
 
 /// What a finished run reports.
 #[derive(Debug, Clone)]
@@ -196,6 +196,7 @@ pub fn run_simulation(sim: &mut Simulation, out: &Path, with_nodes: bool) -> Res
         "bodies": others,
         "current_w": current,
         "diverged": diverged,
+        "figures": sim.figures,
     });
     let sp = out.join("summary.json");
     fs::write(&sp, serde_json::to_string_pretty(&summary)? + "\n")
@@ -209,35 +210,50 @@ pub fn run_simulation(sim: &mut Simulation, out: &Path, with_nodes: bool) -> Res
     })
 }
 
-/// The figure set a scene's run gets: (prefix, paper bound) by scene name.
-pub fn figure_prefix(scene: &str) -> (&'static str, Option<f64>) {
-    if scene.starts_with("paper-5.2") {
-        ("fig6", Some(0.0007))
-    } else if scene.starts_with("paper-5.1") {
-        ("fig5", Some(0.0003))
-    } else {
-        ("fig5", None)
+/// The figure set a run directory asks for: the `figures` field its `summary.json` carries (the
+/// scene's `output.figures`); a run written before that field existed gets the complex set.
+pub fn run_figure_set(run: &undertow_plot::Run) -> Result<Figures> {
+    match run.summary().and_then(|s| s.raw.get("figures")) {
+        None | Some(Value::Null) => Ok(Figures::Complex),
+        Some(v) => serde_json::from_value(v.clone()).map_err(|e| {
+            anyhow!(
+                "{}: field `figures`: {e} (expected \"None\", \"Complex\" or {{\"Paper\": {{\"figure\": 5, \"bound\": 0.0003}}}})",
+                run.dir().join(undertow_plot::SUMMARY_FILE).display()
+            )
+        }),
     }
 }
 
-/// Draws the run's figures (Figure 5 or 6 set per tether) from its files.
+/// Draws the figure set the run's scene asks for (`output.figures`, recorded in summary.json).
 pub fn draw_run_figures(dir: &Path) -> Result<Vec<PathBuf>> {
     let run = undertow_plot::Run::load(dir).map_err(|e| anyhow!("{e}"))?;
-    let scene = run
-        .summary()
-        .and_then(|s| s.scene.clone())
-        .unwrap_or_default();
-    let (prefix, bound) = figure_prefix(&scene);
-    let mut out = Vec::new();
-    for (i, t) in run.tethers().iter().enumerate() {
-        let p = if i == 0 {
-            prefix.to_string()
-        } else {
-            format!("{t}_{prefix}")
-        };
-        out.extend(
-            undertow_plot::paper_figures(&run, t, &p, bound, dir).map_err(|e| anyhow!("{e}"))?,
-        );
+    let set = run_figure_set(&run)?;
+    draw_figures(&run, &set, dir)
+}
+
+/// Draws `set` of the run `run` into `dir`: the paper's set per tether (the first tether's files
+/// unprefixed, the others' prefixed by the tether's name) or the whole complex.
+pub fn draw_figures(run: &undertow_plot::Run, set: &Figures, dir: &Path) -> Result<Vec<PathBuf>> {
+    let plot = |r: Result<Vec<PathBuf>, undertow_plot::PlotError>| r.map_err(|e| anyhow!("{e}"));
+    match set {
+        Figures::None => Ok(Vec::new()),
+        Figures::Complex => plot(undertow_plot::complex_figures(
+            run,
+            &undertow_plot::ComplexOptions::default(),
+            dir,
+        )),
+        Figures::Paper { figure, bound } => {
+            let prefix = format!("fig{figure}");
+            let mut out = Vec::new();
+            for (i, t) in run.tethers().iter().enumerate() {
+                let p = if i == 0 {
+                    prefix.clone()
+                } else {
+                    format!("{t}_{prefix}")
+                };
+                out.extend(plot(undertow_plot::paper_figures(run, t, &p, *bound, dir))?);
+            }
+            Ok(out)
+        }
     }
-    Ok(out)
 }

@@ -72,7 +72,7 @@ fn time_range(runs: &[&Run]) -> Option<(f64, f64)> {
 
 /// Whether the tether's `to` end is attached to a mount: a free end exerts no force, so its
 /// `tension_to` column is zero throughout (the nodes file alone cannot tell node N+1 from N).
-fn has_to_mount(run: &Run, tether: &str) -> bool {
+pub(crate) fn has_to_mount(run: &Run, tether: &str) -> bool {
     match run.column(&format!("{tether}.tension_to")) {
         Some(v) => v.iter().any(|x| x.is_finite() && *x != 0.0),
         None => true,
@@ -273,7 +273,10 @@ pub fn paper_figures_at(
 }
 
 /// Writes (figure, file name) pairs into `out_dir`, creating it if missing.
-fn write_all(figs: &[(Figure, String)], out_dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
+pub(crate) fn write_all(
+    figs: &[(Figure, String)],
+    out_dir: &Path,
+) -> Result<Vec<PathBuf>, PlotError> {
     ensure_dir(out_dir)?;
     let mut out = Vec::with_capacity(figs.len());
     for (fig, name) in figs {

@@ -32,6 +32,17 @@
 //! | `root_tension.png` | magnitude of the root-mount force of both runs against time, N |
 //! | `fast_tension.png` | magnitude of the fast-end force of both runs against time, N |
 //!
+//! [`complex_figures`] (any scene, the whole complex; names by what they show, see
+//! [`COMPLEX_FILES`]): `complex_side.png` (x–z) and `complex_plan.png` (x–y), every tether and
+//! every body's box outline to scale at chosen instants with the current arrow (and a seabed
+//! where [`ComplexOptions::seabed`] gives one); `complex_3d.png`, an axonometric view at the final
+//! instant; `tensions.png`, `bodies.png`, `thrusters.png` against time. Body sizes and thrust
+//! limits come from `summary.json` (`bodies.<name>.length`, `.width`, `.height`,
+//! `<thruster>.max_thrust`, `.min_thrust`).
+//!
+//! [`replay_html`] writes `replay.html`, a self-contained page replaying the run in 3-D (canvas,
+//! no network), and [`side_animation`] `complex.gif`, the side view over time.
+//!
 //! [`xy_chart`] draws any labelled x–y series, optionally log–log (error against cost, Pareto
 //! fronts), with the same fonts and layout.
 //!
@@ -41,17 +52,23 @@
 //! on top, for the same reason.
 #![warn(missing_docs)]
 
+mod animate;
+mod complex;
 mod csv;
 mod error;
 mod figures;
 mod render;
+mod replay;
 mod run;
 #[cfg(test)]
 mod synthetic;
 
+pub use animate::{side_animation, AnimationInfo, ANIMATION_FILE, ANIMATION_SIZE};
+pub use complex::{complex_figures, ComplexOptions, COMPLEX_FILES};
 pub use error::PlotError;
 pub use figures::{compare, paper_figures, paper_figures_at, CompareNames, PAPER_INSTANTS};
 pub use render::{xy_chart, Series, SeriesStyle, DEFAULT_SIZE};
+pub use replay::{replay_html, ReplayInfo, DEFAULT_MAX_VALUES, MAX_FRAMES, REPLAY_FILE};
 pub use run::{
     Node, NodeSnapshot, Run, Summary, TetherSummary, NODES_FILE, SUMMARY_FILE, TIMESERIES_FILE,
 };

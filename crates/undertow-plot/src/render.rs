@@ -146,6 +146,8 @@ pub(crate) struct Panel {
     pub extra_legend: Vec<LegendEntry>,
     /// Fixed x range; otherwise the data range.
     pub x_range: Option<(f64, f64)>,
+    /// Fixed y range; otherwise the data range (frames of an animation share one).
+    pub y_range: Option<(f64, f64)>,
     /// Start the y axis at zero (for non-negative quantities such as errors).
     pub y_from_zero: bool,
     pub log_x: bool,
@@ -153,6 +155,8 @@ pub(crate) struct Panel {
     /// Same metres per pixel on both axes (shape plots).
     pub equal_aspect: bool,
     pub arrow: Option<Arrow>,
+    /// Text drawn at data points (x, y), starting a little right of the point (body names).
+    pub labels: Vec<(f64, f64, String)>,
 }
 
 /// A whole PNG: a title and panels stacked vertically.
@@ -216,7 +220,7 @@ fn err<E: std::fmt::Display>(e: E) -> String {
     e.to_string()
 }
 
-fn font(size: f64) -> TextStyle<'static> {
+pub(crate) fn font(size: f64) -> TextStyle<'static> {
     TextStyle::from((FONT, size).into_font()).color(&BLACK)
 }
 
@@ -505,7 +509,9 @@ fn draw_panel(area: &Area, panel: &Panel) -> Result<PanelInfo, String> {
         _ if panel.equal_aspect => xr,
         _ => pad_linear(xr, false),
     };
-    let yr = if panel.log_y {
+    let yr = if let Some(r) = panel.y_range.filter(|r| r.1 > r.0) {
+        r
+    } else if panel.log_y {
         pad_log(yr)
     } else if panel.equal_aspect {
         yr
@@ -620,6 +626,26 @@ where
                     )?;
                 }
             }
+        }
+    }
+    let label_style = font(LEGEND_PX).pos(Pos::new(HPos::Left, VPos::Center));
+    // Labels of nearby points (a cage under its vessel seen from above) are stacked downwards.
+    let mut taken: Vec<(i32, i32, i32, i32)> = Vec::new();
+    for (x, y, text) in &panel.labels {
+        if x.is_finite() && y.is_finite() {
+            let c = chart.backend_coord(&(*x, *y));
+            let pa = chart.plotting_area().strip_coord_spec();
+            let b = pa.get_base_pixel();
+            let (tw, th) = pa.estimate_text_size(text, &font(LEGEND_PX)).map_err(err)?;
+            let (w, h) = (tw as i32, th as i32 + 4);
+            let (lx, mut ly) = (c.0 - b.0 + 14, c.1 - b.1 - 14);
+            while taken.iter().any(|r| {
+                lx < r.0 + r.2 && r.0 < lx + w && ly - h / 2 < r.1 + r.3 && r.1 < ly + h / 2
+            }) {
+                ly += h;
+            }
+            taken.push((lx, ly - h / 2, w, h));
+            pa.draw_text(text, &label_style, (lx, ly)).map_err(err)?;
         }
     }
     let pa = chart.plotting_area().strip_coord_spec();

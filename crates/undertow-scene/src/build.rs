@@ -28,8 +28,8 @@ pub struct Simulation {
     pub span: Span,
     /// Write every tether node at every output instant (nodes.csv).
     pub nodes: bool,
-    /// Draw the figures.
-    pub figures: bool,
+    /// Which figures the run draws (`output.figures`).
+    pub figures: schema::Figures,
 }
 
 fn v3(a: [f64; 3]) -> Vector3<f64> {
@@ -140,7 +140,7 @@ pub fn build(scene: &SceneFile) -> Result<Simulation, BuildError> {
 
 /// Where a body's port is at t = 0 \[m\], world frame: the body publishes it from its initial
 /// state, so that wave motion at t = 0 is included.
-fn port_at_start(body: &mut undertow_body::Body, port: PortId) -> Vector3<f64> {
+pub fn port_at_start(body: &mut undertow_body::Body, port: PortId) -> Vector3<f64> {
     use undertow_core::Component;
     let mut y = vec![0.0; body.state_len()];
     body.initial_state(&mut y);

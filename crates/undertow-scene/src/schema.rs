@@ -153,9 +153,44 @@ pub struct Output {
     /// Write `nodes.csv` (every element of every tether at every output instant). Default false.
     #[serde(default)]
     pub nodes: bool,
-    /// Draw the scene's figures (PNG). Default false.
+    /// Which figures (PNG) the run draws: `None` (the default; also `false`), `Complex` (the
+    /// whole complex; also `true`) or `Paper(figure, bound)` (the paper's Figure 5 or 6 set).
     #[serde(default)]
-    pub figures: bool,
+    pub figures: Figures,
+}
+
+/// The figure set a run draws (`output.figures`), a property of the scene, never of its name.
+///
+/// `true` and `false`, the file format's first spelling, stay valid: `true` is [`Figures::Complex`]
+/// and `false` is [`Figures::None`].
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum Figures {
+    /// No figures.
+    #[default]
+    #[serde(alias = "false")]
+    None,
+    /// Figures of the whole complex, named by what they show: `complex_side.png`,
+    /// `complex_plan.png`, `complex_3d.png`, `tensions.png`, `bodies.png`, `thrusters.png`
+    /// (docs/outputs.md).
+    #[serde(alias = "true")]
+    Complex,
+    /// The paper's figure set for every tether, `fig<figure>a_shapes.png` ... `fig<figure>d_fast_force.png`.
+    Paper {
+        /// The paper's figure number the set reproduces: 5 (scenario 5.1) or 6 (scenario 5.2).
+        figure: u32,
+        /// The paper's bound on |L_a - L_r| / L_r, dimensionless, drawn dashed on the length
+        /// figure; *default* `None` (no bound drawn).
+        #[serde(default)]
+        bound: Option<f64>,
+    },
+}
+
+impl Figures {
+    /// Whether the scene asks for any figure.
+    pub fn any(&self) -> bool {
+        !matches!(self, Figures::None)
+    }
 }
 
 /// A named point whose motion is prescribed.
@@ -451,4 +486,40 @@ pub struct WinchSegment {
     pub until: f64,
     /// Rate of change of the released length, m/s: positive pays out, negative hauls in.
     pub rate: f64,
+}
+
+#[cfg(test)]
+mod figures_tests {
+    use super::Output;
+
+    fn figures(src: &str) -> Result<super::Figures, String> {
+        ron::from_str::<Output>(&format!("Output(dt: 0.1, {src})"))
+            .map(|o| o.figures)
+            .map_err(|e| e.to_string())
+    }
+
+    #[test]
+    fn figures_accept_the_set_and_the_old_flag() {
+        use super::Figures::*;
+        assert_eq!(figures("figures: true"), Ok(Complex));
+        assert_eq!(figures("figures: false"), Ok(None));
+        assert_eq!(figures("figures: None"), Ok(None));
+        assert_eq!(figures("figures: Complex"), Ok(Complex));
+        assert_eq!(
+            figures("figures: Paper(figure: 6, bound: Some(0.0007))"),
+            Ok(Paper {
+                figure: 6,
+                bound: Some(0.0007)
+            })
+        );
+        assert_eq!(
+            figures("figures: Paper(figure: 5)"),
+            Ok(Paper {
+                figure: 5,
+                bound: Option::None
+            })
+        );
+        assert_eq!(figures(""), Ok(None));
+        assert!(figures("figures: Complx").is_err());
+    }
 }

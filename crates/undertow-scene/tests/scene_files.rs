@@ -34,7 +34,7 @@ fn spec_file_loads_with_every_value_as_written() {
         Output {
             dt: 0.1,
             nodes: false,
-            figures: true
+            figures: Figures::Complex
         }
     );
     assert!(s.bodies.is_empty());
@@ -152,7 +152,10 @@ fn paper_variants_differ_from_the_spec_only_where_named() {
     let all_outputs = Output {
         dt: 0.1,
         nodes: true,
-        figures: true,
+        figures: Figures::Paper {
+            figure: 5,
+            bound: Some(0.0003),
+        },
     };
     let cases = [
         (
@@ -275,7 +278,7 @@ fn optional_fields_and_other_variants_load() {
     )"#;
     let s = parse(source, "variants.ron").unwrap_or_else(|e| panic!("{e}"));
     assert!(s.bodies.is_empty());
-    assert_eq!((s.output.nodes, s.output.figures), (false, false));
+    assert_eq!((s.output.nodes, s.output.figures), (false, Figures::None));
     assert_eq!(s.solver, Solver::Rk4 { h: 0.001 });
     assert_eq!(s.tethers[0].to, End::Free);
     assert!(matches!(
