@@ -151,6 +151,9 @@ pub fn replay_html(run: &Run, path: &Path, max_values: usize) -> Result<ReplayIn
     if !tmin.is_finite() {
         tmin = 1.0;
     }
+    // A tether that goes slack for an instant would stretch a logarithmic scale over tens of
+    // decades: four decades below the largest tension are shown, lower ones get the lowest colour.
+    let tmin = tmin.max(1e-4 * tmax);
     let tmax = tmax.max(tmin * 1.001);
     // Tensions of a complex span decades (a lift umbilical's kN, an excursion tether's N): a
     // logarithmic colour scale shows both.
