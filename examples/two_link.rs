@@ -234,6 +234,17 @@ impl Recorder for EveryMinute {
     }
 }
 
+/// CPU time of this process \[s\] (user + system, Linux `/proc/self/stat`, 100 ticks per second),
+/// or `None` elsewhere: on a loaded machine it measures the run where wall time cannot.
+fn cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // fields after the command name (which may hold spaces) in parentheses
+    let rest = stat.rsplit_once(')')?.1;
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
+}
+
 #[allow(dead_code)] // the test includes this file for `two_link` alone
 fn main() -> Result<()> {
     let mut args = std::env::args().skip(1);
@@ -253,6 +264,7 @@ fn main() -> Result<()> {
         println!("{}:", sim.name);
         let mut y = sim.graph.initial_state();
         let start = std::time::Instant::now();
+        let cpu0 = cpu_seconds();
         let stats = undertow::graph::run(
             &mut sim.graph,
             &sim.method,
@@ -262,13 +274,18 @@ fn main() -> Result<()> {
         )
         .map_err(|f| anyhow!("{f}"))?;
         let wall = start.elapsed().as_secs_f64();
+        let cpu = cpu_seconds().zip(cpu0).map(|(a, b)| a - b);
         println!(
             "  {} steps ({} rejected), {} RHS evaluations, {wall:.3} s wall (integration and \
-             the recorder), real-time factor {:.0}",
+             the recorder): real-time factor {:.0} by wall time, {} by CPU time",
             stats.accepted,
             stats.rejected,
             stats.rhs_evals,
-            duration / wall
+            duration / wall,
+            cpu.map_or("n/a".to_string(), |c| format!(
+                "{:.0} ({c:.2} s)",
+                duration / c.max(0.01)
+            ))
         );
     }
     Ok(())

@@ -43,7 +43,8 @@ pub fn side_animation(
             "an animation needs at least 2 frames, not {max_frames}"
         )));
     }
-    let stride = rows.div_ceil(max_frames).max(1);
+    // every stride-th row and the last: at most max_frames frames
+    let stride = (rows.saturating_sub(1)).div_ceil(max_frames - 1).max(1);
     let mut keep: Vec<usize> = (0..rows).step_by(stride).collect();
     if keep.last() != Some(&(rows - 1)) {
         keep.push(rows - 1);

@@ -70,7 +70,8 @@ pub fn replay_html(run: &Run, path: &Path, max_values: usize) -> Result<ReplayIn
         per_frame += 3 * n + 2;
     }
     let frames_allowed = (max_values / per_frame.max(1)).clamp(2, MAX_FRAMES);
-    let stride = rows.div_ceil(frames_allowed).max(1);
+    // every stride-th row and the last: at most frames_allowed frames
+    let stride = (rows.saturating_sub(1)).div_ceil(frames_allowed - 1).max(1);
     let keep = kept_rows(rows, stride);
     let kept_times: Vec<f64> = keep.iter().map(|&i| times[i]).collect();
     let mut lo = [f64::INFINITY; 3];
