@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use crate::figures::{has_to_mount, write_all};
+use crate::figures::{has_to_mount, series, write_all};
 use crate::render::{
     color, ensure_dir, ensure_font, fmt_num, font, Arrow, Figure, LegendEntry, Mark, Panel, Trace,
     DEFAULT_SIZE, LEGEND_PX, TICK_PX, TITLE_PX,
@@ -313,12 +313,6 @@ fn view_panel(
     })
 }
 
-/// (t, value) pairs of a column.
-fn series(run: &Run, column: &str) -> Result<Vec<(f64, f64)>, PlotError> {
-    let v = run.require(column)?;
-    Ok(run.times().iter().copied().zip(v.iter().copied()).collect())
-}
-
 fn tensions_figure(run: &Run) -> Result<Option<Figure>, PlotError> {
     let tethers = run.tethers();
     let mut panels = Vec::new();
@@ -526,10 +520,13 @@ fn bounds<'a>(pts: impl Iterator<Item = &'a [f64; 3]>) -> [(f64, f64); 3] {
     b
 }
 
+/// A body in a 3-D view: name, box corners (none without dimensions), origin \[m\], world frame.
+pub(crate) type Body3d = (String, Option<[[f64; 3]; 8]>, [f64; 3]);
+
 /// What a 3-D view draws: tethers' polylines and bodies' boxes (or points), world frame.
 pub(crate) struct Scene3d {
     pub tethers: Vec<(String, Vec<[f64; 3]>)>,
-    pub bodies: Vec<(String, Option<[[f64; 3]; 8]>, [f64; 3])>,
+    pub bodies: Vec<Body3d>,
 }
 
 /// The tethers and bodies of a run at output row `i`.

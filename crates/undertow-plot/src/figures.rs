@@ -55,7 +55,7 @@ fn check_file_name(name: &str) -> Result<(), PlotError> {
 }
 
 /// (t, value) pairs of one column against the run's time.
-fn series(run: &Run, column: &str) -> Result<Vec<(f64, f64)>, PlotError> {
+pub(crate) fn series(run: &Run, column: &str) -> Result<Vec<(f64, f64)>, PlotError> {
     let v = run.require(column)?;
     Ok(run.times().iter().copied().zip(v.iter().copied()).collect())
 }
