@@ -145,6 +145,8 @@ pub struct Body {
     thrust_buf: Vec<f64>,
     command_buf: Vec<f64>,
     last_allocation: Option<Allocation>,
+    /// drawing box (length, width, height) \[m\], body axes; reported in the summary only
+    dimensions: Option<[f64; 3]>,
 }
 
 /// Wave-frequency displacement of the body, world frame: translation, its rates, and the small
@@ -300,6 +302,7 @@ impl Body {
             thrust_buf: vec![0.0; n_thrusters],
             command_buf: Vec::with_capacity(n_thrusters),
             last_allocation: None,
+            dimensions: None,
         })
     }
 
@@ -873,6 +876,25 @@ impl Component for Body {
     }
 
     fn summary(&self) -> Vec<(String, f64)> {
+        let mut out = self.allocation_summary();
+        if let Some([l, w, h]) = self.dimensions {
+            out.extend([
+                ("length".to_string(), l),
+                ("width".to_string(), w),
+                ("height".to_string(), h),
+            ]);
+        }
+        for th in self.model.thrusters() {
+            out.push((format!("{}.max_thrust", th.name), th.max_thrust()));
+            out.push((format!("{}.min_thrust", th.name), th.min_thrust()));
+        }
+        out
+    }
+}
+
+impl Body {
+    /// The allocation counters of a `Force` command's plan (empty without one).
+    fn allocation_summary(&self) -> Vec<(String, f64)> {
         if self.plan.is_empty() {
             return Vec::new();
         }
@@ -886,6 +908,17 @@ impl Component for Body {
             ("allocation_infeasible_steps".to_string(), infeasible as f64),
             ("allocation_max_unmet".to_string(), worst),
         ]
+    }
+
+    /// Sets the drawing box (length, width, height) \[m\], body axes, centred on the body
+    /// origin, that the summary reports for figures and the replay (no physics).
+    pub fn set_dimensions(&mut self, dimensions: [f64; 3]) {
+        self.dimensions = Some(dimensions);
+    }
+
+    /// The drawing box set by [`Body::set_dimensions`], if any.
+    pub fn dimensions(&self) -> Option<[f64; 3]> {
+        self.dimensions
     }
 }
 
