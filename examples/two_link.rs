@@ -38,6 +38,7 @@ fn body(name: &str, model: ModelSpec, position: [f64; 3]) -> BodySpec {
         velocity: Default::default(),
         command: CommandSpec::None,
         waves: None,
+        contact_points: Vec::new(),
         dimensions: None,
     }
 }

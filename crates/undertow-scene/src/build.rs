@@ -77,7 +77,7 @@ pub fn build_with(
     limits: &Limits,
     nodes: bool,
 ) -> Result<Simulation, BuildFailure> {
-    let nodes = nodes || scene.output.nodes || scene.output.figures;
+    let nodes = nodes || scene.output.nodes || scene.output.figures.any();
     if let Some(e) = excesses(scene, limits, nodes).into_iter().next() {
         return Err(BuildFailure {
             field: e.field.clone(),

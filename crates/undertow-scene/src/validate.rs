@@ -45,7 +45,7 @@ pub fn validate_with(scene: &SceneFile, limits: &Limits, nodes: bool) -> Vec<Iss
     let mut v = Checker::default();
     v.scene(scene);
     if v.issues.is_empty() {
-        let nodes = nodes || scene.output.nodes || scene.output.figures;
+        let nodes = nodes || scene.output.nodes || scene.output.figures.any();
         for e in excesses(scene, limits, nodes) {
             v.bad_derived(&e.field, e.value.clone(), e.expected());
         }
