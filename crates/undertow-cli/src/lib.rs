@@ -47,6 +47,9 @@ enum Command {
     /// Speed against accuracy: run a scene over a grid of models, solvers and tolerances
     /// against a converged reference (bench.csv, pareto.png), or map stability (--stability).
     Bench(undertow_bench::BenchArgs),
+    /// A parameter sweep: any scene value by path over a grid, a list or random samples, the
+    /// metrics of every case in sweep.csv; `sweep merge` joins shards (docs/sweeps.md).
+    Sweep(undertow_sweep::SweepArgs),
     /// Validate a scene file without running it.
     Check {
         /// The scene file (RON).
@@ -123,6 +126,7 @@ fn execute(cli: Cli) -> Result<()> {
             Ok(())
         }
         Command::Bench(args) => undertow_bench::bench_command(args),
+        Command::Sweep(args) => undertow_sweep::sweep_command(args),
         Command::Check { scene } => {
             let sim = runner::load_simulation(&scene)?;
             println!(

@@ -1,0 +1,344 @@
+//! Running a sweep: the cases of one shard in parallel (rayon), each recorded in `sweep.csv` as
+//! it finishes, cases already recorded skipped.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+use anyhow::{anyhow, bail, Context, Result};
+use rayon::prelude::*;
+use serde_json::Value as Tree;
+use undertow_bench::cputime::Stopwatch;
+use undertow_scene::SceneFile;
+
+use crate::metrics::Gauges;
+use crate::path;
+use crate::spec::{Case, SweepFile};
+use crate::table::{Appender, Meta, Table, TABLE, TAIL};
+
+/// Which share of the cases a run takes: case `i` belongs to shard `i % count`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    /// This shard, from 0.
+    pub index: usize,
+    /// Number of shards.
+    pub count: usize,
+}
+
+impl Default for Shard {
+    fn default() -> Self {
+        Self { index: 0, count: 1 }
+    }
+}
+
+impl std::str::FromStr for Shard {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        let bad = || format!("--shard {s}: expected I/N with 0 <= I < N (e.g. 0/4)");
+        let (i, n) = s.split_once('/').ok_or_else(bad)?;
+        let index: usize = i.trim().parse().map_err(|_| bad())?;
+        let count: usize = n.trim().parse().map_err(|_| bad())?;
+        if count == 0 || index >= count {
+            return Err(bad());
+        }
+        Ok(Self { index, count })
+    }
+}
+
+/// A sweep ready to run: the scene as a tree, the sweep file and its cases.
+#[derive(Debug, Clone)]
+pub struct Plan {
+    scene_file: String,
+    source: String,
+    base: Tree,
+    grid_file: String,
+    /// The sweep file.
+    pub sweep: SweepFile,
+    /// Every case of the sweep (all shards).
+    pub cases: Vec<Case>,
+    /// sweep.csv's header.
+    pub header: Vec<String>,
+}
+
+/// How a case ended.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outcome {
+    /// The metrics, in the sweep file's order (NaN where the case failed).
+    pub metrics: Vec<f64>,
+    /// `ok`, `diverged` (metrics over the rows up to the divergence) or `failed`.
+    pub status: &'static str,
+    /// RHS evaluations.
+    pub rhs_evals: u64,
+    /// CPU seconds of the case's thread: setting up, validating, building and running.
+    pub cpu_seconds: f64,
+    /// Why it diverged or failed; empty when ok.
+    pub message: String,
+}
+
+fn to_tree(v: &ron::Value) -> Result<Tree, String> {
+    serde_json::to_value(v).map_err(|e| format!("value {v:?}: {e}"))
+}
+
+/// A parameter value as sweep.csv writes it: RON text.
+pub fn show(v: &ron::Value) -> String {
+    ron::to_string(v).unwrap_or_else(|_| format!("{v:?}"))
+}
+
+impl Plan {
+    /// Reads the scene and the sweep file and checks every path against the scene, so that a
+    /// path that does not exist stops the sweep before any case runs.
+    pub fn new(scene: &Path, grid: &Path) -> Result<Plan> {
+        let scene_file = scene.display().to_string();
+        let source = fs::read_to_string(scene)
+            .with_context(|| format!("{scene_file}: cannot read the scene"))?;
+        let parsed = undertow_scene::load::parse_unvalidated(&source, &scene_file)
+            .map_err(|e| anyhow!("{e}"))?;
+        let base = serde_json::to_value(&parsed)?;
+        let sweep = SweepFile::load(grid)?;
+        let grid_file = grid.display().to_string();
+        for p in sweep.paths() {
+            path::resolve(&base, &p).map_err(|e| anyhow!("{grid_file}: {e}"))?;
+        }
+        let cases = sweep.cases();
+        let mut header = vec!["case".to_string()];
+        header.extend(sweep.paths());
+        header.extend(sweep.metrics.iter().map(|m| m.label()));
+        header.extend(TAIL.map(String::from));
+        let plan = Plan {
+            scene_file,
+            source,
+            base,
+            grid_file,
+            sweep,
+            cases,
+            header,
+        };
+        plan.check_metrics()?;
+        Ok(plan)
+    }
+
+    /// Checks the metrics' columns on the scene as written, when it is valid as it is (a scene
+    /// may be valid only with the sweep's values: then every case checks them).
+    fn check_metrics(&self) -> Result<()> {
+        let Ok(scene) = undertow_scene::parse(&self.source, &self.scene_file) else {
+            return Ok(());
+        };
+        let Ok(sim) = undertow_scene::build(&scene) else {
+            return Ok(());
+        };
+        Gauges::new(&self.sweep.metrics, &sim.graph)
+            .map_err(|e| anyhow!("{}: {e}", self.grid_file))?;
+        Ok(())
+    }
+
+    /// The scene of `case`: the file's tree with the case's values set, validated as a scene
+    /// file is (the error of a swept value shows that value).
+    pub fn scene(&self, case: &Case) -> Result<SceneFile, String> {
+        let mut tree = self.base.clone();
+        let mut set = Vec::new();
+        for (p, v) in self.sweep.paths().iter().zip(&case.values) {
+            let canonical = path::set(&mut tree, p, to_tree(v)?)?;
+            set.push((canonical, show(v)));
+        }
+        let scene: SceneFile = serde_json::from_value(tree)
+            .map_err(|e| format!("{}: the swept scene: {e}", self.scene_file))?;
+        let issues = undertow_scene::load::check(&scene, &self.source, &self.scene_file);
+        if let Some(mut e) = issues.into_iter().next() {
+            if let Some((_, v)) = set.iter().find(|(c, _)| e.field.starts_with(c.as_str())) {
+                e.value = format!("{v} (set by the sweep)");
+            }
+            return Err(e.to_string());
+        }
+        Ok(scene)
+    }
+
+    /// Runs one case to its end on the calling thread.
+    pub fn run_case(&self, case: &Case) -> Outcome {
+        let watch = Stopwatch::start();
+        let n = self.sweep.metrics.len();
+        let mut out = Outcome {
+            metrics: vec![f64::NAN; n],
+            status: "failed",
+            rhs_evals: 0,
+            cpu_seconds: 0.0,
+            message: String::new(),
+        };
+        let result = (|| -> Result<(), String> {
+            let scene = self.scene(case)?;
+            let mut sim =
+                undertow_scene::build(&scene).map_err(|e| format!("{}: {e}", self.scene_file))?;
+            let mut gauges = Gauges::new(&self.sweep.metrics, &sim.graph)?;
+            let mut y = sim.graph.initial_state();
+            let run =
+                undertow_graph::run(&mut sim.graph, &sim.method, &sim.span, &mut y, &mut gauges);
+            let (stats, diverged) = match run {
+                Ok(s) => (s, None),
+                Err(f) => (f.stats, Some(f.to_string())),
+            };
+            out.rhs_evals = stats.rhs_evals;
+            out.metrics = gauges.values(&self.sweep.metrics, &sim.graph)?;
+            match diverged {
+                None => out.status = "ok",
+                Some(m) => {
+                    out.status = "diverged";
+                    out.message = m;
+                }
+            }
+            Ok(())
+        })();
+        if let Err(m) = result {
+            out.status = "failed";
+            out.message = m;
+        }
+        out.cpu_seconds = watch.stop().0;
+        out
+    }
+
+    /// The case number and parameter values: the start of the case's row.
+    fn key(case: &Case) -> Vec<String> {
+        let mut r = vec![case.id.to_string()];
+        r.extend(case.values.iter().map(show));
+        r
+    }
+
+    /// A case's row in sweep.csv.
+    pub fn row(&self, case: &Case, o: &Outcome) -> Vec<String> {
+        let mut r = Self::key(case);
+        r.extend(o.metrics.iter().map(|m| m.to_string()));
+        r.push(o.status.to_string());
+        r.push(o.rhs_evals.to_string());
+        r.push(format!("{:.6}", o.cpu_seconds));
+        r.push(o.message.clone());
+        r
+    }
+}
+
+/// What a sweep run did.
+#[derive(Debug, Clone)]
+pub struct Report {
+    /// The table.
+    pub table: PathBuf,
+    /// Cases of this shard.
+    pub in_shard: usize,
+    /// Cases found already recorded and not run again.
+    pub resumed: usize,
+    /// Cases run now.
+    pub ran: usize,
+    /// Of all the shard's cases, how many are not `ok`.
+    pub not_ok: usize,
+    /// Wall time of the cases run now \[s\].
+    pub wall_seconds: f64,
+}
+
+/// Runs the cases of `shard` that `out/sweep.csv` does not already hold, on `threads` threads
+/// (default: one per core), appending each row as it finishes; at the end the table is written
+/// again in case order.
+pub fn run_sweep(
+    plan: &Plan,
+    out: &Path,
+    shard: Shard,
+    threads: Option<usize>,
+    progress: bool,
+) -> Result<Report> {
+    fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    let meta = Meta {
+        scene: plan.scene_file.clone(),
+        grid: plan.grid_file.clone(),
+        cases_total: plan.cases.len(),
+        shard: (shard.index, shard.count),
+        header: plan.header.clone(),
+    };
+    let table_path = out.join(TABLE);
+    let mut table = Table::new(plan.header.clone());
+    if table_path.exists() {
+        let old = Table::load(&table_path)?;
+        let recorded = Meta::load(out).ok();
+        if old.header != plan.header || recorded.as_ref().is_some_and(|m| *m != meta) {
+            bail!(
+                "{} holds another sweep (its header or sweep.json differ): use another --out",
+                out.display()
+            );
+        }
+        // Keep only rows whose parameters are this sweep's (the sweep file may have changed).
+        let params = plan.sweep.paths().len();
+        for (id, row) in old.rows {
+            let Some(case) = plan.cases.get(id) else {
+                continue;
+            };
+            if row[..=params] == Plan::key(case)[..] && id % shard.count == shard.index {
+                table.rows.insert(id, row);
+            }
+        }
+    }
+    meta.save(out)?;
+    // Rewritten whole: drops a line cut short by a killed run before appending after it.
+    table.save(&table_path)?;
+    let mine: Vec<&Case> = plan
+        .cases
+        .iter()
+        .filter(|c| c.id % shard.count == shard.index)
+        .collect();
+    let todo: Vec<&Case> = mine
+        .iter()
+        .copied()
+        .filter(|c| !table.rows.contains_key(&c.id))
+        .collect();
+    let resumed = mine.len() - todo.len();
+    let appender = Mutex::new(Appender::open(&table_path)?);
+    let done = Mutex::new((Vec::new(), None::<std::io::Error>));
+    let total = todo.len();
+    let start = std::time::Instant::now();
+    let work = || {
+        todo.par_iter().for_each(|case| {
+            let o = plan.run_case(case);
+            let row = plan.row(case, &o);
+            let written = appender.lock().map(|mut a| a.push(&row));
+            let mut d = done.lock().unwrap_or_else(|p| p.into_inner());
+            if let Ok(Err(e)) = written {
+                d.1.get_or_insert(e);
+            }
+            if progress {
+                eprintln!(
+                    "case {} ({}/{total}): {} in {:.2} s CPU{}",
+                    case.id,
+                    d.0.len() + 1,
+                    o.status,
+                    o.cpu_seconds,
+                    if o.message.is_empty() {
+                        String::new()
+                    } else {
+                        format!(": {}", o.message)
+                    }
+                );
+            }
+            d.0.push((case.id, row));
+        });
+    };
+    match threads {
+        Some(t) => rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build()
+            .map_err(|e| anyhow!("--threads {t}: {e}"))?
+            .install(work),
+        None => work(),
+    }
+    let wall_seconds = start.elapsed().as_secs_f64();
+    let (rows, io_error) = done.into_inner().unwrap_or_else(|p| p.into_inner());
+    if let Some(e) = io_error {
+        bail!("writing {}: {e}", table_path.display());
+    }
+    let ran = rows.len();
+    table.rows.extend(rows);
+    table.save(&table_path)?;
+    let status = plan.header.len() - TAIL.len();
+    let not_ok = table.rows.values().filter(|r| r[status] != "ok").count();
+    Ok(Report {
+        table: table_path,
+        in_shard: mine.len(),
+        resumed,
+        ran,
+        not_ok,
+        wall_seconds,
+    })
+}
