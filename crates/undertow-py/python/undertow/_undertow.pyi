@@ -1,0 +1,23 @@
+"""Type stubs of the native module (crates/undertow-py/src/lib.rs)."""
+
+from typing import Dict
+
+import numpy as np
+import numpy.typing as npt
+
+class SceneFileError(ValueError):
+    """A refused scene; the message is the CLI's."""
+
+    file: str
+    line: int
+    column: int
+    field: str
+    value: str
+    expected: str
+
+class DivergedError(RuntimeError):
+    """A run that diverged (rows up to then are written)."""
+
+def run(scene: str, out: str, nodes: bool = False) -> str: ...
+def check(scene: str) -> None: ...
+def load_columns(dir: str) -> Dict[str, npt.NDArray[np.float64]]: ...
