@@ -9,6 +9,8 @@ echo "== python: $($PYTHON --version)"
 if [[ ! -x .venv-ci/bin/python ]]; then
     $PYTHON -m venv .venv-ci
 fi
+# The backend runs `maturin` by name: the environment's bin/ comes first.
+export PATH="$PWD/.venv-ci/bin:$PATH"
 VPY=.venv-ci/bin/python
 $VPY -m pip install --quiet --upgrade pip
 $VPY -m pip install --quiet "maturin>=1.9,<2" pytest numpy pandas

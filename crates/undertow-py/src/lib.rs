@@ -112,8 +112,8 @@ fn check(py: Python<'_>, scene: PathBuf) -> PyResult<()> {
 /// The columns of a run's `timeseries.csv` as `{name: numpy float64 array}`, in file order.
 #[pyfunction]
 fn load_columns<'py>(py: Python<'py>, dir: PathBuf) -> PyResult<Bound<'py, PyDict>> {
-    let run = undertow_plot::Run::load(Path::new(&dir))
-        .map_err(|e| PyOSError::new_err(e.to_string()))?;
+    let run =
+        undertow_plot::Run::load(Path::new(&dir)).map_err(|e| PyOSError::new_err(e.to_string()))?;
     let out = PyDict::new(py);
     for name in run.column_names() {
         let col = run.column(name).unwrap_or_default().to_vec();
@@ -122,12 +122,52 @@ fn load_columns<'py>(py: Python<'py>, dir: PathBuf) -> PyResult<Bound<'py, PyDic
     Ok(out)
 }
 
+fn sweep_plan(scene: &Path, grid: &Path) -> PyResult<undertow_sweep::Plan> {
+    undertow_sweep::Plan::new(scene, grid).map_err(|e| PyValueError::new_err(format!("{e:#}")))
+}
+
+/// A sweep's header (the columns of sweep.csv) and its number of cases.
+#[pyfunction]
+fn sweep_header(scene: PathBuf, grid: PathBuf) -> PyResult<(Vec<String>, usize)> {
+    let plan = sweep_plan(&scene, &grid)?;
+    Ok((plan.header.clone(), plan.cases.len()))
+}
+
+/// Runs cases of a sweep (`undertow sweep`'s, docs/sweeps.md) one after the other and returns
+/// their sweep.csv rows (as text fields). The GIL is released while they run.
+#[pyfunction]
+fn sweep_cases(
+    py: Python<'_>,
+    scene: PathBuf,
+    grid: PathBuf,
+    cases: Vec<usize>,
+) -> PyResult<Vec<Vec<String>>> {
+    let plan = sweep_plan(&scene, &grid)?;
+    if let Some(bad) = cases.iter().find(|&&c| c >= plan.cases.len()) {
+        return Err(PyValueError::new_err(format!(
+            "case {bad}: the sweep has {} cases",
+            plan.cases.len()
+        )));
+    }
+    Ok(py.detach(|| {
+        cases
+            .iter()
+            .map(|&c| {
+                let case = &plan.cases[c];
+                plan.row(case, &plan.run_case(case))
+            })
+            .collect()
+    }))
+}
+
 /// The native module.
 #[pymodule]
 fn _undertow(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(check, m)?)?;
     m.add_function(wrap_pyfunction!(load_columns, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_header, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_cases, m)?)?;
     m.add("SceneFileError", m.py().get_type::<SceneFileError>())?;
     m.add("DivergedError", m.py().get_type::<DivergedError>())?;
     Ok(())

@@ -290,7 +290,9 @@ pub fn run_sweep(
     let total = todo.len();
     let start = std::time::Instant::now();
     let work = || {
-        todo.par_iter().for_each(|case| {
+        // One case per rayon job: cases cost from milliseconds to minutes, so idle threads take
+        // single cases rather than halves of what is left.
+        todo.par_iter().with_max_len(1).for_each(|case| {
             let o = plan.run_case(case);
             let row = plan.row(case, &o);
             let written = appender.lock().map(|mut a| a.push(&row));

@@ -13,12 +13,20 @@ from __future__ import annotations
 
 import json
 import os
-from typing import Any, Dict, Union
+from typing import Any, Dict, List, Sequence, Tuple, Union
 
 from ._undertow import DivergedError, SceneFileError
 from . import _undertow
 
-__all__ = ["run", "check", "load_run", "SceneFileError", "DivergedError"]
+__all__ = [
+    "run",
+    "check",
+    "load_run",
+    "sweep_header",
+    "sweep_cases",
+    "SceneFileError",
+    "DivergedError",
+]
 
 PathLike = Union[str, "os.PathLike[str]"]
 
@@ -58,3 +66,17 @@ def load_run(directory: PathLike, frame: Union[bool, None] = None) -> Any:
             raise
         return columns
     return pandas.DataFrame(columns)
+
+
+def sweep_header(scene: PathLike, grid: PathLike) -> Tuple[List[str], int]:
+    """The columns of a sweep's ``sweep.csv`` and its number of cases (docs/sweeps.md)."""
+    return _undertow.sweep_header(os.fspath(scene), os.fspath(grid))
+
+
+def sweep_cases(scene: PathLike, grid: PathLike, cases: Sequence[int]) -> List[List[str]]:
+    """Run cases of a sweep (as ``undertow sweep`` does) and return their ``sweep.csv`` rows.
+
+    Each case runs on the calling thread with the GIL released: the unit of work of a Ray
+    task or a thread pool (examples/python/ray_sweep.py).
+    """
+    return _undertow.sweep_cases(os.fspath(scene), os.fspath(grid), list(cases))
