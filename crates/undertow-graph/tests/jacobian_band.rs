@@ -59,7 +59,6 @@ fn paper_lms(n: usize, damping: f64, free: bool) -> undertow_graph::Graph {
             drag: undertow_tether::DragCoefficients {
                 normal: 1.0,
                 tangential: 0.1,
-                lateral: 0.0,
             },
             added_mass: 1.0,
             model: InternalModel::LumpedMass {

@@ -91,7 +91,6 @@ fn settle(ends: Ends, t_end: f64) -> (f64, f64, f64, f64) {
             drag: DragCoefficients {
                 normal: 5.0,
                 tangential: 1.0,
-                lateral: 0.0,
             },
             added_mass: 1.0,
             model: aceam(Regulator::Exact, ends),

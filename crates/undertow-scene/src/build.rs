@@ -9,7 +9,7 @@ use undertow_graph::{BuildError, Builder, Graph, Motion as GMotion, Point, Veloc
 use undertow_ocean::{Current as OCurrent, Water as OWater};
 use undertow_ode::{Dopri5Settings, ImplicitSettings, Method, Span};
 use undertow_tether::{
-    lay_along_polyline_behind, DragCoefficients, Ends as TEnds, FarEnd, InternalModel,
+    lay_tether, AddedMass as TAddedMass, DragCoefficients, Ends as TEnds, FarEnd, InternalModel,
     Regulator as TRegulator, Slack as TSlack, Tether, TetherParams, Winch as TWinch,
     WinchEnd as TWinchEnd, WinchSegment as TWinchSegment,
 };
@@ -230,9 +230,13 @@ fn build_tether(
         drag: DragCoefficients {
             normal: t.drag.normal,
             tangential: t.drag.tangential,
-            lateral: t.drag.lateral,
         },
-        added_mass: t.added_mass,
+        added_mass: match t.added_mass {
+            schema::AddedMass::Isotropic(c) => TAddedMass::Isotropic(c),
+            schema::AddedMass::PerDirection(normal, axial) => {
+                TAddedMass::PerDirection { normal, axial }
+            }
+        },
         model,
         from,
         to: to.map_or(FarEnd::Free, |(id, _)| FarEnd::Port(id)),
@@ -246,30 +250,25 @@ fn build_tether(
         .as_ref()
         .and_then(|w| w.initial_length)
         .unwrap_or(t.length);
-    let mut vertices: Vec<Vector3<f64>> = match &t.initial_shape {
+    let vertices: Vec<Vector3<f64>> = match &t.initial_shape {
         schema::InitialShape::Polyline(v) => v.iter().map(|p| v3(*p)).collect(),
         schema::InitialShape::Straight => match to {
             Some((_, p)) => vec![from_p, p],
             None => vec![from_p, from_p - Vector3::new(0.0, 0.0, released)],
         },
     };
-    // A tether partly on a drum: its coiled elements start behind the drum, on the polyline
-    // produced backwards from the drum's end (for a drum at `to`, laid from that end and put
-    // back in the scene's order).
-    let at_to = t
-        .winch
-        .as_ref()
-        .is_some_and(|w| w.at == schema::WinchEnd::To);
-    if at_to {
-        let end = point_along_polyline(&vertices, released);
-        vertices = truncated_reversed(&vertices, released, end);
-    }
-    let mut positions =
-        lay_along_polyline_behind(&vertices, l_link, t.elements, t.length - released)
-            .map_err(|m| err(format!("initial_shape: {m}")))?;
-    if at_to {
-        positions.reverse();
-    }
+    // A tether partly on a drum: its coiled elements start behind the drum (for a drum at
+    // `to`, laid from that end).
+    let drum = params.winch.as_ref().map(TWinch::at);
+    let positions = lay_tether(
+        &vertices,
+        l_link,
+        t.elements,
+        released,
+        t.length - released,
+        drum,
+    )
+    .map_err(|m| err(format!("initial_shape: {m}")))?;
     params.initial_positions = positions;
     Tether::new(params, env).map_err(|e| BuildError(e.to_string()))
 }
@@ -294,36 +293,4 @@ pub(crate) fn tether_winch(w: &schema::Winch) -> TWinch {
         Some(l0) => drum.with_initial_length(l0),
         None => drum,
     }
-}
-
-/// The point at arc length `s` \[m\] along `vertices` (the last vertex beyond its end).
-fn point_along_polyline(vertices: &[Vector3<f64>], s: f64) -> Vector3<f64> {
-    let mut left = s;
-    for w in vertices.windows(2) {
-        let d = (w[1] - w[0]).norm();
-        if left <= d && d > 0.0 {
-            return w[0] + (w[1] - w[0]) * (left / d);
-        }
-        left -= d;
-    }
-    vertices.last().copied().unwrap_or_else(Vector3::zeros)
-}
-
-/// The polyline's first `s` \[m\], ending at `end`, from its end back to its start.
-fn truncated_reversed(vertices: &[Vector3<f64>], s: f64, end: Vector3<f64>) -> Vec<Vector3<f64>> {
-    let mut out = vec![vertices[0]];
-    let mut acc = 0.0;
-    for w in vertices.windows(2) {
-        acc += (w[1] - w[0]).norm();
-        if acc >= s {
-            break;
-        }
-        out.push(w[1]);
-    }
-    // (a polyline a little shorter than `s`, within the validator's tolerance, ends at `end`)
-    if out.last() != Some(&end) {
-        out.push(end);
-    }
-    out.reverse();
-    out
 }

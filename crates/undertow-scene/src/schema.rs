@@ -269,15 +269,26 @@ pub struct Tether {
     pub linear_density: f64,
     /// Drag coefficients, dimensionless.
     pub drag: Drag,
-    /// Added-mass coefficient C_a, dimensionless, >= 0:
-    /// mu = m + C_a * rho * (pi d^2 / 4) * l_link, the same in every direction.
-    pub added_mass: f64,
+    /// Added-mass coefficients, dimensionless, >= 0: one number C_a, the same in every direction
+    /// (mu = m + C_a * rho * (pi d^2 / 4) * l_link, the paper's), or `(normal, axial)`.
+    pub added_mass: AddedMass,
     /// How the link lengths are held.
     pub model: TetherModelSpec,
     /// Shape of the tether at t = 0 (at rest).
     pub initial_shape: InitialShape,
     /// A winch that changes the released length; `None`: constant length.
     pub winch: Option<Winch>,
+}
+
+/// A tether's added-mass coefficients: `1.0` (the same in every direction) or `(1.0, 0.0)`
+/// (normal, axial).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum AddedMass {
+    /// C_a in every direction.
+    Isotropic(f64),
+    /// (C_n across the element, C_a along it).
+    PerDirection(f64, f64),
 }
 
 /// One end of a tether.
@@ -306,7 +317,10 @@ pub struct Drag {
     pub normal: f64,
     /// Tangential coefficient c_t (wetted area S = pi * d * l_link).
     pub tangential: f64,
-    /// Lateral coefficient c_l (area S = d * l_link).
+    /// Lateral coefficient c_l: must be 0 (default). The relative velocity has no lateral
+    /// component in the natural frame (k is normal to it), so c_l cannot act; the field stays in
+    /// the format because the spec's scene files carry it (docs/model.md, "Drag").
+    #[serde(default)]
     pub lateral: f64,
 }
 

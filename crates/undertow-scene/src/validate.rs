@@ -367,18 +367,35 @@ impl Checker {
             t.linear_density,
             "mass per unit length, kg/m",
         );
-        for (k, c) in [
-            ("normal", t.drag.normal),
-            ("tangential", t.drag.tangential),
-            ("lateral", t.drag.lateral),
-        ] {
+        for (k, c) in [("normal", t.drag.normal), ("tangential", t.drag.tangential)] {
             self.non_negative(&format!("{f}.drag.{k}"), c, "drag coefficient");
         }
-        self.non_negative(
-            &format!("{f}.added_mass"),
-            t.added_mass,
-            "added-mass coefficient C_a",
-        );
+        if t.drag.lateral != 0.0 {
+            self.bad(
+                &format!("{f}.drag.lateral"),
+                num(t.drag.lateral),
+                "0 (or leave it out): in the element's natural frame the relative velocity has no \
+                 lateral component (k is normal to it), so a lateral coefficient cannot act; the \
+                 normal coefficient covers every direction across a round tether",
+            );
+        }
+        match t.added_mass {
+            AddedMass::Isotropic(c) => {
+                self.non_negative(&format!("{f}.added_mass"), c, "added-mass coefficient C_a");
+            }
+            AddedMass::PerDirection(normal, axial) => {
+                self.non_negative(
+                    &format!("{f}.added_mass"),
+                    normal,
+                    "normal added-mass coefficient",
+                );
+                self.non_negative(
+                    &format!("{f}.added_mass"),
+                    axial,
+                    "axial added-mass coefficient",
+                );
+            }
+        }
         self.model(&format!("{f}.model"), &t.model);
         if length_ok {
             self.shape(f, t, from, to);

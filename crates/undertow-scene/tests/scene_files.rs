@@ -74,7 +74,7 @@ fn spec_file_loads_with_every_value_as_written() {
             lateral: 0.0
         }
     );
-    assert_eq!(t.added_mass, 1.0);
+    assert_eq!(t.added_mass, AddedMass::Isotropic(1.0));
     assert_eq!(
         t.model,
         TetherModelSpec::Aceam {
@@ -266,7 +266,7 @@ fn optional_fields_and_other_variants_load() {
         tethers: [Tether(
             name: "chain", from: Mount(at: "top"), to: Free,
             length: 10.0, elements: 10, diameter: 0.02, linear_density: 1.0,
-            drag: Drag(normal: 1.2, tangential: 0.0, lateral: 1.2), added_mass: 0.0,
+            drag: Drag(normal: 1.2, tangential: 0.0), added_mass: (1.0, 0.0),
             model: Aceam(regulator: Axial, t0: 0.1, t1: 0.025, ends: Constraint, slack: Rod),
             initial_shape: Straight,
             winch: Some(Winch(at: From, segments: [(from: 0.0, until: 1.0, rate: -0.5)],
@@ -286,6 +286,9 @@ fn optional_fields_and_other_variants_load() {
         }
     ));
     assert_eq!(s.tethers[0].winch.as_ref().unwrap().max_accel, Some(2.0));
+    // `lateral` may be left out (it must be 0); added mass per direction is (normal, axial)
+    assert_eq!(s.tethers[0].drag.lateral, 0.0);
+    assert_eq!(s.tethers[0].added_mass, AddedMass::PerDirection(1.0, 0.0));
 
     let other = source
         .replace("Rk4(h: 0.001)", "SymplecticEuler(h: 0.001)")

@@ -159,7 +159,7 @@ const CASES: &[Case] = &[
         &[("lateral: 0.0", "lateral: -0.5")],
         "tethers[0].drag.lateral",
         40,
-        ">= 0",
+        "0 (or leave it out)",
     ),
     (
         &[("added_mass: 1.0", "added_mass: -1.0")],

@@ -22,7 +22,9 @@ pub mod shape;
 mod tether;
 pub mod winch;
 
-pub use params::{DragCoefficients, Ends, FarEnd, InternalModel, Regulator, Slack, TetherParams};
+pub use params::{
+    AddedMass, DragCoefficients, Ends, FarEnd, InternalModel, Regulator, Slack, TetherParams,
+};
 pub use shape::{lay_along_polyline, lay_along_polyline_behind, lay_tether};
 pub use tether::{Tether, TetherError};
 pub use winch::{Winch, WinchEnd, WinchSegment};

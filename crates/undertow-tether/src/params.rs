@@ -12,10 +12,48 @@ pub struct DragCoefficients {
     pub normal: f64,
     /// Tangential coefficient c_t, on the wetted area pi * d * l_link.
     pub tangential: f64,
-    /// Lateral coefficient c_l, on the projected area d * l_link. In the paper's natural frame
-    /// the lateral relative velocity is zero by construction (k_n is normal to v_f), so this
-    /// coefficient has no effect; it is kept for the scene contract.
-    pub lateral: f64,
+    // No lateral coefficient: in the paper's natural frame the lateral relative velocity is
+    // zero by construction (k_n is normal to v_f), and the normal coefficient acts in every
+    // direction across a round tether (docs/model.md, "Drag").
+}
+
+/// The tether's added-mass coefficients (dimensionless): an element of mass m and volume V
+/// has the mass tensor m I + rho V (C_n (I - t t^T) + C_a t t^T) for its unit tangent t.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum AddedMass {
+    /// The paper's: mu = m + C rho V in every direction.
+    Isotropic(f64),
+    /// Across the element (C_n) and along it (C_a); a slender line has C_a near 0.
+    PerDirection {
+        /// Normal coefficient C_n.
+        normal: f64,
+        /// Axial coefficient C_a.
+        axial: f64,
+    },
+}
+
+impl AddedMass {
+    /// The coefficient across the element.
+    pub fn normal(&self) -> f64 {
+        match *self {
+            Self::Isotropic(c) => c,
+            Self::PerDirection { normal, .. } => normal,
+        }
+    }
+
+    /// The coefficient along the element.
+    pub fn axial(&self) -> f64 {
+        match *self {
+            Self::Isotropic(c) => c,
+            Self::PerDirection { axial, .. } => axial,
+        }
+    }
+}
+
+impl From<f64> for AddedMass {
+    fn from(c: f64) -> Self {
+        Self::Isotropic(c)
+    }
 }
 
 /// Which inverse-dynamics regulator ACEAM uses.
@@ -102,9 +140,9 @@ pub struct TetherParams {
     pub linear_density: f64,
     /// Drag coefficients.
     pub drag: DragCoefficients,
-    /// Added-mass coefficient C_a (dimensionless): mu = m + C_a rho (pi d^2 / 4) l_link, the same
-    /// in every direction.
-    pub added_mass: f64,
+    /// Added-mass coefficients (dimensionless): one for every direction (the paper's) or
+    /// normal and axial ones (`1.0.into()` is the isotropic 1.0).
+    pub added_mass: AddedMass,
     /// Internal force model.
     pub model: InternalModel,
     /// The port the tether starts at (the paper's root).

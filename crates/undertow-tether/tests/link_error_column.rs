@@ -41,9 +41,8 @@ fn max_link_error(ends: Ends, lengths: [f64; N + 1]) -> f64 {
         drag: DragCoefficients {
             normal: 0.0,
             tangential: 0.0,
-            lateral: 0.0,
         },
-        added_mass: 0.0,
+        added_mass: 0.0.into(),
         model: InternalModel::Aceam {
             regulator: Regulator::Exact,
             t0: 0.1,
@@ -127,9 +126,8 @@ fn straight_chain_between_fixed_mounts_with_constraint_ends_fails_cleanly() {
         drag: DragCoefficients {
             normal: 0.0,
             tangential: 0.0,
-            lateral: 0.0,
         },
-        added_mass: 0.0,
+        added_mass: 0.0.into(),
         model: InternalModel::Aceam {
             regulator: Regulator::Exact,
             t0: 0.1,

@@ -176,9 +176,8 @@ fn case(
         drag: DragCoefficients {
             normal: 1.2,
             tangential: 0.05,
-            lateral: 0.7,
         },
-        added_mass: 0.9,
+        added_mass: 0.9.into(),
         model,
         from: PortId(0),
         to: if free {
@@ -247,7 +246,7 @@ fn oracle(c: &Case) -> Expected {
     let rho = c.env.water.as_ref().map_or(0.0, |w| w.density);
     let volume = PI * p.diameter * p.diameter / 4.0 * l_link;
     let mass = p.linear_density * l_link;
-    let mu = mass + p.added_mass * rho * volume;
+    let mu = mass + p.added_mass.normal() * rho * volume;
     let weight = Vector3::new(0.0, 0.0, -(mass - rho * volume) * c.env.gravity);
     let ct = 0.5 * rho * PI * p.diameter * l_link * p.drag.tangential;
     let cn = 0.5 * rho * p.diameter * l_link * p.drag.normal;

@@ -60,9 +60,8 @@ fn paper_tether(e: &Env) -> (Tether, Ports) {
         drag: DragCoefficients {
             normal: 1.0,
             tangential: 0.1,
-            lateral: 0.0,
         },
-        added_mass: 1.0,
+        added_mass: 1.0.into(),
         model: InternalModel::Aceam {
             regulator: Regulator::Exact,
             t0: 0.1,

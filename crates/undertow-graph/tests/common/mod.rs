@@ -100,7 +100,6 @@ pub struct TetherSpec {
 pub const NO_DRAG: DragCoefficients = DragCoefficients {
     normal: 0.0,
     tangential: 0.0,
-    lateral: 0.0,
 };
 
 /// A scene: a point `root` (fixed at `root`), optionally a point `end` moving as `end`, and one
@@ -125,7 +124,7 @@ pub fn scene(env: Env, root: Vector3<f64>, end: Option<Motion>, spec: TetherSpec
         diameter: spec.diameter,
         linear_density: spec.linear_density,
         drag: spec.drag,
-        added_mass: spec.added_mass,
+        added_mass: spec.added_mass.into(),
         model: spec.model,
         from: p_root,
         to,

@@ -32,9 +32,8 @@ pub fn paper_tether(n: usize, model: InternalModel) -> (Tether, Ports, Env, Vec<
         drag: DragCoefficients {
             normal: 1.0,
             tangential: 0.1,
-            lateral: 0.0,
         },
-        added_mass: 1.0,
+        added_mass: 1.0.into(),
         model,
         from: PortId(0),
         to: FarEnd::Port(PortId(1)),

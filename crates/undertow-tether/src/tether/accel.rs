@@ -7,6 +7,7 @@
 use std::ops::Range;
 
 use super::data::Soa;
+use super::mass::InvMass;
 use super::{Tether, STRIDE, V3};
 
 /// Where the accelerations pass finds the external force on an element.
@@ -65,20 +66,34 @@ impl<E: Fn(&V3, &V3, &V3) -> V3> ElementForce for Computed<'_, E> {
 }
 
 impl Tether {
-    /// Vectorised pass over the released elements `first + 1..=n`: acceleration from the
-    /// external force (`src`, by element number) and the tensions of the element's two links,
-    /// and the velocity, into dydt. Out of line: one copy for the regulators (their `Known`
-    /// forces do not depend on the medium; inlined into each medium's passes, it took about 5
-    /// more instructions per element) and one per medium for LMS.
+    /// [`Tether::accel_pass`] for the regulators, out of line: their `Known` forces do not
+    /// depend on the medium, so one copy serves every medium (inlined into each, it took about
+    /// 5 more instructions per element). LMS's pass computes the medium's force, so it is
+    /// inlined into each medium's passes (out of line, it took 1-8 more).
     #[inline(never)]
-    pub(super) fn accel_pass<S: ElementForce>(
+    pub(super) fn accel_known<M: InvMass>(
         &self,
-        src: S,
+        mass: M,
         y: &[f64],
         first: usize,
         dydt: &mut [f64],
     ) {
-        let (n, links, inv_mu) = (self.n, self.links, self.inv_mu);
+        self.accel_pass(Known::of(&self.data.soa), mass, y, first, dydt);
+    }
+
+    /// Vectorised pass over the released elements `first + 1..=n`: acceleration from the
+    /// external force (`src`, by element number) and the tensions of the element's two links,
+    /// and the velocity, into dydt.
+    #[inline(always)]
+    pub(super) fn accel_pass<S: ElementForce, M: InvMass>(
+        &self,
+        src: S,
+        mass: M,
+        y: &[f64],
+        first: usize,
+        dydt: &mut [f64],
+    ) {
+        let (n, links) = (self.n, self.links);
         let d = &self.data;
         let s = &d.soa;
         // elements with both links; a free end after
@@ -89,7 +104,7 @@ impl Tether {
         let m = last - first;
         accel_kernel(
             src.slice(a.clone()),
-            inv_mu,
+            mass,
             [&s.ex[a.clone()], &s.ey[a.clone()], &s.ez[a.clone()]],
             &d.tension[a],
             [&s.ex[b.clone()], &s.ey[b.clone()], &s.ez[b.clone()]],
@@ -101,20 +116,20 @@ impl Tether {
             let st = &yel[n - 1 - first];
             let g = s.e(n - 1);
             let (p, v) = (V3::new(st[0], st[1], st[2]), V3::new(st[3], st[4], st[5]));
-            let f = (src.at(n, &p, &v, &g) - g * d.tension[n - 1]) * inv_mu;
+            let f = mass.apply(&g, &(src.at(n, &p, &v, &g) - g * d.tension[n - 1]));
             del[n - 1 - first] = [st[3], st[4], st[5], f.x, f.y, f.z];
         }
     }
 }
 
-/// Accelerations of elements (states `yel`) from their external forces `src` and the tensions
-/// `t` along `e` (their own link) and `u` along `g` (the link before), and velocities, into
-/// the state derivative.
+/// Accelerations of elements (states `yel`, inverse mass `mass` with their own link as tangent)
+/// from their external forces `src` and the tensions `t` along `e` (their own link) and `u`
+/// along `g` (the link before), and velocities, into the state derivative.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn accel_kernel<S: ElementForce>(
+fn accel_kernel<S: ElementForce, M: InvMass>(
     src: S,
-    inv_mu: f64,
+    mass: M,
     [ex, ey, ez]: [&[f64]; 3],
     t: &[f64],
     [gx, gy, gz]: [&[f64]; 3],
@@ -131,7 +146,7 @@ fn accel_kernel<S: ElementForce>(
         let (p, v) = (V3::new(st[0], st[1], st[2]), V3::new(st[3], st[4], st[5]));
         let e = V3::new(ex[k], ey[k], ez[k]);
         let f = src.at(k, &p, &v, &e) + e * t[k] - V3::new(gx[k], gy[k], gz[k]) * u[k];
-        let a = f * inv_mu;
+        let a = mass.apply(&e, &f);
         del[k] = [st[3], st[4], st[5], a.x, a.y, a.z];
     }
 }

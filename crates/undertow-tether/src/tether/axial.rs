@@ -10,7 +10,8 @@ impl Tether {
     /// link's alpha (vectorised passes), then [`crate::aceam::axial::solve`]'s sums and the
     /// link forces by forward substitution (two passes of running sums).
     pub(super) fn axial(&mut self, nodes: &Nodes, springs: (V3, V3), (inv_t0, inv_t1): (f64, f64)) {
-        let (n, links, l_link, mu) = (self.n, self.links, self.l_link, self.mu);
+        // each element moves along its own axis here: its axial mass
+        let (n, links, l_link, mu) = (self.n, self.links, self.l_link, self.mu_axial);
         let first = nodes.first;
         // elements first+1..=n: tangent e_i (the free end's is e_{n-1})
         let last = if links > n { n } else { n - 1 };

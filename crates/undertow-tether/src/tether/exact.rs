@@ -5,6 +5,7 @@
 use undertow_core::{PortKinematics, RhsError};
 
 use super::data::{sum_and_min, Link, Soa};
+use super::mass::{Aniso, InvMass};
 use super::{Tether, V3};
 use crate::aceam::exact;
 use crate::SLACK_BAND;
@@ -60,40 +61,45 @@ impl Tether {
             return Ok(());
         }
         let m = hi - lo + 1;
-        {
+        if let Some(w) = self.aniso {
+            self.tensor_rows(w, lo, hi, from, to, first, springs);
+        } else {
+            {
+                let d = &mut self.data;
+                let s = &d.soa;
+                let (a, b) = (lo..lo + m, lo + 1..lo + 1 + m);
+                rows_kernel(
+                    inv_mu,
+                    [&s.ex[a.clone()], &s.ey[a.clone()], &s.ez[a.clone()]],
+                    [&s.ex[b.clone()], &s.ey[b.clone()], &s.ez[b.clone()]],
+                    [&s.fx[a.clone()], &s.fy[a.clone()], &s.fz[a.clone()]],
+                    [&s.fx[b.clone()], &s.fy[b.clone()], &s.fz[b]],
+                    &s.q[a],
+                    &mut d.diag[..m],
+                    &mut d.sup[..m],
+                    &mut d.rhs[..m],
+                );
+            }
             let d = &mut self.data;
             let s = &d.soa;
-            let (a, b) = (lo..lo + m, lo + 1..lo + 1 + m);
-            rows_kernel(
-                inv_mu,
-                [&s.ex[a.clone()], &s.ey[a.clone()], &s.ez[a.clone()]],
-                [&s.ex[b.clone()], &s.ey[b.clone()], &s.ez[b.clone()]],
-                [&s.fx[a.clone()], &s.fy[a.clone()], &s.fz[a.clone()]],
-                [&s.fx[b.clone()], &s.fy[b.clone()], &s.fz[b]],
-                &s.q[a],
-                &mut d.diag[..m],
-                &mut d.sup[..m],
-                &mut d.rhs[..m],
-            );
+            if constraint {
+                // the end rows at ports: a port's own acceleration and inverse mass
+                let e = s.e(first);
+                d.diag[0] = -(e.dot(&(from.inv_mass_w * e)) + inv_mu);
+                d.rhs[0] = s.q[first] - e.dot(&(s.f(first + 1) * inv_mu - from.a_w));
+                if let (true, Some(t)) = (row_to_port, to) {
+                    let e = s.e(n);
+                    d.diag[m - 1] = -(inv_mu + e.dot(&(t.inv_mass_w * e)));
+                    d.rhs[m - 1] = s.q[n] - e.dot(&(t.a_w - s.f(n) * inv_mu));
+                }
+            } else {
+                // the end springs pull elements lo (by -f_from) and n (by f_to)
+                let (f_from, f_to) = springs;
+                d.rhs[0] -= inv_mu * s.e(lo).dot(&f_from);
+                d.rhs[m - 1] -= inv_mu * s.e(hi).dot(&f_to);
+            }
         }
         let d = &mut self.data;
-        let s = &d.soa;
-        if constraint {
-            // the end rows at ports: a port's own acceleration and inverse mass
-            let e = s.e(first);
-            d.diag[0] = -(e.dot(&(from.inv_mass_w * e)) + inv_mu);
-            d.rhs[0] = s.q[first] - e.dot(&(s.f(first + 1) * inv_mu - from.a_w));
-            if let (true, Some(t)) = (row_to_port, to) {
-                let e = s.e(n);
-                d.diag[m - 1] = -(inv_mu + e.dot(&(t.inv_mass_w * e)));
-                d.rhs[m - 1] = s.q[n] - e.dot(&(t.a_w - s.f(n) * inv_mu));
-            }
-        } else {
-            // the end springs pull elements lo (by -f_from) and n (by f_to)
-            let (f_from, f_to) = springs;
-            d.rhs[0] -= inv_mu * s.e(lo).dot(&f_from);
-            d.rhs[m - 1] -= inv_mu * s.e(hi).dot(&f_to);
-        }
         exact::twisted(
             &d.diag[..m],
             &d.sup[..m],
@@ -124,6 +130,77 @@ impl Tether {
             });
         }
         Ok(())
+    }
+
+    /// The rows `lo..=hi` of the exact regulator's system for elements with normal and axial
+    /// added mass (docs/model.md, "Added mass"): row k is
+    /// e_k W_k e_{k-1} T_{k-1} - (e_k W_k e_k + e_k W_{k+1} e_k) T_k + e_k W_{k+1} e_{k+1} T_{k+1}
+    /// = q_k - e_k . (b_{k+1} - b_k), with W_i the tensor of node i (a port's own 3x3 inverse
+    /// mass) and b_i = W_i F_i (a port's own acceleration). Still symmetric and tridiagonal: the
+    /// coupling of rows k and k + 1 is e_k W_{k+1} e_{k+1}. One scalar pass, O(N).
+    #[allow(clippy::too_many_arguments)]
+    fn tensor_rows(
+        &mut self,
+        w: Aniso,
+        lo: usize,
+        hi: usize,
+        from: &PortKinematics,
+        to: Option<&PortKinematics>,
+        first: usize,
+        springs: (V3, V3),
+    ) {
+        for k in lo..=hi {
+            let r = k - lo;
+            let e = self.data.soa.e(k);
+            let ends = (lo, from, to, first, springs);
+            let (wk, bk) = self.tensor_node(w, k, &e, ends);
+            let (wk1, bk1) = self.tensor_node(w, k + 1, &e, ends);
+            let off = if k < hi {
+                w.quad(&self.tangent(k + 1), &e, &self.data.soa.e(k + 1))
+            } else {
+                0.0
+            };
+            let rhs = self.data.soa.q[k] - e.dot(&(bk1 - bk));
+            let d = &mut self.data;
+            d.diag[r] = -(wk + wk1);
+            d.sup[r] = off;
+            d.rhs[r] = rhs;
+        }
+    }
+
+    /// Node i's inverse mass along `e` (e . W_i e) and its acceleration without the regulated
+    /// tensions b_i, in the rows from `lo`: a port's own, or an element's from its tensor.
+    #[allow(clippy::type_complexity)]
+    fn tensor_node(
+        &self,
+        w: Aniso,
+        i: usize,
+        e: &V3,
+        (lo, from, to, first, springs): (
+            usize,
+            &PortKinematics,
+            Option<&PortKinematics>,
+            usize,
+            (V3, V3),
+        ),
+    ) -> (f64, V3) {
+        match to {
+            Some(t) if i == self.n + 1 => (e.dot(&(t.inv_mass_w * e)), t.a_w),
+            _ if i == first && lo == first => (e.dot(&(from.inv_mass_w * e)), from.a_w),
+            _ => {
+                let t = self.tangent(i);
+                (
+                    w.along(&t, e),
+                    w.apply(&t, &self.known_force(i, first, springs)),
+                )
+            }
+        }
+    }
+
+    /// The tangent of element i: its own link, a free end's the link before.
+    #[inline(always)]
+    pub(super) fn tangent(&self, i: usize) -> V3 {
+        self.data.soa.e(if i < self.links { i } else { i - 1 })
     }
 
     /// The exact regulator for a rope (links cannot push): the rows are built for the

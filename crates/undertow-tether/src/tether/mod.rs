@@ -16,6 +16,7 @@ mod exact;
 mod external;
 mod links;
 mod lumped;
+mod mass;
 
 use nalgebra::Vector3;
 use undertow_core::{Env, PortId, PortKinematics, RhsError};
@@ -24,9 +25,10 @@ use crate::drag::DragConstants;
 use crate::layout::Layout;
 use crate::params::{Ends, FarEnd, InternalModel, Regulator, Slack, TetherParams};
 use crate::winch::Coiling;
-use accel::{Computed, Known};
+use accel::Computed;
 use data::{Data, Nodes};
 use exact::exact_q;
+use mass::{Aniso, Iso};
 
 /// A tether that cannot be built from its parameters.
 #[derive(Debug, Clone, PartialEq)]
@@ -57,8 +59,13 @@ pub struct Tether {
     n: usize,
     links: usize,
     l_link: f64,
+    /// element mass with added mass [kg]: across the element (every direction when isotropic)
+    /// and along it
     mu: f64,
+    mu_axial: f64,
     inv_mu: f64,
+    /// the inverse mass tensor's two values, when normal and axial added mass differ
+    aniso: Option<Aniso>,
     net_weight: Vector3<f64>,
     drag: DragConstants,
     wet: bool,
@@ -162,7 +169,29 @@ impl Tether {
         let area = std::f64::consts::PI * params.diameter * params.diameter / 4.0;
         let volume = area * l_link;
         let mass = params.linear_density * l_link;
-        let mu = mass + params.added_mass * rho * volume;
+        let (ca_n, ca_a) = (params.added_mass.normal(), params.added_mass.axial());
+        let mu = mass + ca_n * rho * volume;
+        let mu_axial = mass + ca_a * rho * volume;
+        let aniso = (mu_axial != mu).then(|| Aniso {
+            wn: 1.0 / mu,
+            wa: 1.0 / mu_axial,
+        });
+        if aniso.is_some()
+            && matches!(
+                params.model,
+                InternalModel::Aceam {
+                    regulator: Regulator::Exact,
+                    slack: Slack::Rope,
+                    ..
+                }
+            )
+        {
+            return Err(err(
+                "added_mass (normal, axial) with slack: Rope is not implemented: use slack: Rod, \
+                 or one added-mass coefficient"
+                    .into(),
+            ));
+        }
         let net_weight = Vector3::new(0.0, 0.0, -(mass - rho * volume) * env.gravity);
         let drag = DragConstants {
             tangential: 0.5
@@ -178,7 +207,9 @@ impl Tether {
             links,
             l_link,
             mu,
+            mu_axial,
             inv_mu: 1.0 / mu,
+            aniso,
             net_weight,
             drag,
             wet: rho > 0.0,
@@ -196,9 +227,16 @@ impl Tether {
         &self.params
     }
 
-    /// Mass of one element with its added mass, mu \[kg\].
+    /// Mass of one element with its added mass, mu \[kg\] (across the element, when its normal
+    /// and axial added mass differ).
     pub fn element_mass(&self) -> f64 {
         self.mu
+    }
+
+    /// Mass of one element with its axial added mass \[kg\] (equal to [`Tether::element_mass`]
+    /// for one added-mass coefficient).
+    pub fn element_mass_axial(&self) -> f64 {
+        self.mu_axial
     }
 
     /// Length of one link \[m\].
@@ -280,11 +318,17 @@ impl Tether {
                 }
             }
         }
-        match self.params.model {
-            InternalModel::LumpedMass { .. } => self.accel_pass(Computed(&ext), y, c.first, dydt),
-            InternalModel::Aceam { .. } => {
-                self.accel_pass(Known::of(&self.data.soa), y, c.first, dydt)
+        match (self.params.model, self.aniso) {
+            (InternalModel::LumpedMass { .. }, None) => {
+                self.accel_pass(Computed(&ext), Iso(self.inv_mu), y, c.first, dydt)
             }
+            (InternalModel::LumpedMass { .. }, Some(w)) => {
+                self.accel_pass(Computed(&ext), w, y, c.first, dydt)
+            }
+            (InternalModel::Aceam { .. }, None) => {
+                self.accel_known(Iso(self.inv_mu), y, c.first, dydt)
+            }
+            (InternalModel::Aceam { .. }, Some(w)) => self.accel_known(w, y, c.first, dydt),
         }
         Ok(())
     }

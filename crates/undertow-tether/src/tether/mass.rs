@@ -1,0 +1,65 @@
+//! The elements' mass: the paper's scalar mu, the same in every direction, or the tensor
+//! m I + rho V (C_n (I - t t^T) + C_a t t^T) of a slender element with normal and axial added
+//! mass, for its unit tangent t (the element's own link, as for its drag; a free end's is the
+//! link before). Its inverse, (I - t t^T) / mu_n + t t^T / mu_a, is what the passes apply: as a
+//! type parameter, so that an isotropic tether runs the arithmetic it always ran.
+
+use super::V3;
+
+/// An element's inverse mass W for its tangent `t`.
+pub(super) trait InvMass: Copy {
+    /// W f.
+    fn apply(&self, t: &V3, f: &V3) -> V3;
+    /// a . W b.
+    fn quad(&self, t: &V3, a: &V3, b: &V3) -> f64;
+    /// e . W e for a unit vector e.
+    fn along(&self, t: &V3, e: &V3) -> f64;
+}
+
+/// The paper's isotropic element: W = I / mu.
+#[derive(Clone, Copy)]
+pub(super) struct Iso(pub f64);
+
+impl InvMass for Iso {
+    #[inline(always)]
+    fn apply(&self, _: &V3, f: &V3) -> V3 {
+        f * self.0
+    }
+
+    #[inline(always)]
+    fn quad(&self, _: &V3, a: &V3, b: &V3) -> f64 {
+        self.0 * a.dot(b)
+    }
+
+    #[inline(always)]
+    fn along(&self, _: &V3, _: &V3) -> f64 {
+        self.0
+    }
+}
+
+/// An element with normal and axial added mass: W = wn (I - t t^T) + wa t t^T.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct Aniso {
+    /// 1 / mu_n [1/kg]
+    pub wn: f64,
+    /// 1 / mu_a [1/kg]
+    pub wa: f64,
+}
+
+impl InvMass for Aniso {
+    #[inline(always)]
+    fn apply(&self, t: &V3, f: &V3) -> V3 {
+        f * self.wn + t * ((self.wa - self.wn) * t.dot(f))
+    }
+
+    #[inline(always)]
+    fn quad(&self, t: &V3, a: &V3, b: &V3) -> f64 {
+        self.wn * a.dot(b) + (self.wa - self.wn) * t.dot(a) * t.dot(b)
+    }
+
+    #[inline(always)]
+    fn along(&self, t: &V3, e: &V3) -> f64 {
+        let c = t.dot(e);
+        self.wn + (self.wa - self.wn) * c * c
+    }
+}
