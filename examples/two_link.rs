@@ -66,9 +66,8 @@ fn tether(
         drag: DragCoefficients {
             normal: 1.2,
             tangential: tangential_drag,
-            lateral: 0.0,
         },
-        added_mass: 1.0,
+        added_mass: 1.0.into(),
         model: InternalModel::Aceam {
             regulator: Regulator::Exact,
             t0: 0.1,

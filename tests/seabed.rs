@@ -315,9 +315,8 @@ fn slide(
         drag: DragCoefficients {
             normal: 1.2,
             tangential: 0.01,
-            lateral: 0.0,
         },
-        added_mass: 1.0,
+        added_mass: 1.0.into(),
         model: InternalModel::Aceam {
             regulator: Regulator::Exact,
             t0: 0.1,

@@ -92,7 +92,6 @@ fn chain(model: InternalModel, positions: Vec<Vector3<f64>>) -> TetherSpec {
         drag: DragCoefficients {
             normal: 5.0,
             tangential: 1.0,
-            lateral: 0.0,
         },
         added_mass: 1.0,
         model,

@@ -9,7 +9,7 @@ use undertow_graph::{BuildError, Builder, Graph, Point};
 use undertow_ocean::{Current as OCurrent, Water as OWater};
 use undertow_ode::{Dopri5Settings, ImplicitSettings, Method, Span};
 use undertow_tether::{
-    lay_along_polyline_behind, DragCoefficients, Ends as TEnds, FarEnd, InternalModel,
+    lay_tether, AddedMass as TAddedMass, DragCoefficients, Ends as TEnds, FarEnd, InternalModel,
     Regulator as TRegulator, Slack as TSlack, Tether, TetherParams, Winch as TWinch,
     WinchEnd as TWinchEnd, WinchSegment as TWinchSegment,
 };
@@ -302,9 +302,13 @@ fn build_tether(
         drag: DragCoefficients {
             normal: t.drag.normal,
             tangential: t.drag.tangential,
-            lateral: t.drag.lateral,
         },
-        added_mass: t.added_mass,
+        added_mass: match t.added_mass {
+            schema::AddedMass::Isotropic(c) => TAddedMass::Isotropic(c),
+            schema::AddedMass::PerDirection(normal, axial) => {
+                TAddedMass::PerDirection { normal, axial }
+            }
+        },
         model,
         from,
         to: to.map_or(FarEnd::Free, |(id, _)| FarEnd::Port(id)),
@@ -349,7 +353,7 @@ fn laid_out(
     // Straight between mounts closer than the released length: the elements are spaced evenly
     // between them, so every link starts shorter than its rest length by the same factor.
     let mut spacing = 1.0;
-    let mut vertices: Vec<Vector3<f64>> = match shape {
+    let vertices: Vec<Vector3<f64>> = match shape {
         schema::InitialShape::Polyline(v) => v.iter().map(|p| v3(*p)).collect(),
         schema::InitialShape::Straight | schema::InitialShape::Equilibrium => match to {
             Some(p) => {
@@ -362,27 +366,20 @@ fn laid_out(
             None => vec![from_p, from_p - Vector3::new(0.0, 0.0, released)],
         },
     };
-    // A tether partly on a drum: its coiled elements start behind the drum, on the polyline
-    // produced backwards from the drum's end (for a drum at `to`, laid from that end and put
-    // back in the scene's order).
-    let at_to = t
-        .winch
-        .as_ref()
-        .is_some_and(|w| w.at == schema::WinchEnd::To);
-    if at_to {
-        let end = point_along_polyline(&vertices, released * spacing);
-        vertices = truncated_reversed(&vertices, released * spacing, end);
-    }
-    let mut positions = lay_along_polyline_behind(
+    // A tether partly on a drum: its coiled elements start behind the drum (for a drum at
+    // `to`, laid from that end).
+    let drum = t.winch.as_ref().map(|w| match w.at {
+        schema::WinchEnd::From => TWinchEnd::From,
+        schema::WinchEnd::To => TWinchEnd::To,
+    });
+    lay_tether(
         &vertices,
         l_link * spacing,
         t.elements,
+        released * spacing,
         (t.length - released) * spacing,
-    )?;
-    if at_to {
-        positions.reverse();
-    }
-    Ok(positions)
+        drum,
+    )
 }
 
 /// The tether crate's winch for a scene's: its end, segments and acceleration limit. Segments
@@ -408,36 +405,4 @@ pub(crate) fn tether_winch(w: &schema::Winch, duration: f64) -> TWinch {
         Some(l0) => drum.with_initial_length(l0),
         None => drum,
     }
-}
-
-/// The point at arc length `s` \[m\] along `vertices` (the last vertex beyond its end).
-fn point_along_polyline(vertices: &[Vector3<f64>], s: f64) -> Vector3<f64> {
-    let mut left = s;
-    for w in vertices.windows(2) {
-        let d = (w[1] - w[0]).norm();
-        if left <= d && d > 0.0 {
-            return w[0] + (w[1] - w[0]) * (left / d);
-        }
-        left -= d;
-    }
-    vertices.last().copied().unwrap_or_else(Vector3::zeros)
-}
-
-/// The polyline's first `s` \[m\], ending at `end`, from its end back to its start.
-fn truncated_reversed(vertices: &[Vector3<f64>], s: f64, end: Vector3<f64>) -> Vec<Vector3<f64>> {
-    let mut out = vec![vertices[0]];
-    let mut acc = 0.0;
-    for w in vertices.windows(2) {
-        acc += (w[1] - w[0]).norm();
-        if acc >= s {
-            break;
-        }
-        out.push(w[1]);
-    }
-    // (a polyline a little shorter than `s`, within the validator's tolerance, ends at `end`)
-    if out.last() != Some(&end) {
-        out.push(end);
-    }
-    out.reverse();
-    out
 }

@@ -416,9 +416,8 @@ mod tests {
             drag: DragCoefficients {
                 normal: 1.2,
                 tangential: 0.01,
-                lateral: 0.0,
             },
-            added_mass: 1.0,
+            added_mass: 1.0.into(),
             model,
             from: PortId(0),
             to,

@@ -26,7 +26,9 @@ pub mod winch;
 
 pub use contact::{ContactTally, ElementContact};
 pub use equilibrium::equilibrium;
-pub use params::{DragCoefficients, Ends, FarEnd, InternalModel, Regulator, Slack, TetherParams};
+pub use params::{
+    AddedMass, DragCoefficients, Ends, FarEnd, InternalModel, Regulator, Slack, TetherParams,
+};
 pub use shape::{lay_along_polyline, lay_along_polyline_behind, lay_tether};
 pub use tether::{Tether, TetherError};
 pub use winch::{Winch, WinchEnd, WinchSegment};

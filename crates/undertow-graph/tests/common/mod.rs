@@ -100,7 +100,6 @@ pub struct TetherSpec {
 pub const NO_DRAG: DragCoefficients = DragCoefficients {
     normal: 0.0,
     tangential: 0.0,
-    lateral: 0.0,
 };
 
 /// The tether `umbilical` of `spec` from the port `from` to `to`.
@@ -112,7 +111,7 @@ pub fn tether_params(spec: TetherSpec, from: PortId, to: FarEnd) -> TetherParams
         diameter: spec.diameter,
         linear_density: spec.linear_density,
         drag: spec.drag,
-        added_mass: spec.added_mass,
+        added_mass: spec.added_mass.into(),
         model: spec.model,
         from,
         to,
