@@ -42,7 +42,8 @@ pub struct ContactTally {
     /// The obstacles' force (normal and friction) summed over the elements \[N\], world frame.
     pub obstacles: V3,
     /// Arc length \[m\] from the `from` end of the touchdown point: the first element on the
-    /// seabed met coming from the tether's higher end; NaN when none touches the seabed.
+    /// seabed met coming from the tether's higher end; when none touches the seabed (no laid
+    /// length), the element at the lower end.
     pub touchdown: f64,
 }
 
@@ -103,10 +104,15 @@ impl ElementContact {
             reaction: V3::zeros(),
             friction: V3::zeros(),
             obstacles: V3::zeros(),
-            touchdown: f64::NAN,
+            touchdown: 0.0,
         };
         let (mut first, mut last) = (f64::INFINITY, f64::NEG_INFINITY);
+        // the arc lengths of the two ends: the lower one is the touchdown when nothing is
+        // grounded
+        let (mut s_min, mut s_max) = (f64::INFINITY, f64::NEG_INFINITY);
         for (p, v, axis, s) in elements {
+            s_min = s_min.min(s);
+            s_max = s_max.max(s);
             let (seabed, obstacles) = self.terrain.force(&p, &v, &axis, &self.point);
             t.obstacles += obstacles.total();
             if let Some(f) = seabed {
@@ -117,8 +123,15 @@ impl ElementContact {
                 last = last.max(s);
             }
         }
-        if t.on_seabed > 0 {
-            t.touchdown = if from_is_higher { first } else { last };
+        t.touchdown = match (t.on_seabed > 0, from_is_higher) {
+            (true, true) => first,
+            (true, false) => last,
+            // no grounded length: the touchdown point is the lower end itself
+            (false, true) => s_max,
+            (false, false) => s_min,
+        };
+        if !t.touchdown.is_finite() {
+            t.touchdown = 0.0;
         }
         t
     }
