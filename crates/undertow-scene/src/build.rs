@@ -141,8 +141,12 @@ pub fn build_with(
                 .map_err(|(f, m)| at(format!("tethers[{i}]{f}"), m))?,
         );
     }
-    let terrain = crate::terrain::terrain(scene)
-        .map_err(|e| at("seabed", format!("a seabed and obstacles the model accepts: {e}")))?;
+    let terrain = crate::terrain::terrain(scene).map_err(|e| {
+        at(
+            "seabed",
+            format!("a seabed and obstacles the model accepts: {e}"),
+        )
+    })?;
     if let Some(terrain) = terrain {
         let law = crate::terrain::contact_law(&scene.contact);
         for t in &mut tethers {

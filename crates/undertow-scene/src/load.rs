@@ -86,7 +86,10 @@ pub fn load_simulation(
     let (source, file) = read(path)?;
     let mut scene = parse_unvalidated(&source, &file)?;
     resolve_files(&mut scene, path);
-    if let Some(e) = check_with(&scene, &source, &file, limits, nodes).into_iter().next() {
+    if let Some(e) = check_with(&scene, &source, &file, limits, nodes)
+        .into_iter()
+        .next()
+    {
         return Err(e);
     }
     build_with(&scene, limits, nodes).map_err(|f| {
