@@ -43,7 +43,7 @@ pub struct StationKeeping {
     pose: SensorId,
     velocity: SensorId,
     force: InputId,
-    /// Set-point: x, y, z [m] world, heading [rad].
+    /// Set-point: x, y, z \[m\] world, heading \[rad\].
     pub target: [f64; 4],
     /// Reference-model state: position / heading and its rate.
     reference: Option<([f64; 4], [f64; 4])>,
@@ -63,7 +63,7 @@ fn wrap(a: f64) -> f64 {
 
 impl StationKeeping {
     /// Holds body `body` (a scene component with `pose`, `velocity` and `force`) at `target`
-    /// (x, y, z [m] world, heading [rad]) with period `period` \[s\].
+    /// (x, y, z \[m\] world, heading \[rad\]) with period `period` \[s\].
     pub fn new(
         sim: &Simulator,
         body: &str,
@@ -90,7 +90,7 @@ impl StationKeeping {
         self.saturated
     }
 
-    /// The last command: X, Y, Z [N], K, M, N [N m], body FLU.
+    /// The last command: X, Y, Z \[N\], K, M, N \[N m\], body FLU.
     pub fn force(&self) -> [f64; 6] {
         self.tau
     }
