@@ -116,3 +116,53 @@ fn animation_is_a_gif_of_the_asked_number_of_frames() {
     // 21 rows in at most 3 frames: rows 0, 10 and 20
     assert!(stdout.contains("(3 frames, every 10 rows"), "{stdout}");
 }
+
+#[test]
+fn seabed_profile_of_a_sloped_seabed_is_the_plane_under_the_complex() {
+    let d = std::env::temp_dir().join(format!("undertow-views-{}-seabed", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    // through the anchor (x = 90 m, z = -100 m) and below the initial polyline everywhere
+    let (depth, slope_x) = (104.5, 0.05);
+    let scene = std::fs::read_to_string(root.join("assets/scenes/seabed_touchdown.ron"))
+        .unwrap()
+        .replace("duration: 120.0", "duration: 1.0")
+        .replace(
+            "seabed: Some(Flat(depth: 100.0))",
+            &format!("seabed: Some(Plane(depth: {depth}, slope_x: {slope_x}, slope_y: 0.0))"),
+        );
+    assert!(scene.contains("Plane("), "the asset's seabed line moved");
+    let file = d.join("scene.ron");
+    std::fs::write(&file, scene).unwrap();
+    let out = d.join("run");
+    let r = Command::new(BIN)
+        .arg("run")
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let profile = summary["seabed_profile"]
+        .as_array()
+        .expect("a seabed profile");
+    assert!(profile.len() > 100);
+    let mut worst = 0.0_f64;
+    let mut last_x = f64::NEG_INFINITY;
+    for p in profile {
+        let (x, z) = (p[0].as_f64().unwrap(), p[1].as_f64().unwrap());
+        assert!(x > last_x, "ascending x");
+        last_x = x;
+        worst = worst.max((z - (-depth + slope_x * x)).abs());
+    }
+    eprintln!(
+        "seabed profile: {} points, worst |z - plane| {worst:e} m",
+        profile.len()
+    );
+    assert!(worst < 1e-12);
+    let (w, _) = png_size(&out.join("complex_side.png"));
+    assert_eq!(w, 1600);
+}

@@ -15,6 +15,7 @@ use undertow_scene::Limits;
 
 pub mod paper;
 pub mod runner;
+pub mod seabed_profile;
 
 /// undertow: simulate underwater complexes (vessel, tethers, cage, ROVs) in water.
 #[derive(Debug, Parser)]
@@ -265,7 +266,7 @@ fn execute(cli: Cli) -> Result<()> {
                 &run,
                 &run_dir.join(undertow_plot::ANIMATION_FILE),
                 frames,
-                None,
+                run.seabed_profile().as_deref(),
             )
             .map_err(|e| anyhow!("{e}"))?;
             println!(

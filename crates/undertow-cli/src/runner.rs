@@ -372,6 +372,12 @@ fn write_run(
         t_reached: sim.span.t0,
     };
     let mut y = sim.graph.initial_state();
+    let seabed = crate::seabed_profile::seabed_profile(
+        sim.terrain.as_ref().and_then(|t| t.seabed.as_ref()),
+        &mut sim.graph,
+        sim.span.t0,
+        &y,
+    );
     let start = Instant::now();
     let result = undertow_graph::run(&mut sim.graph, &sim.method, &sim.span, &mut y, &mut rec);
     let wall = (start.elapsed().as_secs_f64() - rec.writing).max(0.0);
@@ -432,6 +438,7 @@ fn write_run(
         "interrupted": rec.interrupted,
         "t_reached": if diverged.is_none() && !rec.interrupted { sim.span.t_end } else { rec.t_reached },
         "figures": sim.figures,
+        "seabed_profile": seabed,
     });
     let sp = out.join("summary.json");
     fs::write(&sp, serde_json::to_string_pretty(&summary)? + "\n").map_err(|e| named(&sp, e))?;
@@ -475,7 +482,7 @@ pub fn draw_figures(run: &undertow_plot::Run, set: &Figures, dir: &Path) -> Resu
         Figures::None => Ok(Vec::new()),
         Figures::Complex => plot(undertow_plot::complex_figures(
             run,
-            &undertow_plot::ComplexOptions::default(),
+            &undertow_plot::ComplexOptions::of_run(run),
             dir,
         )),
         Figures::Paper { figure, bound } => {

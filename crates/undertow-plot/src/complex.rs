@@ -31,8 +31,18 @@ pub struct ComplexOptions {
     /// five evenly spaced over the run (start, quarters, end).
     pub instants: Vec<f64>,
     /// The seabed under the side view: (x, z) \[m\], world frame (z up), ascending x, drawn as a
-    /// brown line; `None` draws none (the hook for scenes with a seabed).
+    /// brown line; `None` draws none.
     pub seabed: Option<Vec<(f64, f64)>>,
+}
+
+impl ComplexOptions {
+    /// The options a run's own outputs give: its seabed profile (`summary.json`), if any.
+    pub fn of_run(run: &Run) -> Self {
+        ComplexOptions {
+            seabed: run.seabed_profile(),
+            ..Default::default()
+        }
+    }
 }
 
 /// One rigid body of a run: its pose columns and the drawing box from `summary.json`.

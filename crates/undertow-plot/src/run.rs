@@ -265,6 +265,22 @@ impl Run {
     pub fn current(&self) -> Option<[f64; 3]> {
         self.summary.as_ref().and_then(|s| s.current_w)
     }
+
+    /// The seabed under the side view from `summary.json` (`seabed_profile`: (x, z) \[m\] pairs,
+    /// world frame, ascending x), if the scene has a seabed; malformed entries are skipped.
+    pub fn seabed_profile(&self) -> Option<Vec<(f64, f64)>> {
+        let list = self
+            .summary
+            .as_ref()?
+            .raw
+            .get("seabed_profile")?
+            .as_array()?;
+        let pts: Vec<(f64, f64)> = list
+            .iter()
+            .filter_map(|p| Some((p.get(0)?.as_f64()?, p.get(1)?.as_f64()?)))
+            .collect();
+        (pts.len() >= 2).then_some(pts)
+    }
 }
 
 /// Index of the element of the ascending slice `times` nearest to `t`.

@@ -57,6 +57,9 @@ pub struct Simulation {
     pub nodes: bool,
     /// Which figures the run draws (`output.figures`).
     pub figures: schema::Figures,
+    /// The seabed and obstacles every tether and body touches, `None` when the scene has
+    /// neither (kept here for outputs that draw them).
+    pub terrain: Option<std::sync::Arc<undertow_ocean::Terrain>>,
 }
 
 fn v3(a: [f64; 3]) -> Vector3<f64> {
@@ -147,7 +150,7 @@ pub fn build_with(
             format!("a seabed and obstacles the model accepts: {e}"),
         )
     })?;
-    if let Some(terrain) = terrain {
+    if let Some(terrain) = &terrain {
         let law = crate::terrain::contact_law(&scene.contact);
         for t in &mut tethers {
             t.set_contact(terrain.clone(), &law);
@@ -202,6 +205,7 @@ pub fn build_with(
         span,
         nodes: scene.output.nodes,
         figures: scene.output.figures,
+        terrain,
     })
 }
 
