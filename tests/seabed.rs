@@ -740,3 +740,93 @@ fn shipped_seabed_scenes_ground_their_tethers_and_the_pipeline_is_crossed_from_o
         "the tether never touched the pipeline"
     );
 }
+
+/// The cage-landing scene, rewritten by `edit`, written beside a copy of its bathymetry file
+/// (the scene names it by a relative path) and built.
+fn cage_landing(edit: impl Fn(String) -> String) -> undertow::scene::Simulation {
+    let dir = std::env::temp_dir().join(format!("undertow-cage-landing-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bathymetry = "cage_landing_bathymetry.txt";
+    std::fs::copy(scene_path(bathymetry), dir.join(bathymetry)).unwrap();
+    let text = edit(std::fs::read_to_string(scene_path("cage_landing.ron")).unwrap());
+    let file = dir.join("cage_landing.ron");
+    std::fs::write(&file, text).unwrap();
+    let scene = undertow::scene::load(&file).unwrap_or_else(|e| panic!("{e}"));
+    undertow::scene::build(&scene).unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn cage_lowered_onto_a_sloped_bathymetry_unloads_the_lift_umbilical_to_its_own_weight() {
+    // The shipped scene in still water (no waves, no current), so that the static answer is a
+    // vertical hanging line: once the seabed carries the cage, the top tension is the wet weight
+    // of the umbilical's height h above its cage mount, w h (its slack bottom adds a few newtons,
+    // measured as the tension at the cage), and the seabed carries the cage's wet weight.
+    let replace = |s: String, from: &str, to: &str| {
+        assert!(s.contains(from), "the scene no longer has `{from}`");
+        s.replace(from, to)
+    };
+    let sim = cage_landing(|s| {
+        let s = replace(
+            s,
+            "current: Uniform((-0.3, 0.0, 0.0))",
+            "current: Uniform((0.0, 0.0, 0.0))",
+        );
+        let i = s
+            .find("waves: Some(Regular(amplitude: 0.25")
+            .expect("the vessel's waves");
+        let j = i + s[i..].find("),\n").unwrap() + 2;
+        format!("{}waves: None,{}", &s[..i], &s[j..])
+    });
+    let out = run(sim);
+    let r = &out.rows;
+    let rho = 1025.0;
+    let w = (1.5 - rho * std::f64::consts::PI * 0.03 * 0.03 / 4.0) * G;
+    let cage_wet = (800.0 - rho * 0.4) * G;
+    let (z_top, z_cage) = (last_row(&r.col("vessel.z")), last_row(&r.col("cage.z")));
+    let h = z_top - (z_cage + 0.5);
+    let top = tail_mean(&r.col("lift.tension_from"), 50);
+    let bottom = tail_mean(&r.col("lift.tension_to"), 50);
+    let reaction = tail_mean(&r.col("cage.seabed_reaction"), 50);
+    let skids = last_row(&r.col("cage.on_seabed"));
+    let before = r.col("lift.tension_from")[r.col("t").iter().position(|&t| t >= 4.0).unwrap()];
+    let e_top = (top - w * h) / (w * h);
+    let e_reaction = (reaction + bottom - cage_wet) / cage_wet;
+    println!(
+        "cage landing: top tension {before:.1} N hanging, {top:.2} N landed against w h = \
+         {:.2} N ({e_top:+.3e}); tension at the cage {bottom:.2} N; seabed reaction {reaction:.1} N \
+         + {bottom:.2} N against the cage's wet weight {cage_wet:.1} N ({e_reaction:+.3e}); \
+         {skids} skids down, cage at z = {z_cage:.4} m",
+        w * h
+    );
+    assert!(
+        before > cage_wet,
+        "the cage was not hanging before: {before} N"
+    );
+    assert_eq!(skids, 4.0);
+    assert!(e_top.abs() < 0.01, "top tension error {e_top:.3e}");
+    assert!(
+        bottom < 0.01 * cage_wet,
+        "the umbilical still carries the cage: {bottom} N"
+    );
+    // the excursion tether's pull (a few newtons) is the rest
+    assert!(
+        e_reaction.abs() < 0.01,
+        "seabed reaction error {e_reaction:.3e}"
+    );
+}
+
+#[test]
+fn shipped_cage_landing_scene_lands_the_cage_in_waves() {
+    let out = run(cage_landing(|s| s));
+    let r = &out.rows;
+    let cage_wet = (800.0 - 1025.0 * 0.4) * G;
+    let reaction = tail_mean(&r.col("cage.seabed_reaction"), 50);
+    let skids = last_row(&r.col("cage.on_seabed"));
+    println!(
+        "cage_landing.ron: {skids} skids down, seabed reaction {reaction:.1} N (wet weight \
+         {cage_wet:.1} N), top tension at the end {:.1} N",
+        last_row(&r.col("lift.tension_from"))
+    );
+    assert_eq!(skids, 4.0);
+    assert!((reaction - cage_wet).abs() < 0.05 * cage_wet);
+}
