@@ -830,3 +830,57 @@ fn shipped_cage_landing_scene_lands_the_cage_in_waves() {
     assert_eq!(skids, 4.0);
     assert!((reaction - cage_wet).abs() < 0.05 * cage_wet);
 }
+
+#[test]
+fn catenary_started_at_equilibrium_on_the_seabed_is_the_grounded_closed_form_and_stays_still() {
+    // The grounded catenary's scene with its hand-laid polyline replaced by `Equilibrium`: the
+    // static solve rests the laid part on the seabed (the contact law's normal reaction at rest),
+    // so the run starts on the closed form and does not move.
+    let elements = 239;
+    let text = catenary_scene(elements, 10.0, "Contact()", 0.0);
+    let i = text.find("initial_shape: Polyline(").expect("the polyline");
+    let j = i + text[i..].find("]),").unwrap() + 3;
+    let text = format!("{}initial_shape: Equilibrium,{}", &text[..i], &text[j..]);
+    let sim = from_text(&text);
+    let y0 = sim.graph.initial_state();
+    let out = run(sim);
+    let w = wet_weight();
+    let h = -rest_z(DEPTH);
+    let (hz, laid, top) = grounded_catenary(LENGTH, h, SPAN, w);
+    let r = &out.rows;
+    let (t_top, reaction) = (
+        r.col("line.tension_to")[0],
+        r.col("line.seabed_reaction")[0],
+    );
+    let h_anchor = r.col("line.force_from_x")[0].abs();
+    let (e_top, e_laid, e_h) = (
+        (t_top - top) / top,
+        (reaction / w - laid) / laid,
+        (h_anchor - hz) / hz,
+    );
+    // largest element speed and displacement over the run
+    let y1 = &out.y;
+    let moved = (0..elements)
+        .map(|k| {
+            (0..3)
+                .map(|a| (y1[6 * k + a] - y0[6 * k + a]).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        })
+        .fold(0.0, f64::max);
+    let speed = (0..elements)
+        .map(|k| (3..6).map(|a| y1[6 * k + a].powi(2)).sum::<f64>().sqrt())
+        .fold(0.0, f64::max);
+    println!(
+        "grounded catenary at Equilibrium: top {t_top:.3} N against {top:.3} ({e_top:+.2e}), laid \
+         (reaction / w) {:.4} m against {laid:.4} ({e_laid:+.2e}), H {h_anchor:.3} against {hz:.3} \
+         ({e_h:+.2e}); after 10 s the elements moved at most {moved:.2e} m and move at most \
+         {speed:.2e} m/s",
+        reaction / w
+    );
+    assert!(e_top.abs() < 0.01, "top tension error {e_top:.3e}");
+    assert!(e_laid.abs() < 0.01, "laid length error {e_laid:.3e}");
+    assert!(e_h.abs() < 0.01, "horizontal tension error {e_h:.3e}");
+    assert!(moved < 1e-6, "the line moved {moved} m");
+    assert!(speed < 1e-5, "the line moves at {speed} m/s");
+}

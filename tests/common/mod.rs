@@ -62,6 +62,8 @@ pub struct Outcome {
     pub rows: Rows,
     pub stats: Stats,
     pub summaries: Vec<(String, Vec<(String, f64)>)>,
+    /// The state at the end of the run.
+    pub y: Vec<f64>,
 }
 
 impl Outcome {
@@ -86,6 +88,7 @@ pub fn run(mut sim: Simulation) -> Outcome {
         rows,
         stats,
         summaries: sim.graph.summaries(),
+        y,
     }
 }
 

@@ -125,6 +125,15 @@ pub fn build_with(
         b.add(Box::new(Point::new(p.name.clone(), motion, port)))
             .map_err(added(format!("points[{i}].name")))?;
     }
+    // before the tethers: a tether started at `Equilibrium` rests on it
+    let terrain = crate::terrain::terrain(scene).map_err(|e| {
+        at(
+            "seabed",
+            format!("a seabed and obstacles the model accepts: {e}"),
+        )
+    })?;
+    let law = crate::terrain::contact_law(&scene.contact);
+    let contact = terrain.as_deref().map(|t| (t, &law));
     // tether ends on bodies get a port of their own at their offset
     let mut tethers = Vec::with_capacity(scene.tethers.len());
     for (i, t) in scene.tethers.iter().enumerate() {
@@ -140,18 +149,11 @@ pub fn build_with(
             }
         }
         tethers.push(
-            build_tether(t, &end_ports, &env, scene.duration)
+            build_tether(t, &end_ports, &env, contact, scene.duration)
                 .map_err(|(f, m)| at(format!("tethers[{i}]{f}"), m))?,
         );
     }
-    let terrain = crate::terrain::terrain(scene).map_err(|e| {
-        at(
-            "seabed",
-            format!("a seabed and obstacles the model accepts: {e}"),
-        )
-    })?;
     if let Some(terrain) = &terrain {
-        let law = crate::terrain::contact_law(&scene.contact);
         for t in &mut tethers {
             t.set_contact(terrain.clone(), &law);
         }
@@ -252,6 +254,7 @@ fn build_tether(
     t: &schema::Tether,
     ports: &HashMap<&str, (PortId, Vector3<f64>)>,
     env: &Env,
+    contact: Option<(&undertow_ocean::Terrain, &undertow_ocean::ContactLaw)>,
     duration: f64,
 ) -> Result<Tether, TetherFailure> {
     let mount = |end: &schema::End,
@@ -327,12 +330,13 @@ fn build_tether(
     let l_link = params.link_length();
     params.initial_positions = match &t.initial_shape {
         schema::InitialShape::Equilibrium => {
-            undertow_tether::equilibrium(&params, env, from_p, to.map(|(_, p)| p)).map_err(|m| {
-                (
-                    ".initial_shape",
-                    format!("a static equilibrium the solver can find: {m}"),
-                )
-            })?
+            undertow_tether::equilibrium_on(&params, env, from_p, to.map(|(_, p)| p), contact)
+                .map_err(|m| {
+                    (
+                        ".initial_shape",
+                        format!("a static equilibrium the solver can find: {m}"),
+                    )
+                })?
         }
         shape => laid_out(t, shape, from_p, to.map(|(_, p)| p), l_link).map_err(|m| {
             (

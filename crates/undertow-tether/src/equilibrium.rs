@@ -16,9 +16,15 @@
 //! of 6 sub- and 6 super-diagonals, found by central differences in 13 colour groups and
 //! factored by the band LU, so each Newton step is O(N). Steps are damped by backtracking on
 //! the squared residual.
+//!
+//! On a seabed or against obstacles the external force adds the contact law's normal reaction
+//! at rest, k_b A delta along the surface normal (the same law the run uses, at zero velocity:
+//! no damping and no friction, so the static shape is the frictionless one; friction at rest
+//! is indeterminate without the history of how the line was laid).
 
 use nalgebra::Vector3;
 use undertow_core::Env;
+use undertow_ocean::{ContactLaw, ContactPoint, Terrain};
 use undertow_ode::{BandLu, BandMatrix};
 
 use crate::drag::{self, DragConstants};
@@ -32,6 +38,10 @@ pub const MAX_ITERATIONS: usize = 100;
 /// Converged when every scaled residual is below this: force balances relative to the largest
 /// external force on an element, link laws relative to l_link.
 pub const TOLERANCE: f64 = 1e-11;
+
+/// A solve whose line search stalls below this scaled residual has converged as far as round-off
+/// lets it (it happens on stiff contact).
+pub const STALL_TOLERANCE: f64 = 1e-9;
 
 /// Half-width of the Jacobian's band.
 const BAND: usize = 6;
@@ -54,6 +64,8 @@ struct Problem<'a> {
     weight: V3,
     drag: DragConstants,
     env: &'a Env,
+    /// the terrain and each element's contact point, where the scene has a terrain
+    contact: Option<(&'a Terrain, ContactPoint)>,
     laws: Vec<Law>,
     /// force scale \[N\]
     f_scale: f64,
@@ -79,7 +91,21 @@ impl Problem<'_> {
 
     /// The external force \[N\] on element i, at rest, with tangent `t`.
     fn external(&self, p: &V3, t: &V3) -> V3 {
+        self.free_force(p, t) + self.contact_force(p, t)
+    }
+
+    /// Weight, buoyancy and the current's drag \[N\] on an element at rest at `p`.
+    fn free_force(&self, p: &V3, t: &V3) -> V3 {
         self.weight + drag::force(&self.drag, t, &(-self.env.current_at(p)))
+    }
+
+    /// The terrain's reaction \[N\] on an element at rest at `p` (zero without a terrain).
+    fn contact_force(&self, p: &V3, t: &V3) -> V3 {
+        self.contact
+            .as_ref()
+            .map_or(V3::zeros(), |(terrain, point)| {
+                terrain.total_force(p, &V3::zeros(), t, point)
+            })
     }
 
     /// The element's tangent: its own link, or for a free end the link before it.
@@ -155,6 +181,19 @@ pub fn equilibrium(
     from: V3,
     to: Option<V3>,
 ) -> Result<Vec<V3>, String> {
+    equilibrium_on(params, env, from, to, None)
+}
+
+/// [`equilibrium`] on a terrain: the elements rest on the seabed and against the obstacles of
+/// `contact` under its law's normal stiffness (frictionless, see the module's opening). The
+/// first guess is lifted out of the seabed onto its surface.
+pub fn equilibrium_on(
+    params: &TetherParams,
+    env: &Env,
+    from: V3,
+    to: Option<V3>,
+    contact: Option<(&Terrain, &ContactLaw)>,
+) -> Result<Vec<V3>, String> {
     let n = params.elements;
     if let Some(l0) = params.winch.as_ref().and_then(|w| w.initial_length()) {
         if l0 < params.length {
@@ -194,26 +233,38 @@ pub fn equilibrium(
         weight: params.element_net_weight(env),
         drag: params.drag_constants(env),
         env,
+        contact: contact.map(|(terrain, law)| {
+            let area = params.diameter * params.link_length();
+            // mass only sets the damping, which is zero at rest
+            (terrain, law.point(0.5 * params.diameter, area, 1.0))
+        }),
         laws,
         f_scale: 1.0,
         e: vec![V3::zeros(); links],
         len: vec![0.0; links],
     };
-    let guess = if params.initial_positions.len() == n {
+    let mut guess = if params.initial_positions.len() == n {
         params.initial_positions.clone()
     } else {
         first_guess(&pb)?
     };
+    if let Some(bed) = pb.contact.as_ref().and_then(|(t, _)| t.seabed.as_ref()) {
+        let r = 0.5 * params.diameter;
+        for p in &mut guess {
+            p.z = p.z.max(bed.height(p.x, p.y).0 + r);
+        }
+    }
     let m = pb.size();
     let mut x = vec![0.0; m];
     for (i, p) in guess.iter().enumerate() {
         x[4 * i + 1..4 * i + 4].copy_from_slice(p.as_slice());
     }
-    // the force scale: the largest external force on an element of the first guess
+    // the force scale: the largest free (contact-less) external force on an element of the
+    // first guess; a first guess pressed into an obstacle must not loosen the tolerance
     let mut r = vec![0.0; m];
     pb.residual(&x, &mut r);
     pb.f_scale = (1..=n)
-        .map(|i| pb.external(&pb.node(&x, i), &pb.tangent(i)).norm())
+        .map(|i| pb.free_force(&pb.node(&x, i), &pb.tangent(i)).norm())
         .fold(0.0, f64::max);
     if pb.f_scale == 0.0 {
         return Err(
@@ -266,6 +317,11 @@ pub fn equilibrium(
                 break;
             }
             lambda *= 0.5;
+            if lambda < 1e-10 && res < STALL_TOLERANCE {
+                // round-off: the penalty contact's stiffness (k_b A, 1e4-1e5 times an element's
+                // weight per metre) limits what central differences can resolve
+                return finish(&mut pb, &x, &mut r, links, rod);
+            }
             if lambda < 1e-10 {
                 return Err(format!(
                     "Equilibrium: Newton stalled at iteration {iterations}: no step along the \
@@ -278,7 +334,18 @@ pub fn equilibrium(
         std::mem::swap(&mut r, &mut rp);
         res = max_abs(&r);
     }
-    pb.residual(&x, &mut r);
+    finish(&mut pb, &x, &mut r, links, rod)
+}
+
+/// The converged shape, refused if a link that cannot push would have to.
+fn finish(
+    pb: &mut Problem,
+    x: &[f64],
+    r: &mut [f64],
+    links: usize,
+    rod: bool,
+) -> Result<Vec<V3>, String> {
+    pb.residual(x, r);
     for k in 0..links {
         let t = x[4 * k];
         let pushes = match pb.laws[k] {
@@ -292,7 +359,7 @@ pub fn equilibrium(
             ));
         }
     }
-    Ok((1..=n).map(|i| pb.node(&x, i)).collect())
+    Ok((1..=pb.n).map(|i| pb.node(x, i)).collect())
 }
 
 /// Which unknown column `j` of the system is.
@@ -353,7 +420,7 @@ fn first_guess(pb: &Problem) -> Result<Vec<V3>, String> {
     let Some(to) = pb.to else {
         let mut t = -V3::z();
         for _ in 0..50 {
-            match pb.external(&pb.from, &t).try_normalize(0.0) {
+            match pb.free_force(&pb.from, &t).try_normalize(0.0) {
                 Some(u) => t = u,
                 None => break,
             }
@@ -372,7 +439,8 @@ fn first_guess(pb: &Problem) -> Result<Vec<V3>, String> {
             .map(|i| pb.from + chord * (i as f64 / (n + 1) as f64))
             .collect());
     }
-    let f = pb.external(&pb.from, &c);
+    // the free force: a mount resting on the seabed would otherwise turn the sag upward
+    let f = pb.free_force(&pb.from, &c);
     let sag_dir = (f - c * c.dot(&f))
         .try_normalize(1e-12)
         .or_else(|| (-V3::z() - c * (-c.z)).try_normalize(1e-12))
