@@ -130,13 +130,9 @@ pub struct Body {
     unit_wrenches: Vec<Vector6>,
     waves: Option<WaveMotion>,
     ports: Vec<BodyPort>,
-    env: Option<Env>,
     yaw_ref: f64,
     /// thruster commands set by a controller ([`Component::set_inputs`]), replacing `command`
     live: Option<Vec<f64>>,
-    /// body-to-world rotation and medium at the last publish, for the ports' cross inverse masses
-    r_wb_last: Matrix3<f64>,
-    in_water_last: bool,
     /// contact points against the scene's seabed and obstacles (none: nothing is computed)
     contact: Option<BodyContact>,
     /// The allocator of the `force` input (None without thrusters), its work buffers, and the
@@ -292,11 +288,8 @@ impl Body {
             plan,
             waves: None,
             ports: Vec::new(),
-            env: None,
             yaw_ref,
             live: None,
-            r_wb_last: Matrix3::identity(),
-            in_water_last: true,
             contact: None,
             allocator,
             thrust_buf: vec![0.0; n_thrusters],
@@ -336,13 +329,6 @@ impl Body {
     /// The wave-frequency motion, if the body has waves.
     pub fn waves(&self) -> Option<&WaveMotion> {
         self.waves.as_ref()
-    }
-
-    /// Gives the body a copy of the scene's environment (immutable during a run) so that
-    /// [`Component::publish`] can compute the load-free port acceleration `a_w`. Without it,
-    /// `a_w` holds only the wave-frequency part (zero without waves).
-    pub fn set_env(&mut self, env: &Env) {
-        self.env = Some(env.clone());
     }
 
     /// Puts the body's contact `points` in contact with `terrain` under `law`
@@ -663,11 +649,25 @@ impl Component for Body {
         Ok(())
     }
 
-    fn cross_inverse_mass(&self, p: PortId, q: PortId) -> Option<Matrix3<f64>> {
+    fn cross_inverse_mass(
+        &self,
+        env: &Env,
+        y: &[f64],
+        p: PortId,
+        q: PortId,
+    ) -> Option<Matrix3<f64>> {
         let find = |id: PortId| self.ports.iter().find(|b| b.id == id);
         let (bp, bq) = (find(p)?, find(q)?);
-        let k = self.point_inverse_mass(self.in_water_last, &bp.offset_b, &bq.offset_b);
-        Some(self.r_wb_last * k * self.r_wb_last.transpose())
+        // the rotation as publish computes it (a broken quaternion: NaN, as publish does)
+        let r_wb = self
+            .quaternion(y)
+            .map_or(Matrix3::repeat(f64::NAN), |q| rotation_matrix(&q));
+        let k = self.point_inverse_mass(env.water.is_some(), &bp.offset_b, &bq.offset_b);
+        Some(r_wb * k * r_wb.transpose())
+    }
+
+    fn boxed_clone(&self) -> Box<dyn Component> {
+        Box::new(self.clone())
     }
 
     fn role(&self) -> Role {
@@ -717,7 +717,7 @@ impl Component for Body {
         }
     }
 
-    fn publish(&mut self, t: f64, y: &[f64], ports: &mut Ports) {
+    fn publish(&self, t: f64, env: &Env, y: &[f64], ports: &mut Ports) {
         if self.ports.is_empty() {
             return;
         }
@@ -734,16 +734,11 @@ impl Component for Body {
             return;
         };
         let r_wb = rotation_matrix(&q);
-        self.r_wb_last = r_wb;
         let p_w = Vector3::new(y[0], y[1], y[2]);
         let v_b = Vector3::new(y[NU], y[NU + 1], y[NU + 2]);
         let w_b = Vector3::new(y[NU + 3], y[NU + 4], y[NU + 5]);
-        let nu_dot = self
-            .env
-            .as_ref()
-            .and_then(|env| self.nu_dot_b(env, y, &r_wb, None).ok());
-        let in_water = self.env.as_ref().is_none_or(|e| e.water.is_some());
-        self.in_water_last = in_water;
+        let nu_dot = self.nu_dot_b(env, y, &r_wb, None).ok();
+        let in_water = env.water.is_some();
         let wave = self.wave_offset(t, y, &r_wb);
         for port in &self.ports {
             let r = port.offset_b;

@@ -401,11 +401,9 @@ pub fn build(spec: &BodySpec) -> Result<Body, BodyError> {
 }
 
 /// Builds the body of `spec` for the scene environment `env` (its gravity for wave numbers;
-/// a copy is kept for the port accelerations, see [`Body::set_env`]).
+/// the body keeps no copy: the graph passes the environment to every evaluation).
 pub fn build_in(spec: &BodySpec, env: &Env) -> Result<Body, BodyError> {
-    let mut body = build_with_gravity(spec, env.gravity)?;
-    body.set_env(env);
-    Ok(body)
+    build_with_gravity(spec, env.gravity)
 }
 
 fn build_with_gravity(spec: &BodySpec, gravity: f64) -> Result<Body, BodyError> {

@@ -46,7 +46,7 @@ impl OdeSystem for SingleBody {
     }
 
     fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), RhsError> {
-        self.body.publish(t, y, &mut self.ports);
+        self.body.publish(t, &self.env, y, &mut self.ports);
         self.body.derivative(t, &self.env, y, &mut self.ports, dydt)
     }
 

@@ -82,7 +82,7 @@ fn derivative_and_publish_allocate_nothing() {
     for k in 0..200 {
         let t = 0.1 * k as f64;
         for ((b, y), d) in bodies.iter_mut().zip(&states).zip(dydt.iter_mut()) {
-            b.publish(t, y, &mut ports);
+            b.publish(t, &env, y, &mut ports);
             b.derivative(t, &env, y, &mut ports, d).unwrap();
             b.accepted_step(t, y, &ports);
             checksum += d[7];

@@ -28,7 +28,6 @@ fn rov() -> (Body, undertow_core::Env) {
         cmd,
     )
     .unwrap();
-    b.set_env(&env);
     b.add_port(Vector3::new(0.25, 0.1, -0.15), PortId(0));
     b.add_port(Vector3::new(-0.2, -0.1, 0.1), PortId(1));
     (b, env)
@@ -50,7 +49,7 @@ fn port_acceleration_is_the_load_free_part_plus_inverse_mass_times_force() {
     let mut y = vec![0.0; b.state_len()];
     b.initial_state(&mut y);
     let mut ports = Ports::new(2);
-    b.publish(0.5, &y, &mut ports);
+    b.publish(0.5, &env, &y, &mut ports);
     let k = ports.kinematics[0];
     let f = Vector3::new(40.0, -25.0, 60.0);
     ports.force_w[0] = f;
@@ -71,7 +70,7 @@ fn port_position_and_velocity_follow_the_body() {
     let mut y = vec![0.0; b.state_len()];
     b.initial_state(&mut y);
     let mut ports = Ports::new(2);
-    b.publish(0.0, &y, &mut ports);
+    b.publish(0.0, &env, &y, &mut ports);
     let r = Vector3::new(-0.2, -0.1, 0.1);
     assert!((ports.kinematics[1].p_w - point_w(&y, &r)).norm() < 1e-14);
     // Velocity = d/dt of the position along the kinematics (central difference).
@@ -101,11 +100,11 @@ fn a_force_at_one_port_accelerates_another_by_the_cross_inverse_mass() {
     let mut y = vec![0.0; b.state_len()];
     b.initial_state(&mut y);
     let mut ports = Ports::new(2);
-    b.publish(0.5, &y, &mut ports);
+    b.publish(0.5, &env, &y, &mut ports);
     let (p0, p1) = (PortId(0), PortId(1));
-    let w01 = b.cross_inverse_mass(p0, p1).unwrap();
-    let w10 = b.cross_inverse_mass(p1, p0).unwrap();
-    let w00 = b.cross_inverse_mass(p0, p0).unwrap();
+    let w01 = b.cross_inverse_mass(&env, &y, p0, p1).unwrap();
+    let w10 = b.cross_inverse_mass(&env, &y, p1, p0).unwrap();
+    let w00 = b.cross_inverse_mass(&env, &y, p0, p0).unwrap();
     assert!((w00 - ports.kinematics[0].inv_mass_w).norm() < 1e-15);
     assert!((w01 - w10.transpose()).norm() < 1e-12 * w01.norm());
     let f = Vector3::new(-30.0, 45.0, 20.0);
@@ -116,7 +115,7 @@ fn a_force_at_one_port_accelerates_another_by_the_cross_inverse_mass() {
     let predicted = ports.kinematics[0].a_w + w01 * f;
     println!("port 0 acceleration {a0:?} vs a_w + W_01 f {predicted:?}");
     assert!((a0 - predicted).norm() < 1e-10 * a0.norm().max(1.0));
-    assert!(b.cross_inverse_mass(p0, PortId(7)).is_none());
+    assert!(b.cross_inverse_mass(&env, &y, p0, PortId(7)).is_none());
 }
 
 /// A controller's thruster commands replace the schedule the body was built with: each
@@ -138,7 +137,7 @@ fn set_inputs_replace_the_command_schedule_and_refuse_bad_values() {
         .collect();
     u[7] = 5.0; // beyond command_max: saturates
     b.set_inputs(&u).unwrap();
-    b.publish(0.5, &y, &mut ports);
+    b.publish(0.5, &env, &y, &mut ports);
     let mut dydt = vec![0.0; y.len()];
     b.derivative(0.5, &env, &y, &mut ports, &mut dydt).unwrap();
     for (i, t) in thrusters.iter().enumerate() {

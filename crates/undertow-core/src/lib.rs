@@ -149,7 +149,7 @@ pub enum Role {
 }
 
 /// One component of a scene (a point, a body, a tether). See the crate doc for the stages.
-pub trait Component: Send {
+pub trait Component: Send + Sync {
     /// The component's unique name in the scene (output columns are prefixed with it).
     fn name(&self) -> &str;
 
@@ -236,14 +236,26 @@ pub trait Component: Send {
 
     /// For a node owning both ports: the world-frame 3x3 map [m/(N s^2)] from a force \[N\] at
     /// port `q` to the acceleration it gives port `p` (`p == q`: the port's own
-    /// [`PortKinematics::inv_mass_w`]), as of the last [`Component::publish`]; `None` when this
-    /// component does not own both. Must not allocate.
-    fn cross_inverse_mass(&self, _p: PortId, _q: PortId) -> Option<Matrix3<f64>> {
+    /// [`PortKinematics::inv_mass_w`]) at the state block `y` in `env`; `None` when this
+    /// component does not own both. Computed from the state: nothing is kept from the last
+    /// [`Component::publish`]. Must not allocate.
+    fn cross_inverse_mass(
+        &self,
+        _env: &Env,
+        _y: &[f64],
+        _p: PortId,
+        _q: PortId,
+    ) -> Option<Matrix3<f64>> {
         None
     }
 
-    /// Stage 1 (nodes): writes the kinematics of this node's ports at time `t` \[s\] from `y`.
-    fn publish(&mut self, _t: f64, _y: &[f64], _ports: &mut Ports) {}
+    /// Stage 1 (nodes): writes the kinematics of this node's ports at time `t` \[s\] from `y`
+    /// in the scene's environment `env` (the load-free port acceleration needs it).
+    fn publish(&self, _t: f64, _env: &Env, _y: &[f64], _ports: &mut Ports) {}
+
+    /// A copy of this component, parameters and data alike, for another run of the same scene
+    /// (`undertow_graph::Model::data`).
+    fn boxed_clone(&self) -> Box<dyn Component>;
 
     /// Stage 2 (edges) or 3 (nodes): writes dy/dt of this block; edges add their forces to ports.
     /// Must not allocate.

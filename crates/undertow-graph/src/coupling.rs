@@ -12,13 +12,14 @@
 //! per end, solved, and the coupled edges are evaluated once more with their da published.
 
 use nalgebra::{Matrix3, Vector3};
-use undertow_core::{Component, PortId};
+use undertow_core::{Component, Env, PortId};
 
 /// The size of the probe [m/s^2]: small, so that a rope's active set stays put, large
 /// against the rounding of forces of some kN.
 const PROBE: f64 = 1e-3;
 
 /// One end of an edge at a coupled body's port.
+#[derive(Clone)]
 struct End {
     port: PortId,
     /// component index of the body owning the port
@@ -30,6 +31,7 @@ struct End {
 }
 
 /// The coupling of one scene, with its buffers (allocated once).
+#[derive(Clone)]
 pub(crate) struct Coupling {
     ends: Vec<End>,
     /// edges with at least one acceleration-dependent end here
@@ -57,6 +59,7 @@ impl Coupling {
         components: &[Box<dyn Component>],
         n_ports: usize,
         dim: usize,
+        env: &Env,
     ) -> Option<Self> {
         let mut edges_at = vec![Vec::new(); n_ports];
         for (i, c) in components.iter().enumerate() {
@@ -74,10 +77,12 @@ impl Coupling {
             // a body's ports with exactly one edge each (what the scene builder makes: a port
             // per mount); a port shared by two edges would need a different acceleration for
             // each, and is left uncoupled
+            // whether the node reports cross inverse masses at all (any state will tell)
+            let y = vec![0.0; c.state_len()];
             let mine: Vec<End> = c
                 .ports()
                 .into_iter()
-                .filter(|p| c.cross_inverse_mass(*p, *p).is_some())
+                .filter(|p| c.cross_inverse_mass(env, &y, *p, *p).is_some())
                 .filter(|p| edges_at[p.0 as usize].len() == 1)
                 .map(|p| {
                     let edge = edges_at[p.0 as usize][0];
@@ -119,14 +124,20 @@ impl Coupling {
     }
 
     /// The cross inverse masses of the ends on one body, after publishing.
-    pub(crate) fn update_masses(&mut self, components: &[Box<dyn Component>]) {
+    pub(crate) fn update_masses(
+        &mut self,
+        components: &[Box<dyn Component>],
+        offsets: &[usize],
+        env: &Env,
+        y: &[f64],
+    ) {
         let n = self.ends.len();
         for r in 0..n {
             for q in 0..n {
                 let (er, eq) = (&self.ends[r], &self.ends[q]);
                 self.w[r * n + q] = if r != q && er.body == eq.body {
-                    components[er.body]
-                        .cross_inverse_mass(er.port, eq.port)
+                    let (c, o) = (&components[er.body], offsets[er.body]);
+                    c.cross_inverse_mass(env, &y[o..o + c.state_len()], er.port, eq.port)
                         .unwrap_or_else(Matrix3::zeros)
                 } else {
                     Matrix3::zeros()

@@ -31,6 +31,28 @@ pub struct Graph {
     coupling_on: bool,
 }
 
+impl Clone for Graph {
+    /// Another run of the same scene: every component copied as it is now (its parameters and
+    /// its data), the buffers copied.
+    fn clone(&self) -> Self {
+        Self {
+            env: self.env.clone(),
+            components: self.components.iter().map(|c| c.boxed_clone()).collect(),
+            offsets: self.offsets.clone(),
+            nodes: self.nodes.clone(),
+            edges: self.edges.clone(),
+            ports: self.ports.clone(),
+            dim: self.dim,
+            mask: self.mask.clone(),
+            columns: self.columns.clone(),
+            col_offsets: self.col_offsets.clone(),
+            scratch: self.scratch.clone(),
+            coupling: self.coupling.clone(),
+            coupling_on: self.coupling_on,
+        }
+    }
+}
+
 impl Graph {
     pub(crate) fn new(env: Env, components: Vec<Box<dyn Component>>, n_ports: usize) -> Self {
         let mut offsets = Vec::with_capacity(components.len());
@@ -55,7 +77,7 @@ impl Graph {
         let edges = (0..components.len())
             .filter(|&i| components[i].role() == Role::Edge)
             .collect();
-        let coupling = Coupling::find(&components, n_ports, dim);
+        let coupling = Coupling::find(&components, n_ports, dim, &env);
         Self {
             coupling,
             coupling_on: true,
@@ -169,7 +191,7 @@ impl Graph {
     pub fn publish(&mut self, t: f64, y: &[f64]) {
         for &i in &self.nodes {
             let r = self.offsets[i]..self.offsets[i] + self.components[i].state_len();
-            self.components[i].publish(t, &y[r], &mut self.ports);
+            self.components[i].publish(t, &self.env, &y[r], &mut self.ports);
         }
     }
 
@@ -259,7 +281,7 @@ impl Graph {
             }
         }
         cp.before.copy_from_slice(&self.ports.force_w);
-        cp.update_masses(&self.components);
+        cp.update_masses(&self.components, &self.offsets, &self.env, y);
         for k in 0..cp.edges.len() {
             self.eval(cp.edges[k], t, y, dydt)?;
         }

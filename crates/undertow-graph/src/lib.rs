@@ -10,10 +10,12 @@
 mod builder;
 mod coupling;
 mod graph;
+mod model;
 pub mod point;
 mod run;
 
 pub use builder::{BuildError, Builder};
 pub use graph::{Graph, Shape};
+pub use model::Model;
 pub use point::{Harmonic, HarmonicComponent, Motion, Piecewise, Point, VelocitySegment};
 pub use run::{run, Recorder};

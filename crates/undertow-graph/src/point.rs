@@ -205,6 +205,7 @@ impl Motion {
 }
 
 /// A point node: a fixed anchor or a kinematically driven end.
+#[derive(Debug, Clone)]
 pub struct Point {
     name: String,
     motion: Motion,
@@ -245,7 +246,10 @@ impl Component for Point {
     fn breakpoints(&self) -> Vec<f64> {
         self.motion.breakpoints()
     }
-    fn publish(&mut self, t: f64, _y: &[f64], ports: &mut Ports) {
+    fn boxed_clone(&self) -> Box<dyn Component> {
+        Box::new(self.clone())
+    }
+    fn publish(&self, t: f64, _env: &Env, _y: &[f64], ports: &mut Ports) {
         let (p, v, a) = self.motion.at(t);
         ports.kinematics[self.port.0 as usize] = PortKinematics {
             p_w: p,

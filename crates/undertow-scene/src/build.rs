@@ -212,7 +212,12 @@ pub fn port_at_start(body: &mut undertow_body::Body, port: PortId) -> Vector3<f6
     let mut y = vec![0.0; body.state_len()];
     body.initial_state(&mut y);
     let mut ports = undertow_core::Ports::new(port.0 as usize + 1);
-    body.publish(0.0, &y, &mut ports);
+    // positions do not depend on the medium: vacuum will do
+    let vacuum = undertow_core::Env {
+        gravity: 0.0,
+        water: None,
+    };
+    body.publish(0.0, &vacuum, &y, &mut ports);
     ports.kin(port).p_w
 }
 

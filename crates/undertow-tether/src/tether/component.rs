@@ -41,6 +41,10 @@ impl Component for Tether {
         Role::Edge
     }
 
+    fn boxed_clone(&self) -> Box<dyn Component> {
+        Box::new(self.clone())
+    }
+
     fn state_len(&self) -> usize {
         STRIDE * self.n
     }

@@ -11,6 +11,7 @@ use super::{STRIDE, V3};
 /// Every array has n + 2 entries, indexed by link or element number (link k joins nodes k and
 /// k + 1; node 0 is the `from` port, or for a winch node `first` the drum; element i is node i;
 /// node n + 1 the `to` port).
+#[derive(Clone)]
 pub(super) struct Soa {
     /// link unit vectors, world frame (entry n stays zero for a free end: no link n)
     pub ex: Vec<f64>,
@@ -105,6 +106,7 @@ pub(super) fn state(s: &[f64]) -> (V3, V3) {
 }
 
 /// Per-evaluation buffers and running statistics; link arrays have one entry per link.
+#[derive(Clone)]
 pub(super) struct Data {
     pub soa: Soa,
     pub len: Vec<f64>,

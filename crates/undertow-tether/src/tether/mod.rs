@@ -55,6 +55,7 @@ type V3 = Vector3<f64>;
 
 /// One tether: its parameters, the constants derived from them and the environment (the model),
 /// and the buffers one right-hand-side evaluation works in (the data), allocated once.
+#[derive(Clone)]
 pub struct Tether {
     params: TetherParams,
     n: usize,
