@@ -79,7 +79,7 @@ fn whole_scene(c: &mut Criterion) {
                 || undertow_scene::build(&s).expect("builds"),
                 |mut sim| {
                     let mut y = sim.graph.initial_state();
-                    let st = undertow_graph::run(
+                    let st = undertow_sim::run(
                         &mut sim.graph,
                         &method,
                         &sim.span,

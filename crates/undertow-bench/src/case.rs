@@ -1,5 +1,5 @@
 //! One run of a scene variant: build it, integrate it with the product's run loop
-//! ([`undertow_graph::run`]), keep what the comparison needs, and time it.
+//! ([`undertow_sim::run`]), keep what the comparison needs, and time it.
 
 use anyhow::{anyhow, bail, Result};
 use undertow_graph::{Graph, Recorder};
@@ -146,7 +146,7 @@ impl Limits {
 /// build); a run that diverges or whose |length error| exceeds `limits.length` returns `Ok`
 /// with [`Status::Unstable`].
 ///
-/// The run goes through the product's loop, [`undertow_graph::run`], except when it needs what
+/// The run goes through the product's loop, [`undertow_sim::run`], except when it needs what
 /// that loop does not offer, an evaluation budget: then [`drive`] makes the same calls to the
 /// graph, in the same order.
 pub fn run_case(
@@ -191,7 +191,7 @@ pub fn run_case(
         )
     } else {
         (
-            undertow_graph::run(&mut sim.graph, method, &sim.span, &mut y, &mut rec),
+            undertow_sim::run(&mut sim.graph, method, &sim.span, &mut y, &mut rec),
             false,
             None,
         )
@@ -254,7 +254,7 @@ pub fn percent(v: f64) -> String {
     }
 }
 
-/// The graph's loop ([`undertow_graph::run`]: `rhs` for the integrator; `accepted_step` after
+/// The run loop's calls ([`undertow_sim::run`]: `rhs` for the integrator; `accepted_step` after
 /// each step; `output_row`, then the recorder, at each output instant, and the graph's
 /// Jacobian band for the integrator), with an evaluation budget. Returns the run's result, whether the budget
 /// stopped it, and the time of the last accepted step.

@@ -373,7 +373,7 @@ fn write_run(
     };
     let mut y = sim.graph.initial_state();
     let start = Instant::now();
-    let result = undertow_graph::run(&mut sim.graph, &sim.method, &sim.span, &mut y, &mut rec);
+    let result = undertow_sim::run(&mut sim.graph, &sim.method, &sim.span, &mut y, &mut rec);
     let wall = (start.elapsed().as_secs_f64() - rec.writing).max(0.0);
     rec.progress.finish();
     if let Some(e) = rec.io_error {

@@ -305,6 +305,8 @@ impl<A: AdaptiveScheme> AdaptiveDriver<A> {
             let (stop, is_breakpoint) = match self.sched.next_breakpoint() {
                 Some(b) if landing == Landing::Interpolate || b <= target => (b, true),
                 _ if landing == Landing::Exact => (target, false),
+                // a run over a span ends on its end whatever the intervals it is read in
+                _ if target <= self.sched.end => (self.sched.end, false),
                 _ => (f64::INFINITY, false),
             };
             // Stretch by up to 1 % (within h_max) rather than leave a sliver before the stop.

@@ -2,7 +2,7 @@
 //! caller (a simulator, a controller's loop) advances in intervals and changes inputs between
 //! them without starting again. [`crate::integrate`] is one call of it.
 
-use crate::api::{Failure, Flow, Method, Observer, OdeSystem, Stats};
+use crate::api::{Failure, Flow, Method, Observer, OdeSystem, Span, Stats};
 use crate::dopri5::{Dopri5, Dopri5Fixed};
 use crate::driver::{AdaptiveDriver, Landing};
 use crate::esdirk::{Esdirk, EsdirkFixed};
@@ -79,6 +79,23 @@ impl Integrator {
         outputs: &[f64],
     ) -> Result<Self, Failure> {
         Self::with_schedule(sys, method, Schedule::open(t0, breakpoints, outputs)?, y0)
+    }
+
+    /// An integrator for a run over `span` from `y0`, read in intervals as the caller likes
+    /// (`span.outputs` are not served: the caller reads the state at its own targets). It takes
+    /// the steps [`crate::integrate`] takes over the span: its breakpoints and its end are never
+    /// crossed, so the last step ends on `span.t_end` however the intervals fall.
+    pub fn for_span<S: OdeSystem + ?Sized>(
+        sys: &S,
+        method: &Method,
+        span: &Span,
+        y0: &[f64],
+    ) -> Result<Self, Failure> {
+        let bare = Span {
+            outputs: Vec::new(),
+            ..span.clone()
+        };
+        Self::with_schedule(sys, method, Schedule::new(&bare)?, y0)
     }
 
     pub(crate) fn with_schedule<S: OdeSystem + ?Sized>(

@@ -17,6 +17,8 @@ pub(crate) fn invalid(t: f64, message: String) -> Failure {
 pub(crate) struct Schedule {
     /// Start time \[s\].
     pub t0: f64,
+    /// End of the run \[s\] (infinite for an open-ended one): a step never crosses it.
+    pub end: f64,
     /// Breakpoints strictly inside (t0, t_end), increasing, without duplicates \[s\].
     breakpoints: Vec<f64>,
     next_bp: usize,
@@ -80,6 +82,7 @@ impl Schedule {
         }
         Ok(Self {
             t0,
+            end: t_end,
             breakpoints,
             next_bp: 0,
             outputs: outputs.to_vec(),

@@ -53,6 +53,9 @@ use undertow_ode::{Failure, Flow, Integrator, Method, Observer, OdeSystem, RhsEr
 
 pub use undertow_ode::Landing;
 
+mod run;
+pub use run::{run, Recorder};
+
 /// The id of an input, from [`Simulator::input`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct InputId(pub u32);
@@ -140,6 +143,9 @@ struct Sys {
     graph: Graph,
     last_t: f64,
     last_y: Vec<f64>,
+    /// whether evaluations record (t, y) at all (a recorded run evaluates at every output
+    /// instant anyway, and spares the copy of y per evaluation)
+    track: bool,
 }
 
 /// The scene as the integrator's system. The integrator and the observer take turns with the
@@ -156,8 +162,10 @@ impl OdeSystem for AsSystem<'_> {
     }
     fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), RhsError> {
         let mut s = self.sys.borrow_mut();
-        s.last_t = t;
-        s.last_y.copy_from_slice(y);
+        if s.track {
+            s.last_t = t;
+            s.last_y.copy_from_slice(y);
+        }
         s.graph.rhs(t, y, dydt)
     }
     fn kinematic_mask(&self) -> Option<&[bool]> {
@@ -299,6 +307,41 @@ impl Simulator {
     pub fn starting_at(graph: Graph, method: Method, t0: f64) -> Result<Self, SimError> {
         let y0 = graph.initial_state();
         let breakpoints = graph.breakpoints();
+        Self::with_integrator(graph, &y0, |view| {
+            Integrator::with_instants(view, &method, t0, &y0, &breakpoints, &[])
+        })
+        .map_err(|(f, _)| SimError::Integration(f))
+    }
+
+    /// A simulator of `graph` from the state `y0` over `span` with `method`: it takes the
+    /// steps of one integration over the span however it is advanced (the span's breakpoints
+    /// and its end are never crossed), for the run loop ([`run`]).
+    pub fn for_span(
+        graph: Graph,
+        method: &Method,
+        span: &undertow_ode::Span,
+        y0: &[f64],
+    ) -> Result<Self, SimError> {
+        Self::for_span_or_back(graph, method, span, y0).map_err(|(f, _)| SimError::Integration(f))
+    }
+
+    /// [`Simulator::for_span`], giving the graph back when the integrator refuses the settings.
+    pub(crate) fn for_span_or_back(
+        graph: Graph,
+        method: &Method,
+        span: &undertow_ode::Span,
+        y0: &[f64],
+    ) -> Result<Self, (Failure, Box<Graph>)> {
+        Self::with_integrator(graph, y0, |view| {
+            Integrator::for_span(view, method, span, y0)
+        })
+    }
+
+    fn with_integrator(
+        graph: Graph,
+        y0: &[f64],
+        make: impl FnOnce(&AsSystem) -> Result<Integrator, Failure>,
+    ) -> Result<Self, (Failure, Box<Graph>)> {
         let mask = graph
             .kinematic_mask()
             .map(<[bool]>::to_vec)
@@ -335,14 +378,17 @@ impl Simulator {
             graph,
             last_t: f64::NAN,
             last_y: vec![0.0; n],
+            track: true,
         });
         let view = AsSystem {
             sys: &sys,
             mask: &mask,
             dim: n,
         };
-        let integrator = Integrator::with_instants(&view, &method, t0, &y0, &breakpoints, &[])
-            .map_err(SimError::Integration)?;
+        let integrator = match make(&view) {
+            Ok(i) => i,
+            Err(f) => return Err((f, Box::new(sys.into_inner().graph))),
+        };
         let initial = SimState {
             integrator: integrator.clone(),
             inputs: vec![0.0; n_in],
@@ -521,6 +567,11 @@ impl Simulator {
     /// The scene (for its columns, summaries and shapes).
     pub fn graph(&mut self) -> &mut Graph {
         &mut self.sys.get_mut().graph
+    }
+
+    /// The scene back, as the run has left it (its summaries).
+    pub fn into_graph(self) -> Graph {
+        self.sys.into_inner().graph
     }
 
     /// The integrator's counters since the start (RHS evaluations, steps).

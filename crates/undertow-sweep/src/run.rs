@@ -171,7 +171,7 @@ impl Plan {
             let mut gauges = Gauges::new(&self.sweep.metrics, &sim.graph)?;
             let mut y = sim.graph.initial_state();
             let run =
-                undertow_graph::run(&mut sim.graph, &sim.method, &sim.span, &mut y, &mut gauges);
+                undertow_sim::run(&mut sim.graph, &sim.method, &sim.span, &mut y, &mut gauges);
             let (stats, diverged) = match run {
                 Ok(s) => (s, None),
                 Err(f) => (f.stats, Some(f.to_string())),
