@@ -79,14 +79,9 @@ fn whole_scene(c: &mut Criterion) {
                 || undertow_scene::build(&s).expect("builds"),
                 |mut sim| {
                     let mut y = sim.graph.initial_state();
-                    let st = undertow_sim::run(
-                        &mut sim.graph,
-                        &method,
-                        &sim.span,
-                        &mut y,
-                        &mut Nothing,
-                    )
-                    .expect("the paper scene runs");
+                    let st =
+                        undertow_sim::run(&mut sim.graph, &method, &sim.span, &mut y, &mut Nothing)
+                            .expect("the paper scene runs");
                     black_box((st, y))
                 },
                 BatchSize::PerIteration,

@@ -3,7 +3,9 @@
 //!
 //! Build a scene with [`Builder`] (unique names, ports allocated once), [`Builder::finish`] it
 //! into a [`Graph`] (topology frozen, buffers allocated), and [`run`] it with any
-//! [`undertow_ode::Method`]. The graph evaluates its components in three stages (see
+//! [`undertow_ode::Method`] (one integration over the span; the product's run loop,
+//! `undertow_sim::run`, gives the same rows through the stepping simulator). A [`Model`] makes
+//! several runs' data from one built scene. The graph evaluates its components in three stages (see
 //! `undertow-core`): nodes publish port kinematics, edges derive and load ports, nodes derive.
 #![warn(missing_docs)]
 

@@ -110,7 +110,10 @@ impl Simulator {
             mask: &self.mask,
             dim: self.mask.len(),
         };
-        let mut obs = Recording { sys: &self.sys, rec };
+        let mut obs = Recording {
+            sys: &self.sys,
+            rec,
+        };
         let r = self.integrator.advance_to(&mut view, t, landing, &mut obs);
         self.sensors_at = None;
         r

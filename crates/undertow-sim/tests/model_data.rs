@@ -25,7 +25,8 @@ fn interval(sim: &mut Simulator, fx: f64, k: usize) {
     let force = sim.input("rov.force").unwrap();
     let tension = sim.sensor_id("excursion.tension_to").unwrap();
     let f = fx * (1.0 + (k as f64).sin());
-    sim.set_input(force, &[f, 0.0, -2.0, 0.0, 0.0, 0.5]).unwrap();
+    sim.set_input(force, &[f, 0.0, -2.0, 0.0, 0.0, 0.5])
+        .unwrap();
     sim.advance_to_landing(0.1 * (k + 1) as f64, Landing::Exact)
         .unwrap();
     sim.sensor(tension).unwrap();
@@ -53,7 +54,10 @@ fn two_runs_of_one_model_on_two_threads_give_the_bits_of_each_run_alone() {
     assert!(model.graph().has_body_coupling());
     let a = alone(&model, &method, 20.0);
     let b = alone(&model, &method, -15.0);
-    assert_ne!(a, b, "the two rollouts must differ for the test to tell anything");
+    assert_ne!(
+        a, b,
+        "the two rollouts must differ for the test to tell anything"
+    );
 
     let shared = Arc::new(model);
     let threads: Vec<_> = [20.0, -15.0]
@@ -77,5 +81,8 @@ fn two_runs_of_one_model_on_two_threads_give_the_bits_of_each_run_alone() {
     assert_eq!(bits(&x), a);
     assert_eq!(bits(&y), b);
     // and the model itself is still as built
-    assert_eq!(shared.data().initial_state(), shared.graph().initial_state());
+    assert_eq!(
+        shared.data().initial_state(),
+        shared.graph().initial_state()
+    );
 }

@@ -108,3 +108,27 @@ fn the_run_loop_ends_on_an_end_between_output_instants_and_with_a_fixed_step() {
 fn a_recorder_stops_the_run_loop_where_it_stops_one_integration() {
     both("tethered_rov", None, |s: &Span| s.clone(), Some(150));
 }
+
+/// The cost of the two loops on the paper's scene 5.1, one loop per process, for an instruction
+/// count: `UNDERTOW_LOOP=graph|simulator valgrind --tool=callgrind <this test binary>
+/// --ignored --exact paper_scene_through_one_loop` (docs/performance.md, "The run loop").
+#[test]
+#[ignore = "a cost measurement, run by hand under callgrind"]
+fn paper_scene_through_one_loop() {
+    let simulator = std::env::var("UNDERTOW_LOOP").as_deref() == Ok("simulator");
+    let mut sim = build("paper_5_1");
+    let mut y = sim.graph.initial_state();
+    let mut rows = Rows::default();
+    let stats = if simulator {
+        undertow_sim::run(&mut sim.graph, &sim.method, &sim.span, &mut y, &mut rows)
+    } else {
+        undertow_graph::run(&mut sim.graph, &sim.method, &sim.span, &mut y, &mut rows)
+    }
+    .unwrap();
+    println!(
+        "{} loop: {} RHS evaluations, {} row values",
+        if simulator { "simulator" } else { "graph" },
+        stats.rhs_evals,
+        rows.bits.len()
+    );
+}
