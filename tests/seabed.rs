@@ -215,6 +215,7 @@ fn catenary_with_friction_sliding_toward_the_fairlead_loses_mu_w_laid_length_to_
 
 /// A free point pushed by a constant force `force` along `axis` and by the tether's load (no
 /// weight, no water): a force-controlled puller for a tether end.
+#[derive(Clone)]
 struct Puller {
     port: undertow::core::PortId,
     start: nalgebra::Vector3<f64>,
@@ -243,7 +244,16 @@ impl undertow::core::Component for Puller {
     fn ports(&self) -> Vec<undertow::core::PortId> {
         vec![self.port]
     }
-    fn publish(&mut self, _t: f64, y: &[f64], ports: &mut undertow::core::Ports) {
+    fn boxed_clone(&self) -> Box<dyn undertow::core::Component> {
+        Box::new(self.clone())
+    }
+    fn publish(
+        &self,
+        _t: f64,
+        _env: &undertow::core::Env,
+        y: &[f64],
+        ports: &mut undertow::core::Ports,
+    ) {
         let k = &mut ports.kinematics[self.port.0 as usize];
         k.p_w = nalgebra::Vector3::new(y[0], y[1], y[2]);
         k.v_w = nalgebra::Vector3::new(y[3], y[4], y[5]);
