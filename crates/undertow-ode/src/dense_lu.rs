@@ -1,11 +1,12 @@
-//! Dense square matrices and their LU factorization with partial pivoting (for systems that
-//! declare no Jacobian band).
+//! Dense square matrices and their LU factorization with partial pivoting: the Newton matrix
+//! of systems that declare no Jacobian band, and any small dense system (the scene graph's
+//! coupling of tether ends through a body).
 
 use crate::band_lu::Singular;
 
 /// A dense `n x n` matrix, column-major.
 #[derive(Debug, Clone)]
-pub(crate) struct DenseMatrix {
+pub struct DenseMatrix {
     n: usize,
     data: Vec<f64>,
 }
@@ -19,10 +20,19 @@ impl DenseMatrix {
         }
     }
 
+    /// The dimension.
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
     /// Entry (i, j).
-    #[cfg(test)]
-    pub fn data_at(&self, i: usize, j: usize) -> f64 {
+    pub fn get(&self, i: usize, j: usize) -> f64 {
         self.data[j * self.n + i]
+    }
+
+    /// Sets entry (i, j).
+    pub fn set(&mut self, i: usize, j: usize, v: f64) {
+        self.data[j * self.n + i] = v;
     }
 
     /// Column j.
@@ -33,7 +43,7 @@ impl DenseMatrix {
 
 /// LU factors `P A = L U`, unit lower L below the diagonal, U on and above it.
 #[derive(Debug, Clone)]
-pub(crate) struct DenseLu {
+pub struct DenseLu {
     n: usize,
     lu: Vec<f64>,
     ipiv: Vec<usize>,
@@ -49,8 +59,16 @@ impl DenseLu {
         }
     }
 
-    /// Factorizes `I - scale * a`.
+    /// Factorizes `a` itself.
+    pub fn factor(&mut self, a: &DenseMatrix) -> Result<(), Singular> {
+        debug_assert_eq!(a.n, self.n);
+        self.lu.copy_from_slice(&a.data);
+        self.factor_in_place()
+    }
+
+    /// Factorizes `I - scale * a` (the Newton iteration matrix of an implicit stage).
     pub fn factor_shifted(&mut self, a: &DenseMatrix, scale: f64) -> Result<(), Singular> {
+        debug_assert_eq!(a.n, self.n);
         let n = self.n;
         for (m, &v) in self.lu.iter_mut().zip(&a.data) {
             *m = -scale * v;
@@ -58,6 +76,12 @@ impl DenseLu {
         for j in 0..n {
             self.lu[j * n + j] += 1.0;
         }
+        self.factor_in_place()
+    }
+
+    /// Factorizes the matrix held in `lu` (column-wise, unblocked).
+    fn factor_in_place(&mut self) -> Result<(), Singular> {
+        let n = self.n;
         let lu = &mut self.lu;
         for j in 0..n {
             let col = j * n;
@@ -94,7 +118,7 @@ impl DenseLu {
         Ok(())
     }
 
-    /// Solves `A x = b` in place.
+    /// Solves `A x = b` in place with the last factorization (`b` of length `n`).
     pub fn solve(&self, b: &mut [f64]) {
         let (n, lu) = (self.n, &self.lu);
         for j in 0..n {
@@ -141,6 +165,35 @@ mod tests {
         for i in 0..3 {
             assert!((b[i] - x_true[i]).abs() < 1e-14, "{b:?}");
         }
+    }
+
+    #[test]
+    fn dense_lu_factors_a_matrix_itself() {
+        // [[0, 2, 1], [1, 1, 0], [3, 0, 1]] x = [5, 3, 6] -> x = (1.4, 1.6, 1.8): the zero
+        // leading entry needs a row interchange.
+        let m = [[0.0, 2.0, 1.0], [1.0, 1.0, 0.0], [3.0, 0.0, 1.0]];
+        let mut a = DenseMatrix::zeros(3);
+        for i in 0..3 {
+            for j in 0..3 {
+                a.set(i, j, m[i][j]);
+            }
+        }
+        let mut lu = DenseLu::new(3);
+        lu.factor(&a).unwrap();
+        let mut x = [5.0, 3.0, 6.0];
+        lu.solve(&mut x);
+        for (got, want) in x.iter().zip([1.4, 1.6, 1.8]) {
+            assert!((got - want).abs() < 1e-12, "{x:?}");
+        }
+        let mut singular = DenseMatrix::zeros(2);
+        for (i, j, v) in [(0, 0, 1.0), (0, 1, 2.0), (1, 0, 2.0), (1, 1, 4.0)] {
+            singular.set(i, j, v);
+        }
+        assert_eq!(lu_of(&singular), Err(Singular { column: 1 }));
+    }
+
+    fn lu_of(a: &DenseMatrix) -> Result<(), Singular> {
+        DenseLu::new(a.n()).factor(a)
     }
 
     #[test]

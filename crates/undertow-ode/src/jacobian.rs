@@ -25,6 +25,45 @@ fn perturbation(y: f64) -> f64 {
     (y + d) - y
 }
 
+/// The one column-group loop of every forward-difference estimate here: the columns
+/// `spacing` apart starting at each `g < spacing` are perturbed together (by
+/// [`perturbation`]) and the system evaluated once per group into `f1`; `record(j, inv, f1)`
+/// then reads column j's differences (`inv` = 1 / its perturbation). `spacing` RHS evaluations,
+/// counted in `rhs_evals`. `ypert` holds `y` on return.
+fn column_groups<S: OdeSystem + ?Sized>(
+    sys: &mut S,
+    t: f64,
+    y: &[f64],
+    spacing: usize,
+    (ypert, f1): (&mut [f64], &mut [f64]),
+    rhs_evals: &mut u64,
+    mut record: impl FnMut(usize, f64, &[f64]),
+) -> Result<(), RhsError> {
+    let n = y.len();
+    ypert.copy_from_slice(y);
+    for g in 0..spacing {
+        for j in (g..n).step_by(spacing) {
+            ypert[j] = y[j] + perturbation(y[j]);
+        }
+        *rhs_evals += 1;
+        sys.rhs(t, ypert, f1)?;
+        for j in (g..n).step_by(spacing) {
+            record(j, 1.0 / (ypert[j] - y[j]), f1);
+            ypert[j] = y[j];
+        }
+    }
+    Ok(())
+}
+
+/// Widens `(lower, upper)` to hold entry (i, j).
+fn widen(band: &mut (usize, usize), i: usize, j: usize) {
+    if i > j {
+        band.0 = band.0.max(i - j);
+    } else {
+        band.1 = band.1.max(j - i);
+    }
+}
+
 #[derive(Clone)]
 enum Storage {
     Band { jac: BandMatrix, lu: BandLu },
@@ -199,38 +238,32 @@ impl NewtonMatrix {
         f0: &[f64],
         stats: &mut Stats,
     ) -> Result<(), RhsError> {
-        let n = y.len();
         let groups = self.evals_per_jacobian();
         let Self {
             storage, ypert, f1, ..
         } = self;
-        ypert.copy_from_slice(y);
         stats.jacobian_evals += 1;
-        for g in 0..groups {
-            for j in (g..n).step_by(groups) {
-                ypert[j] = y[j] + perturbation(y[j]);
-            }
-            stats.rhs_evals += 1;
-            sys.rhs(t, ypert, f1)?;
-            for j in (g..n).step_by(groups) {
-                let inv = 1.0 / (ypert[j] - y[j]);
-                match storage {
-                    Storage::Band { jac, .. } => {
-                        let (r0, r1) = jac.rows(j);
-                        for i in r0..=r1 {
-                            jac.set(i, j, (f1[i] - f0[i]) * inv);
-                        }
-                    }
-                    Storage::Dense { jac, .. } => {
-                        for (c, (a, b)) in jac.col_mut(j).iter_mut().zip(f1.iter().zip(f0)) {
-                            *c = (a - b) * inv;
-                        }
+        column_groups(
+            sys,
+            t,
+            y,
+            groups,
+            (ypert, f1),
+            &mut stats.rhs_evals,
+            |j, inv, f1| match storage {
+                Storage::Band { jac, .. } => {
+                    let (r0, r1) = jac.rows(j);
+                    for i in r0..=r1 {
+                        jac.set(i, j, (f1[i] - f0[i]) * inv);
                     }
                 }
-                ypert[j] = y[j];
-            }
-        }
-        Ok(())
+                Storage::Dense { jac, .. } => {
+                    for (c, (a, b)) in jac.col_mut(j).iter_mut().zip(f1.iter().zip(f0)) {
+                        *c = (a - b) * inv;
+                    }
+                }
+            },
+        )
     }
 
     /// A band estimate with the grouped columns `3 w` apart, which also sees `w` rows beyond
@@ -259,17 +292,16 @@ impl NewtonMatrix {
             // Rows of column j looked at: the band plus `margin` on each side, which columns
             // `spacing` apart do not share.
             let margin = if spacing == n { n } else { w };
-            let (mut lower, mut upper) = (kl, ku);
-            ypert.copy_from_slice(y);
+            let mut band = (kl, ku);
             stats.jacobian_evals += 1;
-            for g in 0..spacing {
-                for j in (g..n).step_by(spacing) {
-                    ypert[j] = y[j] + perturbation(y[j]);
-                }
-                stats.rhs_evals += 1;
-                sys.rhs(t, ypert, f1)?;
-                for j in (g..n).step_by(spacing) {
-                    let inv = 1.0 / (ypert[j] - y[j]);
+            column_groups(
+                sys,
+                t,
+                y,
+                spacing,
+                (ypert, f1),
+                &mut stats.rhs_evals,
+                |j, inv, f1| {
                     let (r0, r1) = jac.rows(j);
                     let (w0, w1) = (j.saturating_sub(ku + margin), (j + kl + margin).min(n - 1));
                     for i in w0..=w1 {
@@ -277,20 +309,16 @@ impl NewtonMatrix {
                         if (r0..=r1).contains(&i) {
                             jac.set(i, j, d * inv);
                         } else if d != 0.0 {
-                            if i > j {
-                                lower = lower.max(i - j);
-                            } else {
-                                upper = upper.max(j - i);
-                            }
+                            widen(&mut band, i, j);
                         }
                     }
-                    ypert[j] = y[j];
-                }
-            }
-            if (lower, upper) == (kl, ku) {
+                },
+            )?;
+            if band == (kl, ku) {
                 return Ok(());
             }
-            self.storage = band_storage(n, lower, upper).map_err(|message| RhsError { message })?;
+            self.storage =
+                band_storage(n, band.0, band.1).map_err(|message| RhsError { message })?;
         }
     }
 
@@ -327,22 +355,16 @@ pub fn measure_jacobian_band<S: OdeSystem + ?Sized>(
     let n = y.len();
     let (mut f0, mut f1, mut yp) = (vec![0.0; n], vec![0.0; n], y.to_vec());
     sys.rhs(t, y, &mut f0)?;
-    let (mut lower, mut upper) = (0, 0);
-    for j in 0..n {
-        yp[j] = y[j] + perturbation(y[j]);
-        sys.rhs(t, &yp, &mut f1)?;
-        yp[j] = y[j];
+    let mut band = (0, 0);
+    let mut evals = 0;
+    column_groups(sys, t, y, n, (&mut yp, &mut f1), &mut evals, |j, _, f1| {
         for i in 0..n {
             if f1[i] != f0[i] {
-                if i > j {
-                    lower = lower.max(i - j);
-                } else {
-                    upper = upper.max(j - i);
-                }
+                widen(&mut band, i, j);
             }
         }
-    }
-    Ok((lower, upper))
+    })?;
+    Ok(band)
 }
 
 #[cfg(test)]
@@ -402,7 +424,7 @@ mod tests {
                     0.0
                 }
             }
-            Storage::Dense { jac, .. } => jac.data_at(i, j),
+            Storage::Dense { jac, .. } => jac.get(i, j),
         }
     }
 

@@ -125,6 +125,7 @@ mod second_order;
 
 pub use api::*;
 pub use band_lu::{BandLu, BandMatrix, Singular};
+pub use dense_lu::{DenseLu, DenseMatrix};
 pub use driver::Landing;
 pub use integrator::Integrator;
 pub use jacobian::measure_jacobian_band;
