@@ -13,6 +13,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 use undertow_core::{Component, PortId};
+use undertow_ode::{DenseLu, DenseMatrix};
 
 /// The size of the probe [m/s^2]: small, so that a rope's active set stays put, large
 /// against the rounding of forces of some kN.
@@ -43,8 +44,9 @@ pub(crate) struct Coupling {
     /// blocks of ends x ends
     s: Vec<Matrix3<f64>>,
     w: Vec<Matrix3<f64>>,
-    /// the dense system (3 ends)^2 and its right-hand side / solution
-    a: Vec<f64>,
+    /// the dense system (3 ends)^2, its factors and its right-hand side / solution
+    a: DenseMatrix,
+    lu: DenseLu,
     x: Vec<f64>,
     /// derivative buffer for the probes (the scene's dimension)
     pub(crate) scratch: Vec<f64>,
@@ -112,7 +114,8 @@ impl Coupling {
             before: vec![Vector3::zeros(); n_ports],
             s: vec![Matrix3::zeros(); n * n],
             w: vec![Matrix3::zeros(); n * n],
-            a: vec![0.0; 9 * n * n],
+            a: DenseMatrix::zeros(3 * n),
+            lu: DenseLu::new(3 * n),
             x: vec![0.0; 3 * n],
             scratch: vec![0.0; dim],
         })
@@ -181,10 +184,9 @@ impl Coupling {
     }
 
     /// Solves (I - S M) f = f0 for the forces at the ends. `None` when the system is
-    /// singular.
+    /// singular or its solution not finite.
     pub(crate) fn solve(&mut self) -> Option<()> {
         let n = self.ends.len();
-        let m = 3 * n;
         // A = I - S M, block (q, q') = -sum_r S[q][r] M[r][q']
         for q in 0..n {
             for qq in 0..n {
@@ -200,7 +202,7 @@ impl Coupling {
                 }
                 for i in 0..3 {
                     for j in 0..3 {
-                        self.a[(3 * q + i) * m + 3 * qq + j] = blk[(i, j)];
+                        self.a.set(3 * q + i, 3 * qq + j, blk[(i, j)]);
                     }
                 }
             }
@@ -208,7 +210,11 @@ impl Coupling {
                 self.x[3 * q + i] = self.f0[q][i];
             }
         }
-        gauss(&mut self.a, &mut self.x, m)?;
+        self.lu.factor(&self.a).ok()?;
+        self.lu.solve(&mut self.x);
+        if !self.x.iter().all(|v| v.is_finite()) {
+            return None;
+        }
         for q in 0..n {
             self.f[q] = Vector3::new(self.x[3 * q], self.x[3 * q + 1], self.x[3 * q + 2]);
         }
@@ -226,59 +232,5 @@ impl Coupling {
             }
             (self.ends[r].port, da)
         })
-    }
-}
-
-/// Solves the dense m x m system `a x = b` in place (b in `x`) by Gaussian elimination with
-/// partial pivoting; `None` if a pivot vanishes.
-fn gauss(a: &mut [f64], x: &mut [f64], m: usize) -> Option<()> {
-    for col in 0..m {
-        let piv =
-            (col..m).max_by(|&i, &j| a[i * m + col].abs().total_cmp(&a[j * m + col].abs()))?;
-        if a[piv * m + col] == 0.0 || !a[piv * m + col].is_finite() {
-            return None;
-        }
-        if piv != col {
-            for j in 0..m {
-                a.swap(piv * m + j, col * m + j);
-            }
-            x.swap(piv, col);
-        }
-        let inv = 1.0 / a[col * m + col];
-        for i in col + 1..m {
-            let f = a[i * m + col] * inv;
-            if f != 0.0 {
-                for j in col..m {
-                    a[i * m + j] -= f * a[col * m + j];
-                }
-                x[i] -= f * x[col];
-            }
-        }
-    }
-    for i in (0..m).rev() {
-        let mut v = x[i];
-        for j in i + 1..m {
-            v -= a[i * m + j] * x[j];
-        }
-        x[i] = v / a[i * m + i];
-    }
-    Some(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn gauss_solves_a_system_that_needs_pivoting() {
-        // [[0, 2, 1], [1, 1, 0], [3, 0, 1]] x = [5, 3, 6] -> x = (1.4, 1.6, 1.8)
-        let mut a = vec![0.0, 2.0, 1.0, 1.0, 1.0, 0.0, 3.0, 0.0, 1.0];
-        let mut x = vec![5.0, 3.0, 6.0];
-        gauss(&mut a, &mut x, 3).unwrap();
-        for (got, want) in x.iter().zip([1.4, 1.6, 1.8]) {
-            assert!((got - want).abs() < 1e-12, "{x:?}");
-        }
-        let mut singular = vec![1.0, 2.0, 2.0, 4.0];
-        assert!(gauss(&mut singular, &mut [1.0, 2.0], 2).is_none());
     }
 }
