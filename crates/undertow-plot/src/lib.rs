@@ -62,6 +62,9 @@ mod replay;
 mod run;
 #[cfg(test)]
 mod synthetic;
+// `synthetic.rs` names the crate as its integration tests and examples do.
+#[cfg(test)]
+extern crate self as undertow_plot;
 
 pub use animate::{side_animation, AnimationInfo, ANIMATION_FILE, ANIMATION_SIZE};
 pub use complex::{complex_figures, ComplexOptions, COMPLEX_FILES};
@@ -70,5 +73,6 @@ pub use figures::{compare, paper_figures, paper_figures_at, CompareNames, PAPER_
 pub use render::{xy_chart, Series, SeriesStyle, DEFAULT_SIZE};
 pub use replay::{replay_html, ReplayInfo, DEFAULT_MAX_VALUES, MAX_FRAMES, REPLAY_FILE};
 pub use run::{
-    Node, NodeSnapshot, Run, Summary, TetherSummary, NODES_FILE, SUMMARY_FILE, TIMESERIES_FILE,
+    Node, NodeSnapshot, Run, Summary, TetherSummary, NODES_FILE, SUMMARY_FILE, TETHER_COLUMNS,
+    TIMESERIES_FILE,
 };

@@ -28,19 +28,21 @@ fn stride(n: usize, max: usize) -> usize {
     n.div_ceil(max.max(2) - 1).max(1)
 }
 
-/// Suffixes that mark a `timeseries.csv` column as belonging to a tether (`<tether><suffix>`).
-const TETHER_SUFFIXES: [&str; 11] = [
-    ".tension_from",
-    ".tension_to",
-    ".force_from_x",
-    ".force_from_y",
-    ".force_from_z",
-    ".force_to_x",
-    ".force_to_y",
-    ".force_to_z",
-    ".length",
-    ".paid_out",
-    ".length_error",
+/// The tether columns a run is read by (`<tether>.<column>` in `timeseries.csv`): the first of
+/// the tether's output columns (`undertow_tether::OUTPUT_COLUMNS`; a test checks they are the
+/// same). A column ending in one of them marks its prefix as a tether.
+pub const TETHER_COLUMNS: [&str; 11] = [
+    "tension_from",
+    "tension_to",
+    "force_from_x",
+    "force_from_y",
+    "force_from_z",
+    "force_to_x",
+    "force_to_y",
+    "force_to_z",
+    "length",
+    "paid_out",
+    "length_error",
 ];
 
 /// One node of a tether at one output instant, as written to `nodes.csv`.
@@ -199,9 +201,9 @@ impl Run {
     pub fn tethers(&self) -> Vec<String> {
         let mut out: Vec<String> = Vec::new();
         for name in &self.names {
-            if let Some(tether) = TETHER_SUFFIXES
+            if let Some(tether) = TETHER_COLUMNS
                 .iter()
-                .find_map(|s| name.strip_suffix(s))
+                .find_map(|c| name.strip_suffix(c)?.strip_suffix('.'))
                 .filter(|t| !t.is_empty() && !t.contains('.'))
             {
                 if !out.iter().any(|o| o == tether) {

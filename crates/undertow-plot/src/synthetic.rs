@@ -1,6 +1,6 @@
 //! A synthetic run directory shaped like the paper's scenarios 5.1 / 5.2, for tests and the
-//! `render_synthetic` example. It depends on std only so that integration tests and examples can
-//! include it with `#[path]`.
+//! `render_synthetic` example. It depends on std and the crate's column names only so that
+//! integration tests and examples can include it with `#[path]`.
 //!
 //! Kinematics follow the pinned scenario: root fixed at the origin; fast end at (0, 0, -50) for
 //! 0-10 s, rising at 1 m/s to (0, 0, -25) at 35 s, at rest until 45 s, then moving at +1 m/s in x
@@ -159,19 +159,8 @@ pub fn write_run(dir: &Path, spec: &SynthSpec) -> io::Result<()> {
     let n = spec.elements;
     let mut ts = String::new();
     let mut header = vec!["t".to_string()];
-    for c in [
-        "tension_from",
-        "tension_to",
-        "force_from_x",
-        "force_from_y",
-        "force_from_z",
-        "force_to_x",
-        "force_to_y",
-        "force_to_z",
-        "length",
-        "paid_out",
-        "length_error",
-    ] {
+    // The columns a run is read by, which a test checks against the tether's own.
+    for c in undertow_plot::TETHER_COLUMNS {
         header.push(format!("{tn}.{c}"));
     }
     // A point and an unknown extra column: readers must ignore what they do not use.

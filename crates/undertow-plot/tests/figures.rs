@@ -34,6 +34,17 @@ fn png_size(path: &Path) -> (u32, u32) {
     (w, h)
 }
 
+/// The synthetic runs (and every reader of a run) find a tether by the tether's own output
+/// columns: a column renamed in the tether fails here.
+#[test]
+fn tether_columns_read_are_the_tethers_own_output_columns() {
+    let n = undertow_plot::TETHER_COLUMNS.len();
+    assert_eq!(
+        undertow_plot::TETHER_COLUMNS[..],
+        undertow_tether::OUTPUT_COLUMNS[..n]
+    );
+}
+
 /// A blank 1600 x 1000 white PNG compresses to a few kB; a drawn figure is far larger.
 const MIN_BYTES: u64 = 40_000;
 

@@ -551,8 +551,7 @@ fn check(c: &Case, label: &str) -> f64 {
         .derivative(c.t, &c.env, &c.y, &mut ports, &mut dydt)
         .unwrap_or_else(|e| panic!("{label}: {}", e.message));
     let (ff, ft) = tether.end_forces();
-    let mut out = vec![0.0; tether.columns().len()];
-    tether.outputs(c.t, &c.y, &mut out);
+    let out = outputs_by_name(&tether, c);
     let vec3 = |v: Vector3<f64>| [v.x, v.y, v.z];
     let ends_got = [vec3(ff), vec3(ft)].concat();
     let ends_want = [vec3(want.force_from), vec3(want.force_to)].concat();
@@ -563,7 +562,12 @@ fn check(c: &Case, label: &str) -> f64 {
         want.released_length,
         want.paid_out,
     ];
-    let out_got = [out[0], out[1], out[8], out[9]];
+    let out_got = [
+        out("tension_from"),
+        out("tension_to"),
+        out("length"),
+        out("paid_out"),
+    ];
     let mut worst: f64 = 0.0;
     for (what, got, expected) in [
         ("dydt", &dydt[..], &want.dydt[..]),
@@ -581,9 +585,32 @@ fn check(c: &Case, label: &str) -> f64 {
         );
         worst = worst.max(err);
     }
-    assert_eq!(out[12], want.slack_links as f64, "{label}: slack links");
-    assert_eq!(out[13], want.released as f64, "{label}: released elements");
+    assert_eq!(
+        out("slack_links"),
+        want.slack_links as f64,
+        "{label}: slack links"
+    );
+    assert_eq!(
+        out("released_elements"),
+        want.released as f64,
+        "{label}: released elements"
+    );
     worst
+}
+
+/// The tether's output columns after its last evaluation, read by column name (a renamed or
+/// missing column fails the test naming it).
+fn outputs_by_name(tether: &Tether, c: &Case) -> impl Fn(&str) -> f64 {
+    let mut values = vec![0.0; tether.columns().len()];
+    tether.outputs(c.t, &c.y, &mut values);
+    let columns = tether.columns();
+    move |name| {
+        let i = columns
+            .iter()
+            .position(|c| c == name)
+            .unwrap_or_else(|| panic!("no output column {name:?} in {columns:?}"));
+        values[i]
+    }
 }
 
 fn aceam(regulator: Regulator, ends: Ends, slack: Slack) -> InternalModel {
@@ -737,9 +764,11 @@ fn winch_scene_with_coiled_elements_matches_the_drum_law_and_the_model_equations
                     let mut dydt = vec![0.0; t.state_len()];
                     t.derivative(c.t, &c.env, &c.y, &mut ports, &mut dydt)
                         .unwrap();
-                    let mut out = vec![0.0; t.columns().len()];
-                    t.outputs(c.t, &c.y, &mut out);
-                    assert_eq!(out[13], (n - coiled) as f64, "{label}: released elements");
+                    assert_eq!(
+                        outputs_by_name(&t, &c)("released_elements"),
+                        (n - coiled) as f64,
+                        "{label}: released elements"
+                    );
                 }
             }
         }

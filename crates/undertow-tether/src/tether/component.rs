@@ -7,6 +7,26 @@ use undertow_core::{Component, Env, PortId, Ports, RhsError, Role};
 use super::{Tether, STRIDE};
 use crate::params::{Ends, InternalModel};
 
+/// The tether's output columns (`<tether>.<column>` in timeseries.csv, docs/outputs.md), in
+/// the order of [`Component::outputs`]; a tether with seabed or obstacle contact appends
+/// [`crate::contact::COLUMNS`].
+pub const OUTPUT_COLUMNS: [&str; 14] = [
+    "tension_from",
+    "tension_to",
+    "force_from_x",
+    "force_from_y",
+    "force_from_z",
+    "force_to_x",
+    "force_to_y",
+    "force_to_z",
+    "length",
+    "paid_out",
+    "length_error",
+    "max_link_error",
+    "slack_links",
+    "released_elements",
+];
+
 impl Tether {
     /// Largest relative error |l - l_g| / l_g over the links held by the regulator (or, for
     /// LMS, over all released links) in the last evaluation.
@@ -154,30 +174,15 @@ impl Component for Tether {
     }
 
     fn columns(&self) -> Vec<String> {
-        [
-            "tension_from",
-            "tension_to",
-            "force_from_x",
-            "force_from_y",
-            "force_from_z",
-            "force_to_x",
-            "force_to_y",
-            "force_to_z",
-            "length",
-            "paid_out",
-            "length_error",
-            "max_link_error",
-            "slack_links",
-            "released_elements",
-        ]
-        .iter()
-        .chain(if self.contact.is_some() {
-            crate::contact::COLUMNS.iter()
-        } else {
-            [].iter()
-        })
-        .map(|s| s.to_string())
-        .collect()
+        OUTPUT_COLUMNS
+            .iter()
+            .chain(if self.contact.is_some() {
+                crate::contact::COLUMNS.iter()
+            } else {
+                [].iter()
+            })
+            .map(|s| s.to_string())
+            .collect()
     }
 
     fn outputs(&self, _t: f64, y: &[f64], out: &mut [f64]) {

@@ -10,6 +10,7 @@ mod accel;
 mod axial;
 mod coiling;
 mod component;
+pub use component::OUTPUT_COLUMNS;
 mod data;
 mod ends;
 mod exact;
