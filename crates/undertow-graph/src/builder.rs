@@ -7,16 +7,15 @@ use undertow_core::{Component, Env, PortId};
 use crate::graph::Graph;
 
 /// A scene that cannot be assembled.
-#[derive(Debug, Clone, PartialEq)]
-pub struct BuildError(pub String);
-
-impl std::fmt::Display for BuildError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
-    }
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum BuildError {
+    /// A component name that cannot name output columns.
+    #[error("component name `{0}`: expected a non-empty name without '.' or ','")]
+    BadName(String),
+    /// Two components with one name.
+    #[error("two components are named `{0}`")]
+    DuplicateName(String),
 }
-
-impl std::error::Error for BuildError {}
 
 /// Collects components and ports; [`Builder::finish`] freezes the topology.
 pub struct Builder {
@@ -54,12 +53,10 @@ impl Builder {
     pub fn add(&mut self, c: Box<dyn Component>) -> Result<usize, BuildError> {
         let name = c.name().to_string();
         if name.is_empty() || name.contains('.') || name.contains(',') {
-            return Err(BuildError(format!(
-                "component name `{name}`: expected a non-empty name without '.' or ','"
-            )));
+            return Err(BuildError::BadName(name));
         }
         if self.names.contains_key(&name) {
-            return Err(BuildError(format!("two components are named `{name}`")));
+            return Err(BuildError::DuplicateName(name));
         }
         self.names.insert(name, self.components.len());
         self.components.push(c);

@@ -156,29 +156,54 @@ impl Tolerances {
 
     /// Positive finite tolerances, a positive finite first step if given, `h_max > 0`,
     /// `0 <= h_min <= h_max`; the error says which value breaks which rule.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), ToleranceError> {
         if !(self.rtol > 0.0 && self.rtol.is_finite()) {
-            return Err(format!("rtol = {} must be finite and > 0", self.rtol));
+            return Err(ToleranceError::Rtol(self.rtol));
         }
         if !(self.atol > 0.0 && self.atol.is_finite()) {
-            return Err(format!("atol = {} must be finite and > 0", self.atol));
+            return Err(ToleranceError::Atol(self.atol));
         }
         if let Some(h) = self.h_init {
             if !(h > 0.0 && h.is_finite()) {
-                return Err(format!("h_init = {h} s must be finite and > 0"));
+                return Err(ToleranceError::HInit(h));
             }
         }
         if self.h_max.is_nan() || self.h_max <= 0.0 {
-            return Err(format!("h_max = {} s must be > 0", self.h_max));
+            return Err(ToleranceError::HMax(self.h_max));
         }
         if !(self.h_min >= 0.0 && self.h_min.is_finite() && self.h_min <= self.h_max) {
-            return Err(format!(
-                "h_min = {} s must be finite, >= 0 and <= h_max = {} s",
-                self.h_min, self.h_max
-            ));
+            return Err(ToleranceError::HMin {
+                h_min: self.h_min,
+                h_max: self.h_max,
+            });
         }
         Ok(())
     }
+}
+
+/// A [`Tolerances`] value that breaks its rule (the value, and the rule).
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum ToleranceError {
+    /// The relative tolerance.
+    #[error("rtol = {0} must be finite and > 0")]
+    Rtol(f64),
+    /// The absolute tolerance.
+    #[error("atol = {0} must be finite and > 0")]
+    Atol(f64),
+    /// The first step \[s\].
+    #[error("h_init = {0} s must be finite and > 0")]
+    HInit(f64),
+    /// The largest step \[s\].
+    #[error("h_max = {0} s must be > 0")]
+    HMax(f64),
+    /// The smallest step \[s\] (against the largest).
+    #[error("h_min = {h_min} s must be finite, >= 0 and <= h_max = {h_max} s")]
+    HMin {
+        /// The smallest step \[s\].
+        h_min: f64,
+        /// The largest step \[s\].
+        h_max: f64,
+    },
 }
 
 /// Settings of the adaptive Dormand–Prince scheme: its tolerances and step bounds.

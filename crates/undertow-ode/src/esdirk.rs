@@ -16,6 +16,7 @@ use crate::band_lu::Singular;
 use crate::driver::{underflow_reason, AdaptiveScheme, Attempt, Trial};
 use crate::fixed_step::{FixedStep, StepTimes};
 use crate::jacobian::NewtonMatrix;
+use crate::jacobian::TooLarge;
 use crate::norm::{first_non_finite, max_nan, sum_lanes};
 
 /// Most stages of a tableau (the explicit one included).
@@ -471,7 +472,7 @@ impl Esdirk {
         scheme: ImplicitScheme,
         bandwidth: Option<(usize, usize)>,
         mask: Option<&[bool]>,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, TooLarge> {
         let tab = scheme.tableau();
         Ok(Self {
             tab,
@@ -681,7 +682,7 @@ impl EsdirkFixed {
         bandwidth: Option<(usize, usize)>,
         mask: Option<&[bool]>,
         scheme: ImplicitScheme,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, TooLarge> {
         let tab = scheme.tableau();
         Ok(Self {
             tab,

@@ -104,9 +104,37 @@ pub fn newton_matrix_bytes(n: usize, bandwidth: Option<(usize, usize)>) -> Optio
     values.checked_mul(std::mem::size_of::<f64>())
 }
 
-/// Refuses a Newton matrix above [`MAX_NEWTON_MATRIX_BYTES`], with what it would need and
-/// what to do.
-fn check_size(n: usize, bandwidth: Option<(usize, usize)>) -> Result<(), String> {
+/// A Newton matrix above [`MAX_NEWTON_MATRIX_BYTES`]: its size, what it would need and what to
+/// do.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub(crate) enum TooLarge {
+    #[error(
+        "the implicit scheme's dense Jacobian of {n} states would need {need} (the matrix and \
+         its LU factors), above the limit of {limit}: declare the Jacobian's band \
+         (OdeSystem::jacobian_bandwidth), or use an explicit scheme"
+    )]
+    Dense {
+        n: usize,
+        need: String,
+        limit: String,
+    },
+    #[error(
+        "the implicit scheme's band Jacobian of {n} states with band ({kl}, {ku}) would need \
+         {need} (the matrix and its LU factors), above the limit of {limit}: a band that wide \
+         is no band; check the declared one (OdeSystem::jacobian_bandwidth), or use an \
+         explicit scheme"
+    )]
+    Band {
+        n: usize,
+        kl: usize,
+        ku: usize,
+        need: String,
+        limit: String,
+    },
+}
+
+/// Refuses a Newton matrix above [`MAX_NEWTON_MATRIX_BYTES`].
+fn check_size(n: usize, bandwidth: Option<(usize, usize)>) -> Result<(), TooLarge> {
     let bytes = newton_matrix_bytes(n, bandwidth);
     if bytes.is_some_and(|b| b <= MAX_NEWTON_MATRIX_BYTES) {
         return Ok(());
@@ -114,17 +142,14 @@ fn check_size(n: usize, bandwidth: Option<(usize, usize)>) -> Result<(), String>
     let need = bytes.map_or_else(|| "more than usize::MAX bytes".to_string(), gigabytes);
     let limit = gigabytes(MAX_NEWTON_MATRIX_BYTES);
     Err(match bandwidth {
-        None => format!(
-            "the implicit scheme's dense Jacobian of {n} states would need {need} (the \
-             matrix and its LU factors), above the limit of {limit}: declare the Jacobian's \
-             band (OdeSystem::jacobian_bandwidth), or use an explicit scheme"
-        ),
-        Some((kl, ku)) => format!(
-            "the implicit scheme's band Jacobian of {n} states with band ({kl}, {ku}) would \
-             need {need} (the matrix and its LU factors), above the limit of {limit}: a band \
-             that wide is no band; check the declared one (OdeSystem::jacobian_bandwidth), or \
-             use an explicit scheme"
-        ),
+        None => TooLarge::Dense { n, need, limit },
+        Some((kl, ku)) => TooLarge::Band {
+            n,
+            kl,
+            ku,
+            need,
+            limit,
+        },
     })
 }
 
@@ -132,7 +157,7 @@ fn gigabytes(bytes: usize) -> String {
     format!("{:.2} GB", bytes as f64 / 1e9)
 }
 
-fn band_storage(n: usize, kl: usize, ku: usize) -> Result<Storage, String> {
+fn band_storage(n: usize, kl: usize, ku: usize) -> Result<Storage, TooLarge> {
     check_size(n, Some((kl, ku)))?;
     let last = n.saturating_sub(1);
     let (kl, ku) = (kl.min(last), ku.min(last));
@@ -146,13 +171,13 @@ impl NewtonMatrix {
     /// Work space for dimension `n`; `bandwidth` as [`OdeSystem::jacobian_bandwidth`] (clamped
     /// to the matrix); `mask` as [`OdeSystem::kinematic_mask`]: with a band, a second-order
     /// structure is looked for in the Jacobian and, where found, the Newton systems are
-    /// reduced to the dynamic entries (see [`crate::second_order`]). `Err` (the message) for a
-    /// matrix above [`MAX_NEWTON_MATRIX_BYTES`].
+    /// reduced to the dynamic entries (see [`crate::second_order`]). `Err` for a matrix above
+    /// [`MAX_NEWTON_MATRIX_BYTES`].
     pub fn new(
         n: usize,
         bandwidth: Option<(usize, usize)>,
         mask: Option<&[bool]>,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, TooLarge> {
         let storage = match bandwidth {
             Some((kl, ku)) => band_storage(n, kl, ku)?,
             None => {
@@ -317,8 +342,9 @@ impl NewtonMatrix {
             if band == (kl, ku) {
                 return Ok(());
             }
-            self.storage =
-                band_storage(n, band.0, band.1).map_err(|message| RhsError { message })?;
+            self.storage = band_storage(n, band.0, band.1).map_err(|e| RhsError {
+                message: e.to_string(),
+            })?;
         }
     }
 

@@ -3,10 +3,10 @@
 use crate::api::{Failure, FailureReason, Flow, Observer, Span, Stats};
 
 /// A failure for invalid settings, raised before any step.
-pub(crate) fn invalid(t: f64, message: String) -> Failure {
+pub(crate) fn invalid(t: f64, message: impl ToString) -> Failure {
     Failure {
         t,
-        reason: FailureReason::InvalidSettings(message),
+        reason: FailureReason::InvalidSettings(message.to_string()),
         stats: Stats::default(),
     }
 }

@@ -19,7 +19,8 @@ use crate::schema::{self, SceneFile};
 
 /// A build-stage failure with the path of the field that caused it (placed in the source by
 /// [`crate::load_simulation`]).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{field}: expected {expected}")]
 pub struct BuildFailure {
     /// Path of the field, e.g. `tethers[0].initial_shape`.
     pub field: String,
@@ -27,12 +28,6 @@ pub struct BuildFailure {
     pub value: Option<String>,
     /// What went wrong, phrased as what was expected.
     pub expected: String,
-}
-
-impl std::fmt::Display for BuildFailure {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{}: expected {}", self.field, self.expected)
-    }
 }
 
 fn at(field: impl Into<String>, expected: impl std::fmt::Display) -> BuildFailure {
@@ -65,8 +60,8 @@ fn v3(a: [f64; 3]) -> Vector3<f64> {
 
 /// Builds the simulation of a scene that [`crate::validate`] accepted, with the default
 /// [`Limits`].
-pub fn build(scene: &SceneFile) -> Result<Simulation, BuildError> {
-    build_with(scene, &Limits::default(), false).map_err(|e| BuildError(e.to_string()))
+pub fn build(scene: &SceneFile) -> Result<Simulation, BuildFailure> {
+    build_with(scene, &Limits::default(), false)
 }
 
 /// Builds the simulation of a scene that [`crate::validate`] accepted; first refuses any

@@ -14,7 +14,7 @@ pub mod schema;
 pub mod terrain;
 pub mod validate;
 
-pub use build::{build, output_instants, Simulation};
+pub use build::{build, output_instants, BuildFailure, Simulation};
 pub use error::SceneError;
 pub use limits::Limits;
 pub use load::{load, load_simulation, load_with, parse, parse_with};

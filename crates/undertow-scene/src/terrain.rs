@@ -6,9 +6,9 @@ use std::sync::Arc;
 
 use nalgebra::{UnitQuaternion, Vector3};
 use undertow_body::contact::BodyContactPoint;
-use undertow_graph::BuildError;
 use undertow_ocean::{
-    Bathymetry, ContactLaw, Coulomb, Friction, Obstacle, ObstacleShape, Obstacles, Seabed, Terrain,
+    Bathymetry, BathymetryError, ContactLaw, Coulomb, Friction, Obstacle, ObstacleShape, Obstacles,
+    Seabed, Terrain,
 };
 
 use crate::schema::{ContactSpec, CoulombSpec, SceneFile, SeabedSpec, ShapeSpec};
@@ -17,8 +17,22 @@ fn v3(a: [f64; 3]) -> Vector3<f64> {
     Vector3::new(a[0], a[1], a[2])
 }
 
+/// Why the ocean crate refused a scene's terrain.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TerrainError {
+    /// The obstacles (a shape's size, the count).
+    #[error("{0}")]
+    Obstacles(String),
+    /// The seabed's grid or MoorDyn file.
+    #[error("seabed: {0}")]
+    Seabed(#[from] BathymetryError),
+    /// The MoorDyn bathymetry file (cannot be read or parsed).
+    #[error("seabed: {0}")]
+    SeabedFile(String),
+}
+
 /// The scene's terrain, or `None` when it has neither a seabed nor obstacles.
-pub fn terrain(scene: &SceneFile) -> Result<Option<Arc<Terrain>>, BuildError> {
+pub fn terrain(scene: &SceneFile) -> Result<Option<Arc<Terrain>>, TerrainError> {
     let seabed = scene.seabed.as_ref().map(seabed).transpose()?;
     let obstacles = if scene.obstacles.is_empty() {
         None
@@ -37,12 +51,12 @@ pub fn terrain(scene: &SceneFile) -> Result<Option<Arc<Terrain>>, BuildError> {
                 ),
             })
             .collect();
-        Some(Obstacles::new(&list).map_err(BuildError)?)
+        Some(Obstacles::new(&list).map_err(TerrainError::Obstacles)?)
     };
     Ok(Terrain::shared(seabed, obstacles))
 }
 
-fn seabed(s: &SeabedSpec) -> Result<Seabed, BuildError> {
+fn seabed(s: &SeabedSpec) -> Result<Seabed, TerrainError> {
     Ok(match s {
         SeabedSpec::Flat { depth } => Seabed::Flat { depth: *depth },
         SeabedSpec::Plane {
@@ -59,14 +73,10 @@ fn seabed(s: &SeabedSpec) -> Result<Seabed, BuildError> {
                 .iter()
                 .map(|row| row.iter().map(|d| -d).collect())
                 .collect();
-            Seabed::Grid(
-                Bathymetry::new(x.clone(), y.clone(), z)
-                    .map_err(|e| BuildError(format!("seabed: {e}")))?,
-            )
+            Seabed::Grid(Bathymetry::new(x.clone(), y.clone(), z)?)
         }
         SeabedSpec::MoorDyn { file } => Seabed::Grid(
-            Bathymetry::read_moordyn(Path::new(file))
-                .map_err(|e| BuildError(format!("seabed: {e}")))?,
+            Bathymetry::read_moordyn(Path::new(file)).map_err(TerrainError::SeabedFile)?,
         ),
     })
 }
