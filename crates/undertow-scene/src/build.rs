@@ -80,15 +80,7 @@ pub fn build_with(
             expected: e.expected(),
         });
     }
-    let water = scene.water.as_ref().map(|w| OWater {
-        density: w.density,
-        current: match &w.current {
-            schema::Current::Uniform(v) => OCurrent::Uniform(v3(*v)),
-            schema::Current::Profile(t) => {
-                OCurrent::Profile(t.iter().map(|(z, v)| (*z, v3(*v))).collect())
-            }
-        },
-    });
+    let water = scene.water.as_ref().map(ocean_water);
     let env = Env {
         gravity: scene.gravity,
         water,
@@ -381,10 +373,23 @@ fn laid_out(
     )
 }
 
+/// The ocean crate's water for a scene's (what the simulator's environment holds).
+pub fn ocean_water(w: &schema::Water) -> OWater {
+    OWater {
+        density: w.density,
+        current: match &w.current {
+            schema::Current::Uniform(v) => OCurrent::Uniform(v3(*v)),
+            schema::Current::Profile(t) => {
+                OCurrent::Profile(t.iter().map(|(z, v)| (*z, v3(*v))).collect())
+            }
+        },
+    }
+}
+
 /// The tether crate's winch for a scene's: its end, segments and acceleration limit. Segments
 /// are cut at `duration` \[s\]: what the drum would do after the run is not scheduled (a
 /// segment far past the end would otherwise give breakpoints nobody reaches).
-pub(crate) fn tether_winch(w: &schema::Winch, duration: f64) -> TWinch {
+pub fn tether_winch(w: &schema::Winch, duration: f64) -> TWinch {
     let at = match w.at {
         schema::WinchEnd::From => TWinchEnd::From,
         schema::WinchEnd::To => TWinchEnd::To,

@@ -14,7 +14,7 @@ pub mod schema;
 pub mod terrain;
 pub mod validate;
 
-pub use build::{build, output_instants, BuildFailure, Simulation};
+pub use build::{build, ocean_water, output_instants, tether_winch, BuildFailure, Simulation};
 pub use error::SceneError;
 pub use limits::Limits;
 pub use load::{load, load_simulation, load_with, parse, parse_with};

@@ -230,40 +230,6 @@ pub enum Current {
     Profile(Vec<(f64, Vec3)>),
 }
 
-impl Current {
-    /// Velocity of the water at height `z` (m, world frame), m/s, world frame.
-    ///
-    /// An empty profile (rejected by validation) gives zero.
-    pub fn velocity_at(&self, z: f64) -> Vec3 {
-        match self {
-            Current::Uniform(v) => *v,
-            Current::Profile(table) => {
-                let (Some(first), Some(last)) = (table.first(), table.last()) else {
-                    return [0.0; 3];
-                };
-                if z <= first.0 {
-                    return first.1;
-                }
-                if z >= last.0 {
-                    return last.1;
-                }
-                for pair in table.windows(2) {
-                    let ((z0, v0), (z1, v1)) = (pair[0], pair[1]);
-                    if z <= z1 {
-                        let s = if z1 > z0 { (z - z0) / (z1 - z0) } else { 1.0 };
-                        return [
-                            v0[0] + s * (v1[0] - v0[0]),
-                            v0[1] + s * (v1[1] - v0[1]),
-                            v0[2] + s * (v1[2] - v0[2]),
-                        ];
-                    }
-                }
-                last.1
-            }
-        }
-    }
-}
-
 /// Time integrator.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -669,29 +635,6 @@ pub struct Winch {
     /// `initial_shape` lays out the released part only; default `None`: fully released.
     #[serde(default)]
     pub initial_length: Option<f64>,
-}
-
-impl Winch {
-    /// Released length at time `t` (s), m, starting from `initial` (m) at t = 0, with the rates
-    /// switching instantly (ignores `max_accel`, and the limits).
-    pub fn paid_out_at(&self, initial: f64, t: f64) -> f64 {
-        self.segments.iter().fold(initial, |l, s| {
-            let dt = t.min(s.until) - s.from;
-            if dt > 0.0 {
-                l + s.rate * dt
-            } else {
-                l
-            }
-        })
-    }
-
-    /// Winch rate at time `t` (s), m/s (negative hauls in); 0 outside the segments.
-    pub fn rate_at(&self, t: f64) -> f64 {
-        self.segments
-            .iter()
-            .find(|s| t >= s.from && t < s.until)
-            .map_or(0.0, |s| s.rate)
-    }
 }
 
 /// The tether end a winch is at.

@@ -226,7 +226,9 @@ fn paper_5_2_winch_hauls_in_to_87_5_m_and_pays_back_out_to_100_m() {
         (w.min_length, w.max_length, w.max_rate, w.max_accel),
         (None, None, None, None)
     );
-    let l = |time: f64| w.paid_out_at(t.length, time);
+    // The drum the simulator runs (rates switching instantly: no acceleration limit here).
+    let drum = tether_winch(w, s.duration);
+    let l = |time: f64| drum.paid_out(t.length, time);
     assert_eq!(
         [l(0.0), l(10.0), l(35.0), l(45.0), l(70.0)],
         [100.0, 100.0, 87.5, 87.5, 100.0]
@@ -234,10 +236,10 @@ fn paper_5_2_winch_hauls_in_to_87_5_m_and_pays_back_out_to_100_m() {
     assert_eq!(l(20.0), 95.0);
     assert_eq!(
         [
-            w.rate_at(5.0),
-            w.rate_at(20.0),
-            w.rate_at(40.0),
-            w.rate_at(50.0)
+            drum.rate(5.0),
+            drum.rate(20.0),
+            drum.rate(40.0),
+            drum.rate(50.0)
         ],
         [0.0, -0.5, 0.0, 0.5]
     );
@@ -301,12 +303,18 @@ fn optional_fields_and_other_variants_load() {
         );
     let s = parse(&other, "variants.ron").unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(s.solver, Solver::SymplecticEuler { h: 0.001 });
-    let current = &s.water.unwrap().current;
-    // Linear in z between the entries, constant outside them.
-    assert_eq!(current.velocity_at(-50.0), [1.0, 0.0, 0.0]);
-    assert_eq!(current.velocity_at(-25.0), [1.5, 0.0, 0.0]);
-    assert_eq!(current.velocity_at(-500.0), [0.0, 0.0, 0.0]);
-    assert_eq!(current.velocity_at(10.0), [2.0, 0.0, 0.0]);
+    // The current the simulator runs: linear in z between the entries, constant outside them.
+    let water = ocean_water(&s.water.unwrap());
+    let at = |z: f64| {
+        let v = water
+            .current
+            .velocity_at(&nalgebra::Vector3::new(0.0, 0.0, z));
+        [v.x, v.y, v.z]
+    };
+    assert_eq!(at(-50.0), [1.0, 0.0, 0.0]);
+    assert_eq!(at(-25.0), [1.5, 0.0, 0.0]);
+    assert_eq!(at(-500.0), [0.0, 0.0, 0.0]);
+    assert_eq!(at(10.0), [2.0, 0.0, 0.0]);
 }
 
 #[test]
