@@ -25,6 +25,45 @@ fn perturbation(y: f64) -> f64 {
     (y + d) - y
 }
 
+/// The one column-group loop of every forward-difference estimate here: the columns
+/// `spacing` apart starting at each `g < spacing` are perturbed together (by
+/// [`perturbation`]) and the system evaluated once per group into `f1`; `record(j, inv, f1)`
+/// then reads column j's differences (`inv` = 1 / its perturbation). `spacing` RHS evaluations,
+/// counted in `rhs_evals`. `ypert` holds `y` on return.
+fn column_groups<S: OdeSystem + ?Sized>(
+    sys: &mut S,
+    t: f64,
+    y: &[f64],
+    spacing: usize,
+    (ypert, f1): (&mut [f64], &mut [f64]),
+    rhs_evals: &mut u64,
+    mut record: impl FnMut(usize, f64, &[f64]),
+) -> Result<(), RhsError> {
+    let n = y.len();
+    ypert.copy_from_slice(y);
+    for g in 0..spacing {
+        for j in (g..n).step_by(spacing) {
+            ypert[j] = y[j] + perturbation(y[j]);
+        }
+        *rhs_evals += 1;
+        sys.rhs(t, ypert, f1)?;
+        for j in (g..n).step_by(spacing) {
+            record(j, 1.0 / (ypert[j] - y[j]), f1);
+            ypert[j] = y[j];
+        }
+    }
+    Ok(())
+}
+
+/// Widens `(lower, upper)` to hold entry (i, j).
+fn widen(band: &mut (usize, usize), i: usize, j: usize) {
+    if i > j {
+        band.0 = band.0.max(i - j);
+    } else {
+        band.1 = band.1.max(j - i);
+    }
+}
+
 #[derive(Clone)]
 enum Storage {
     Band { jac: BandMatrix, lu: BandLu },
@@ -65,9 +104,37 @@ pub fn newton_matrix_bytes(n: usize, bandwidth: Option<(usize, usize)>) -> Optio
     values.checked_mul(std::mem::size_of::<f64>())
 }
 
-/// Refuses a Newton matrix above [`MAX_NEWTON_MATRIX_BYTES`], with what it would need and
-/// what to do.
-fn check_size(n: usize, bandwidth: Option<(usize, usize)>) -> Result<(), String> {
+/// A Newton matrix above [`MAX_NEWTON_MATRIX_BYTES`]: its size, what it would need and what to
+/// do.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub(crate) enum TooLarge {
+    #[error(
+        "the implicit scheme's dense Jacobian of {n} states would need {need} (the matrix and \
+         its LU factors), above the limit of {limit}: declare the Jacobian's band \
+         (OdeSystem::jacobian_bandwidth), or use an explicit scheme"
+    )]
+    Dense {
+        n: usize,
+        need: String,
+        limit: String,
+    },
+    #[error(
+        "the implicit scheme's band Jacobian of {n} states with band ({kl}, {ku}) would need \
+         {need} (the matrix and its LU factors), above the limit of {limit}: a band that wide \
+         is no band; check the declared one (OdeSystem::jacobian_bandwidth), or use an \
+         explicit scheme"
+    )]
+    Band {
+        n: usize,
+        kl: usize,
+        ku: usize,
+        need: String,
+        limit: String,
+    },
+}
+
+/// Refuses a Newton matrix above [`MAX_NEWTON_MATRIX_BYTES`].
+fn check_size(n: usize, bandwidth: Option<(usize, usize)>) -> Result<(), TooLarge> {
     let bytes = newton_matrix_bytes(n, bandwidth);
     if bytes.is_some_and(|b| b <= MAX_NEWTON_MATRIX_BYTES) {
         return Ok(());
@@ -75,17 +142,14 @@ fn check_size(n: usize, bandwidth: Option<(usize, usize)>) -> Result<(), String>
     let need = bytes.map_or_else(|| "more than usize::MAX bytes".to_string(), gigabytes);
     let limit = gigabytes(MAX_NEWTON_MATRIX_BYTES);
     Err(match bandwidth {
-        None => format!(
-            "the implicit scheme's dense Jacobian of {n} states would need {need} (the \
-             matrix and its LU factors), above the limit of {limit}: declare the Jacobian's \
-             band (OdeSystem::jacobian_bandwidth), or use an explicit scheme"
-        ),
-        Some((kl, ku)) => format!(
-            "the implicit scheme's band Jacobian of {n} states with band ({kl}, {ku}) would \
-             need {need} (the matrix and its LU factors), above the limit of {limit}: a band \
-             that wide is no band; check the declared one (OdeSystem::jacobian_bandwidth), or \
-             use an explicit scheme"
-        ),
+        None => TooLarge::Dense { n, need, limit },
+        Some((kl, ku)) => TooLarge::Band {
+            n,
+            kl,
+            ku,
+            need,
+            limit,
+        },
     })
 }
 
@@ -93,7 +157,7 @@ fn gigabytes(bytes: usize) -> String {
     format!("{:.2} GB", bytes as f64 / 1e9)
 }
 
-fn band_storage(n: usize, kl: usize, ku: usize) -> Result<Storage, String> {
+fn band_storage(n: usize, kl: usize, ku: usize) -> Result<Storage, TooLarge> {
     check_size(n, Some((kl, ku)))?;
     let last = n.saturating_sub(1);
     let (kl, ku) = (kl.min(last), ku.min(last));
@@ -107,13 +171,13 @@ impl NewtonMatrix {
     /// Work space for dimension `n`; `bandwidth` as [`OdeSystem::jacobian_bandwidth`] (clamped
     /// to the matrix); `mask` as [`OdeSystem::kinematic_mask`]: with a band, a second-order
     /// structure is looked for in the Jacobian and, where found, the Newton systems are
-    /// reduced to the dynamic entries (see [`crate::second_order`]). `Err` (the message) for a
-    /// matrix above [`MAX_NEWTON_MATRIX_BYTES`].
+    /// reduced to the dynamic entries (see [`crate::second_order`]). `Err` for a matrix above
+    /// [`MAX_NEWTON_MATRIX_BYTES`].
     pub fn new(
         n: usize,
         bandwidth: Option<(usize, usize)>,
         mask: Option<&[bool]>,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, TooLarge> {
         let storage = match bandwidth {
             Some((kl, ku)) => band_storage(n, kl, ku)?,
             None => {
@@ -199,38 +263,32 @@ impl NewtonMatrix {
         f0: &[f64],
         stats: &mut Stats,
     ) -> Result<(), RhsError> {
-        let n = y.len();
         let groups = self.evals_per_jacobian();
         let Self {
             storage, ypert, f1, ..
         } = self;
-        ypert.copy_from_slice(y);
         stats.jacobian_evals += 1;
-        for g in 0..groups {
-            for j in (g..n).step_by(groups) {
-                ypert[j] = y[j] + perturbation(y[j]);
-            }
-            stats.rhs_evals += 1;
-            sys.rhs(t, ypert, f1)?;
-            for j in (g..n).step_by(groups) {
-                let inv = 1.0 / (ypert[j] - y[j]);
-                match storage {
-                    Storage::Band { jac, .. } => {
-                        let (r0, r1) = jac.rows(j);
-                        for i in r0..=r1 {
-                            jac.set(i, j, (f1[i] - f0[i]) * inv);
-                        }
-                    }
-                    Storage::Dense { jac, .. } => {
-                        for (c, (a, b)) in jac.col_mut(j).iter_mut().zip(f1.iter().zip(f0)) {
-                            *c = (a - b) * inv;
-                        }
+        column_groups(
+            sys,
+            t,
+            y,
+            groups,
+            (ypert, f1),
+            &mut stats.rhs_evals,
+            |j, inv, f1| match storage {
+                Storage::Band { jac, .. } => {
+                    let (r0, r1) = jac.rows(j);
+                    for i in r0..=r1 {
+                        jac.set(i, j, (f1[i] - f0[i]) * inv);
                     }
                 }
-                ypert[j] = y[j];
-            }
-        }
-        Ok(())
+                Storage::Dense { jac, .. } => {
+                    for (c, (a, b)) in jac.col_mut(j).iter_mut().zip(f1.iter().zip(f0)) {
+                        *c = (a - b) * inv;
+                    }
+                }
+            },
+        )
     }
 
     /// A band estimate with the grouped columns `3 w` apart, which also sees `w` rows beyond
@@ -259,17 +317,16 @@ impl NewtonMatrix {
             // Rows of column j looked at: the band plus `margin` on each side, which columns
             // `spacing` apart do not share.
             let margin = if spacing == n { n } else { w };
-            let (mut lower, mut upper) = (kl, ku);
-            ypert.copy_from_slice(y);
+            let mut band = (kl, ku);
             stats.jacobian_evals += 1;
-            for g in 0..spacing {
-                for j in (g..n).step_by(spacing) {
-                    ypert[j] = y[j] + perturbation(y[j]);
-                }
-                stats.rhs_evals += 1;
-                sys.rhs(t, ypert, f1)?;
-                for j in (g..n).step_by(spacing) {
-                    let inv = 1.0 / (ypert[j] - y[j]);
+            column_groups(
+                sys,
+                t,
+                y,
+                spacing,
+                (ypert, f1),
+                &mut stats.rhs_evals,
+                |j, inv, f1| {
                     let (r0, r1) = jac.rows(j);
                     let (w0, w1) = (j.saturating_sub(ku + margin), (j + kl + margin).min(n - 1));
                     for i in w0..=w1 {
@@ -277,20 +334,17 @@ impl NewtonMatrix {
                         if (r0..=r1).contains(&i) {
                             jac.set(i, j, d * inv);
                         } else if d != 0.0 {
-                            if i > j {
-                                lower = lower.max(i - j);
-                            } else {
-                                upper = upper.max(j - i);
-                            }
+                            widen(&mut band, i, j);
                         }
                     }
-                    ypert[j] = y[j];
-                }
-            }
-            if (lower, upper) == (kl, ku) {
+                },
+            )?;
+            if band == (kl, ku) {
                 return Ok(());
             }
-            self.storage = band_storage(n, lower, upper).map_err(|message| RhsError { message })?;
+            self.storage = band_storage(n, band.0, band.1).map_err(|e| RhsError {
+                message: e.to_string(),
+            })?;
         }
     }
 
@@ -327,22 +381,16 @@ pub fn measure_jacobian_band<S: OdeSystem + ?Sized>(
     let n = y.len();
     let (mut f0, mut f1, mut yp) = (vec![0.0; n], vec![0.0; n], y.to_vec());
     sys.rhs(t, y, &mut f0)?;
-    let (mut lower, mut upper) = (0, 0);
-    for j in 0..n {
-        yp[j] = y[j] + perturbation(y[j]);
-        sys.rhs(t, &yp, &mut f1)?;
-        yp[j] = y[j];
+    let mut band = (0, 0);
+    let mut evals = 0;
+    column_groups(sys, t, y, n, (&mut yp, &mut f1), &mut evals, |j, _, f1| {
         for i in 0..n {
             if f1[i] != f0[i] {
-                if i > j {
-                    lower = lower.max(i - j);
-                } else {
-                    upper = upper.max(j - i);
-                }
+                widen(&mut band, i, j);
             }
         }
-    }
-    Ok((lower, upper))
+    })?;
+    Ok(band)
 }
 
 #[cfg(test)]
@@ -402,7 +450,7 @@ mod tests {
                     0.0
                 }
             }
-            Storage::Dense { jac, .. } => jac.data_at(i, j),
+            Storage::Dense { jac, .. } => jac.get(i, j),
         }
     }
 

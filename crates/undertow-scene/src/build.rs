@@ -19,7 +19,8 @@ use crate::schema::{self, SceneFile};
 
 /// A build-stage failure with the path of the field that caused it (placed in the source by
 /// [`crate::load_simulation`]).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{field}: expected {expected}")]
 pub struct BuildFailure {
     /// Path of the field, e.g. `tethers[0].initial_shape`.
     pub field: String,
@@ -27,12 +28,6 @@ pub struct BuildFailure {
     pub value: Option<String>,
     /// What went wrong, phrased as what was expected.
     pub expected: String,
-}
-
-impl std::fmt::Display for BuildFailure {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{}: expected {}", self.field, self.expected)
-    }
 }
 
 fn at(field: impl Into<String>, expected: impl std::fmt::Display) -> BuildFailure {
@@ -68,8 +63,8 @@ fn v3(a: [f64; 3]) -> Vector3<f64> {
 
 /// Builds the simulation of a scene that [`crate::validate`] accepted, with the default
 /// [`Limits`].
-pub fn build(scene: &SceneFile) -> Result<Simulation, BuildError> {
-    build_with(scene, &Limits::default(), false).map_err(|e| BuildError(e.to_string()))
+pub fn build(scene: &SceneFile) -> Result<Simulation, BuildFailure> {
+    build_with(scene, &Limits::default(), false)
 }
 
 /// Builds the simulation of a scene that [`crate::validate`] accepted; first refuses any
@@ -88,15 +83,7 @@ pub fn build_with(
             expected: e.expected(),
         });
     }
-    let water = scene.water.as_ref().map(|w| OWater {
-        density: w.density,
-        current: match &w.current {
-            schema::Current::Uniform(v) => OCurrent::Uniform(v3(*v)),
-            schema::Current::Profile(t) => {
-                OCurrent::Profile(t.iter().map(|(z, v)| (*z, v3(*v))).collect())
-            }
-        },
-    });
+    let water = scene.water.as_ref().map(ocean_water);
     let env = Env {
         gravity: scene.gravity,
         water,
@@ -399,10 +386,23 @@ fn laid_out(
     )
 }
 
+/// The ocean crate's water for a scene's (what the simulator's environment holds).
+pub fn ocean_water(w: &schema::Water) -> OWater {
+    OWater {
+        density: w.density,
+        current: match &w.current {
+            schema::Current::Uniform(v) => OCurrent::Uniform(v3(*v)),
+            schema::Current::Profile(t) => {
+                OCurrent::Profile(t.iter().map(|(z, v)| (*z, v3(*v))).collect())
+            }
+        },
+    }
+}
+
 /// The tether crate's winch for a scene's: its end, segments and acceleration limit. Segments
 /// are cut at `duration` \[s\]: what the drum would do after the run is not scheduled (a
 /// segment far past the end would otherwise give breakpoints nobody reaches).
-pub(crate) fn tether_winch(w: &schema::Winch, duration: f64) -> TWinch {
+pub fn tether_winch(w: &schema::Winch, duration: f64) -> TWinch {
     let at = match w.at {
         schema::WinchEnd::From => TWinchEnd::From,
         schema::WinchEnd::To => TWinchEnd::To,
