@@ -1,5 +1,6 @@
 //! The environment every component sees: gravity, water (density) and current; and what a
-//! scene's tethers and bodies can touch: a seabed, obstacles, and the contact law.
+//! scene's tethers and bodies can touch: a seabed, obstacles, and the contact law; and the sea
+//! state (waves) they share.
 //!
 //! Frame: world, right-handed, z up, origin at the mean free surface (depth is negative z).
 //! Units: SI. Designed so that a depth profile of the current costs nothing for scenes that
@@ -11,6 +12,7 @@ use nalgebra::Vector3;
 pub mod contact;
 pub mod obstacles;
 pub mod seabed;
+pub mod waves;
 
 pub use contact::{
     contact_force, ContactForce, ContactLaw, ContactPoint, Coulomb, Friction, Terrain, Touch,
@@ -18,6 +20,7 @@ pub use contact::{
 };
 pub use obstacles::{Obstacle, ObstacleShape, Obstacles};
 pub use seabed::{Bathymetry, BathymetryError, Seabed};
+pub use waves::{Kinematics, Sea, SeaState, WaveComponent, WaveError};
 
 /// The environment of a scene. Immutable during a run (model, not state).
 #[derive(Debug, Clone, PartialEq)]

@@ -246,8 +246,7 @@ fn oracle(c: &Case) -> Expected {
     let rho = c.env.water.as_ref().map_or(0.0, |w| w.density);
     let volume = PI * p.diameter * p.diameter / 4.0 * l_link;
     let mass = p.linear_density * l_link;
-    let mu = mass + p.added_mass.normal() * rho * volume;
-    let weight = Vector3::new(0.0, 0.0, -(mass - rho * volume) * c.env.gravity);
+    let added = p.added_mass.normal() * rho * volume;
     let ct = 0.5 * rho * PI * p.diameter * l_link * p.drag.tangential;
     let cn = 0.5 * rho * p.diameter * l_link * p.drag.normal;
     let from = c.ports.kinematics[0];
@@ -327,12 +326,26 @@ fn oracle(c: &Case) -> Expected {
         ((given(m) - len[m]) / T0 - ldot[m]) / T1 + feed
     };
     let tangent = |i: usize| if i < links { e[i] } else { e[i - 1] };
+    // the free surface at z = 0: element i spans its tangent's vertical projection of one
+    // link about its node (at least one diameter); buoyancy, drag and added mass by the part
+    // of that span below the surface
+    let wet: Vec<f64> = (0..n + 2)
+        .map(|i| {
+            if i <= first || i > n || rho == 0.0 {
+                return 1.0;
+            }
+            let half = (0.5 * l_link * tangent(i).z.abs()).max(0.5 * p.diameter);
+            ((half - node(i).0.z) / (2.0 * half)).clamp(0.0, 1.0)
+        })
+        .collect();
+    let mu_of = |i: usize| mass + wet[i] * added;
     let mut external = vec![Vector3::zeros(); n + 2];
     for (i, f) in external.iter_mut().enumerate().take(n + 1).skip(first + 1) {
         let (pi, vi) = node(i);
-        *f = weight;
+        *f = Vector3::new(0.0, 0.0, (wet[i] * rho * volume - mass) * c.env.gravity);
         if rho > 0.0 {
-            *f += natural_frame_drag(ct, cn, &tangent(i), &(vi - c.env.current_at(&pi)));
+            let drag = natural_frame_drag(ct, cn, &tangent(i), &(vi - c.env.current_at(&pi)));
+            *f += drag * wet[i];
         }
     }
 
@@ -391,7 +404,7 @@ fn oracle(c: &Case) -> Expected {
                     if j == 0 || j == first {
                         from.inv_mass_w
                     } else if j <= n {
-                        Matrix3::identity() / mu
+                        Matrix3::identity() / mu_of(j)
                     } else {
                         to.inv_mass_w
                     }
@@ -401,7 +414,7 @@ fn oracle(c: &Case) -> Expected {
                     if j == 0 || j == first {
                         from.a_w
                     } else if j <= n {
-                        f / mu
+                        f / mu_of(j)
                     } else {
                         to.a_w
                     }
@@ -472,7 +485,7 @@ fn oracle(c: &Case) -> Expected {
                     if j + 1 < cnt {
                         b[(j, j)] = 1.0;
                     }
-                    b[(j, cnt - 1 + j)] = -mu;
+                    b[(j, cnt - 1 + j)] = -mu_of(els[j]);
                     rhs[j] = -f_ax[j];
                 }
                 for j in 0..cnt - 1 {
@@ -498,7 +511,7 @@ fn oracle(c: &Case) -> Expected {
             f += pull(m, i, t);
         }
         let (_, v) = node(i);
-        let a = f / mu;
+        let a = f / mu_of(i);
         dydt[6 * (i - 1)..6 * i].copy_from_slice(&[v.x, v.y, v.z, a.x, a.y, a.z]);
     }
     // coiled elements track places behind the drum along the drum link at their arc length,

@@ -7,7 +7,7 @@
 use std::ops::Range;
 
 use super::data::Soa;
-use super::mass::InvMass;
+use super::mass::{InvMass, Masses};
 use super::{Tether, STRIDE, V3};
 
 /// Where the accelerations pass finds the external force on an element.
@@ -71,7 +71,7 @@ impl Tether {
     /// 5 more instructions per element). LMS's pass computes the medium's force, so it is
     /// inlined into each medium's passes (out of line, it took 1-8 more).
     #[inline(never)]
-    pub(super) fn accel_known<M: InvMass>(
+    pub(super) fn accel_known<M: Masses>(
         &self,
         mass: M,
         y: &[f64],
@@ -85,7 +85,7 @@ impl Tether {
     /// external force (`src`, by element number) and the tensions of the element's two links,
     /// and the velocity, into dydt.
     #[inline(always)]
-    pub(super) fn accel_pass<S: ElementForce, M: InvMass>(
+    pub(super) fn accel_pass<S: ElementForce, M: Masses>(
         &self,
         src: S,
         mass: M,
@@ -104,7 +104,7 @@ impl Tether {
         let m = last - first;
         accel_kernel(
             src.slice(a.clone()),
-            mass,
+            mass.slice(a.clone()),
             [&s.ex[a.clone()], &s.ey[a.clone()], &s.ez[a.clone()]],
             &d.tension[a],
             [&s.ex[b.clone()], &s.ey[b.clone()], &s.ez[b.clone()]],
@@ -116,7 +116,9 @@ impl Tether {
             let st = &yel[n - 1 - first];
             let g = s.e(n - 1);
             let (p, v) = (V3::new(st[0], st[1], st[2]), V3::new(st[3], st[4], st[5]));
-            let f = mass.apply(&g, &(src.at(n, &p, &v, &g) - g * d.tension[n - 1]));
+            let f = mass
+                .at(n)
+                .apply(&g, &(src.at(n, &p, &v, &g) - g * d.tension[n - 1]));
             del[n - 1 - first] = [st[3], st[4], st[5], f.x, f.y, f.z];
         }
     }
@@ -127,7 +129,7 @@ impl Tether {
 /// along `g` (the link before), and velocities, into the state derivative.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn accel_kernel<S: ElementForce, M: InvMass>(
+fn accel_kernel<S: ElementForce, M: Masses>(
     src: S,
     mass: M,
     [ex, ey, ez]: [&[f64]; 3],
@@ -138,7 +140,7 @@ fn accel_kernel<S: ElementForce, M: InvMass>(
     del: &mut [[f64; STRIDE]],
 ) {
     let m = yel.len();
-    let src = src.slice(0..m);
+    let (src, mass) = (src.slice(0..m), mass.slice(0..m));
     let (ex, ey, ez, gx, gy, gz) = (&ex[..m], &ey[..m], &ez[..m], &gx[..m], &gy[..m], &gz[..m]);
     let (t, u, del) = (&t[..m], &u[..m], &mut del[..m]);
     for k in 0..m {
@@ -146,7 +148,7 @@ fn accel_kernel<S: ElementForce, M: InvMass>(
         let (p, v) = (V3::new(st[0], st[1], st[2]), V3::new(st[3], st[4], st[5]));
         let e = V3::new(ex[k], ey[k], ez[k]);
         let f = src.at(k, &p, &v, &e) + e * t[k] - V3::new(gx[k], gy[k], gz[k]) * u[k];
-        let a = mass.apply(&e, &f);
+        let a = mass.at(k).apply(&e, &f);
         del[k] = [st[3], st[4], st[5], a.x, a.y, a.z];
     }
 }

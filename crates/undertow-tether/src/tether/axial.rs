@@ -49,8 +49,11 @@ impl Tether {
         }
         // a_d(i) = a_d(first + 1) + A_i, A_i the sum of the alphas before element i; the sum of
         // the force equations gives a_d(first + 1)
+        // at the free surface each element has its own axial mass
+        let mu_of = |i: usize| if d.surface { 1.0 / d.wa[i] } else { mu };
         let (mut a, mut sum_mu, mut sum_mu_a, mut sum_f) = (0.0, 0.0, 0.0, 0.0);
         for i in first + 1..=n {
+            let mu = mu_of(i);
             if i > first + 1 {
                 a += s.q[i - 1];
             }
@@ -62,7 +65,7 @@ impl Tether {
         let a0 = (sum_f - sum_mu_a) / sum_mu;
         let mut t = 0.0;
         for i in first + 1..n {
-            t = t + mu * (s.va[i] + a0) - s.fa[i];
+            t = t + mu_of(i) * (s.va[i] + a0) - s.fa[i];
             d.tension[i] = t;
         }
         d.slack_links = 0;

@@ -141,7 +141,7 @@ impl Component for Tether {
         // borrowed, not copied: at N = 10 the copies are a measurable part of the call
         let from = ports.kin(self.from);
         let to = self.to.map(|id| ports.kin(id));
-        self.rhs_in(env, y, from, to, c, dydt)?;
+        self.rhs_in(t, env, y, from, to, c, dydt)?;
         if first > 0 {
             self.track_coiled(t, c, from, y, dydt);
         }

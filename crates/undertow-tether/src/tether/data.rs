@@ -126,6 +126,11 @@ pub(super) struct Data {
     pub x: Vec<f64>,
     pub force_from: Vector3<f64>,
     pub force_to: Vector3<f64>,
+    /// whether some element is not wholly under the free surface in this evaluation; then
+    /// each element's inverse masses across and along it [1/kg], by element number
+    pub surface: bool,
+    pub wn: Vec<f64>,
+    pub wa: Vec<f64>,
     pub first: usize,
     pub paid_out: f64,
     pub length: f64,
@@ -156,6 +161,9 @@ impl Data {
             x: vec![0.0; links],
             force_from: z,
             force_to: z,
+            surface: false,
+            wn: vec![0.0; n + 2],
+            wa: vec![0.0; n + 2],
             first: 0,
             paid_out: 0.0,
             length: 0.0,

@@ -33,10 +33,10 @@ impl Tether {
         let node = |i: usize| match to {
             Some(t) if i == self.n + 1 => (e.dot(&(t.inv_mass_w * e)), t.a_w),
             _ if i == first => (e.dot(&(from.inv_mass_w * e)), from.a_w),
-            _ => (
-                self.inv_mu,
-                self.known_force(i, first, springs) * self.inv_mu,
-            ),
+            _ => {
+                let w = self.node_inv_mass(i);
+                (w, self.known_force(i, first, springs) * w)
+            }
         };
         let ((wk, bk), (wk1, bk1)) = (node(k), node(k + 1));
         (self.data.soa.q[k] - e.dot(&(bk1 - bk)), wk, wk1)
@@ -61,8 +61,16 @@ impl Tether {
             return Ok(());
         }
         let m = hi - lo + 1;
-        if let Some(w) = self.aniso {
+        if self.data.surface {
+            let (wn, wa) = (std::mem::take(&mut self.data.wn), std::mem::take(&mut self.data.wa));
+            let w = |i: usize| Aniso {
+                wn: wn[i],
+                wa: wa[i],
+            };
             self.tensor_rows(w, lo, hi, from, to, first, springs);
+            (self.data.wn, self.data.wa) = (wn, wa);
+        } else if let Some(w) = self.aniso {
+            self.tensor_rows(|_| w, lo, hi, from, to, first, springs);
         } else {
             {
                 let d = &mut self.data;
@@ -137,11 +145,12 @@ impl Tether {
     /// e_k W_k e_{k-1} T_{k-1} - (e_k W_k e_k + e_k W_{k+1} e_k) T_k + e_k W_{k+1} e_{k+1} T_{k+1}
     /// = q_k - e_k . (b_{k+1} - b_k), with W_i the tensor of node i (a port's own 3x3 inverse
     /// mass) and b_i = W_i F_i (a port's own acceleration). Still symmetric and tridiagonal: the
-    /// coupling of rows k and k + 1 is e_k W_{k+1} e_{k+1}. One scalar pass, O(N).
+    /// coupling of rows k and k + 1 is e_k W_{k+1} e_{k+1}. One scalar pass, O(N). `w(i)` is
+    /// element i's tensor (the same for all, or each its own at the free surface).
     #[allow(clippy::too_many_arguments)]
-    fn tensor_rows(
+    fn tensor_rows<W: Fn(usize) -> Aniso + Copy>(
         &mut self,
-        w: Aniso,
+        w: W,
         lo: usize,
         hi: usize,
         from: &PortKinematics,
@@ -156,7 +165,7 @@ impl Tether {
             let (wk, bk) = self.tensor_node(w, k, &e, ends);
             let (wk1, bk1) = self.tensor_node(w, k + 1, &e, ends);
             let off = if k < hi {
-                w.quad(&self.tangent(k + 1), &e, &self.data.soa.e(k + 1))
+                w(k + 1).quad(&self.tangent(k + 1), &e, &self.data.soa.e(k + 1))
             } else {
                 0.0
             };
@@ -171,9 +180,9 @@ impl Tether {
     /// Node i's inverse mass along `e` (e . W_i e) and its acceleration without the regulated
     /// tensions b_i, in the rows from `lo`: a port's own, or an element's from its tensor.
     #[allow(clippy::type_complexity)]
-    fn tensor_node(
+    fn tensor_node<W: Fn(usize) -> Aniso>(
         &self,
-        w: Aniso,
+        w: W,
         i: usize,
         e: &V3,
         (lo, from, to, first, springs): (
@@ -190,10 +199,21 @@ impl Tether {
             _ => {
                 let t = self.tangent(i);
                 (
-                    w.along(&t, e),
-                    w.apply(&t, &self.known_force(i, first, springs)),
+                    w(i).along(&t, e),
+                    w(i).apply(&t, &self.known_force(i, first, springs)),
                 )
             }
+        }
+    }
+
+    /// Element i's (isotropic) inverse mass: the tether's, or at the free surface its own (a
+    /// rope has one added-mass coefficient, so its elements stay isotropic there).
+    #[inline(always)]
+    fn node_inv_mass(&self, i: usize) -> f64 {
+        if self.data.surface {
+            self.data.wn[i]
+        } else {
+            self.inv_mu
         }
     }
 
@@ -231,10 +251,20 @@ impl Tether {
             let r = k - lo;
             let (rhs, wk, wk1) = if k == lo || k == hi {
                 self.exact_row(k, from, to, first, springs)
+            } else if self.data.surface {
+                let (wk, wk1) = (self.data.wn[k], self.data.wn[k + 1]);
+                let s = &self.data.soa;
+                (s.q[k] - s.e(k).dot(&(s.f(k + 1) * wk1 - s.f(k) * wk)), wk, wk1)
             } else {
                 // between two elements, neither at a spring
                 let (_, rhs) = interior_row(&self.data.soa, k, inv_mu);
                 (rhs, inv_mu, inv_mu)
+            };
+            // the couplings: node k's inverse mass to the row before, node k + 1's to the next
+            let (w_prev, w_next) = if self.data.surface {
+                (self.node_inv_mass(k), self.node_inv_mass(k + 1))
+            } else {
+                (inv_mu, inv_mu)
             };
             let d = &mut self.data;
             let e = d.soa.e(k);
@@ -248,12 +278,12 @@ impl Tether {
             if taut {
                 d.diag[r] = -(wk + wk1);
                 d.sub[r] = if k > lo {
-                    inv_mu * e.dot(&d.soa.e(k - 1))
+                    w_prev * e.dot(&d.soa.e(k - 1))
                 } else {
                     0.0
                 };
                 d.sup[r] = if k < hi {
-                    inv_mu * e.dot(&d.soa.e(k + 1))
+                    w_next * e.dot(&d.soa.e(k + 1))
                 } else {
                     0.0
                 };

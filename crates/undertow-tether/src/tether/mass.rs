@@ -4,6 +4,8 @@
 //! link before). Its inverse, (I - t t^T) / mu_n + t t^T / mu_a, is what the passes apply: as a
 //! type parameter, so that an isotropic tether runs the arithmetic it always ran.
 
+use std::ops::Range;
+
 use super::V3;
 
 /// An element's inverse mass W for its tangent `t`.
@@ -61,5 +63,73 @@ impl InvMass for Aniso {
     fn along(&self, t: &V3, e: &V3) -> f64 {
         let c = t.dot(e);
         self.wn + (self.wa - self.wn) * c * c
+    }
+}
+
+/// The elements' inverse masses, by element number: one value for them all (the two types
+/// above) or one per element (the free surface's [`PerElement`]). The loops slice it like the
+/// forces they apply it to.
+pub(super) trait Masses: Copy {
+    /// One element's inverse mass.
+    type One: InvMass;
+    /// The same masses for elements `r` only, numbered from 0.
+    fn slice(self, r: Range<usize>) -> Self;
+    /// Element k's inverse mass.
+    fn at(&self, k: usize) -> Self::One;
+}
+
+impl Masses for Iso {
+    type One = Iso;
+
+    #[inline(always)]
+    fn slice(self, _: Range<usize>) -> Self {
+        self
+    }
+
+    #[inline(always)]
+    fn at(&self, _: usize) -> Iso {
+        *self
+    }
+}
+
+impl Masses for Aniso {
+    type One = Aniso;
+
+    #[inline(always)]
+    fn slice(self, _: Range<usize>) -> Self {
+        self
+    }
+
+    #[inline(always)]
+    fn at(&self, _: usize) -> Aniso {
+        *self
+    }
+}
+
+/// Each element's own normal and axial inverse mass (an element crossing the free surface
+/// carries added mass for its submerged part only: docs/model.md, "The free surface").
+#[derive(Clone, Copy)]
+pub(super) struct PerElement<'a> {
+    pub wn: &'a [f64],
+    pub wa: &'a [f64],
+}
+
+impl Masses for PerElement<'_> {
+    type One = Aniso;
+
+    #[inline(always)]
+    fn slice(self, r: Range<usize>) -> Self {
+        Self {
+            wn: &self.wn[r.clone()],
+            wa: &self.wa[r],
+        }
+    }
+
+    #[inline(always)]
+    fn at(&self, k: usize) -> Aniso {
+        Aniso {
+            wn: self.wn[k],
+            wa: self.wa[k],
+        }
     }
 }

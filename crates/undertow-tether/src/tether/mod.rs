@@ -17,6 +17,7 @@ mod external;
 mod links;
 mod lumped;
 mod mass;
+mod surface;
 
 use nalgebra::Vector3;
 use undertow_core::{Env, PortId, PortKinematics, RhsError};
@@ -29,7 +30,8 @@ use crate::winch::Coiling;
 use accel::Computed;
 use data::{Data, Nodes};
 use exact::exact_q;
-use mass::{Aniso, Iso};
+use mass::{Aniso, Iso, PerElement};
+use surface::Hydro;
 
 /// A tether that cannot be built from its parameters.
 #[derive(Debug, Clone, PartialEq)]
@@ -77,6 +79,10 @@ pub struct Tether {
     layout: Layout,
     /// contact with the scene's seabed and obstacles (none: the tether pays nothing for it)
     contact: Option<ElementContact>,
+    /// the free surface and the waves (none: the tether pays for a check of its highest
+    /// element only)
+    hydro: Hydro,
+    sea: Option<std::sync::Arc<undertow_ocean::Sea>>,
     data: Data,
 }
 
@@ -220,6 +226,18 @@ impl Tether {
             to,
             layout,
             contact: None,
+            hydro: Hydro {
+                weight: mass * env.gravity,
+                buoyancy: rho * volume * env.gravity,
+                mass,
+                added: (ca_n * rho * volume, ca_a * rho * volume),
+                inertia: ((1.0 + ca_n) * rho * volume, (1.0 + ca_a) * rho * volume),
+                half_link: 0.5 * l_link,
+                half_diameter: 0.5 * params.diameter,
+                reach: 0.5 * l_link.max(params.diameter),
+                crest: 0.0,
+            },
+            sea: None,
             data: Data::new(n, links, l_link),
             params,
         })
@@ -306,6 +324,7 @@ impl Tether {
     fn rhs<E: Fn(&V3, &V3, &V3) -> V3>(
         &mut self,
         ext: E,
+        t: f64,
         y: &[f64],
         from: &PortKinematics,
         to: Option<&PortKinematics>,
@@ -322,6 +341,9 @@ impl Tether {
         match self.params.model {
             InternalModel::LumpedMass { stiffness, damping } => {
                 self.lms(&nodes, c, stiffness, damping)?;
+                if self.data.surface {
+                    self.wet_masses(t, y, c.first);
+                }
             }
             InternalModel::Aceam {
                 regulator,
@@ -341,6 +363,9 @@ impl Tether {
                     }
                     Regulator::Axial => self.links_pass(&ext, &nodes, c, |_, _| 0.0),
                 }
+                if self.data.surface {
+                    self.wet_masses(t, y, c.first);
+                }
                 if spring.is_none() && self.params.winch.is_some() {
                     self.drum_link(&nodes, c, inv_t);
                 }
@@ -355,6 +380,20 @@ impl Tether {
                     }
                 }
             }
+        }
+        if self.data.surface {
+            let d = &self.data;
+            let w = PerElement {
+                wn: &d.wn,
+                wa: &d.wa,
+            };
+            match self.params.model {
+                InternalModel::LumpedMass { .. } => {
+                    self.accel_pass(Computed(&ext), w, y, c.first, dydt)
+                }
+                InternalModel::Aceam { .. } => self.accel_known(w, y, c.first, dydt),
+            }
+            return Ok(());
         }
         match (self.params.model, self.aniso) {
             (InternalModel::LumpedMass { .. }, None) => {
