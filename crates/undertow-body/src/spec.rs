@@ -20,7 +20,7 @@ use crate::frames::{flu_to_frd, matrix3_swap, matrix6_swap, Matrix6, Vector6};
 use crate::kinematics::quaternion_from_euler_zyx;
 use crate::presets;
 use crate::thruster::Thruster;
-use crate::waves::SeaState;
+use crate::waves::{Sea, SeaState};
 use crate::BodyError;
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
@@ -188,6 +188,75 @@ pub enum WavesSpec {
         #[serde(default)]
         seed: u64,
     },
+}
+
+impl WavesSpec {
+    /// The sea state this entry describes, its defaults filled in (JONSWAP's frequency range
+    /// 0.5 to 4 times the peak frequency).
+    pub fn sea_state(&self) -> SeaState {
+        match *self {
+            WavesSpec::Regular {
+                amplitude,
+                omega,
+                direction,
+                phase,
+            } => SeaState::Regular {
+                amplitude,
+                omega,
+                direction,
+                phase,
+            },
+            WavesSpec::Jonswap {
+                hs,
+                tp,
+                gamma,
+                direction,
+                components,
+                omega_min,
+                omega_max,
+                seed,
+            } => {
+                let wp = TAU / tp;
+                SeaState::Jonswap {
+                    hs,
+                    tp,
+                    gamma,
+                    direction,
+                    components,
+                    omega_min: omega_min.unwrap_or(0.5 * wp),
+                    omega_max: omega_max.unwrap_or(4.0 * wp),
+                    seed,
+                }
+            }
+        }
+    }
+}
+
+/// Puts `body`, built from `spec`, in the scene's sea `sea`: a vessel with a motion RAO table
+/// (preset "supply") gets its wave-frequency motion from it and `Ok(true)`; other bodies are
+/// not moved by waves (`Ok(false)`). A body with waves of its own is refused: one sea per
+/// scene.
+pub fn set_sea(spec: &BodySpec, body: &mut Body, sea: &Sea) -> Result<bool, BodyError> {
+    let name = spec.name.as_str();
+    if spec.waves.is_some() {
+        return Err(spec_err(
+            name,
+            "waves",
+            "a body's own waves and the scene's water.waves at once: keep one (water.waves \
+             moves every vessel with a motion RAO table and loads the tethers)",
+        ));
+    }
+    let rao = match &spec.model {
+        ModelSpec::Preset(p) => presets::preset_rao(p).map_err(|e| spec_err(name, "model", e))?,
+        ModelSpec::Custom(_) => None,
+    };
+    Ok(match rao {
+        Some(rao) => {
+            body.set_waves(sea.clone(), &rao);
+            true
+        }
+        None => false,
+    })
 }
 
 fn default_gamma() -> f64 {
@@ -507,41 +576,7 @@ fn build_with_gravity(spec: &BodySpec, gravity: f64) -> Result<Body, BodyError> 
                 "waves need a vessel with a motion RAO table (preset \"supply\")",
             )
         })?;
-        let sea = match *w {
-            WavesSpec::Regular {
-                amplitude,
-                omega,
-                direction,
-                phase,
-            } => SeaState::Regular {
-                amplitude,
-                omega,
-                direction,
-                phase,
-            },
-            WavesSpec::Jonswap {
-                hs,
-                tp,
-                gamma,
-                direction,
-                components,
-                omega_min,
-                omega_max,
-                seed,
-            } => {
-                let wp = TAU / tp;
-                SeaState::Jonswap {
-                    hs,
-                    tp,
-                    gamma,
-                    direction,
-                    components,
-                    omega_min: omega_min.unwrap_or(0.5 * wp),
-                    omega_max: omega_max.unwrap_or(4.0 * wp),
-                    seed,
-                }
-            }
-        };
+        let sea = w.sea_state();
         let sea = sea
             .realize(gravity)
             .map_err(|e| spec_err(name, "waves", e))?;

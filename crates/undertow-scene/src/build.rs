@@ -98,6 +98,7 @@ pub fn build_with(
         gravity: scene.gravity,
         water,
     };
+    let sea = crate::sea::sea(scene).map_err(|e| at("water.waves", e))?;
     let mut b = Builder::new(env.clone());
     // points: name -> (port, start position)
     let mut ports: HashMap<&str, (PortId, Vector3<f64>)> = HashMap::new();
@@ -112,6 +113,15 @@ pub fn build_with(
                 format!("a body the model accepts: {other}"),
             ),
         })?;
+        let mut body = body;
+        if let Some(sea) = &sea {
+            undertow_body::spec::set_sea(spec, &mut body, sea).map_err(|e| {
+                at(
+                    format!("bodies[{i}].waves"),
+                    format!("a body the model accepts: {e}"),
+                )
+            })?;
+        }
         bodies.push((spec, body));
     }
     let added = |field: String| move |e: BuildError| at(field, format!("a unique name: {e}"));
@@ -140,6 +150,11 @@ pub fn build_with(
             build_tether(t, &end_ports, &env, scene.duration)
                 .map_err(|(f, m)| at(format!("tethers[{i}]{f}"), m))?,
         );
+    }
+    if let Some(sea) = &sea {
+        for t in &mut tethers {
+            t.set_waves(sea.clone());
+        }
     }
     let terrain = crate::terrain::terrain(scene).map_err(|e| {
         at(

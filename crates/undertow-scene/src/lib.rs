@@ -11,6 +11,7 @@ pub mod limits;
 pub mod load;
 pub mod locate;
 pub mod schema;
+pub mod sea;
 pub mod terrain;
 pub mod validate;
 

@@ -205,10 +205,18 @@ pub fn excesses(scene: &SceneFile, limits: &Limits, nodes: bool) -> Vec<Excess> 
             ),
         );
     }
-    for (i, b) in scene.bodies.iter().enumerate() {
-        if let Some(WavesSpec::Jonswap { components, .. }) = &b.waves {
+    let scene_waves = scene.water.as_ref().and_then(|w| w.waves.as_ref());
+    let waves = scene_waves
+        .map(|w| ("water.waves.components".to_string(), w))
+        .into_iter()
+        .chain(
+            (scene.bodies.iter().enumerate())
+                .filter_map(|(i, b)| Some((format!("bodies[{i}].waves.components"), b.waves.as_ref()?))),
+        );
+    for (field, w) in waves {
+        if let WavesSpec::Jonswap { components, .. } = w {
             over(
-                format!("bodies[{i}].waves.components"),
+                field,
                 components.to_string(),
                 "wave components",
                 *components as f64,

@@ -216,6 +216,15 @@ pub struct Water {
     pub density: f64,
     /// Velocity of the water.
     pub current: Current,
+    /// The scene's sea state (default none: no waves, and nothing about waves is computed):
+    /// `Regular(...)` or `Jonswap(...)` as a body's `waves` (docs/scene.md). It moves every
+    /// vessel with a motion RAO table and loads every tether (Airy kinematics, Morison).
+    #[serde(default)]
+    pub waves: Option<WavesSpec>,
+    /// Water depth, m, > 0, for the waves' dispersion and depth decay (default none: deep
+    /// water). The seabed is set apart (`seabed`).
+    #[serde(default)]
+    pub depth: Option<f64>,
 }
 
 /// Velocity field of the water, m/s, world frame.
@@ -490,7 +499,7 @@ pub struct Segment {
 }
 
 /// A rigid body (vessel, ROV): the body crate's scene entry `Body(...)`, see docs/bodies.md.
-pub use undertow_body::spec::BodySpec;
+pub use undertow_body::spec::{BodySpec, WavesSpec};
 
 /// A tether: a chain of `elements` point elements joined by `elements + 1` links.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

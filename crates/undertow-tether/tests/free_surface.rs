@@ -1,0 +1,164 @@
+//! The free surface (docs/model.md, "The free surface"): buoyancy, drag and added mass by each
+//! element's submerged part. A vertical tether hanging at rest from a point above the water
+//! pulls its top with its weight in air above the surface plus its wet weight below; in a
+//! regular wave its wetted length follows the elevation, its top force then also carrying the
+//! axial Froude-Krylov and added-mass load of the submerged part.
+
+use std::f64::consts::PI;
+use std::sync::Arc;
+
+use nalgebra::Vector3;
+use undertow_core::{Component, Env, PortId, PortKinematics, Ports};
+use undertow_ocean::{Current, SeaState, Water};
+use undertow_tether::{
+    AddedMass, DragCoefficients, Ends, FarEnd, InternalModel, Regulator, Slack, Tether,
+    TetherParams,
+};
+
+const RHO: f64 = 1025.0;
+const G: f64 = 9.81;
+const D: f64 = 0.06;
+const DENSITY: f64 = 5.0;
+const LENGTH: f64 = 20.0;
+const N: usize = 40;
+const TOP: f64 = 5.3;
+const CA_T: f64 = 0.3;
+
+fn env() -> Env {
+    Env {
+        gravity: G,
+        water: Some(Water {
+            density: RHO,
+            current: Current::Uniform(Vector3::zeros()),
+        }),
+    }
+}
+
+/// A vertical tether of N elements hanging free from (0, 0, TOP), straight and at rest.
+fn hanging(slack: Slack, drag: f64) -> Tether {
+    // a rope takes one added-mass coefficient
+    let added_mass = match slack {
+        Slack::Rod => AddedMass::PerDirection {
+            normal: 1.0,
+            axial: CA_T,
+        },
+        Slack::Rope => AddedMass::Isotropic(1.0),
+    };
+    let l = LENGTH / N as f64;
+    let params = TetherParams {
+        name: "riser".into(),
+        length: LENGTH,
+        elements: N,
+        diameter: D,
+        linear_density: DENSITY,
+        drag: DragCoefficients {
+            normal: drag,
+            tangential: drag,
+        },
+        added_mass,
+        model: InternalModel::Aceam {
+            regulator: Regulator::Exact,
+            t0: 0.1,
+            t1: 0.025,
+            ends: Ends::Constraint,
+            slack,
+        },
+        from: PortId(0),
+        to: FarEnd::Free,
+        initial_positions: (1..=N)
+            .map(|k| Vector3::new(0.0, 0.0, TOP - l * k as f64))
+            .collect(),
+        initial_velocities: Vec::new(),
+        winch: None,
+    };
+    Tether::new(params, &env()).unwrap()
+}
+
+/// The top force's vertical component \[N\] (down is positive) at time `t`.
+fn top_pull(tether: &mut Tether, t: f64) -> f64 {
+    let mut ports = Ports::new(1);
+    ports.kinematics[0] = PortKinematics {
+        p_w: Vector3::new(0.0, 0.0, TOP),
+        ..PortKinematics::default()
+    };
+    let mut y = vec![0.0; tether.state_len()];
+    tether.initial_state(&mut y);
+    let mut dydt = vec![0.0; y.len()];
+    tether
+        .derivative(t, &env(), &y, &mut ports, &mut dydt)
+        .unwrap();
+    let (from, _) = tether.end_forces();
+    assert!(from.x.abs() + from.y.abs() < 1e-9 * from.z.abs());
+    -from.z
+}
+
+#[test]
+fn vertical_tether_from_above_the_water_pulls_with_air_weight_above_and_wet_weight_below() {
+    // the N elements span the line from half a link below the top to half a link below the
+    // free end (each its link's length about its node): 5.05 m of it in air, 14.95 m wet
+    let l = LENGTH / N as f64;
+    let area = PI * D * D / 4.0;
+    let (upper, lower) = (TOP - 0.5 * l, TOP - 0.5 * l - LENGTH);
+    let (in_air, wet) = (upper, -lower);
+    let want = DENSITY * G * in_air + (DENSITY - RHO * area) * G * wet;
+    for slack in [Slack::Rod, Slack::Rope] {
+        let got = top_pull(&mut hanging(slack, 1.2), 0.0);
+        let err = (got / want - 1.0).abs();
+        eprintln!("{slack:?}: top tension {got:.6} N, air + wet weight {want:.6} N, error {err:e}");
+        assert!(err < 1e-4, "{slack:?}: top tension {got} against {want}: {err:e}");
+    }
+    // against the line wholly in water, the 5.05 m in air weigh rho A g more
+    let submerged = (DENSITY - RHO * area) * G * LENGTH;
+    assert!(want - submerged > 0.5 * RHO * area * G * in_air);
+}
+
+#[test]
+fn in_a_regular_wave_the_wetted_length_follows_the_elevation() {
+    let (amplitude, omega) = (1.2, 0.8);
+    let sea = SeaState::Regular {
+        amplitude,
+        omega,
+        direction: 0.0,
+        phase: 0.0,
+    }
+    .realize(G)
+    .unwrap();
+    let sea = Arc::new(sea);
+    // no drag: the tether is held still and the wave's particle velocity would add an axial
+    // drag the formula below leaves out
+    let mut tether = hanging(Slack::Rod, 0.0);
+    tether.set_waves(sea.clone());
+    let l = LENGTH / N as f64;
+    let area = PI * D * D / 4.0;
+    let volume = area * l;
+    let k = omega * omega / G;
+    let lower = TOP - 0.5 * l - LENGTH;
+    let mut worst: f64 = 0.0;
+    for j in 0..16 {
+        let t = 0.55 * j as f64;
+        let eta = amplitude * (omega * t).cos();
+        // buoyancy of the wetted length, and each element's submerged fraction times the axial
+        // inertia of the water's vertical acceleration at its node (at z = 0 above the mean
+        // surface)
+        let wetted = eta - lower;
+        let inertia: f64 = (1..=N)
+            .map(|i| {
+                let z = TOP - l * i as f64;
+                let f = ((eta - z + 0.5 * l) / l).clamp(0.0, 1.0);
+                let az = -amplitude * omega * omega * (k * z.min(0.0)).exp() * (omega * t).cos();
+                f * (1.0 + CA_T) * RHO * volume * az
+            })
+            .sum();
+        let want = DENSITY * G * LENGTH - RHO * area * G * wetted - inertia;
+        let got = top_pull(&mut tether, t);
+        let err = (got / want - 1.0).abs();
+        assert!(
+            err < 1e-4,
+            "t = {t}: elevation {eta:.3} m, wetted {wetted:.3} m: top tension {got} against \
+             {want} ({err:e})"
+        );
+        worst = worst.max(err);
+        assert_eq!(eta, sea.elevation(t, &Vector3::zeros()));
+    }
+    eprintln!("vertical tether in a 1.2 m regular wave, 16 instants: worst error {worst:e}");
+}
