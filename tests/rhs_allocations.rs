@@ -109,6 +109,11 @@ fn right_hand_side_allocates_nothing_after_set_up() {
             5.0,
         ),
         (
+            "vessel_umbilical_waves.ron",
+            "the scene's JONSWAP sea on a vessel and an umbilical through the splash zone",
+            2.0,
+        ),
+        (
             "vessel_cage_rov_constraint.ron",
             "bodies, two constraint-ended tethers coupled through the cage",
             5.0,
