@@ -24,8 +24,9 @@ environment):
         --out out/moordyn_line
 
 Writes OUT/moordyn_line.json, the undertow scenes and runs under OUT, and prints a Markdown table.
-`--axial-added-mass` sets MoorDyn's CaAx (default 0, a slender line's physics; 1 reproduces
-undertow's isotropic added mass of this branch, to locate a difference).
+`--axial-added-mass` sets the axial added-mass coefficient of both codes (MoorDyn's CaAx and
+undertow's `added_mass: (normal, axial)`; default 0, a slender line's physics; equal to
+`--added-mass` gives undertow's isotropic model and the rope slack).
 """
 
 from __future__ import annotations
@@ -48,6 +49,7 @@ DIAM = 0.08
 MASS = 40.0
 EA = 2.0e8
 CD, CDAX, CA = 1.2, 0.008, 1.0
+CAAX = 0.0
 ELEMENTS = 39  # undertow's N: N + 1 = 40 segments, as MoorDyn's NumSegs
 SEGS = ELEMENTS + 1
 ANCHOR = (0.0, 0.0, -120.0)
@@ -156,8 +158,12 @@ def run_moordyn(md, work: Path, dt: float, caax: float):
 def undertow_scene(model: str) -> str:
     models = {
         "lms": f"LumpedMass(stiffness: {EA!r}, damping: 0.0)",
-        "aceam": "Aceam(regulator: Exact, t0: 0.1, t1: 0.025, ends: Constraint, slack: Rope)",
+        # a rope takes one added-mass coefficient: with normal and axial ones, a rod (the
+        # line stays taut here)
+        "aceam": "Aceam(regulator: Exact, t0: 0.1, t1: 0.025, ends: Constraint, slack: "
+                 + ("Rope)" if CAAX == CA else "Rod)"),
     }
+    added = f"{CA}" if CAAX == CA else f"(normal: {CA}, axial: {CAAX})"
     return f"""// bench/moordyn_line.py: suspended elastic line, harmonic fairlead ({model})
 Scene(
     name: "moordyn-line-{model}",
@@ -185,7 +191,7 @@ Scene(
             diameter: {DIAM},
             linear_density: {MASS},
             drag: Drag(normal: {CD}, tangential: {CDAX}, lateral: 0.0),
-            added_mass: {CA},
+            added_mass: {added},
             model: {models[model]},
             initial_shape: Equilibrium,
             winch: None,
@@ -223,16 +229,19 @@ def stats(r):
 
 
 def main():
-    global CA
+    global CA, CAAX
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--undertow", type=Path, default=Path("target/release/undertow"))
     ap.add_argument("--out", type=Path, required=True)
     ap.add_argument("--dt", type=float, default=5e-4, help="MoorDyn dtM [s] (RK4)")
-    ap.add_argument("--axial-added-mass", type=float, default=0.0, help="MoorDyn CaAx")
+    ap.add_argument("--axial-added-mass", type=float, default=0.0,
+                    help="axial added-mass coefficient of both codes (MoorDyn CaAx, undertow's "
+                         "added_mass axial)")
     ap.add_argument("--added-mass", type=float, default=CA,
                     help="normal added-mass coefficient of both codes (undertow's isotropic C_a)")
     args = ap.parse_args()
     CA = args.added_mass
+    CAAX = args.axial_added_mass
     md = ensure_moordyn()
     args.out.mkdir(parents=True, exist_ok=True)
     res = {"moordyn": run_moordyn(md, args.out / "moordyn", args.dt, args.axial_added_mass)}

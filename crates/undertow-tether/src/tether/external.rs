@@ -26,7 +26,8 @@ impl Tether {
         dydt: &mut [f64],
     ) -> Result<(), RhsError> {
         // the free surface matters once an element may reach it; the waves wherever they are
-        self.data.surface = self.wet && !self.hydro.submerged(y);
+        self.data.surface =
+            self.wet && (self.hydro).reaches_surface(y, &from.p_w, to.map(|t| &t.p_w));
         if self.wet && (self.data.surface || self.sea.is_some()) {
             return self.rhs_sea(t, env, y, from, to, c, dydt);
         }

@@ -26,7 +26,7 @@ pub(super) struct Hydro {
     /// projection about its node, at least one diameter
     pub half_link: f64,
     pub half_diameter: f64,
-    /// the highest any point of an element reaches above its node \[m\]
+    /// the highest any element can reach above its node, half a link or half a diameter \[m\]
     pub reach: f64,
     /// the highest the surface reaches, the sum of the wave amplitudes \[m\] (0: no waves)
     pub crest: f64,
@@ -42,13 +42,38 @@ impl Hydro {
         ((eta - z + h) / (2.0 * h)).clamp(0.0, 1.0)
     }
 
-    /// Whether every element in the state `y` lies wholly below the lowest the surface reaches
-    /// (then nothing here is needed: every element is wet, with its full added mass).
+    /// Whether some element of the state `y` (the ports at `from` and `to`, a free end
+    /// without) may reach the surface: its span above its node, with its own link's tangent,
+    /// above the lowest the surface reaches. One comparison per element; the tangent (a square
+    /// root) only for the few elements within a link of that level.
     #[inline(always)]
-    pub fn submerged(&self, y: &[f64]) -> bool {
+    pub fn reaches_surface(&self, y: &[f64], from: &V3, to: Option<&V3>) -> bool {
         let (el, _) = y.as_chunks::<STRIDE>();
-        let top = el.iter().fold(f64::NEG_INFINITY, |m, s| m.max(s[2]));
-        top + self.reach < -self.crest
+        let level = -self.crest;
+        let near = level - self.reach;
+        let n = el.len();
+        let at = |i: usize| V3::new(el[i][0], el[i][1], el[i][2]);
+        for k in 0..n {
+            let z = el[k][2];
+            if z < near {
+                continue;
+            }
+            // element k's own link: to the next node (for a free end, from the node before)
+            let (a, b) = match (k + 1 < n, to) {
+                (true, _) => (at(k), at(k + 1)),
+                (false, Some(t)) => (at(k), *t),
+                (false, None) if k > 0 => (at(k - 1), at(k)),
+                (false, None) => (*from, at(k)),
+            };
+            let d = b - a;
+            let tz = d.z / d.norm();
+            let h = (self.half_link * tz.abs()).max(self.half_diameter);
+            // a NaN here (coincident nodes) counts as reaching: the careful path
+            if !(z + h < level) {
+                return true;
+            }
+        }
+        false
     }
 }
 
