@@ -25,7 +25,7 @@ environment):
 
 Writes OUT/moordyn_line.json, the undertow scenes and runs under OUT, and prints a Markdown table.
 `--axial-added-mass` sets the axial added-mass coefficient of both codes (MoorDyn's CaAx and
-undertow's `added_mass: (normal, axial)`; default 0, a slender line's physics; equal to
+undertow's `added_mass: (normal, axial)` tuple; default 0, a slender line's physics; equal to
 `--added-mass` gives undertow's isotropic model and the rope slack).
 """
 
@@ -163,7 +163,7 @@ def undertow_scene(model: str) -> str:
         "aceam": "Aceam(regulator: Exact, t0: 0.1, t1: 0.025, ends: Constraint, slack: "
                  + ("Rope)" if CAAX == CA else "Rod)"),
     }
-    added = f"{CA}" if CAAX == CA else f"(normal: {CA}, axial: {CAAX})"
+    added = f"{CA}" if CAAX == CA else f"({CA}, {CAAX})"
     return f"""// bench/moordyn_line.py: suspended elastic line, harmonic fairlead ({model})
 Scene(
     name: "moordyn-line-{model}",
