@@ -4,7 +4,8 @@ mod common;
 
 use common::{from_text, run};
 
-const OWN: &str = "            waves: Some(Regular(amplitude: 1.0, omega: 0.6, direction: 3.141592653589793)),\n";
+const OWN: &str =
+    "            waves: Some(Regular(amplitude: 1.0, omega: 0.6, direction: 3.141592653589793)),\n";
 const WATER: &str = "water: Some(Water(density: 1025.0, current: Uniform((0.0, 0.0, 0.0)))),";
 const WATER_WAVES: &str = "water: Some(Water(density: 1025.0, current: Uniform((0.0, 0.0, 0.0)), \
      waves: Some(Regular(amplitude: 1.0, omega: 0.6, direction: 3.141592653589793)))),";
@@ -64,9 +65,11 @@ fn waves_load_an_umbilical_through_the_splash_zone() {
     let still = run(from_text(&cut(&calm)));
     let spread = |o: &common::Outcome| {
         let t = o.rows.col("lift.tension_from");
-        let (lo, hi) = t.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-            (a.min(*v), b.max(*v))
-        });
+        let (lo, hi) = t
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(*v), b.max(*v))
+            });
         (lo, hi)
     };
     let (w, s) = (spread(&waves), spread(&still));
@@ -76,5 +79,8 @@ fn waves_load_an_umbilical_through_the_splash_zone() {
         w.0, w.1, waves.stats.rhs_evals, s.0, s.1, still.stats.rhs_evals
     );
     assert!(w.0.is_finite() && w.1.is_finite());
-    assert!(w.1 - w.0 > 2.0 * (s.1 - s.0), "the sea moves the lift's tension");
+    assert!(
+        w.1 - w.0 > 2.0 * (s.1 - s.0),
+        "the sea moves the lift's tension"
+    );
 }

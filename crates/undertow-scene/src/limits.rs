@@ -209,10 +209,9 @@ pub fn excesses(scene: &SceneFile, limits: &Limits, nodes: bool) -> Vec<Excess> 
     let waves = scene_waves
         .map(|w| ("water.waves.components".to_string(), w))
         .into_iter()
-        .chain(
-            (scene.bodies.iter().enumerate())
-                .filter_map(|(i, b)| Some((format!("bodies[{i}].waves.components"), b.waves.as_ref()?))),
-        );
+        .chain((scene.bodies.iter().enumerate()).filter_map(|(i, b)| {
+            Some((format!("bodies[{i}].waves.components"), b.waves.as_ref()?))
+        }));
     for (field, w) in waves {
         if let WavesSpec::Jonswap { components, .. } = w {
             over(

@@ -105,7 +105,10 @@ fn vertical_tether_from_above_the_water_pulls_with_air_weight_above_and_wet_weig
         let got = top_pull(&mut hanging(slack, 1.2), 0.0);
         let err = (got / want - 1.0).abs();
         eprintln!("{slack:?}: top tension {got:.6} N, air + wet weight {want:.6} N, error {err:e}");
-        assert!(err < 1e-4, "{slack:?}: top tension {got} against {want}: {err:e}");
+        assert!(
+            err < 1e-4,
+            "{slack:?}: top tension {got} against {want}: {err:e}"
+        );
     }
     // against the line wholly in water, the 5.05 m in air weigh rho A g more
     let submerged = (DENSITY - RHO * area) * G * LENGTH;

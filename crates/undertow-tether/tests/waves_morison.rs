@@ -160,7 +160,8 @@ fn one_element_held_still_in_a_regular_wave_feels_morison_with_airy_kinematics()
             let v_perp = v_rel - axis * vt;
             let drag = -(axis * (ct * vt.abs() * vt) + v_perp * (cn * v_perp.norm()));
             let a_t = axis * axis.dot(&a);
-            let inertia = (a - a_t) * ((1.0 + CA_N) * RHO * volume) + a_t * ((1.0 + CA_T) * RHO * volume);
+            let inertia =
+                (a - a_t) * ((1.0 + CA_N) * RHO * volume) + a_t * ((1.0 + CA_T) * RHO * volume);
             let wave = drag + inertia;
             let err = (got - wet_weight - wave).norm() / wave.norm();
             assert!(

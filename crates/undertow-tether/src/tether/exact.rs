@@ -62,7 +62,10 @@ impl Tether {
         }
         let m = hi - lo + 1;
         if self.data.surface {
-            let (wn, wa) = (std::mem::take(&mut self.data.wn), std::mem::take(&mut self.data.wa));
+            let (wn, wa) = (
+                std::mem::take(&mut self.data.wn),
+                std::mem::take(&mut self.data.wa),
+            );
             let w = |i: usize| Aniso {
                 wn: wn[i],
                 wa: wa[i],
@@ -254,7 +257,11 @@ impl Tether {
             } else if self.data.surface {
                 let (wk, wk1) = (self.data.wn[k], self.data.wn[k + 1]);
                 let s = &self.data.soa;
-                (s.q[k] - s.e(k).dot(&(s.f(k + 1) * wk1 - s.f(k) * wk)), wk, wk1)
+                (
+                    s.q[k] - s.e(k).dot(&(s.f(k + 1) * wk1 - s.f(k) * wk)),
+                    wk,
+                    wk1,
+                )
             } else {
                 // between two elements, neither at a spring
                 let (_, rhs) = interior_row(&self.data.soa, k, inv_mu);
