@@ -53,8 +53,8 @@ impl Hydro {
         let near = level - self.reach;
         let n = el.len();
         let at = |i: usize| V3::new(el[i][0], el[i][1], el[i][2]);
-        for k in 0..n {
-            let z = el[k][2];
+        for (k, s) in el.iter().enumerate() {
+            let z = s[2];
             if z < near {
                 continue;
             }
@@ -69,7 +69,8 @@ impl Hydro {
             let tz = d.z / d.norm();
             let h = (self.half_link * tz.abs()).max(self.half_diameter);
             // a NaN here (coincident nodes) counts as reaching: the careful path
-            if !(z + h < level) {
+            let top = z + h;
+            if top >= level || top.is_nan() {
                 return true;
             }
         }
