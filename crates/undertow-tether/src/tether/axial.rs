@@ -49,24 +49,14 @@ impl Tether {
         }
         // a_d(i) = a_d(first + 1) + A_i, A_i the sum of the alphas before element i; the sum of
         // the force equations gives a_d(first + 1)
-        // at the free surface each element has its own axial mass
-        let mu_of = |i: usize| if d.surface { 1.0 / d.wa[i] } else { mu };
-        let (mut a, mut sum_mu, mut sum_mu_a, mut sum_f) = (0.0, 0.0, 0.0, 0.0);
-        for i in first + 1..=n {
-            let mu = mu_of(i);
-            if i > first + 1 {
-                a += s.q[i - 1];
-            }
-            sum_mu += mu;
-            sum_mu_a += mu * a;
-            sum_f += s.fa[i];
-            s.va[i] = a;
-        }
-        let a0 = (sum_f - sum_mu_a) / sum_mu;
-        let mut t = 0.0;
-        for i in first + 1..n {
-            t = t + mu_of(i) * (s.va[i] + a0) - s.fa[i];
-            d.tension[i] = t;
+        // at the free surface each element has its own axial mass (one copy of the sums each,
+        // so that the common case tests nothing per element)
+        let r = (first, n);
+        if d.surface {
+            let wa = &d.wa;
+            running_sums(|i| 1.0 / wa[i], r, &s.q, &s.fa, &mut s.va, &mut d.tension);
+        } else {
+            running_sums(|_| mu, r, &s.q, &s.fa, &mut s.va, &mut d.tension);
         }
         d.slack_links = 0;
     }
@@ -90,5 +80,36 @@ fn axial_kernel(
         fa[j] = V3::new(fx[j], fy[j], fz[j]).dot(&e);
         let v = &yel[j];
         va[j] = v[3] * e.x + v[4] * e.y + v[5] * e.z;
+    }
+}
+
+/// The axial regulator's two passes of running sums over elements `first + 1..=n` with axial
+/// masses `mu_of(i)`: the sums of the alphas before each element into `va`, then the link
+/// forces into `tension`.
+#[inline(always)]
+fn running_sums<M: Fn(usize) -> f64>(
+    mu_of: M,
+    (first, n): (usize, usize),
+    q: &[f64],
+    fa: &[f64],
+    va: &mut [f64],
+    tension: &mut [f64],
+) {
+    let (mut a, mut sum_mu, mut sum_mu_a, mut sum_f) = (0.0, 0.0, 0.0, 0.0);
+    for i in first + 1..=n {
+        let mu = mu_of(i);
+        if i > first + 1 {
+            a += q[i - 1];
+        }
+        sum_mu += mu;
+        sum_mu_a += mu * a;
+        sum_f += fa[i];
+        va[i] = a;
+    }
+    let a0 = (sum_f - sum_mu_a) / sum_mu;
+    let mut t = 0.0;
+    for i in first + 1..n {
+        t = t + mu_of(i) * (va[i] + a0) - fa[i];
+        tension[i] = t;
     }
 }
