@@ -293,6 +293,14 @@ pub fn drive<R: Recorder>(
         fn jacobian_bandwidth(&self) -> Option<(usize, usize)> {
             self.band
         }
+        fn band_jacobian(
+            &mut self,
+            t: f64,
+            y: &[f64],
+            jac: &mut undertow_ode::BandMatrix,
+        ) -> Result<bool, RhsError> {
+            self.g.borrow_mut().band_jacobian(t, y, jac)
+        }
     }
     struct Obs<'a, 'g, R> {
         g: &'a RefCell<&'g mut Graph>,

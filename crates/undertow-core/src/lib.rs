@@ -178,6 +178,15 @@ pub trait Component: Send {
         None
     }
 
+    /// Writes an approximation of this block's Jacobian (its own layout, band storage of at
+    /// least [`Component::jacobian_bandwidth`], zeroed) from the last evaluation of
+    /// [`Component::derivative`], which was at the state `y`; `false` (the default): not
+    /// provided (the implicit scheme then takes finite differences). See
+    /// `undertow_ode::OdeSystem::band_jacobian`.
+    fn band_jacobian(&self, _env: &Env, _y: &[f64], _jac: &mut undertow_ode::BandMatrix) -> bool {
+        false
+    }
+
     /// Instants \[s\] where this component's inputs are discontinuous (prescribed velocity jumps,
     /// winch switches), so the integrator never steps across them. Called once at set-up.
     fn breakpoints(&self) -> Vec<f64> {

@@ -32,6 +32,23 @@ pub trait OdeSystem {
     fn jacobian_bandwidth(&self) -> Option<(usize, usize)> {
         None
     }
+
+    /// Writes an approximation of df/dy at `(t, y)` into `jac` (band storage, at least the
+    /// band of [`OdeSystem::jacobian_bandwidth`]; every entry starts at zero), called right
+    /// after an evaluation of [`OdeSystem::rhs`] at the same `(t, y)`, so that the system may
+    /// read what that evaluation computed. `Ok(true)`: written, and the implicit scheme uses it
+    /// instead of finite differences (one RHS evaluation per Jacobian instead of the band's
+    /// width). `Ok(false)` (the default): not provided. The Newton iterations converge with an
+    /// inexact Jacobian, more slowly the further it is from the true one: a system whose true
+    /// Jacobian is dense (a global solve inside its RHS) can give its banded part.
+    fn band_jacobian(
+        &mut self,
+        _t: f64,
+        _y: &[f64],
+        _jac: &mut crate::BandMatrix,
+    ) -> Result<bool, RhsError> {
+        Ok(false)
+    }
 }
 
 /// An error raised by a right-hand side (e.g. a singular solve), with where it happened.

@@ -171,6 +171,23 @@ impl NewtonMatrix {
         f0: &[f64],
         stats: &mut Stats,
     ) -> Result<(), RhsError> {
+        if let Storage::Band { jac, .. } = &mut self.storage {
+            // the system's own band Jacobian, right after an evaluation at (t, y)
+            stats.rhs_evals += 1;
+            sys.rhs(t, y, &mut self.f1)?;
+            jac.data_mut().fill(0.0);
+            if sys.band_jacobian(t, y, jac)? {
+                stats.jacobian_evals += 1;
+                self.unchecked = false;
+                if let Some(r) = &mut self.reduced {
+                    if !r.update(jac) {
+                        self.reduced = None;
+                    }
+                }
+                return Ok(());
+            }
+            stats.rhs_evals -= 1;
+        }
         if self.unchecked {
             self.unchecked = false;
             if let Storage::Band { .. } = self.storage {

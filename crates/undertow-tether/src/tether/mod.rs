@@ -14,6 +14,7 @@ mod data;
 mod ends;
 mod exact;
 mod external;
+mod jacobian;
 mod links;
 mod lumped;
 mod mass;
@@ -77,6 +78,8 @@ pub struct Tether {
     layout: Layout,
     /// contact with the scene's seabed and obstacles (none: the tether pays nothing for it)
     contact: Option<ElementContact>,
+    /// what the implicit scheme's band Jacobian holds
+    band_model: jacobian::BandModel,
     data: Data,
 }
 
@@ -220,6 +223,7 @@ impl Tether {
             to,
             layout,
             contact: None,
+            band_model: jacobian::BandModel::from_env(),
             data: Data::new(n, links, l_link),
             params,
         })
