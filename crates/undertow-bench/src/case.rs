@@ -301,6 +301,21 @@ pub fn drive<R: Recorder>(
         ) -> Result<bool, RhsError> {
             self.g.borrow_mut().band_jacobian(t, y, jac)
         }
+        fn augmented_jacobian_layout(&self) -> Option<undertow_ode::AugmentedLayout> {
+            self.g.borrow().augmented_jacobian_layout()
+        }
+        fn augmented_jacobian(
+            &mut self,
+            t: f64,
+            y: &[f64],
+            jac: &mut undertow_ode::BandMatrix,
+        ) -> Result<Option<u64>, RhsError> {
+            let r = self.g.borrow_mut().augmented_jacobian(t, y, jac);
+            if let Ok(Some(e)) = r {
+                self.evals.set(self.evals.get() + e);
+            }
+            r
+        }
     }
     struct Obs<'a, 'g, R> {
         g: &'a RefCell<&'g mut Graph>,

@@ -187,6 +187,28 @@ pub trait Component: Send {
         false
     }
 
+    /// The layout of [`Component::augmented_jacobian`] for this block, or `None` (the default).
+    /// See `undertow_ode::OdeSystem::augmented_jacobian`.
+    fn augmented_jacobian_layout(&self) -> Option<undertow_ode::AugmentedLayout> {
+        None
+    }
+
+    /// Writes this block's augmented Jacobian at `y` (its layout as
+    /// [`Component::augmented_jacobian_layout`]), right after an evaluation of
+    /// [`Component::derivative`] there with the same ports; returns the evaluations spent, or
+    /// `None` (the default) where there is none. May evaluate the derivative again (the ports
+    /// then hold its loads, as after any evaluation).
+    fn augmented_jacobian(
+        &mut self,
+        _t: f64,
+        _env: &Env,
+        _y: &[f64],
+        _ports: &mut Ports,
+        _jac: &mut undertow_ode::BandMatrix,
+    ) -> Result<Option<u64>, RhsError> {
+        Ok(None)
+    }
+
     /// Instants \[s\] where this component's inputs are discontinuous (prescribed velocity jumps,
     /// winch switches), so the integrator never steps across them. Called once at set-up.
     fn breakpoints(&self) -> Vec<f64> {

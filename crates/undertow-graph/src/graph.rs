@@ -374,6 +374,30 @@ impl OdeSystem for Graph {
         })
     }
 
+    fn augmented_jacobian_layout(&self) -> Option<undertow_ode::AugmentedLayout> {
+        let mut with_state = self.components.iter().filter(|c| c.state_len() > 0);
+        match (with_state.next(), with_state.next()) {
+            (Some(c), None) if c.state_len() == self.dim => c.augmented_jacobian_layout(),
+            _ => None,
+        }
+    }
+
+    fn augmented_jacobian(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        jac: &mut undertow_ode::BandMatrix,
+    ) -> Result<Option<u64>, RhsError> {
+        // the ports were published for (t, y) by the evaluation just made
+        let Some(i) = self.components.iter().position(|c| c.state_len() > 0) else {
+            return Ok(None);
+        };
+        if self.components[i].state_len() != y.len() {
+            return Ok(None);
+        }
+        self.components[i].augmented_jacobian(t, &self.env, y, &mut self.ports, jac)
+    }
+
     fn describe(&self, index: usize) -> String {
         for (i, c) in self.components.iter().enumerate() {
             let r = self.block(i);

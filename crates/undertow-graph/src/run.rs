@@ -92,6 +92,17 @@ impl OdeSystem for Sys<'_, '_> {
     ) -> Result<bool, undertow_ode::RhsError> {
         self.g.borrow_mut().band_jacobian(t, y, jac)
     }
+    fn augmented_jacobian_layout(&self) -> Option<undertow_ode::AugmentedLayout> {
+        self.g.borrow().augmented_jacobian_layout()
+    }
+    fn augmented_jacobian(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        jac: &mut undertow_ode::BandMatrix,
+    ) -> Result<Option<u64>, undertow_ode::RhsError> {
+        self.g.borrow_mut().augmented_jacobian(t, y, jac)
+    }
 }
 
 struct Obs<'a, 'g, R> {

@@ -49,6 +49,44 @@ pub trait OdeSystem {
     ) -> Result<bool, RhsError> {
         Ok(false)
     }
+
+    /// The layout of an augmented Jacobian ([`OdeSystem::augmented_jacobian`]), or `None` (the
+    /// default: the system has none). Called once, when an implicit scheme is set up.
+    fn augmented_jacobian_layout(&self) -> Option<AugmentedLayout> {
+        None
+    }
+
+    /// Writes the augmented Jacobian `K` at `(t, y)` into `jac` (band storage of the layout's
+    /// size and band, zeroed), right after an evaluation of [`OdeSystem::rhs`] at the same
+    /// `(t, y)`. `K`'s rows and columns are the states (at [`AugmentedLayout::states`]) and `m`
+    /// auxiliary unknowns z (the rest): `[[A, B], [C, D]]` with `A = ∂f/∂y` and `B = ∂f/∂z` at
+    /// fixed z, and `C = ∂R/∂y`, `D = ∂R/∂z` of the equations R(y, z) = 0 that define z inside
+    /// the right-hand side (a system solved each evaluation, e.g. constraint forces). Then
+    /// `df/dy = A − B D⁻¹ C` exactly, and the implicit scheme solves its Newton systems
+    /// `(I − s df/dy) x = r` as `[[I − sA, −sB], [C, D]] (x, μ) = (r, 0)`: banded whenever K is,
+    /// although df/dy is dense. `Ok(Some(e))`: written, with `e` RHS-sized evaluations spent
+    /// (counted as RHS evaluations); `Ok(None)` (the default): not available at this state (the
+    /// scheme falls back to [`OdeSystem::band_jacobian`] or finite differences for the rest of
+    /// the run).
+    fn augmented_jacobian(
+        &mut self,
+        _t: f64,
+        _y: &[f64],
+        _jac: &mut crate::BandMatrix,
+    ) -> Result<Option<u64>, RhsError> {
+        Ok(None)
+    }
+}
+
+/// Where the states sit in an augmented Jacobian ([`OdeSystem::augmented_jacobian`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct AugmentedLayout {
+    /// Rows (= columns) of the augmented matrix: the states and the auxiliary unknowns.
+    pub size: usize,
+    /// Sub- and super-diagonals of its band.
+    pub band: (usize, usize),
+    /// The augmented index of each state (length [`OdeSystem::dim`], distinct, below `size`).
+    pub states: Vec<usize>,
 }
 
 /// An error raised by a right-hand side (e.g. a singular solve), with where it happened.

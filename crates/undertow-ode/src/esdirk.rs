@@ -471,12 +471,13 @@ impl Esdirk {
         scheme: ImplicitScheme,
         bandwidth: Option<(usize, usize)>,
         mask: Option<&[bool]>,
+        augmented: Option<crate::api::AugmentedLayout>,
     ) -> Result<Self, String> {
         let tab = scheme.tableau();
         Ok(Self {
             tab,
             st: Stages::new(n, tab),
-            newton: NewtonMatrix::new(n, bandwidth, mask)?,
+            newton: NewtonMatrix::new(n, bandwidth, mask, augmented)?,
             expo: -1.0 / (tab.embedded + 1) as f64,
             k1_evaluated: false,
             need_jacobian: true,
@@ -681,12 +682,13 @@ impl EsdirkFixed {
         bandwidth: Option<(usize, usize)>,
         mask: Option<&[bool]>,
         scheme: ImplicitScheme,
+        augmented: Option<crate::api::AugmentedLayout>,
     ) -> Result<Self, String> {
         let tab = scheme.tableau();
         Ok(Self {
             tab,
             st: Stages::new(n, tab),
-            newton: NewtonMatrix::new(n, bandwidth, mask)?,
+            newton: NewtonMatrix::new(n, bandwidth, mask, augmented)?,
         })
     }
 }

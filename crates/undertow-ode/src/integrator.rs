@@ -103,6 +103,7 @@ impl Integrator {
                     set.scheme,
                     sys.jacobian_bandwidth(),
                     sys.kinematic_mask(),
+                    sys.augmented_jacobian_layout(),
                 )
                 .map_err(|m| invalid(t0, m))?;
                 Engine::Implicit(AdaptiveDriver::new(scheme, tol, sched, t0, y0))
@@ -158,6 +159,7 @@ impl Integrator {
             sys.jacobian_bandwidth(),
             sys.kinematic_mask(),
             ImplicitScheme::Esdirk32,
+            sys.augmented_jacobian_layout(),
         )
         .map_err(|s| invalid(t0, s))?;
         let driver = FixedDriver::new(scheme, h, sched, t0, y0)?;

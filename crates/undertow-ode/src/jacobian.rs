@@ -12,7 +12,7 @@
 //! `3 w` apart and looks at `w` more rows on either side of each band: a non-zero difference
 //! there widens the band (storage re-allocated, once) and the estimate is repeated.
 
-use crate::api::{OdeSystem, RhsError, Stats};
+use crate::api::{AugmentedLayout, OdeSystem, RhsError, Stats};
 use crate::band_lu::{BandLu, BandMatrix, Singular};
 use crate::dense_lu::{DenseLu, DenseMatrix};
 use crate::second_order::Reduced;
@@ -41,6 +41,81 @@ pub(crate) struct NewtonMatrix {
     unchecked: bool,
     /// The reduced matrix of a second-order band system (while its structure holds).
     reduced: Option<Reduced>,
+    /// The system's augmented Jacobian (while the system provides it).
+    augmented: Option<Augmented>,
+}
+
+/// An augmented Jacobian `K = [[A, B], [C, D]]` (see `OdeSystem::augmented_jacobian`) and the
+/// LU factors of `[[I − sA, −sB], [C, D]]`.
+#[derive(Clone)]
+struct Augmented {
+    states: Vec<usize>,
+    is_state: Vec<bool>,
+    jac: BandMatrix,
+    m: BandMatrix,
+    lu: BandLu,
+    work: Vec<f64>,
+}
+
+impl Augmented {
+    fn new(n: usize, layout: AugmentedLayout) -> Result<Self, String> {
+        let AugmentedLayout {
+            size,
+            band: (kl, ku),
+            states,
+        } = layout;
+        check_size(size, Some((kl, ku)))?;
+        let mut is_state = vec![false; size];
+        if states.len() != n || states.iter().any(|&s| s >= size) {
+            return Err(format!(
+                "an augmented Jacobian layout of {} states in {size} rows for a system of {n}",
+                states.len()
+            ));
+        }
+        for &s in &states {
+            is_state[s] = true;
+        }
+        let last = size.saturating_sub(1);
+        let (kl, ku) = (kl.min(last), ku.min(last));
+        Ok(Self {
+            states,
+            is_state,
+            jac: BandMatrix::zeros(size, kl, ku),
+            m: BandMatrix::zeros(size, kl, ku),
+            lu: BandLu::new(size, kl, ku),
+            work: vec![0.0; size],
+        })
+    }
+
+    fn factor(&mut self, scale: f64) -> Result<(), Singular> {
+        let Self {
+            is_state, jac, m, ..
+        } = self;
+        for j in 0..jac.n() {
+            let (r0, r1) = jac.rows(j);
+            for i in r0..=r1 {
+                let k = jac.get(i, j);
+                let v = if is_state[i] {
+                    f64::from(i == j) - scale * k
+                } else {
+                    k
+                };
+                m.set(i, j, v);
+            }
+        }
+        self.lu.factor(&self.m)
+    }
+
+    fn solve(&mut self, b: &mut [f64]) {
+        self.work.fill(0.0);
+        for (&s, v) in self.states.iter().zip(b.iter()) {
+            self.work[s] = *v;
+        }
+        self.lu.solve(&mut self.work);
+        for (&s, v) in self.states.iter().zip(b.iter_mut()) {
+            *v = self.work[s];
+        }
+    }
 }
 
 /// The most memory the Newton matrix (the Jacobian estimate and its LU factors) may take:
@@ -113,7 +188,9 @@ impl NewtonMatrix {
         n: usize,
         bandwidth: Option<(usize, usize)>,
         mask: Option<&[bool]>,
+        augmented: Option<AugmentedLayout>,
     ) -> Result<Self, String> {
+        let augmented = augmented.map(|l| Augmented::new(n, l)).transpose()?;
         let storage = match bandwidth {
             Some((kl, ku)) => band_storage(n, kl, ku)?,
             None => {
@@ -134,6 +211,7 @@ impl NewtonMatrix {
             f1: vec![0.0; n],
             unchecked: true,
             reduced,
+            augmented,
         })
     }
 
@@ -171,6 +249,22 @@ impl NewtonMatrix {
         f0: &[f64],
         stats: &mut Stats,
     ) -> Result<(), RhsError> {
+        if let Some(a) = &mut self.augmented {
+            stats.rhs_evals += 1;
+            sys.rhs(t, y, &mut self.f1)?;
+            a.jac.data_mut().fill(0.0);
+            match sys.augmented_jacobian(t, y, &mut a.jac)? {
+                Some(evals) => {
+                    stats.rhs_evals += evals;
+                    stats.jacobian_evals += 1;
+                    return Ok(());
+                }
+                None => {
+                    stats.rhs_evals -= 1;
+                    self.augmented = None;
+                }
+            }
+        }
         if let Storage::Band { jac, .. } = &mut self.storage {
             // the system's own band Jacobian, right after an evaluation at (t, y)
             stats.rhs_evals += 1;
@@ -314,6 +408,9 @@ impl NewtonMatrix {
     /// Factorizes `I - scale J` with the current Jacobian.
     pub fn factor(&mut self, scale: f64, stats: &mut Stats) -> Result<(), Singular> {
         stats.factorizations += 1;
+        if let Some(a) = &mut self.augmented {
+            return a.factor(scale);
+        }
         match (&mut self.storage, &mut self.reduced) {
             (Storage::Band { jac, .. }, Some(r)) => r.factor(jac, scale),
             (Storage::Band { jac, lu }, None) => lu.factor_shifted(jac, scale),
@@ -323,6 +420,9 @@ impl NewtonMatrix {
 
     /// Solves `(I - scale J) x = b` in place with the last factorization.
     pub fn solve(&mut self, b: &mut [f64]) {
+        if let Some(a) = &mut self.augmented {
+            return a.solve(b);
+        }
         match (&self.storage, &mut self.reduced) {
             (Storage::Band { jac, .. }, Some(r)) => r.solve(jac, b),
             (Storage::Band { lu, .. }, None) => lu.solve(b),
@@ -458,7 +558,7 @@ mod tests {
         };
         // The first estimate of a band also checks it: columns 3 w apart.
         for (bw, first, then) in [(Some((1, 1)), 9, 3), (Some((2, 3)), 18, 6), (None, 30, 30)] {
-            let mut m = NewtonMatrix::new(n, bw, None).unwrap();
+            let mut m = NewtonMatrix::new(n, bw, None, None).unwrap();
             assert_eq!(evaluate_and_compare(&mut m, &mut sys), first, "{bw:?}");
             assert_eq!(evaluate_and_compare(&mut m, &mut sys), then, "{bw:?}");
             assert_eq!(m.band(), bw);
@@ -475,7 +575,7 @@ mod tests {
             far: None,
             calls: 0,
         };
-        let mut m = NewtonMatrix::new(n, Some((0, 0)), None).unwrap();
+        let mut m = NewtonMatrix::new(n, Some((0, 0)), None, None).unwrap();
         assert_eq!(evaluate_and_compare(&mut m, &mut sys), 3 + 9);
         assert_eq!(m.band(), Some((1, 1)));
         assert_eq!(evaluate_and_compare(&mut m, &mut sys), 3);
@@ -486,12 +586,12 @@ mod tests {
             far: Some(3),
             calls: 0,
         };
-        let mut m = NewtonMatrix::new(n, Some((1, 1)), None).unwrap();
+        let mut m = NewtonMatrix::new(n, Some((1, 1)), None, None).unwrap();
         assert_eq!(evaluate_and_compare(&mut m, &mut sys), 9 + 15);
         assert_eq!(m.band(), Some((3, 1)));
         assert_eq!(evaluate_and_compare(&mut m, &mut sys), 5);
         // A declared band wider than the true one is kept (only more evaluations).
-        let mut m = NewtonMatrix::new(n, Some((4, 2)), None).unwrap();
+        let mut m = NewtonMatrix::new(n, Some((4, 2)), None, None).unwrap();
         assert_eq!(evaluate_and_compare(&mut m, &mut sys), 21);
         assert_eq!(m.band(), Some((4, 2)));
     }
@@ -540,14 +640,14 @@ mod tests {
         let mut f0 = [0.0; 8];
         let mut stats = Stats::default();
         Springs.rhs(0.0, &y, &mut f0).unwrap();
-        let mut m = NewtonMatrix::new(8, Some((3, 1)), Some(&mask)).unwrap();
+        let mut m = NewtonMatrix::new(8, Some((3, 1)), Some(&mask), None).unwrap();
         m.evaluate(&mut Springs, 0.0, &y, &f0, &mut stats).unwrap();
         assert!(m.is_reduced());
         // Without a mask, or dense, no reduction.
-        let mut m = NewtonMatrix::new(8, Some((3, 1)), None).unwrap();
+        let mut m = NewtonMatrix::new(8, Some((3, 1)), None, None).unwrap();
         m.evaluate(&mut Springs, 0.0, &y, &f0, &mut stats).unwrap();
         assert!(!m.is_reduced());
-        assert!(!NewtonMatrix::new(8, None, Some(&mask))
+        assert!(!NewtonMatrix::new(8, None, Some(&mask), None)
             .unwrap()
             .is_reduced());
         // A mask that calls entries kinematic whose derivative is not a velocity: dropped at
@@ -559,7 +659,7 @@ mod tests {
         };
         let mut f0 = vec![0.0; 8];
         sys.rhs(0.0, &y, &mut f0).unwrap();
-        let mut m = NewtonMatrix::new(8, Some((1, 1)), Some(&mask)).unwrap();
+        let mut m = NewtonMatrix::new(8, Some((1, 1)), Some(&mask), None).unwrap();
         assert!(m.is_reduced());
         m.evaluate(&mut sys, 0.0, &y, &f0, &mut stats).unwrap();
         assert!(!m.is_reduced());

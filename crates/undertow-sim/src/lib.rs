@@ -177,6 +177,17 @@ impl OdeSystem for AsSystem<'_> {
     ) -> Result<bool, RhsError> {
         self.sys.borrow_mut().graph.band_jacobian(t, y, jac)
     }
+    fn augmented_jacobian_layout(&self) -> Option<undertow_ode::AugmentedLayout> {
+        self.sys.borrow().graph.augmented_jacobian_layout()
+    }
+    fn augmented_jacobian(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        jac: &mut undertow_ode::BandMatrix,
+    ) -> Result<Option<u64>, RhsError> {
+        self.sys.borrow_mut().graph.augmented_jacobian(t, y, jac)
+    }
 }
 
 /// Lets every component update its running statistics after each accepted step.

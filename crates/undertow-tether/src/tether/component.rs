@@ -113,6 +113,21 @@ impl Component for Tether {
         self.write_band_jacobian(env, y, jac)
     }
 
+    fn augmented_jacobian_layout(&self) -> Option<undertow_ode::AugmentedLayout> {
+        self.augmented_layout()
+    }
+
+    fn augmented_jacobian(
+        &mut self,
+        t: f64,
+        env: &Env,
+        y: &[f64],
+        ports: &mut Ports,
+        jac: &mut undertow_ode::BandMatrix,
+    ) -> Result<Option<u64>, RhsError> {
+        Tether::augmented_jacobian(self, t, env, y, ports, jac)
+    }
+
     fn breakpoints(&self) -> Vec<f64> {
         match &self.params.winch {
             Some(w) => w.breakpoints(

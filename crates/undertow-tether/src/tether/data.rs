@@ -135,6 +135,9 @@ pub(super) struct Data {
     pub max_tension_from: f64,
     pub max_tension_to: f64,
     pub max_slack_links: usize,
+    /// the regulated tensions are kept as they are, not solved (the augmented Jacobian's
+    /// evaluations at frozen tensions)
+    pub frozen: bool,
 }
 
 impl Data {
@@ -165,6 +168,7 @@ impl Data {
             max_tension_from: 0.0,
             max_tension_to: 0.0,
             max_slack_links: 0,
+            frozen: false,
         }
     }
 }

@@ -100,6 +100,9 @@ impl Tether {
             }
         }
         let d = &mut self.data;
+        if d.frozen {
+            return Ok(());
+        }
         exact::twisted(
             &d.diag[..m],
             &d.sup[..m],

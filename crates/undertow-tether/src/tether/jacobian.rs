@@ -37,6 +37,9 @@ pub(super) enum BandModel {
     /// [`BandModel::Geometric`] plus each regulated link's reference model as a local spring
     /// and damper.
     Regulated,
+    /// The exact regulator's augmented Jacobian (`augmented.rs`), `Regulated` where it does
+    /// not apply.
+    Augmented,
 }
 
 impl BandModel {
@@ -45,7 +48,8 @@ impl BandModel {
         match std::env::var("UNDERTOW_ACEAM_BAND").as_deref() {
             Ok("differences") => Self::Differences,
             Ok("geometric") => Self::Geometric,
-            _ => Self::Regulated,
+            Ok("regulated") => Self::Regulated,
+            _ => Self::Augmented,
         }
     }
 }
@@ -80,7 +84,7 @@ impl Tether {
         if self.band_model == BandModel::Differences {
             return false;
         }
-        let regulated = self.band_model == BandModel::Regulated;
+        let regulated = self.band_model != BandModel::Geometric;
         let d = &self.data;
         let (n, first) = (self.n, d.first);
         let w = self.aniso.map_or(self.inv_mu, |a| a.wn);

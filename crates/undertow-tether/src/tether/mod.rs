@@ -7,6 +7,7 @@
 //! tether as a scene component in [`component`].
 
 mod accel;
+mod augmented;
 mod axial;
 mod coiling;
 mod component;
@@ -80,6 +81,8 @@ pub struct Tether {
     contact: Option<ElementContact>,
     /// what the implicit scheme's band Jacobian holds
     band_model: jacobian::BandModel,
+    /// work space of the augmented Jacobian
+    work: augmented::AugmentedWork,
     data: Data,
 }
 
@@ -224,6 +227,7 @@ impl Tether {
             layout,
             contact: None,
             band_model: jacobian::BandModel::from_env(),
+            work: augmented::AugmentedWork::new(n, links),
             data: Data::new(n, links, l_link),
             params,
         })
