@@ -293,14 +293,6 @@ pub fn drive<R: Recorder>(
         fn jacobian_bandwidth(&self) -> Option<(usize, usize)> {
             self.band
         }
-        fn band_jacobian(
-            &mut self,
-            t: f64,
-            y: &[f64],
-            jac: &mut undertow_ode::BandMatrix,
-        ) -> Result<bool, RhsError> {
-            self.g.borrow_mut().band_jacobian(t, y, jac)
-        }
         fn augmented_jacobian_layout(&self) -> Option<undertow_ode::AugmentedLayout> {
             self.g.borrow().augmented_jacobian_layout()
         }

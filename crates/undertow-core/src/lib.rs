@@ -178,15 +178,6 @@ pub trait Component: Send {
         None
     }
 
-    /// Writes an approximation of this block's Jacobian (its own layout, band storage of at
-    /// least [`Component::jacobian_bandwidth`], zeroed) from the last evaluation of
-    /// [`Component::derivative`], which was at the state `y`; `false` (the default): not
-    /// provided (the implicit scheme then takes finite differences). See
-    /// `undertow_ode::OdeSystem::band_jacobian`.
-    fn band_jacobian(&self, _env: &Env, _y: &[f64], _jac: &mut undertow_ode::BandMatrix) -> bool {
-        false
-    }
-
     /// The layout of [`Component::augmented_jacobian`] for this block, or `None` (the default).
     /// See `undertow_ode::OdeSystem::augmented_jacobian`.
     fn augmented_jacobian_layout(&self) -> Option<undertow_ode::AugmentedLayout> {

@@ -360,20 +360,6 @@ impl OdeSystem for Graph {
         }
     }
 
-    fn band_jacobian(
-        &mut self,
-        _t: f64,
-        y: &[f64],
-        jac: &mut undertow_ode::BandMatrix,
-    ) -> Result<bool, RhsError> {
-        // as the band: only when one component owns the whole state (its block is y)
-        let mut with_state = self.components.iter().filter(|c| c.state_len() > 0);
-        Ok(match (with_state.next(), with_state.next()) {
-            (Some(c), None) if c.state_len() == y.len() => c.band_jacobian(&self.env, y, jac),
-            _ => false,
-        })
-    }
-
     fn augmented_jacobian_layout(&self) -> Option<undertow_ode::AugmentedLayout> {
         let mut with_state = self.components.iter().filter(|c| c.state_len() > 0);
         match (with_state.next(), with_state.next()) {

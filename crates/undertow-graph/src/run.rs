@@ -84,14 +84,6 @@ impl OdeSystem for Sys<'_, '_> {
     fn jacobian_bandwidth(&self) -> Option<(usize, usize)> {
         self.g.borrow().jacobian_bandwidth()
     }
-    fn band_jacobian(
-        &mut self,
-        t: f64,
-        y: &[f64],
-        jac: &mut undertow_ode::BandMatrix,
-    ) -> Result<bool, undertow_ode::RhsError> {
-        self.g.borrow_mut().band_jacobian(t, y, jac)
-    }
     fn augmented_jacobian_layout(&self) -> Option<undertow_ode::AugmentedLayout> {
         self.g.borrow().augmented_jacobian_layout()
     }

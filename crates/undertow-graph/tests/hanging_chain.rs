@@ -8,6 +8,7 @@ mod common;
 
 use common::*;
 use nalgebra::Vector3;
+use undertow_ode::Method;
 use undertow_tether::{Ends, Regulator};
 
 const G: f64 = 9.81;
@@ -135,7 +136,7 @@ fn laguerre_roots_and_the_chain_eigenproblem_agree() {
 
 /// Simulated period / theoretical period for a chain of `n` elements held by `model`; `k_root`
 /// is the root spring's gain if the model has one (the chain is then pre-stretched).
-fn measured_over_theory(n: usize, regulator: Regulator, ends: Ends) -> f64 {
+fn measured_over_theory(n: usize, regulator: Regulator, ends: Ends, method: &Method) -> f64 {
     let l = LENGTH / n as f64;
     let lambda = smallest_laguerre_root(n);
     let omega = (lambda * G / l).sqrt();
@@ -167,7 +168,7 @@ fn measured_over_theory(n: usize, regulator: Regulator, ends: Ends) -> f64 {
     assert_eq!(undertow_ode::OdeSystem::dim(&g), 6 * n);
     let sp = span(&g, 4.6 * period, 0.005);
     let mut rows = Rows::keeping_states();
-    let stats = run(&mut g, &dopri5(1e-9, 1e-12), &sp, &mut rows);
+    let stats = run(&mut g, method, &sp, &mut rows);
     let t = rows.t();
     let x: Vec<f64> = rows.states.iter().map(|y| element(y, n).x).collect();
     let (measured, crossings) = period_from_crossings(&t, &x);
@@ -188,17 +189,37 @@ fn measured_over_theory(n: usize, regulator: Regulator, ends: Ends) -> f64 {
 #[test]
 fn hanging_chain_period_matches_laguerre_theory() {
     for n in [5usize, 10] {
-        let r = measured_over_theory(n, Regulator::Exact, Ends::Constraint);
+        let r = measured_over_theory(n, Regulator::Exact, Ends::Constraint, &dopri5(1e-9, 1e-12));
         assert!(
             (r - 1.0).abs() < 0.005,
             "Exact/Constraint N = {n}: ratio {r}"
         );
         // The axial regulator needs spring end links; a stiff k = 1e7 N root spring (stretch
         // ~1e-5 of a link under the chain's weight) makes the root link practically rigid.
-        let r = measured_over_theory(n, Regulator::Axial, Ends::Spring { k: 1e7 });
+        let r = measured_over_theory(
+            n,
+            Regulator::Axial,
+            Ends::Spring { k: 1e7 },
+            &dopri5(1e-9, 1e-12),
+        );
         assert!(
             (r - 1.0).abs() < 0.005,
             "Axial/Spring(1e7) N = {n}: ratio {r}"
         );
+    }
+}
+
+#[test]
+fn hanging_chain_period_matches_laguerre_theory_with_the_implicit_scheme() {
+    // the exact regulator's augmented Jacobian (tensions as unknowns) in the ESDIRK 3(2)
+    let implicit = Method::Implicit(undertow_ode::ImplicitSettings::new(1e-7, 1e-10));
+    for n in [5usize, 10] {
+        for ends in [Ends::Constraint, Ends::Spring { k: 1e7 }] {
+            let r = measured_over_theory(n, Regulator::Exact, ends, &implicit);
+            assert!(
+                (r - 1.0).abs() < 0.005,
+                "Exact/{ends:?} N = {n}, implicit: ratio {r}"
+            );
+        }
     }
 }

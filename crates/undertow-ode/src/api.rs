@@ -33,23 +33,6 @@ pub trait OdeSystem {
         None
     }
 
-    /// Writes an approximation of df/dy at `(t, y)` into `jac` (band storage, at least the
-    /// band of [`OdeSystem::jacobian_bandwidth`]; every entry starts at zero), called right
-    /// after an evaluation of [`OdeSystem::rhs`] at the same `(t, y)`, so that the system may
-    /// read what that evaluation computed. `Ok(true)`: written, and the implicit scheme uses it
-    /// instead of finite differences (one RHS evaluation per Jacobian instead of the band's
-    /// width). `Ok(false)` (the default): not provided. The Newton iterations converge with an
-    /// inexact Jacobian, more slowly the further it is from the true one: a system whose true
-    /// Jacobian is dense (a global solve inside its RHS) can give its banded part.
-    fn band_jacobian(
-        &mut self,
-        _t: f64,
-        _y: &[f64],
-        _jac: &mut crate::BandMatrix,
-    ) -> Result<bool, RhsError> {
-        Ok(false)
-    }
-
     /// The layout of an augmented Jacobian ([`OdeSystem::augmented_jacobian`]), or `None` (the
     /// default: the system has none). Called once, when an implicit scheme is set up.
     fn augmented_jacobian_layout(&self) -> Option<AugmentedLayout> {
@@ -66,8 +49,7 @@ pub trait OdeSystem {
     /// `(I − s df/dy) x = r` as `[[I − sA, −sB], [C, D]] (x, μ) = (r, 0)`: banded whenever K is,
     /// although df/dy is dense. `Ok(Some(e))`: written, with `e` RHS-sized evaluations spent
     /// (counted as RHS evaluations); `Ok(None)` (the default): not available at this state (the
-    /// scheme falls back to [`OdeSystem::band_jacobian`] or finite differences for the rest of
-    /// the run).
+    /// scheme falls back to finite differences for the rest of the run).
     fn augmented_jacobian(
         &mut self,
         _t: f64,

@@ -191,6 +191,13 @@ impl NewtonMatrix {
         augmented: Option<AugmentedLayout>,
     ) -> Result<Self, String> {
         let augmented = augmented.map(|l| Augmented::new(n, l)).transpose()?;
+        // with an augmented Jacobian the system's own matrix is not needed: a diagonal band
+        // stands in (widened by the band check if the system ever stops providing it)
+        let bandwidth = if augmented.is_some() {
+            Some((0, 0))
+        } else {
+            bandwidth
+        };
         let storage = match bandwidth {
             Some((kl, ku)) => band_storage(n, kl, ku)?,
             None => {
@@ -264,23 +271,6 @@ impl NewtonMatrix {
                     self.augmented = None;
                 }
             }
-        }
-        if let Storage::Band { jac, .. } = &mut self.storage {
-            // the system's own band Jacobian, right after an evaluation at (t, y)
-            stats.rhs_evals += 1;
-            sys.rhs(t, y, &mut self.f1)?;
-            jac.data_mut().fill(0.0);
-            if sys.band_jacobian(t, y, jac)? {
-                stats.jacobian_evals += 1;
-                self.unchecked = false;
-                if let Some(r) = &mut self.reduced {
-                    if !r.update(jac) {
-                        self.reduced = None;
-                    }
-                }
-                return Ok(());
-            }
-            stats.rhs_evals -= 1;
         }
         if self.unchecked {
             self.unchecked = false;

@@ -169,14 +169,6 @@ impl OdeSystem for AsSystem<'_> {
     fn jacobian_bandwidth(&self) -> Option<(usize, usize)> {
         self.sys.borrow().graph.jacobian_bandwidth()
     }
-    fn band_jacobian(
-        &mut self,
-        t: f64,
-        y: &[f64],
-        jac: &mut undertow_ode::BandMatrix,
-    ) -> Result<bool, RhsError> {
-        self.sys.borrow_mut().graph.band_jacobian(t, y, jac)
-    }
     fn augmented_jacobian_layout(&self) -> Option<undertow_ode::AugmentedLayout> {
         self.sys.borrow().graph.augmented_jacobian_layout()
     }

@@ -41,7 +41,7 @@ impl Tether {
                 slack: Slack::Rod,
                 ..
             }
-        ) && self.band_model == super::jacobian::BandModel::Augmented
+        )
     }
 
     /// The layout of [`Tether::augmented_jacobian`] (module documentation).

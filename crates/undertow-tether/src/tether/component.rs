@@ -97,20 +97,16 @@ impl Component for Tether {
         // column 6i - 6: 11 below the diagonal) and that of i + 1 (to 6i + 8: 5 above); only
         // axial damping reaches the neighbours' velocities (to 6i + 11: 8 above). Declaring
         // the damped band for an undamped tether would cost 3 needless evaluations of the 17
-        // per Jacobian. A regulator's solve couples every element: its true Jacobian is
-        // dense, and the band is that of the approximation `band_jacobian` writes (the damped
-        // one: a regulated link acts as a spring and damper there).
+        // per Jacobian. A regulator's solve couples every element: dense (the exact
+        // regulator for rods gives the implicit scheme its augmented Jacobian instead, which
+        // is banded: `augmented.rs`).
         match self.params.model {
             InternalModel::LumpedMass { damping, .. } if damping > 0.0 => {
                 Some((2 * STRIDE - 1, STRIDE + 2))
             }
             InternalModel::LumpedMass { .. } => Some((2 * STRIDE - 1, STRIDE - 1)),
-            InternalModel::Aceam { .. } => Some((2 * STRIDE - 1, STRIDE + 2)),
+            InternalModel::Aceam { .. } => None,
         }
-    }
-
-    fn band_jacobian(&self, env: &Env, y: &[f64], jac: &mut undertow_ode::BandMatrix) -> bool {
-        self.write_band_jacobian(env, y, jac)
     }
 
     fn augmented_jacobian_layout(&self) -> Option<undertow_ode::AugmentedLayout> {

@@ -15,7 +15,6 @@ mod data;
 mod ends;
 mod exact;
 mod external;
-mod jacobian;
 mod links;
 mod lumped;
 mod mass;
@@ -79,8 +78,6 @@ pub struct Tether {
     layout: Layout,
     /// contact with the scene's seabed and obstacles (none: the tether pays nothing for it)
     contact: Option<ElementContact>,
-    /// what the implicit scheme's band Jacobian holds
-    band_model: jacobian::BandModel,
     /// work space of the augmented Jacobian
     work: augmented::AugmentedWork,
     data: Data,
@@ -226,7 +223,6 @@ impl Tether {
             to,
             layout,
             contact: None,
-            band_model: jacobian::BandModel::from_env(),
             work: augmented::AugmentedWork::new(n, links),
             data: Data::new(n, links, l_link),
             params,
