@@ -15,6 +15,7 @@ use nalgebra::Vector3;
 use undertow_core::PortId;
 use undertow_graph::Motion;
 use undertow_ocean::Current;
+use undertow_ode::Method;
 use undertow_tether::{
     equilibrium, lay_along_polyline, DragCoefficients, Ends, FarEnd, InternalModel, Regulator,
 };
@@ -101,7 +102,7 @@ fn chain(model: InternalModel, positions: Vec<Vector3<f64>>) -> TetherSpec {
     }
 }
 
-fn settle(ends: Ends, t_end: f64) -> (f64, f64, f64, f64) {
+fn settle(ends: Ends, t_end: f64, method: &Method) -> (f64, f64, f64, f64) {
     let l = LENGTH / (N + 1) as f64;
     let positions = lay_along_polyline(&parabola(), l, N).unwrap();
     let right = Motion::Fixed(Vector3::new(SPAN, 0.0, 0.0));
@@ -124,7 +125,7 @@ fn settle(ends: Ends, t_end: f64) -> (f64, f64, f64, f64) {
         .extend((1..=m).map(|k| (t_end - TAIL + k as f64 * DT_TAIL).min(t_end)));
     *sp.outputs.last_mut().unwrap() = t_end;
     let mut rows = Rows::keeping_states();
-    let stats = run(&mut g, &dopri5(1e-7, 1e-9), &sp, &mut rows);
+    let stats = run(&mut g, method, &sp, &mut rows);
     let y = rows.states.last().unwrap();
     let v_max = (1..=N).fold(0.0f64, |a, i| a.max(element_velocity(y, i).norm()));
     let tail = |name: &str| {
@@ -177,9 +178,9 @@ fn discrete_catenary_solution_closes_the_span() {
     );
 }
 
-fn check(ends: Ends) {
+fn check(ends: Ends, method: &Method) {
     let (left, right) = theory();
-    let (t_from, t_to, v_max, err) = settle(ends, 60.0);
+    let (t_from, t_to, v_max, err) = settle(ends, 60.0, method);
     let e_from = t_from / left - 1.0;
     let e_to = t_to / right - 1.0;
     eprintln!(
@@ -195,12 +196,19 @@ fn check(ends: Ends) {
 
 #[test]
 fn static_catenary_end_tensions_match_discrete_chain() {
-    check(Ends::Constraint);
+    check(Ends::Constraint, &dopri5(1e-7, 1e-9));
+}
+
+#[test]
+fn static_catenary_end_tensions_match_discrete_chain_with_the_implicit_scheme() {
+    // the exact regulator's augmented Jacobian in the ESDIRK 3(2)
+    let implicit = Method::Implicit(undertow_ode::ImplicitSettings::new(1e-7, 1e-9));
+    check(Ends::Constraint, &implicit);
 }
 
 #[test]
 fn static_catenary_end_tensions_match_discrete_chain_with_stiff_end_springs() {
-    check(Ends::Spring { k: 1e7 });
+    check(Ends::Spring { k: 1e7 }, &dopri5(1e-7, 1e-9));
 }
 
 /// The static shape of the chain with `model` in `env`, from the root at the origin to the
