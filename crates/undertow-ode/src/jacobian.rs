@@ -93,9 +93,9 @@ impl Augmented {
         } = self;
         for j in 0..jac.n() {
             let (r0, r1) = jac.rows(j);
-            for i in r0..=r1 {
+            for (i, &state) in is_state.iter().enumerate().take(r1 + 1).skip(r0) {
                 let k = jac.get(i, j);
-                let v = if is_state[i] {
+                let v = if state {
                     f64::from(i == j) - scale * k
                 } else {
                     k

@@ -76,7 +76,11 @@
 //!   ten times cheaper to factorize for a point-mass chain; a later Jacobian that breaks the
 //!   structure switches back to the full band. Outputs are served by cubic Hermite
 //!   interpolation of the step (third order, from the FSAL derivatives: no extra evaluation).
-//!   Constants in [`implicit`]; a Newton failure counts as a rejected step.
+//!   Constants in [`implicit`]; a Newton failure counts as a rejected step. A system whose
+//!   RHS solves for auxiliary unknowns (constraint forces) can instead give an **augmented
+//!   Jacobian** ([`OdeSystem::augmented_jacobian`]): with those unknowns in the matrix, a
+//!   Jacobian that is dense in the states alone becomes banded, and the Newton systems are
+//!   solved exactly by one band LU of the augmented matrix.
 //!
 //! A run whose step falls below `h_min` fails with [`FailureReason::StepSizeUnderflow`],
 //! naming the state entry ([`OdeSystem::describe`]) with the largest weighted error in the last

@@ -34,8 +34,8 @@ fn paper_5_1(method: Method) -> (Tensions, Stats, f64) {
         .expect("paper scene");
     let mut y = sim.graph.initial_state();
     let mut rec = Tensions::default();
-    let stats = undertow_graph::run(&mut sim.graph, &method, &sim.span, &mut y, &mut rec)
-        .expect("the run");
+    let stats =
+        undertow_graph::run(&mut sim.graph, &method, &sim.span, &mut y, &mut rec).expect("the run");
     let err = sim
         .graph
         .summaries()
@@ -77,7 +77,10 @@ fn paper_5_1_implicit_end_tensions_match_the_converged_reference() {
         let (f, to) = at(&implicit.rows, t);
         let (ef, et) = ((f - rf) / rf, (to - rt) / rt);
         eprintln!("t = {t}: tension_from {f:.6} vs {rf:.6} ({ef:+.2e}), tension_to {to:.6} vs {rt:.6} ({et:+.2e})");
-        assert!(ef.abs() < 1e-3 && et.abs() < 1e-3, "t = {t}: {ef:e}, {et:e}");
+        assert!(
+            ef.abs() < 1e-3 && et.abs() < 1e-3,
+            "t = {t}: {ef:e}, {et:e}"
+        );
     }
     // the length error is the end springs' stretch, the same in both runs
     assert!(

@@ -76,8 +76,7 @@ impl Tether {
     /// and the tensions in `data.tension`, into `out[lo..=hi]`.
     fn residuals(&self, (lo, hi): (usize, usize), out: &mut [f64]) {
         let d = &self.data;
-        for k in lo..=hi {
-            let r = k - lo;
+        for (r, k) in (lo..=hi).enumerate() {
             let mut v = d.diag[r] * d.tension[k] - d.rhs[r];
             if k > lo {
                 v += d.sup[r - 1] * d.tension[k - 1];
