@@ -654,4 +654,115 @@ mod tests {
         m.evaluate(&mut sys, 0.0, &y, &f0, &mut stats).unwrap();
         assert!(!m.is_reduced());
     }
+
+    /// y' = A y + B z with z solving D z + C y = 0 (D lower triangular), 6 states and 3
+    /// auxiliary unknowns interleaved as [z_0, y_0, y_1, z_1, y_2, y_3, z_2, y_4, y_5].
+    struct Constrained;
+
+    const A: [[f64; 6]; 6] = [
+        [-2.0, 1.0, 0.0, 0.0, 0.0, 0.0],
+        [1.0, -3.0, 1.0, 0.0, 0.0, 0.5],
+        [0.0, 1.0, -2.0, 1.0, 0.0, 0.0],
+        [0.0, 0.0, 1.0, -4.0, 1.0, 0.0],
+        [0.2, 0.0, 0.0, 1.0, -2.0, 1.0],
+        [0.0, 0.0, 0.0, 0.0, 1.0, -1.0],
+    ];
+    const B: [[f64; 3]; 6] = [
+        [1.0, 0.0, 0.0],
+        [-1.0, 1.0, 0.0],
+        [0.0, -1.0, 0.5],
+        [0.0, 2.0, -1.0],
+        [0.0, 0.0, 1.0],
+        [0.3, 0.0, -1.0],
+    ];
+    const C: [[f64; 6]; 3] = [
+        [1.0, -1.0, 0.0, 0.0, 0.0, 0.0],
+        [0.0, 1.0, -1.0, 0.5, 0.0, 0.0],
+        [0.0, 0.0, 0.0, 1.0, -1.0, 2.0],
+    ];
+    const D: [[f64; 3]; 3] = [[-2.0, 0.0, 0.0], [1.0, -3.0, 0.0], [0.0, 1.0, -2.5]];
+
+    // matrices written out by index, as in the equations
+    #[allow(clippy::needless_range_loop)]
+    impl OdeSystem for Constrained {
+        fn dim(&self) -> usize {
+            6
+        }
+        fn rhs(&mut self, _t: f64, y: &[f64], f: &mut [f64]) -> Result<(), RhsError> {
+            let mut z = [0.0; 3];
+            for k in 0..3 {
+                let cy: f64 = (0..6).map(|j| C[k][j] * y[j]).sum();
+                let dz: f64 = (0..k).map(|j| D[k][j] * z[j]).sum();
+                z[k] = -(cy + dz) / D[k][k];
+            }
+            for i in 0..6 {
+                f[i] = (0..6).map(|j| A[i][j] * y[j]).sum::<f64>()
+                    + (0..3).map(|k| B[i][k] * z[k]).sum::<f64>();
+            }
+            Ok(())
+        }
+        fn augmented_jacobian_layout(&self) -> Option<AugmentedLayout> {
+            Some(AugmentedLayout {
+                size: 9,
+                band: (8, 8),
+                states: vec![1, 2, 4, 5, 7, 8],
+            })
+        }
+        fn augmented_jacobian(
+            &mut self,
+            _t: f64,
+            _y: &[f64],
+            jac: &mut BandMatrix,
+        ) -> Result<Option<u64>, RhsError> {
+            let st = [1, 2, 4, 5, 7, 8];
+            for i in 0..6 {
+                for j in 0..6 {
+                    jac.set(st[i], st[j], A[i][j]);
+                }
+                for k in 0..3 {
+                    jac.set(st[i], 3 * k, B[i][k]);
+                }
+            }
+            for k in 0..3 {
+                for j in 0..6 {
+                    jac.set(3 * k, st[j], C[k][j]);
+                }
+                for l in 0..3 {
+                    jac.set(3 * k, 3 * l, D[k][l]);
+                }
+            }
+            Ok(Some(2))
+        }
+    }
+
+    #[test]
+    fn augmented_newton_solve_equals_the_dense_one_of_the_eliminated_jacobian() {
+        let y = [0.3, -0.2, 0.5, 0.1, -0.4, 0.7];
+        let mut f0 = [0.0; 6];
+        Constrained.rhs(0.0, &y, &mut f0).unwrap();
+        let mut stats = Stats::default();
+        let mut aug =
+            NewtonMatrix::new(6, None, None, Constrained.augmented_jacobian_layout()).unwrap();
+        aug.evaluate(&mut Constrained, 0.0, &y, &f0, &mut stats)
+            .unwrap();
+        // one evaluation at (t, y) and the two the system reported
+        assert_eq!((stats.rhs_evals, stats.jacobian_evals), (3, 1));
+        // a dense difference Jacobian of the system (z eliminated inside its RHS)
+        let mut dense = NewtonMatrix::new(6, None, None, None).unwrap();
+        let mut s2 = Stats::default();
+        dense
+            .evaluate(&mut Constrained, 0.0, &y, &f0, &mut s2)
+            .unwrap();
+        for scale in [0.01, 0.3, 5.0] {
+            aug.factor(scale, &mut stats).unwrap();
+            dense.factor(scale, &mut s2).unwrap();
+            let b = [1.0, -2.0, 0.5, 0.25, 3.0, -1.0];
+            let (mut x1, mut x2) = (b, b);
+            aug.solve(&mut x1);
+            dense.solve(&mut x2);
+            for (a, d) in x1.iter().zip(&x2) {
+                assert!((a - d).abs() < 1e-6 * d.abs().max(1.0), "{x1:?} {x2:?}");
+            }
+        }
+    }
 }
