@@ -12,7 +12,7 @@
 //! `3 w` apart and looks at `w` more rows on either side of each band: a non-zero difference
 //! there widens the band (storage re-allocated, once) and the estimate is repeated.
 
-use crate::api::{OdeSystem, RhsError, Stats};
+use crate::api::{AugmentedLayout, OdeSystem, RhsError, Stats};
 use crate::band_lu::{BandLu, BandMatrix, Singular};
 use crate::dense_lu::{DenseLu, DenseMatrix};
 use crate::second_order::Reduced;
@@ -80,6 +80,82 @@ pub(crate) struct NewtonMatrix {
     unchecked: bool,
     /// The reduced matrix of a second-order band system (while its structure holds).
     reduced: Option<Reduced>,
+    /// The system's augmented Jacobian (while the system provides it).
+    augmented: Option<Augmented>,
+}
+
+/// An augmented Jacobian `K = [[A, B], [C, D]]` (see `OdeSystem::augmented_jacobian`) and the
+/// LU factors of `[[I − sA, −sB], [C, D]]`.
+#[derive(Clone)]
+struct Augmented {
+    states: Vec<usize>,
+    is_state: Vec<bool>,
+    jac: BandMatrix,
+    m: BandMatrix,
+    lu: BandLu,
+    work: Vec<f64>,
+}
+
+impl Augmented {
+    fn new(n: usize, layout: AugmentedLayout) -> Result<Self, TooLarge> {
+        let AugmentedLayout {
+            size,
+            band: (kl, ku),
+            states,
+        } = layout;
+        check_size(size, Some((kl, ku)))?;
+        let mut is_state = vec![false; size];
+        if states.len() != n || states.iter().any(|&s| s >= size) {
+            return Err(TooLarge::Layout {
+                states: states.len(),
+                size,
+                n,
+            });
+        }
+        for &s in &states {
+            is_state[s] = true;
+        }
+        let last = size.saturating_sub(1);
+        let (kl, ku) = (kl.min(last), ku.min(last));
+        Ok(Self {
+            states,
+            is_state,
+            jac: BandMatrix::zeros(size, kl, ku),
+            m: BandMatrix::zeros(size, kl, ku),
+            lu: BandLu::new(size, kl, ku),
+            work: vec![0.0; size],
+        })
+    }
+
+    fn factor(&mut self, scale: f64) -> Result<(), Singular> {
+        let Self {
+            is_state, jac, m, ..
+        } = self;
+        for j in 0..jac.n() {
+            let (r0, r1) = jac.rows(j);
+            for (i, &state) in is_state.iter().enumerate().take(r1 + 1).skip(r0) {
+                let k = jac.get(i, j);
+                let v = if state {
+                    f64::from(i == j) - scale * k
+                } else {
+                    k
+                };
+                m.set(i, j, v);
+            }
+        }
+        self.lu.factor(&self.m)
+    }
+
+    fn solve(&mut self, b: &mut [f64]) {
+        self.work.fill(0.0);
+        for (&s, v) in self.states.iter().zip(b.iter()) {
+            self.work[s] = *v;
+        }
+        self.lu.solve(&mut self.work);
+        for (&s, v) in self.states.iter().zip(b.iter_mut()) {
+            *v = self.work[s];
+        }
+    }
 }
 
 /// The most memory the Newton matrix (the Jacobian estimate and its LU factors) may take:
@@ -131,6 +207,9 @@ pub(crate) enum TooLarge {
         need: String,
         limit: String,
     },
+    /// Not a size: a system's augmented layout that does not fit it (a bug in the system).
+    #[error("an augmented Jacobian layout of {states} states in {size} rows for a system of {n}")]
+    Layout { states: usize, size: usize, n: usize },
 }
 
 /// Refuses a Newton matrix above [`MAX_NEWTON_MATRIX_BYTES`].
@@ -177,7 +256,16 @@ impl NewtonMatrix {
         n: usize,
         bandwidth: Option<(usize, usize)>,
         mask: Option<&[bool]>,
+        augmented: Option<AugmentedLayout>,
     ) -> Result<Self, TooLarge> {
+        let augmented = augmented.map(|l| Augmented::new(n, l)).transpose()?;
+        // with an augmented Jacobian the system's own matrix is not needed: a diagonal band
+        // stands in (widened by the band check if the system ever stops providing it)
+        let bandwidth = if augmented.is_some() {
+            Some((0, 0))
+        } else {
+            bandwidth
+        };
         let storage = match bandwidth {
             Some((kl, ku)) => band_storage(n, kl, ku)?,
             None => {
@@ -198,6 +286,7 @@ impl NewtonMatrix {
             f1: vec![0.0; n],
             unchecked: true,
             reduced,
+            augmented,
         })
     }
 
@@ -235,6 +324,22 @@ impl NewtonMatrix {
         f0: &[f64],
         stats: &mut Stats,
     ) -> Result<(), RhsError> {
+        if let Some(a) = &mut self.augmented {
+            stats.rhs_evals += 1;
+            sys.rhs(t, y, &mut self.f1)?;
+            a.jac.data_mut().fill(0.0);
+            match sys.augmented_jacobian(t, y, &mut a.jac)? {
+                Some(evals) => {
+                    stats.rhs_evals += evals;
+                    stats.jacobian_evals += 1;
+                    return Ok(());
+                }
+                None => {
+                    stats.rhs_evals -= 1;
+                    self.augmented = None;
+                }
+            }
+        }
         if self.unchecked {
             self.unchecked = false;
             if let Storage::Band { .. } = self.storage {
@@ -351,6 +456,9 @@ impl NewtonMatrix {
     /// Factorizes `I - scale J` with the current Jacobian.
     pub fn factor(&mut self, scale: f64, stats: &mut Stats) -> Result<(), Singular> {
         stats.factorizations += 1;
+        if let Some(a) = &mut self.augmented {
+            return a.factor(scale);
+        }
         match (&mut self.storage, &mut self.reduced) {
             (Storage::Band { jac, .. }, Some(r)) => r.factor(jac, scale),
             (Storage::Band { jac, lu }, None) => lu.factor_shifted(jac, scale),
@@ -360,6 +468,9 @@ impl NewtonMatrix {
 
     /// Solves `(I - scale J) x = b` in place with the last factorization.
     pub fn solve(&mut self, b: &mut [f64]) {
+        if let Some(a) = &mut self.augmented {
+            return a.solve(b);
+        }
         match (&self.storage, &mut self.reduced) {
             (Storage::Band { jac, .. }, Some(r)) => r.solve(jac, b),
             (Storage::Band { lu, .. }, None) => lu.solve(b),
@@ -489,7 +600,7 @@ mod tests {
         };
         // The first estimate of a band also checks it: columns 3 w apart.
         for (bw, first, then) in [(Some((1, 1)), 9, 3), (Some((2, 3)), 18, 6), (None, 30, 30)] {
-            let mut m = NewtonMatrix::new(n, bw, None).unwrap();
+            let mut m = NewtonMatrix::new(n, bw, None, None).unwrap();
             assert_eq!(evaluate_and_compare(&mut m, &mut sys), first, "{bw:?}");
             assert_eq!(evaluate_and_compare(&mut m, &mut sys), then, "{bw:?}");
             assert_eq!(m.band(), bw);
@@ -506,7 +617,7 @@ mod tests {
             far: None,
             calls: 0,
         };
-        let mut m = NewtonMatrix::new(n, Some((0, 0)), None).unwrap();
+        let mut m = NewtonMatrix::new(n, Some((0, 0)), None, None).unwrap();
         assert_eq!(evaluate_and_compare(&mut m, &mut sys), 3 + 9);
         assert_eq!(m.band(), Some((1, 1)));
         assert_eq!(evaluate_and_compare(&mut m, &mut sys), 3);
@@ -517,12 +628,12 @@ mod tests {
             far: Some(3),
             calls: 0,
         };
-        let mut m = NewtonMatrix::new(n, Some((1, 1)), None).unwrap();
+        let mut m = NewtonMatrix::new(n, Some((1, 1)), None, None).unwrap();
         assert_eq!(evaluate_and_compare(&mut m, &mut sys), 9 + 15);
         assert_eq!(m.band(), Some((3, 1)));
         assert_eq!(evaluate_and_compare(&mut m, &mut sys), 5);
         // A declared band wider than the true one is kept (only more evaluations).
-        let mut m = NewtonMatrix::new(n, Some((4, 2)), None).unwrap();
+        let mut m = NewtonMatrix::new(n, Some((4, 2)), None, None).unwrap();
         assert_eq!(evaluate_and_compare(&mut m, &mut sys), 21);
         assert_eq!(m.band(), Some((4, 2)));
     }
@@ -571,14 +682,14 @@ mod tests {
         let mut f0 = [0.0; 8];
         let mut stats = Stats::default();
         Springs.rhs(0.0, &y, &mut f0).unwrap();
-        let mut m = NewtonMatrix::new(8, Some((3, 1)), Some(&mask)).unwrap();
+        let mut m = NewtonMatrix::new(8, Some((3, 1)), Some(&mask), None).unwrap();
         m.evaluate(&mut Springs, 0.0, &y, &f0, &mut stats).unwrap();
         assert!(m.is_reduced());
         // Without a mask, or dense, no reduction.
-        let mut m = NewtonMatrix::new(8, Some((3, 1)), None).unwrap();
+        let mut m = NewtonMatrix::new(8, Some((3, 1)), None, None).unwrap();
         m.evaluate(&mut Springs, 0.0, &y, &f0, &mut stats).unwrap();
         assert!(!m.is_reduced());
-        assert!(!NewtonMatrix::new(8, None, Some(&mask))
+        assert!(!NewtonMatrix::new(8, None, Some(&mask), None)
             .unwrap()
             .is_reduced());
         // A mask that calls entries kinematic whose derivative is not a velocity: dropped at
@@ -590,9 +701,120 @@ mod tests {
         };
         let mut f0 = vec![0.0; 8];
         sys.rhs(0.0, &y, &mut f0).unwrap();
-        let mut m = NewtonMatrix::new(8, Some((1, 1)), Some(&mask)).unwrap();
+        let mut m = NewtonMatrix::new(8, Some((1, 1)), Some(&mask), None).unwrap();
         assert!(m.is_reduced());
         m.evaluate(&mut sys, 0.0, &y, &f0, &mut stats).unwrap();
         assert!(!m.is_reduced());
+    }
+
+    /// y' = A y + B z with z solving D z + C y = 0 (D lower triangular), 6 states and 3
+    /// auxiliary unknowns interleaved as [z_0, y_0, y_1, z_1, y_2, y_3, z_2, y_4, y_5].
+    struct Constrained;
+
+    const A: [[f64; 6]; 6] = [
+        [-2.0, 1.0, 0.0, 0.0, 0.0, 0.0],
+        [1.0, -3.0, 1.0, 0.0, 0.0, 0.5],
+        [0.0, 1.0, -2.0, 1.0, 0.0, 0.0],
+        [0.0, 0.0, 1.0, -4.0, 1.0, 0.0],
+        [0.2, 0.0, 0.0, 1.0, -2.0, 1.0],
+        [0.0, 0.0, 0.0, 0.0, 1.0, -1.0],
+    ];
+    const B: [[f64; 3]; 6] = [
+        [1.0, 0.0, 0.0],
+        [-1.0, 1.0, 0.0],
+        [0.0, -1.0, 0.5],
+        [0.0, 2.0, -1.0],
+        [0.0, 0.0, 1.0],
+        [0.3, 0.0, -1.0],
+    ];
+    const C: [[f64; 6]; 3] = [
+        [1.0, -1.0, 0.0, 0.0, 0.0, 0.0],
+        [0.0, 1.0, -1.0, 0.5, 0.0, 0.0],
+        [0.0, 0.0, 0.0, 1.0, -1.0, 2.0],
+    ];
+    const D: [[f64; 3]; 3] = [[-2.0, 0.0, 0.0], [1.0, -3.0, 0.0], [0.0, 1.0, -2.5]];
+
+    // matrices written out by index, as in the equations
+    #[allow(clippy::needless_range_loop)]
+    impl OdeSystem for Constrained {
+        fn dim(&self) -> usize {
+            6
+        }
+        fn rhs(&mut self, _t: f64, y: &[f64], f: &mut [f64]) -> Result<(), RhsError> {
+            let mut z = [0.0; 3];
+            for k in 0..3 {
+                let cy: f64 = (0..6).map(|j| C[k][j] * y[j]).sum();
+                let dz: f64 = (0..k).map(|j| D[k][j] * z[j]).sum();
+                z[k] = -(cy + dz) / D[k][k];
+            }
+            for i in 0..6 {
+                f[i] = (0..6).map(|j| A[i][j] * y[j]).sum::<f64>()
+                    + (0..3).map(|k| B[i][k] * z[k]).sum::<f64>();
+            }
+            Ok(())
+        }
+        fn augmented_jacobian_layout(&self) -> Option<AugmentedLayout> {
+            Some(AugmentedLayout {
+                size: 9,
+                band: (8, 8),
+                states: vec![1, 2, 4, 5, 7, 8],
+            })
+        }
+        fn augmented_jacobian(
+            &mut self,
+            _t: f64,
+            _y: &[f64],
+            jac: &mut BandMatrix,
+        ) -> Result<Option<u64>, RhsError> {
+            let st = [1, 2, 4, 5, 7, 8];
+            for i in 0..6 {
+                for j in 0..6 {
+                    jac.set(st[i], st[j], A[i][j]);
+                }
+                for k in 0..3 {
+                    jac.set(st[i], 3 * k, B[i][k]);
+                }
+            }
+            for k in 0..3 {
+                for j in 0..6 {
+                    jac.set(3 * k, st[j], C[k][j]);
+                }
+                for l in 0..3 {
+                    jac.set(3 * k, 3 * l, D[k][l]);
+                }
+            }
+            Ok(Some(2))
+        }
+    }
+
+    #[test]
+    fn augmented_newton_solve_equals_the_dense_one_of_the_eliminated_jacobian() {
+        let y = [0.3, -0.2, 0.5, 0.1, -0.4, 0.7];
+        let mut f0 = [0.0; 6];
+        Constrained.rhs(0.0, &y, &mut f0).unwrap();
+        let mut stats = Stats::default();
+        let mut aug =
+            NewtonMatrix::new(6, None, None, Constrained.augmented_jacobian_layout()).unwrap();
+        aug.evaluate(&mut Constrained, 0.0, &y, &f0, &mut stats)
+            .unwrap();
+        // one evaluation at (t, y) and the two the system reported
+        assert_eq!((stats.rhs_evals, stats.jacobian_evals), (3, 1));
+        // a dense difference Jacobian of the system (z eliminated inside its RHS)
+        let mut dense = NewtonMatrix::new(6, None, None, None).unwrap();
+        let mut s2 = Stats::default();
+        dense
+            .evaluate(&mut Constrained, 0.0, &y, &f0, &mut s2)
+            .unwrap();
+        for scale in [0.01, 0.3, 5.0] {
+            aug.factor(scale, &mut stats).unwrap();
+            dense.factor(scale, &mut s2).unwrap();
+            let b = [1.0, -2.0, 0.5, 0.25, 3.0, -1.0];
+            let (mut x1, mut x2) = (b, b);
+            aug.solve(&mut x1);
+            dense.solve(&mut x2);
+            for (a, d) in x1.iter().zip(&x2) {
+                assert!((a - d).abs() < 1e-6 * d.abs().max(1.0), "{x1:?} {x2:?}");
+            }
+        }
     }
 }

@@ -121,7 +121,9 @@ impl Component for Tether {
         // column 6i - 6: 11 below the diagonal) and that of i + 1 (to 6i + 8: 5 above); only
         // axial damping reaches the neighbours' velocities (to 6i + 11: 8 above). Declaring
         // the damped band for an undamped tether would cost 3 needless evaluations of the 17
-        // per Jacobian. A regulator's solve couples every element: dense.
+        // per Jacobian. A regulator's solve couples every element: dense (the exact
+        // regulator for rods gives the implicit scheme its augmented Jacobian instead, which
+        // is banded: `augmented.rs`).
         match self.params.model {
             InternalModel::LumpedMass { damping, .. } if damping > 0.0 => {
                 Some((2 * STRIDE - 1, STRIDE + 2))
@@ -129,6 +131,21 @@ impl Component for Tether {
             InternalModel::LumpedMass { .. } => Some((2 * STRIDE - 1, STRIDE - 1)),
             InternalModel::Aceam { .. } => None,
         }
+    }
+
+    fn augmented_jacobian_layout(&self) -> Option<undertow_ode::AugmentedLayout> {
+        self.augmented_layout()
+    }
+
+    fn augmented_jacobian(
+        &mut self,
+        t: f64,
+        env: &Env,
+        y: &[f64],
+        ports: &mut Ports,
+        jac: &mut undertow_ode::BandMatrix,
+    ) -> Result<Option<u64>, RhsError> {
+        Tether::augmented_jacobian(self, t, env, y, ports, jac)
     }
 
     fn breakpoints(&self) -> Vec<f64> {

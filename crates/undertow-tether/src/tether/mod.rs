@@ -7,6 +7,7 @@
 //! tether as a scene component in [`component`].
 
 mod accel;
+mod augmented;
 mod axial;
 mod coiling;
 mod component;
@@ -85,6 +86,8 @@ pub struct Tether {
     /// element only)
     hydro: Hydro,
     sea: Option<std::sync::Arc<undertow_ocean::Sea>>,
+    /// work space of the augmented Jacobian
+    work: augmented::AugmentedWork,
     data: Data,
 }
 
@@ -240,6 +243,7 @@ impl Tether {
                 crest: 0.0,
             },
             sea: None,
+            work: augmented::AugmentedWork::new(n, links),
             data: Data::new(n, links, l_link),
             params,
         })
