@@ -13,6 +13,7 @@ use anyhow::{anyhow, Result};
 use clap::{Parser, Subcommand};
 use undertow_scene::Limits;
 
+pub mod linearize;
 pub mod paper;
 pub mod runner;
 
@@ -109,6 +110,9 @@ enum Command {
     /// A parameter sweep: any scene value by path over a grid, a list or random samples, the
     /// metrics of every case in sweep.csv; `sweep merge` joins shards (docs/sweeps.md).
     Sweep(undertow_sweep::SweepArgs),
+    /// The linear model (A, B, C, D as .npy, names and modes in linearization.json) of a
+    /// scene at the state reached at time T with its inputs held (docs/linearization.md).
+    Linearize(linearize::LinearizeArgs),
     /// Validate a scene file without running it.
     Check {
         /// The scene file (RON).
@@ -221,6 +225,7 @@ fn execute(cli: Cli) -> Result<()> {
         }
         Command::Bench(args) => undertow_bench::bench_command(args),
         Command::Sweep(args) => undertow_sweep::sweep_command(args),
+        Command::Linearize(args) => linearize::linearize_command(args),
         Command::Check { scene, limits } => {
             let sim = runner::load_simulation_with(&scene, &limits.limits(), false)?;
             println!(

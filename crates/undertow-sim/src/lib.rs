@@ -53,6 +53,9 @@ use undertow_ode::{Failure, Flow, Integrator, Method, Observer, OdeSystem, RhsEr
 
 pub use undertow_ode::Landing;
 
+mod linearize;
+pub use linearize::{Linearization, LinearizeError, Mode};
+
 /// The id of an input, from [`Simulator::input`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct InputId(pub u32);
