@@ -1,5 +1,5 @@
-//! The `undertow` Python package's native module (`undertow._undertow`): running a scene and
-//! reading a run back as numpy arrays. The Python side (`python/undertow/__init__.py`) adds the
+//! The `undertow` Python package's native module (`undertow._undertow`): running a scene,
+//! stepping one (`Simulator`) and reading a run back as numpy arrays. The Python side (`python/undertow/__init__.py`) adds the
 //! pandas view and the documentation; errors carry the CLI's messages.
 #![warn(missing_docs)]
 
@@ -11,6 +11,8 @@ use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use undertow_scene::{SceneError, Simulation};
+
+mod simulator;
 
 create_exception!(
     _undertow,
@@ -45,13 +47,13 @@ fn scene_error(py: Python<'_>, e: &SceneError) -> PyErr {
 }
 
 /// Where a scene comes from: a file, or RON text (`Scene(...)`) given directly.
-enum Source {
+pub(crate) enum Source {
     File(PathBuf),
     Text(String),
 }
 
 impl Source {
-    fn of(scene: &str) -> Source {
+    pub(crate) fn of(scene: &str) -> Source {
         if scene.trim_start().starts_with("Scene(") || scene.contains('\n') {
             Source::Text(scene.to_string())
         } else {
@@ -67,7 +69,7 @@ impl Source {
         }
     }
 
-    fn name(&self) -> String {
+    pub(crate) fn name(&self) -> String {
         match self {
             Source::File(p) => p.display().to_string(),
             Source::Text(_) => "<string>".to_string(),
@@ -75,7 +77,7 @@ impl Source {
     }
 }
 
-fn build(py: Python<'_>, source: &Source) -> PyResult<Simulation> {
+pub(crate) fn build(py: Python<'_>, source: &Source) -> PyResult<Simulation> {
     let scene = source.load().map_err(|e| scene_error(py, &e))?;
     undertow_scene::build(&scene)
         .map_err(|e| SceneFileError::new_err(format!("{}: {e}", source.name())))
@@ -168,6 +170,8 @@ fn _undertow(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(load_columns, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_header, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_cases, m)?)?;
+    m.add_class::<simulator::PySimulator>()?;
+    m.add_class::<simulator::PyState>()?;
     m.add("SceneFileError", m.py().get_type::<SceneFileError>())?;
     m.add("DivergedError", m.py().get_type::<DivergedError>())?;
     Ok(())

@@ -7,6 +7,13 @@ Scenes are RON files (docs/scene.md); a run writes ``timeseries.csv`` and ``summ
 >>> summary = undertow.run("assets/scenes/paper_5_1.ron", out="out/paper_5_1")
 >>> run = undertow.load_run("out/paper_5_1")          # {column: numpy array}
 >>> run["umbilical.tension_to"].max()
+
+Stepping a scene (inputs and sensors by name, numpy arrays; docs/python.md):
+
+>>> sim = undertow.Simulator.from_file("assets/scenes/tethered_rov.ron")
+>>> sim.set_input("rov.force", numpy.array([40.0, 0, 0, 0, 0, 0]))   # N, N m, body FLU
+>>> sim.advance_to(10.0)
+>>> sim.sensor("rov.pose")                                          # x, y, z [m], roll, pitch, yaw
 """
 
 from __future__ import annotations
@@ -15,10 +22,12 @@ import json
 import os
 from typing import Any, Dict, List, Sequence, Tuple, Union
 
-from ._undertow import DivergedError, SceneFileError
+from ._undertow import DivergedError, SceneFileError, Simulator, State
 from . import _undertow
 
 __all__ = [
+    "Simulator",
+    "State",
     "run",
     "check",
     "load_run",
