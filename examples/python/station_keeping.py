@@ -22,6 +22,7 @@ import argparse
 import json
 import math
 import pathlib
+import resource
 import subprocess
 import time
 
@@ -46,42 +47,47 @@ def wrap(a: float) -> float:
 
 
 class StationKeeping:
-    """x, y, z and heading of a body: a PID in body axes with limits and anti-windup."""
+    """x, y, z and heading of a body: a PID in body axes with limits and anti-windup.
+
+    Four-element vectors are cheaper as Python floats than as numpy arrays (a numpy call
+    costs about a microsecond whatever its size); numpy carries the sensor values in and the
+    force out (one array, reused).
+    """
 
     def __init__(self, target: np.ndarray):
-        self.target = target
-        self.integral = np.zeros(4)
-        self.kp = np.array([KP, KP, KP, KP_YAW])
-        self.ki = np.array([KI, KI, KI, KI_YAW])
-        self.kd = np.array([KD, KD, KD, KD_YAW])
+        self.target = [float(v) for v in target]
+        self.integral = [0.0, 0.0, 0.0, 0.0]
+        self.gains = [(KP, KI, KD)] * 3 + [(KP_YAW, KI_YAW, KD_YAW)]
         self.force = np.zeros(6)
 
     def update(self, sim: undertow.Simulator) -> np.ndarray:
-        pose = sim.sensor("rov.pose")  # x, y, z [m] world; roll, pitch, yaw [rad]
-        nu = sim.sensor("rov.velocity")  # u, v, w [m/s], p, q, r [rad/s] body FLU
+        pose = sim.sensor("rov.pose").tolist()  # x, y, z [m] world; roll, pitch, yaw [rad]
+        nu = sim.sensor("rov.velocity").tolist()  # u, v, w [m/s], p, q, r [rad/s] body FLU
         s, c = math.sin(pose[5]), math.cos(pose[5])
         dx, dy = self.target[0] - pose[0], self.target[1] - pose[1]
         # the world error in body axes (yaw only: roll and pitch are the body's restoring)
-        e = np.array([c * dx + s * dy, -s * dx + c * dy, self.target[2] - pose[2],
-                      wrap(self.target[3] - pose[5])])
-        de = np.array([-nu[0], -nu[1], -nu[2], -nu[5]])
-        tau = self.kp * e + self.ki * self.integral + self.kd * de
+        e = [c * dx + s * dy, -s * dx + c * dy, self.target[2] - pose[2],
+             wrap(self.target[3] - pose[5])]
+        de = [-nu[0], -nu[1], -nu[2], -nu[5]]
+        tau = [kp * ek + ki * ik + kd * dek
+               for (kp, ki, kd), ek, ik, dek in zip(self.gains, e, self.integral, de)]
         f = math.sqrt(tau[0] * tau[0] + tau[1] * tau[1] + tau[2] * tau[2])
         f_sat = f > F_MAX
         if f_sat:
-            tau[:3] *= F_MAX / f
+            tau[0], tau[1], tau[2] = (v * (F_MAX / f) for v in tau[:3])
         n_sat = abs(tau[3]) > N_MAX
         tau[3] = min(max(tau[3], -N_MAX), N_MAX)
-        frozen = np.array([f_sat, f_sat, f_sat, n_sat])
-        self.integral = np.where(frozen, self.integral, self.integral + e * DT)
-        self.force = np.array([tau[0], tau[1], tau[2], 0.0, 0.0, tau[3]])
+        for k, frozen in enumerate((f_sat, f_sat, f_sat, n_sat)):
+            if not frozen:
+                self.integral[k] += e[k] * DT
+        self.force[0], self.force[1], self.force[2], self.force[5] = tau
         sim.set_input("rov.force", self.force)
         return self.force
 
 
 def run(scene: pathlib.Path, duration: float) -> dict:
     """One closed-loop run: the controller at k DT, each sample an exact landing."""
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     sim = undertow.Simulator.from_file(scene)
     ctl = StationKeeping(TARGET)
     samples = round(duration / DT)
@@ -94,10 +100,11 @@ def run(scene: pathlib.Path, duration: float) -> dict:
         if k < samples:
             sim.advance_to((k + 1) * DT, exact=True)
     pose = sim.sensor("rov.pose")
-    wall = time.perf_counter() - start
+    wall, cpu = time.perf_counter() - start, time.process_time() - cpu
     stats = sim.stats()
     return {
         "wall_s": wall,
+        "cpu_s": cpu,
         "rhs_evals": stats["rhs_evals"],
         "sensor_evals": stats["sensor_evals"],
         "accepted": stats["accepted"],
@@ -107,10 +114,18 @@ def run(scene: pathlib.Path, duration: float) -> dict:
     }
 
 
+def children_cpu() -> float:
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
 def rust(exe: pathlib.Path, scene: pathlib.Path, duration: float) -> dict:
+    cpu = children_cpu()
     out = subprocess.run([str(exe), str(scene), str(duration)], check=True,
                          capture_output=True, text=True).stdout
-    return json.loads(out.strip().splitlines()[-1])
+    r = json.loads(out.strip().splitlines()[-1])
+    r["cpu_s"] = children_cpu() - cpu  # the whole process: start-up included
+    return r
 
 
 def main() -> None:
@@ -142,10 +157,14 @@ def main() -> None:
             rs.append(rust(args.rust_exe, args.scene, args.duration))
             py.append(run(args.scene, args.duration))
     for i, (p, r) in enumerate(zip(py, rs)):
-        print(f"run {i}: python {p['wall_s']:.3f} s ({p['rhs_evals']} RHS), "
-              f"rust {r['wall_s']:.3f} s ({r['rhs_evals']} RHS), ratio {p['wall_s'] / r['wall_s']:.3f}")
+        print(f"run {i}: python {p['wall_s']:.3f} s wall {p['cpu_s']:.3f} s CPU ({p['rhs_evals']} RHS), "
+              f"rust {r['wall_s']:.3f} s wall {r['cpu_s']:.3f} s CPU ({r['rhs_evals']} RHS), "
+              f"ratio {p['wall_s'] / r['wall_s']:.3f} wall, {p['cpu_s'] / r['cpu_s']:.3f} CPU")
     tp = sorted(p["wall_s"] for p in py)[len(py) // 2]
     tr = sorted(r["wall_s"] for r in rs)[len(rs) // 2]
+    cp = sorted(p["cpu_s"] for p in py)[len(py) // 2]
+    cr = sorted(r["cpu_s"] for r in rs)[len(rs) // 2]
+    print(f"median CPU: python {cp:.3f} s, rust {cr:.3f} s (process), ratio {cp / cr:.3f}")
     dpose = max(abs(a - b) for a, b in zip(py[0]["pose"], rs[0]["pose"]))
     print(f"median: python {tp:.3f} s, rust {tr:.3f} s, ratio {tp / tr:.3f}; "
           f"RHS evaluations {py[0]['rhs_evals']} vs {rs[0]['rhs_evals']}; "
