@@ -30,7 +30,11 @@ const GAINS: StationKeepingGains = StationKeepingGains {
 fn main() -> Result<()> {
     let mut args = std::env::args().skip(1);
     let file = args.next().unwrap_or_else(|| {
-        concat!(env!("CARGO_MANIFEST_DIR"), "/assets/scenes/tethered_rov.ron").to_string()
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/assets/scenes/tethered_rov.ron"
+        )
+        .to_string()
     });
     let duration: f64 = args.next().map_or(Ok(60.0), |d| d.parse())?;
     let start = Instant::now();

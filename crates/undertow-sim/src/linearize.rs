@@ -247,7 +247,11 @@ impl Linearization {
                     real: l.re,
                     imag: l.im,
                     omega_n,
-                    damping: if omega_n > 0.0 { -l.re / omega_n } else { f64::NAN },
+                    damping: if omega_n > 0.0 {
+                        -l.re / omega_n
+                    } else {
+                        f64::NAN
+                    },
                     dominant: Vec::new(),
                 }
             })

@@ -88,7 +88,10 @@ fn linearized_hanging_chain_has_the_laguerre_frequencies_within_1e_4() {
             for &(rel, re) in &near[..2] {
                 worst = worst.max(rel);
                 assert!(rel < 1e-4, "N = {n}: omega {omega}: relative error {rel:e}");
-                assert!(re.abs() < 1e-4 * omega, "N = {n}: undamped swing, re {re:e}");
+                assert!(
+                    re.abs() < 1e-4 * omega,
+                    "N = {n}: undamped swing, re {re:e}"
+                );
             }
         }
         eprintln!("N = {n}: worst relative frequency error {worst:.2e}");
@@ -115,7 +118,10 @@ fn linearized_rov_alone_is_its_fossen_models_linear_part() {
     let err_vv = (a_vv - expected).abs().max();
     // at ν = 0 the quadratic damping and Coriolis terms have zero slope; the central difference
     // of the |ν|ν term leaves D_q h / M (h = 6e-6) ~ 6e-5 1/s
-    assert!(err_vv < 1e-4, "velocity block off by {err_vv:e}\n{a_vv}\n{expected}");
+    assert!(
+        err_vv < 1e-4,
+        "velocity block off by {err_vv:e}\n{a_vv}\n{expected}"
+    );
     // ṗ (world) = R ν: the identity at zero attitude
     let a_pv = lin.a.view((0, 7), (3, 3));
     let err_pv = (a_pv - nalgebra::Matrix3::<f64>::identity()).abs().max();
@@ -128,12 +134,19 @@ fn linearized_rov_alone_is_its_fossen_models_linear_part() {
     let b_n = lin.b.view((13, 0), (8, 8));
     let err_b = (b_n - DMatrix::<f64>::identity(8, 8) / t_n).abs().max();
     assert!(err_b < 1e-6, "{b_n}");
-    eprintln!("velocity block {err_vv:.2e}, kinematics {err_pv:.2e}, thrusters {err_nn:.2e}, {err_b:.2e}");
+    eprintln!(
+        "velocity block {err_vv:.2e}, kinematics {err_pv:.2e}, thrusters {err_nn:.2e}, {err_b:.2e}"
+    );
 }
 
 /// z_{k+1} = e^{M dt} z_k with z = (δx, 1), M = [[A, B δu], [0, 0]]: the exact response of
 /// the linear model to a held δu.
-fn linear_response(lin: &Linearization, du: &DVector<f64>, dt: f64, steps: usize) -> Vec<DVector<f64>> {
+fn linear_response(
+    lin: &Linearization,
+    du: &DVector<f64>,
+    dt: f64,
+    steps: usize,
+) -> Vec<DVector<f64>> {
     let n = lin.a.nrows();
     let mut m = DMatrix::zeros(n + 1, n + 1);
     m.view_mut((0, 0), (n, n)).copy_from(&lin.a);
@@ -159,7 +172,11 @@ fn linear_model_of_the_tethered_rov_predicts_a_small_thrust_step_within_2_percen
     sim.advance_to(40.0).unwrap();
     let start = sim.state();
     let lin = sim.linearize().unwrap();
-    let x = lin.states.iter().position(|s| s == "body rov, x").expect("a state `body rov, x`");
+    let x = lin
+        .states
+        .iter()
+        .position(|s| s == "body rov, x")
+        .expect("a state `body rov, x`");
     let k_force = lin.inputs.iter().position(|s| s == "rov.force[0]").unwrap();
     let step = 1.0; // N, 2.5 % of the operating force
     let mut du = DVector::zeros(lin.inputs.len());
@@ -180,7 +197,10 @@ fn linear_model_of_the_tethered_rov_predicts_a_small_thrust_step_within_2_percen
     let nominal = run(u0[0]);
     let stepped = run(u0[0] + step);
     let actual: Vec<f64> = stepped.iter().zip(&nominal).map(|(s, n)| s - n).collect();
-    eprintln!("nominal drift over 5 s: {:.3e} m", nominal[steps - 1] - start.y()[x]);
+    eprintln!(
+        "nominal drift over 5 s: {:.3e} m",
+        nominal[steps - 1] - start.y()[x]
+    );
     let peak = actual.iter().fold(0.0f64, |a, v| a.max(v.abs()));
     let worst = predicted
         .iter()
