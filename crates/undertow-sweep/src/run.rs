@@ -3,10 +3,10 @@
 
 use std::fs;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 use anyhow::{anyhow, bail, Context, Result};
-use rayon::prelude::*;
 use serde_json::Value as Tree;
 use undertow_bench::cputime::Stopwatch;
 use undertow_scene::SceneFile;
@@ -231,6 +231,42 @@ pub struct Report {
     pub wall_seconds: f64,
 }
 
+/// A relative estimate of a case's cost (for ordering, never reported): the number of moving
+/// entries (tether elements, six per body) times the steps the solver will take over the
+/// scene's duration. A fixed step gives them directly; an adaptive one takes the larger of
+/// the accuracy limit (DOPRI5's steps grow as tol^(-1/5)) and the stability limit of the
+/// stiffest link, ω = √(k / ρ_l) / l_link for end springs or LMS links of stiffness k (an
+/// explicit scheme's stability boundary about 3.3 / ω per step).
+pub fn estimated_cost(scene: &SceneFile) -> f64 {
+    use undertow_scene::{Ends, Solver, TetherModelSpec};
+    let entries: usize =
+        scene.tethers.iter().map(|t| t.elements).sum::<usize>() + 6 * scene.bodies.len() + 1;
+    let stiffest = scene
+        .tethers
+        .iter()
+        .map(|t| {
+            let links = t.elements as f64 + 1.0;
+            let l = t.length / links;
+            let k = match &t.model {
+                TetherModelSpec::Aceam {
+                    ends: Ends::Spring { k },
+                    ..
+                } => *k,
+                TetherModelSpec::LumpedMass { stiffness, .. } => *stiffness,
+                _ => 0.0,
+            };
+            (k / t.linear_density).sqrt() / l
+        })
+        .fold(0.0, f64::max);
+    let rate = match scene.solver {
+        Solver::Rk4 { h } | Solver::SymplecticEuler { h } => 1.0 / h,
+        Solver::Dopri5 { rtol, .. } => (10.0 * rtol.powf(-0.2)).max(stiffest / 3.3),
+        // implicit: stiffness costs Newton work, not steps
+        Solver::Implicit { rtol, .. } => 10.0 * rtol.powf(-0.2),
+    };
+    entries as f64 * scene.duration * rate
+}
+
 /// Runs the cases of `shard` that `out/sweep.csv` does not already hold, on `threads` threads
 /// (default: one per core), appending each row as it finishes; at the end the table is written
 /// again in case order.
@@ -289,32 +325,51 @@ pub fn run_sweep(
     let done = Mutex::new((Vec::new(), None::<std::io::Error>));
     let total = todo.len();
     let start = std::time::Instant::now();
+    // Longest first (an estimate, `estimated_cost`): with the longest cases started last, the
+    // tail of a sweep is one thread finishing them while the others idle. Threads take the
+    // cases from one queue in that order; the table is keyed by case id, so its order and the
+    // resume semantics do not depend on the order cases run in.
+    let mut queue: Vec<(f64, &Case)> = todo
+        .iter()
+        .map(|&c| (plan.scene(c).map_or(0.0, |s| estimated_cost(&s)), c))
+        .collect();
+    queue.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.id.cmp(&b.1.id)));
+    let next = AtomicUsize::new(0);
+    let job = |case: &Case| {
+        let o = plan.run_case(case);
+        let row = plan.row(case, &o);
+        let written = appender.lock().map(|mut a| a.push(&row));
+        let mut d = done.lock().unwrap_or_else(|p| p.into_inner());
+        if let Ok(Err(e)) = written {
+            d.1.get_or_insert(e);
+        }
+        if progress {
+            eprintln!(
+                "case {} ({}/{total}): {} in {:.2} s CPU{}",
+                case.id,
+                d.0.len() + 1,
+                o.status,
+                o.cpu_seconds,
+                if o.message.is_empty() {
+                    String::new()
+                } else {
+                    format!(": {}", o.message)
+                }
+            );
+        }
+        d.0.push((case.id, row));
+    };
     let work = || {
-        // One case per rayon job: cases cost from milliseconds to minutes, so idle threads take
-        // single cases rather than halves of what is left.
-        todo.par_iter().with_max_len(1).for_each(|case| {
-            let o = plan.run_case(case);
-            let row = plan.row(case, &o);
-            let written = appender.lock().map(|mut a| a.push(&row));
-            let mut d = done.lock().unwrap_or_else(|p| p.into_inner());
-            if let Ok(Err(e)) = written {
-                d.1.get_or_insert(e);
+        rayon::scope(|s| {
+            for _ in 0..rayon::current_num_threads().min(queue.len()) {
+                s.spawn(|_| loop {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    let Some((_, case)) = queue.get(i) else {
+                        break;
+                    };
+                    job(case);
+                });
             }
-            if progress {
-                eprintln!(
-                    "case {} ({}/{total}): {} in {:.2} s CPU{}",
-                    case.id,
-                    d.0.len() + 1,
-                    o.status,
-                    o.cpu_seconds,
-                    if o.message.is_empty() {
-                        String::new()
-                    } else {
-                        format!(": {}", o.message)
-                    }
-                );
-            }
-            d.0.push((case.id, row));
         });
     };
     match threads {

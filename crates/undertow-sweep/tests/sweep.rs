@@ -226,3 +226,31 @@ fn metrics_are_the_statistics_of_the_runs_own_rows() {
     assert_eq!(o.metrics[0], summary);
     fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The longest-first order's estimate: proportional to the duration, growing with the element
+/// count, and with a stiff end spring once its stability limit passes the accuracy limit
+/// (docs/control.md's sweep: k = 1e6 N costs 5-8x the evaluations of k = 1e4 N).
+#[test]
+fn the_cost_estimate_grows_with_duration_elements_and_a_stiff_end_spring() {
+    use undertow_scene::{Ends, TetherModelSpec};
+    use undertow_sweep::run::estimated_cost;
+    let base = undertow_scene::load(&scene()).unwrap();
+    let cost = |f: &dyn Fn(&mut undertow_scene::SceneFile)| {
+        let mut s = base.clone();
+        f(&mut s);
+        estimated_cost(&s)
+    };
+    let c0 = cost(&|_| {});
+    let c2 = cost(&|s| s.duration *= 2.0);
+    assert!((c2 / c0 - 2.0).abs() < 1e-12, "{c2} / {c0}");
+    assert!(cost(&|s| s.tethers[0].elements = 201) > 1.9 * c0);
+    let with_k = |k: f64| {
+        cost(&|s| {
+            if let TetherModelSpec::Aceam { ends, .. } = &mut s.tethers[0].model {
+                *ends = Ends::Spring { k };
+            }
+        })
+    };
+    assert!(with_k(1e6) > 3.0 * with_k(1e4), "{} {}", with_k(1e6), with_k(1e4));
+    assert!(with_k(1e3) <= with_k(1e4));
+}
