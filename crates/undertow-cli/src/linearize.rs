@@ -18,7 +18,7 @@ use undertow_sim::{Linearization, Mode, Simulator};
 pub struct LinearizeArgs {
     /// The scene file (RON).
     scene: PathBuf,
-    /// Time of the operating point [s]: the scene is integrated to it first.
+    /// Time of the operating point, s: the scene is integrated to it first.
     #[arg(long, default_value_t = 0.0)]
     at: f64,
     /// Output directory (created if missing).

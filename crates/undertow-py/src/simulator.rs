@@ -55,7 +55,7 @@ pub struct PyState(SimState);
 
 #[pymethods]
 impl PyState {
-    /// Time [s].
+    /// Time, s.
     #[getter]
     fn t(&self) -> f64 {
         self.0.t()
@@ -126,13 +126,13 @@ impl PySimulator {
         &self.name
     }
 
-    /// Time [s].
+    /// Time, s.
     #[getter]
     fn t(&self) -> PyResult<f64> {
         Ok(self.sim()?.t())
     }
 
-    /// Integrates until `t` [s] (`exact`: the last step ends on `t`, else the state there is
+    /// Integrates until `t` (s) (`exact`: the last step ends on `t`, else the state there is
     /// the scheme's dense output). The GIL is released.
     #[pyo3(signature = (t, exact = false))]
     fn advance_to(&self, py: Python<'_>, t: f64, exact: bool) -> PyResult<()> {
@@ -142,7 +142,7 @@ impl PySimulator {
             .map_err(sim_error)
     }
 
-    /// Integrates over `dt` [s] from `t`, as `advance_to`.
+    /// Integrates over `dt` (s) from `t`, as `advance_to`.
     #[pyo3(signature = (dt, exact = false))]
     fn step(&self, py: Python<'_>, dt: f64, exact: bool) -> PyResult<()> {
         let mut guard = self.sim()?;
