@@ -251,6 +251,11 @@ fn the_cost_estimate_grows_with_duration_elements_and_a_stiff_end_spring() {
             }
         })
     };
-    assert!(with_k(1e6) > 3.0 * with_k(1e4), "{} {}", with_k(1e6), with_k(1e4));
+    assert!(
+        with_k(1e6) > 3.0 * with_k(1e4),
+        "{} {}",
+        with_k(1e6),
+        with_k(1e4)
+    );
     assert!(with_k(1e3) <= with_k(1e4));
 }
