@@ -53,6 +53,8 @@ use undertow_ode::{Failure, Flow, Integrator, Method, Observer, OdeSystem, RhsEr
 
 pub use undertow_ode::Landing;
 
+mod linearize;
+pub use linearize::{Linearization, LinearizeError, Mode};
 mod run;
 pub use run::{run, Recorder};
 
