@@ -13,6 +13,7 @@ use anyhow::{anyhow, Result};
 use clap::{Parser, Subcommand};
 use undertow_scene::Limits;
 
+pub mod controlled;
 pub mod paper;
 pub mod runner;
 

@@ -343,8 +343,20 @@ fn write_run(
     with_nodes: bool,
     opts: &RunOptions,
 ) -> Result<RunReport> {
+    let names = sim
+        .graph
+        .components()
+        .iter()
+        .map(|c| c.name().to_string())
+        .collect();
+    // a scene with controllers runs on the stepping simulator (crate::controlled)
+    let controlled = crate::controlled::Controlled::new(sim)?;
+    let header = match &controlled {
+        Some(c) => c.columns().join(","),
+        None => sim.graph.columns().join(","),
+    };
     let mut ts = Sink::create(out.join("timeseries.csv"))?;
-    writeln!(ts.w, "{}", sim.graph.columns().join(",")).map_err(|e| named(&ts.path, e))?;
+    writeln!(ts.w, "{header}").map_err(|e| named(&ts.path, e))?;
     let nodes = if with_nodes {
         let mut w = Sink::create(out.join("nodes.csv"))?;
         writeln!(w.w, "t,tether,node,x,y,z,released").map_err(|e| named(&w.path, e))?;
@@ -352,12 +364,6 @@ fn write_run(
     } else {
         None
     };
-    let names = sim
-        .graph
-        .components()
-        .iter()
-        .map(|c| c.name().to_string())
-        .collect();
     let mut rec = CsvRecorder {
         ts,
         nodes,
@@ -373,7 +379,10 @@ fn write_run(
     };
     let mut y = sim.graph.initial_state();
     let start = Instant::now();
-    let result = undertow_graph::run(&mut sim.graph, &sim.method, &sim.span, &mut y, &mut rec);
+    let result = match controlled {
+        Some(c) => c.run(sim, &mut rec),
+        None => undertow_graph::run(&mut sim.graph, &sim.method, &sim.span, &mut y, &mut rec),
+    };
     let wall = (start.elapsed().as_secs_f64() - rec.writing).max(0.0);
     rec.progress.finish();
     if let Some(e) = rec.io_error {

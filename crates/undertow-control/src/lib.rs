@@ -6,11 +6,19 @@
 //! heading of a body through its own thrust allocation).
 #![warn(missing_docs)]
 
+mod autopilot;
 mod pid;
+mod scene;
+mod sensors;
 mod station;
+mod winch;
 
+pub use autopilot::{Autopilot, Axis, AxisGains};
 pub use pid::{Pid, PidGains};
+pub use scene::from_scene;
+pub use sensors::{SensorModel, Sensors};
 pub use station::{StationKeeping, StationKeepingGains};
+pub use winch::{vertical_speed, ConstantTension, DrumLimits, HeaveCompensation};
 use undertow_sim::{Landing, SimError, Simulator};
 
 /// A discrete-time controller. [`ControlLoop`] calls [`Controller::update`] at `t0 + k T`
@@ -20,6 +28,17 @@ pub trait Controller: Send {
     fn period(&self) -> f64;
     /// Reads the sensors and writes the inputs at sample instant `t` \[s\].
     fn update(&mut self, t: f64, sim: &mut Simulator) -> Result<(), SimError>;
+    /// Its name: its output columns are `<name>.<column>`.
+    fn name(&self) -> &str {
+        ""
+    }
+    /// Names of what it reports (commands, saturation), in the order of
+    /// [`Controller::outputs`]; default none.
+    fn columns(&self) -> Vec<String> {
+        Vec::new()
+    }
+    /// Writes what it reports after its last update, one value per column.
+    fn outputs(&self, _out: &mut [f64]) {}
 }
 
 /// Runs controllers on a simulator: each controller's sample instants are exact landings of the
@@ -30,6 +49,8 @@ pub struct ControlLoop {
     /// The next sample instant of each controller (index `k` of `t0 + k T`).
     next: Vec<u64>,
     t0: f64,
+    /// How many columns each controller reports.
+    widths: Vec<usize>,
 }
 
 impl ControlLoop {
@@ -46,6 +67,7 @@ impl ControlLoop {
         }
         Ok(Self {
             next: vec![0; controllers.len()],
+            widths: controllers.iter().map(|c| c.columns().len()).collect(),
             controllers,
             t0,
         })
@@ -53,6 +75,33 @@ impl ControlLoop {
 
     fn instant(&self, i: usize) -> f64 {
         self.t0 + self.next[i] as f64 * self.controllers[i].period()
+    }
+
+    /// How many columns [`ControlLoop::outputs`] writes.
+    pub fn width(&self) -> usize {
+        self.widths.iter().sum()
+    }
+
+    /// The columns of every controller, each `<name>.<column>`, in the order of
+    /// [`ControlLoop::outputs`].
+    pub fn columns(&self) -> Vec<String> {
+        self.controllers
+            .iter()
+            .flat_map(|c| {
+                let name = c.name().to_string();
+                c.columns().into_iter().map(move |k| format!("{name}.{k}"))
+            })
+            .collect()
+    }
+
+    /// What every controller reports after its last update, one value per column of
+    /// [`ControlLoop::columns`].
+    pub fn outputs(&self, out: &mut [f64]) {
+        let mut at = 0;
+        for (c, &n) in self.controllers.iter().zip(&self.widths) {
+            c.outputs(&mut out[at..at + n]);
+            at += n;
+        }
     }
 
     /// Runs the simulator and the controllers until `t_end` \[s\].

@@ -7,6 +7,7 @@
 //! `D = a D − kd (1 − a) (y − y_prev) / T` with `a = tf / (tf + T)` (derivative on the
 //! measurement, so a set-point step gives no kick; `tf = 0`: unfiltered).
 
+use crate::sensors::Sensors;
 use crate::Controller;
 use undertow_sim::{InputId, SensorId, SimError, Simulator};
 
@@ -40,11 +41,17 @@ pub struct Pid {
     integral: f64,
     derivative: f64,
     y_prev: Option<f64>,
+    name: String,
+    last: f64,
+    saturated: bool,
+    /// How the controller sees its sensor.
+    pub sensors: Sensors,
 }
 
 impl Pid {
     /// A PID at period `period` \[s\] from channel `sensor.1` of `sensor.0` to channel
-    /// `input.1` of `input.0` (the other channels of the input are written as 0).
+    /// `input.1` of `input.0` (the other channels of the input keep what they hold, so that
+    /// several controllers can share one input).
     pub fn new(
         sim: &Simulator,
         sensor: (SensorId, usize),
@@ -78,7 +85,17 @@ impl Pid {
             integral: 0.0,
             derivative: 0.0,
             y_prev: None,
+            name: "pid".into(),
+            last: 0.0,
+            saturated: false,
+            sensors: Sensors::new(),
         })
+    }
+
+    /// The same controller named `name` (its output columns are `<name>.<column>`).
+    pub fn named(mut self, name: &str) -> Self {
+        self.name = name.to_string();
+        self
     }
 
     /// The control law for measurement `y`: the clamped output, updating the integral and the
@@ -95,6 +112,8 @@ impl Pid {
         let raw = g.kp * e + self.integral + self.derivative;
         let u = raw.clamp(g.u_min, g.u_max);
         let inside = raw == u;
+        self.saturated = !inside;
+        self.last = u;
         if inside || (raw > g.u_max && e < 0.0) || (raw < g.u_min && e > 0.0) {
             self.integral += g.ki * e * t;
         }
@@ -107,9 +126,23 @@ impl Controller for Pid {
         self.period
     }
 
-    fn update(&mut self, _t: f64, sim: &mut Simulator) -> Result<(), SimError> {
-        let y = sim.sensor(self.sensor.0)?[self.sensor.1];
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn columns(&self) -> Vec<String> {
+        vec!["command".into(), "saturated".into()]
+    }
+
+    fn outputs(&self, out: &mut [f64]) {
+        out[0] = self.last;
+        out[1] = f64::from(u8::from(self.saturated));
+    }
+
+    fn update(&mut self, t: f64, sim: &mut Simulator) -> Result<(), SimError> {
+        let y = self.sensors.read(sim, self.sensor.0, t)?[self.sensor.1];
         let u = self.control(y);
+        self.u.copy_from_slice(sim.input_values(self.input.0));
         self.u[self.input.1] = u;
         sim.set_input(self.input.0, &self.u)
     }

@@ -10,6 +10,7 @@
 //! `f_max` in norm and N to `n_max`; while a limit holds the integral is frozen (anti-windup),
 //! and [`StationKeeping::saturated`] reports it.
 
+use crate::sensors::Sensors;
 use crate::Controller;
 use undertow_sim::{InputId, SensorId, SimError, Simulator};
 
@@ -50,9 +51,39 @@ pub struct StationKeeping {
     integral: [f64; 4],
     saturated: bool,
     tau: [f64; 6],
+    name: String,
+    /// How the controller sees its sensors.
+    pub sensors: Sensors,
 }
 
-fn wrap(a: f64) -> f64 {
+/// One sample of the reference model of one axis: from `state` (set-point and its rate; `None`:
+/// start at the measurement `x` at rest) towards `target` at natural frequency `omega` [rad/s]
+/// over `dt` \[s\] (semi-implicit Euler); an infinite `omega` gives the raw target. `angle`:
+/// the error is wrapped to (−π, π].
+pub(crate) fn reference_step(
+    state: Option<(f64, f64)>,
+    x: f64,
+    target: f64,
+    omega: f64,
+    dt: f64,
+    angle: bool,
+) -> (f64, f64) {
+    if !omega.is_finite() {
+        return (target, 0.0);
+    }
+    let (mut pd, mut vd) = state.unwrap_or((x, 0.0));
+    let err = if angle {
+        wrap(target - pd)
+    } else {
+        target - pd
+    };
+    vd += dt * (omega * omega * err - 2.0 * omega * vd);
+    pd += dt * vd;
+    (pd, vd)
+}
+
+/// An angle wrapped to (−π, π].
+pub(crate) fn wrap(a: f64) -> f64 {
     let w = a.rem_euclid(std::f64::consts::TAU);
     if w > std::f64::consts::PI {
         w - std::f64::consts::TAU
@@ -82,6 +113,8 @@ impl StationKeeping {
             integral: [0.0; 4],
             saturated: false,
             tau: [0.0; 6],
+            name: body.to_string(),
+            sensors: Sensors::new(),
         })
     }
 
@@ -95,6 +128,13 @@ impl StationKeeping {
         self.tau
     }
 
+    /// The same controller named `name` (its output columns are `<name>.<column>`; default:
+    /// the body's name).
+    pub fn named(mut self, name: &str) -> Self {
+        self.name = name.to_string();
+        self
+    }
+
     /// The reference model's set-point now (x, y, z, heading).
     pub fn reference(&self) -> Option<[f64; 4]> {
         self.reference.map(|r| r.0)
@@ -106,32 +146,45 @@ impl Controller for StationKeeping {
         self.period
     }
 
-    fn update(&mut self, _t: f64, sim: &mut Simulator) -> Result<(), SimError> {
-        let pose: [f64; 6] = sim
-            .sensor(self.pose)?
-            .try_into()
-            .expect("pose has 6 values");
-        let nu: [f64; 6] = sim
-            .sensor(self.velocity)?
-            .try_into()
-            .expect("velocity has 6 values");
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn columns(&self) -> Vec<String> {
+        ["X", "Y", "Z", "N", "x_ref", "y_ref", "z_ref", "heading_ref", "saturated"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect()
+    }
+
+    fn outputs(&self, out: &mut [f64]) {
+        let r = self.reference().unwrap_or(self.target);
+        let t = self.tau;
+        out[..9].copy_from_slice(&[
+            t[0],
+            t[1],
+            t[2],
+            t[5],
+            r[0],
+            r[1],
+            r[2],
+            r[3],
+            f64::from(u8::from(self.saturated)),
+        ]);
+    }
+
+    fn update(&mut self, t: f64, sim: &mut Simulator) -> Result<(), SimError> {
+        let mut pose = [0.0; 6];
+        pose.copy_from_slice(self.sensors.read(sim, self.pose, t)?);
+        let mut nu = [0.0; 6];
+        nu.copy_from_slice(self.sensors.read(sim, self.velocity, t)?);
         let g = self.gains;
         let dt = self.period;
         let now = [pose[0], pose[1], pose[2], pose[5]];
-        let (mut pd, mut vd) = self.reference.unwrap_or((now, [0.0; 4]));
-        if g.omega_ref.is_finite() {
-            let w = g.omega_ref;
-            for k in 0..4 {
-                let err = if k == 3 {
-                    wrap(self.target[k] - pd[k])
-                } else {
-                    self.target[k] - pd[k]
-                };
-                vd[k] += dt * (w * w * err - 2.0 * w * vd[k]);
-                pd[k] += dt * vd[k];
-            }
-        } else {
-            (pd, vd) = (self.target, [0.0; 4]);
+        let (mut pd, mut vd) = ([0.0; 4], [0.0; 4]);
+        for k in 0..4 {
+            let state = self.reference.map(|(p, v)| (p[k], v[k]));
+            (pd[k], vd[k]) = reference_step(state, now[k], self.target[k], g.omega_ref, dt, k == 3);
         }
         self.reference = Some((pd, vd));
         let (s, c) = pose[5].sin_cos();

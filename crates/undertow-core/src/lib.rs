@@ -212,6 +212,13 @@ pub trait Component: Send {
         ))
     }
 
+    /// [`Component::set_input`] at time `t` \[s\] (the simulator's time when it is set): for
+    /// inputs whose effect starts at an instant, such as a winch's commanded rate (its drum
+    /// ramps from its state at `t`). By default the time is not needed.
+    fn set_input_at(&mut self, _t: f64, index: usize, values: &[f64]) -> Result<(), String> {
+        self.set_input(index, values)
+    }
+
     /// The table of this component's sensors (set-up only): by default one per output column
     /// ([`SensorSpec::from_column`]); components add groups (a body's pose).
     fn sensor_specs(&self) -> Vec<SensorSpec> {

@@ -109,6 +109,17 @@ impl Graph {
         self.components[i].set_input(index, values)
     }
 
+    /// [`Graph::set_component_input`] at time `t` \[s\] ([`Component::set_input_at`]).
+    pub fn set_component_input_at(
+        &mut self,
+        i: usize,
+        t: f64,
+        index: usize,
+        values: &[f64],
+    ) -> Result<(), String> {
+        self.components[i].set_input_at(t, index, values)
+    }
+
     /// The columns of component `i` within an output row ([`Graph::columns`]).
     pub fn component_columns(&self, i: usize) -> std::ops::Range<usize> {
         let o = self.col_offsets[i];

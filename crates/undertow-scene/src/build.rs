@@ -57,6 +57,8 @@ pub struct Simulation {
     pub nodes: bool,
     /// Which figures the run draws (`output.figures`).
     pub figures: schema::Figures,
+    /// The controllers (ids checked against the scene's tables; built by `undertow-control`).
+    pub controllers: Vec<crate::controllers::ControllerSetup>,
 }
 
 fn v3(a: [f64; 3]) -> Vector3<f64> {
@@ -168,6 +170,7 @@ pub fn build_with(
             .map_err(added(format!("tethers[{i}].name")))?;
     }
     let graph = b.finish();
+    crate::controllers::check_ids(scene, &graph)?;
     let method = match scene.solver {
         schema::Solver::Dopri5 { rtol, atol, h_max } => Method::Dopri5(Dopri5Settings {
             h_max: h_max.unwrap_or(f64::INFINITY),
@@ -202,6 +205,7 @@ pub fn build_with(
         span,
         nodes: scene.output.nodes,
         figures: scene.output.figures,
+        controllers: crate::controllers::setups(scene),
     })
 }
 

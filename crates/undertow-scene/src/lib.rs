@@ -6,6 +6,7 @@
 #![warn(missing_docs)]
 
 pub mod build;
+pub mod controllers;
 pub mod error;
 pub mod limits;
 pub mod load;
@@ -15,6 +16,7 @@ pub mod terrain;
 pub mod validate;
 
 pub use build::{build, output_instants, Simulation};
+pub use controllers::{ControllerSpec, SensorModel};
 pub use error::SceneError;
 pub use limits::Limits;
 pub use load::{load, load_simulation, load_with, parse, parse_with};

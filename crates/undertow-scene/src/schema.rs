@@ -44,6 +44,10 @@ pub struct SceneFile {
     /// [`ContactSpec::default`].
     #[serde(default)]
     pub contact: ContactSpec,
+    /// Controllers run at their sample periods while the scene runs (docs/control.md);
+    /// default none.
+    #[serde(default)]
+    pub controllers: Vec<crate::controllers::ControllerSpec>,
 }
 
 /// The seabed, as a height below the mean free surface (depth positive down).

@@ -193,6 +193,9 @@ impl Checker {
                 format!("an interval <= duration ({} s)", num(s.duration)),
             );
         }
+        for (field, value, expected) in crate::controllers::check_values(s) {
+            self.bad(&field, value, expected);
+        }
         let mut names = HashSet::new();
         for (i, p) in s.points.iter().enumerate() {
             self.point(&format!("points[{i}]"), p, &mut names);

@@ -426,10 +426,11 @@ impl Simulator {
         if self.input_set[k] && self.input_values[range.clone()] == *values {
             return Ok(());
         }
+        let t = self.integrator.t();
         self.sys
             .get_mut()
             .graph
-            .set_component_input(slot.component, slot.index, values)
+            .set_component_input_at(slot.component, t, slot.index, values)
             .map_err(|message| SimError::Input {
                 name: slot.entry.name.clone(),
                 message,
@@ -441,12 +442,30 @@ impl Simulator {
         Ok(())
     }
 
+    /// The values an input holds now (zeros until it is first set).
+    pub fn input_values(&self, id: InputId) -> &[f64] {
+        let slot = &self.inputs[id.0 as usize];
+        &self.input_values[slot.offset..slot.offset + slot.entry.size]
+    }
+
     /// The values of a sensor at [`Simulator::t`] (size, units and frame in
     /// [`Simulator::sensor_entry`]).
     pub fn sensor(&mut self, id: SensorId) -> Result<&[f64], SimError> {
         self.update_sensors()?;
         let s = &self.sensors[id.0 as usize];
         Ok(&self.sensor_values[s.offset..s.offset + s.entry.size])
+    }
+
+    /// The whole output row at [`Simulator::t`] (columns as [`Graph::columns`]), read as the
+    /// sensors are (free after an exact landing).
+    pub fn row(&mut self) -> Result<&[f64], SimError> {
+        self.update_sensors()?;
+        Ok(&self.row)
+    }
+
+    /// The scene back, as it is now (its summaries and statistics).
+    pub fn into_graph(self) -> Graph {
+        self.sys.into_inner().graph
     }
 
     fn update_sensors(&mut self) -> Result<(), SimError> {
@@ -552,7 +571,7 @@ impl Simulator {
                 self.sys
                     .get_mut()
                     .graph
-                    .set_component_input(slot.component, slot.index, v)
+                    .set_component_input_at(slot.component, state.t(), slot.index, v)
                     .map_err(|message| SimError::Input {
                         name: slot.entry.name.clone(),
                         message,

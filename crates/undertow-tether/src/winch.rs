@@ -60,6 +60,18 @@ pub struct Winch {
     max_accel: Option<f64>,
     initial: Option<f64>,
     phases: Vec<Phase>,
+    /// The phases of the segments alone (before any command).
+    scheduled: Vec<Phase>,
+    /// Commanded rates in time order, each with the index of the first phase it made.
+    commands: Vec<Command>,
+}
+
+/// A pay-out rate commanded at `t` (see [`Winch::command`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Command {
+    t: f64,
+    rate: f64,
+    first_phase: usize,
 }
 
 impl Winch {
@@ -67,14 +79,71 @@ impl Winch {
     /// the scene), its rate changing by at most `max_accel` [m/s^2] per second (`None`: no
     /// limit).
     pub fn new(at: WinchEnd, segments: Vec<WinchSegment>, max_accel: Option<f64>) -> Self {
-        let phases = phases(&segments, max_accel.filter(|a| *a > 0.0 && a.is_finite()));
+        let phases = phases(&segments, Self::limit(max_accel));
         Self {
             at,
             segments,
             max_accel,
             initial: None,
+            scheduled: phases.clone(),
             phases,
+            commands: Vec::new(),
         }
+    }
+
+    fn limit(max_accel: Option<f64>) -> Option<f64> {
+        max_accel.filter(|a| *a > 0.0 && a.is_finite())
+    }
+
+    /// Commands the pay-out rate `rate` [m/s] (positive pays out) from `t` \[s\] on, replacing
+    /// the segments and every command at or after `t`: the drum's rate moves from its rate at
+    /// `t` towards `rate` at `max_accel` (instantly without a limit) and holds it. The phases
+    /// are a function of the commands alone, so that commanding again at `t` what was in force
+    /// there (a restored snapshot) rebuilds them bit for bit. Keeps the drum's length and rate
+    /// continuous; the caller keeps the command within the drum's speed and length limits.
+    pub fn command(&mut self, t: f64, rate: f64) {
+        let keep = self.commands.partition_point(|c| c.t < t);
+        if keep < self.commands.len() {
+            self.commands.truncate(keep);
+            match self.commands.last().copied() {
+                Some(c) => {
+                    self.phases.truncate(c.first_phase);
+                    self.extend(c.t, c.rate);
+                }
+                None => {
+                    self.phases.clear();
+                    self.phases.extend_from_slice(&self.scheduled);
+                }
+            }
+        }
+        let in_force = self.commands.last().map(|c| c.rate);
+        if in_force == Some(rate) {
+            return;
+        }
+        let first_phase = self.phases.partition_point(|p| p.t < t);
+        self.phases.truncate(first_phase);
+        self.extend(t, rate);
+        self.commands.push(Command {
+            t,
+            rate,
+            first_phase,
+        });
+    }
+
+    /// The rate commanded last [m/s], if any.
+    pub fn commanded(&self) -> Option<f64> {
+        self.commands.last().map(|c| c.rate)
+    }
+
+    /// Appends the phases from `t` under the command `rate`, from the drum's length and rate at
+    /// `t` of the phases kept.
+    fn extend(&mut self, t: f64, rate: f64) {
+        let (paid, r0) = match self.phases.last() {
+            Some(p) => (p.paid_at(t), p.rate + p.accel * (t - p.t)),
+            None => (0.0, 0.0),
+        };
+        let accel = Self::limit(self.max_accel);
+        ramp(&mut self.phases, (t, paid, r0, rate), &[(f64::INFINITY, rate)], accel);
     }
 
     /// The same winch with `length` \[m\] released at the start (the rest of the tether coiled on
@@ -202,13 +271,21 @@ fn phases(segments: &[WinchSegment], accel: Option<f64>) -> Vec<Phase> {
     let Some(&(t0, _)) = events.first().filter(|e| e.0.is_finite()) else {
         return Vec::new();
     };
-    let mut out = vec![Phase {
-        t: t0.min(0.0),
-        paid: 0.0,
-        rate: 0.0,
+    let mut out = Vec::new();
+    ramp(&mut out, (t0.min(0.0), 0.0, 0.0, 0.0), &events, accel);
+    out
+}
+
+/// Appends to `out` the phases from `start` = (t \[s\], paid \[m\], rate [m/s], command
+/// [m/s]) through `events` (instant \[s\], the command from then on), the last at infinity.
+fn ramp(out: &mut Vec<Phase>, start: (f64, f64, f64, f64), events: &[(f64, f64)], accel: Option<f64>) {
+    let (mut t, mut paid, mut rate, mut cmd) = start;
+    out.push(Phase {
+        t,
+        paid,
+        rate,
         accel: 0.0,
-    }];
-    let (mut t, mut paid, mut rate, mut cmd) = (t0.min(0.0), 0.0_f64, 0.0_f64, 0.0_f64);
+    });
     let push = |out: &mut Vec<Phase>, p: Phase| {
         // a phase of no length is replaced by the one that starts at the same instant
         match out.last_mut() {
@@ -216,7 +293,7 @@ fn phases(segments: &[WinchSegment], accel: Option<f64>) -> Vec<Phase> {
             _ => out.push(p),
         }
     };
-    for (te, next_cmd) in events {
+    for &(te, next_cmd) in events {
         // advance from t to te under the command `cmd`
         while t < te {
             match accel {
@@ -231,7 +308,7 @@ fn phases(segments: &[WinchSegment], accel: Option<f64>) -> Vec<Phase> {
                     };
                     let t_end = t_reach.min(t_zero).min(te);
                     push(
-                        &mut out,
+                        out,
                         Phase {
                             t,
                             paid,
@@ -253,7 +330,7 @@ fn phases(segments: &[WinchSegment], accel: Option<f64>) -> Vec<Phase> {
                 _ => {
                     rate = cmd;
                     push(
-                        &mut out,
+                        out,
                         Phase {
                             t,
                             paid,
@@ -262,7 +339,7 @@ fn phases(segments: &[WinchSegment], accel: Option<f64>) -> Vec<Phase> {
                         },
                     );
                     if te.is_infinite() {
-                        return out;
+                        return;
                     }
                     paid += rate * (te - t);
                     t = te;
@@ -271,7 +348,6 @@ fn phases(segments: &[WinchSegment], accel: Option<f64>) -> Vec<Phase> {
         }
         cmd = next_cmd;
     }
-    out
 }
 
 /// The given lengths of eq. (7) at one instant: links `0..first` are wholly coiled, link

@@ -2,7 +2,7 @@
 //! one evaluation of its right-hand side around the passes of the other files.
 
 use nalgebra::Vector3;
-use undertow_core::{Component, Env, PortId, Ports, RhsError, Role};
+use undertow_core::{Component, Env, InputSpec, PortId, Ports, RhsError, Role};
 
 use super::{Tether, STRIDE};
 use crate::params::{Ends, InternalModel};
@@ -104,6 +104,40 @@ impl Component for Tether {
             }
             InternalModel::LumpedMass { .. } => Some((2 * STRIDE - 1, STRIDE - 1)),
             InternalModel::Aceam { .. } => None,
+        }
+    }
+
+    fn input_specs(&self) -> Vec<InputSpec> {
+        match &self.params.winch {
+            Some(_) => vec![InputSpec {
+                name: "winch_rate".into(),
+                size: 1,
+                units: "m/s (positive pays out)".into(),
+                frame: String::new(),
+            }],
+            None => Vec::new(),
+        }
+    }
+
+    fn set_input(&mut self, index: usize, values: &[f64]) -> Result<(), String> {
+        Err(format!(
+            "tether `{}`: input {index} ({values:?}) needs the time it is set at",
+            self.params.name
+        ))
+    }
+
+    fn set_input_at(&mut self, t: f64, index: usize, values: &[f64]) -> Result<(), String> {
+        let name = &self.params.name;
+        match (&mut self.params.winch, index, values) {
+            (Some(w), 0, &[rate]) if rate.is_finite() && t.is_finite() => {
+                w.command(t, rate);
+                Ok(())
+            }
+            (Some(_), 0, _) => Err(format!(
+                "tether `{name}`: winch_rate = {values:?} at t = {t} s: expected one finite \
+                 rate [m/s]"
+            )),
+            _ => Err(format!("tether `{name}` has no input number {index}")),
         }
     }
 
