@@ -18,7 +18,7 @@ pub use pid::{Pid, PidGains};
 pub use scene::from_scene;
 pub use sensors::{SensorModel, Sensors};
 pub use station::{StationKeeping, StationKeepingGains};
-pub use winch::{vertical_speed, ConstantTension, DrumLimits, HeaveCompensation};
+pub use winch::{height, ConstantTension, DrumLimits, HeaveCompensation};
 use undertow_sim::{Landing, SimError, Simulator};
 
 /// A discrete-time controller. [`ControlLoop`] calls [`Controller::update`] at `t0 + k T`

@@ -5,8 +5,13 @@
 //!   below, `rate = kp (T − T_set) + ki ∫ (T − T_set) dt`, limited to `max_rate` (the integral
 //!   frozen while limited, unless the error drives the rate back inside).
 //! - [`HeaveCompensation`]: pays out at the vertical speed of the drum's mount on its body,
-//!   `rate = gain · e_z · R (v + ω × r)` (R: body FLU to world, r: the mount's offset), so that
-//!   the far end of the tether stays still while the body heaves.
+//!   so that the far end of the tether stays still while the body heaves. The mount's height
+//!   `z_m = z + e_z · R r` (R: body FLU to world from the pose, which includes a vessel's
+//!   wave-frequency motion; r: the mount's offset) is sampled, and the command over the coming
+//!   interval is its mean speed there, predicted to second order from the last three samples:
+//!   `rate = gain (2 z_k − 3 z_{k−1} + z_{k−2}) / T` (first order at the second sample, 0 at
+//!   the first). Over an interval the drum then pays out the mount's rise with an error
+//!   O(T³ z'''), where a zero-order hold of the measured speed would leave O(T² z'').
 //!
 //! Both keep the released length within the drum's limits: the rate towards a limit is at
 //! most `sqrt(2 a d)` at a distance `d` from it (the speed the drum, at its acceleration limit
@@ -142,7 +147,6 @@ pub struct HeaveCompensation {
     name: String,
     period: f64,
     pose: SensorId,
-    velocity: SensorId,
     paid_out: SensorId,
     rate: InputId,
     offset: [f64; 3],
@@ -151,6 +155,8 @@ pub struct HeaveCompensation {
     limits: DrumLimits,
     command: f64,
     heave_rate: f64,
+    /// The mount's height at the last two samples \[m\], latest first.
+    heights: [Option<f64>; 2],
     /// How the controller sees its sensors.
     pub sensors: Sensors,
 }
@@ -170,7 +176,6 @@ impl HeaveCompensation {
             name: name.to_string(),
             period,
             pose: sim.sensor_id(&format!("{body}.pose"))?,
-            velocity: sim.sensor_id(&format!("{body}.velocity"))?,
             paid_out: sim.sensor_id(&format!("{tether}.paid_out"))?,
             rate: sim.input(&format!("{tether}.winch_rate"))?,
             offset,
@@ -178,25 +183,18 @@ impl HeaveCompensation {
             limits,
             command: 0.0,
             heave_rate: 0.0,
+            heights: [None; 2],
             sensors: Sensors::new(),
         })
     }
 }
 
-/// The world-vertical speed [m/s] of a point at `r` \[m\] (body FLU) of a body at attitude
-/// (φ, θ) \[rad\] with velocity `nu` (u, v, w [m/s], p, q, r [rad/s], body FLU).
-pub fn vertical_speed(phi: f64, theta: f64, nu: &[f64], r: [f64; 3]) -> f64 {
-    let (sp, cp) = phi.sin_cos();
-    let (st, ct) = theta.sin_cos();
-    let (w1, w2, w3) = (nu[3], nu[4], nu[5]);
-    // v + ω × r, body axes
-    let v = [
-        nu[0] + w2 * r[2] - w3 * r[1],
-        nu[1] + w3 * r[0] - w1 * r[2],
-        nu[2] + w1 * r[1] - w2 * r[0],
-    ];
-    // the third row of R = Rz(ψ) Ry(θ) Rx(φ)
-    -st * v[0] + ct * sp * v[1] + ct * cp * v[2]
+/// The world height \[m\] of a point at `r` \[m\] (body FLU) of a body at `pose` (x, y, z
+/// \[m\] world; roll, pitch, yaw \[rad\]).
+pub fn height(pose: &[f64], r: [f64; 3]) -> f64 {
+    let (sp, cp) = pose[3].sin_cos();
+    let (st, ct) = pose[4].sin_cos();
+    pose[2] - st * r[0] + ct * sp * r[1] + ct * cp * r[2]
 }
 
 impl Controller for HeaveCompensation {
@@ -209,7 +207,7 @@ impl Controller for HeaveCompensation {
     }
 
     fn columns(&self) -> Vec<String> {
-        vec!["rate".into(), "mount_heave_rate".into()]
+        vec!["rate".into(), "mount_speed".into()]
     }
 
     fn outputs(&self, out: &mut [f64]) {
@@ -217,10 +215,14 @@ impl Controller for HeaveCompensation {
     }
 
     fn update(&mut self, t: f64, sim: &mut Simulator) -> Result<(), SimError> {
-        let p = self.sensors.read(sim, self.pose, t)?;
-        let (phi, theta) = (p[3], p[4]);
-        let vz = vertical_speed(phi, theta, self.sensors.read(sim, self.velocity, t)?, self.offset);
+        let z = height(self.sensors.read(sim, self.pose, t)?, self.offset);
         let paid = self.sensors.read(sim, self.paid_out, t)?[0];
+        let vz = match self.heights {
+            [Some(z1), Some(z2)] => (2.0 * z - 3.0 * z1 + z2) / self.period,
+            [Some(z1), None] => (z - z1) / self.period,
+            _ => 0.0,
+        };
+        self.heights = [Some(z), self.heights[0]];
         self.heave_rate = vz;
         self.command = self.limits.limit(self.gain * vz, paid);
         sim.set_input(self.rate, &[self.command])
