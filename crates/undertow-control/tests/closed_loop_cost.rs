@@ -4,8 +4,45 @@
 //! at exact landings costs no evaluation. The issue's target, 1.15x, is not met: see
 //! docs/control.md (the thrusters' transients after each command change shorten the steps).
 
-use undertow_control::{ControlLoop, StationKeeping, StationKeepingGains};
-use undertow_sim::Simulator;
+use std::sync::{Arc, Mutex};
+use undertow_control::{ControlLoop, Controller, StationKeeping, StationKeepingGains};
+use undertow_sim::{SimError, Simulator};
+
+/// Wraps a controller and records the force it wrote at each sample.
+struct Logged {
+    inner: StationKeeping,
+    log: Arc<Mutex<Vec<[f64; 6]>>>,
+}
+
+impl Controller for Logged {
+    fn period(&self) -> f64 {
+        self.inner.period()
+    }
+    fn update(&mut self, t: f64, sim: &mut Simulator) -> Result<(), SimError> {
+        self.inner.update(t, sim)?;
+        self.log.lock().unwrap().push(self.inner.force());
+        Ok(())
+    }
+}
+
+/// Writes a recorded command sequence, one entry per sample: the open loop fed the closed
+/// loop's commands (the fair baseline).
+struct Replay {
+    commands: Vec<[f64; 6]>,
+    k: usize,
+}
+
+impl Controller for Replay {
+    fn period(&self) -> f64 {
+        0.1
+    }
+    fn update(&mut self, _t: f64, sim: &mut Simulator) -> Result<(), SimError> {
+        let id = sim.input("rov.force")?;
+        let u = self.commands[self.k.min(self.commands.len() - 1)];
+        self.k += 1;
+        sim.set_input(id, &u)
+    }
+}
 
 fn scene(name: &str) -> Simulator {
     let path = format!(
@@ -36,7 +73,12 @@ fn station_keeping_at_10_hz_costs_less_than_the_restarting_loop_and_sensors_cost
     };
     let sk = StationKeeping::new(&sim, "rov", [-7.8, 0.0, -20.2, 0.0], gains, 0.1).unwrap();
     let pose = sim.sensor_id("rov.pose").unwrap();
-    let mut ctl = ControlLoop::new(vec![Box::new(sk)], 0.0).unwrap();
+    let log = Arc::new(Mutex::new(Vec::new()));
+    let logged = Logged {
+        inner: sk,
+        log: log.clone(),
+    };
+    let mut ctl = ControlLoop::new(vec![Box::new(logged)], 0.0).unwrap();
     ctl.run_until(&mut sim, t_end).unwrap();
     let p = sim.sensor(pose).unwrap().to_vec();
     let closed = sim.stats().rhs_evals + sim.sensor_evals();
@@ -51,6 +93,24 @@ fn station_keeping_at_10_hz_costs_less_than_the_restarting_loop_and_sensors_cost
         open.stats().accepted,
         open.stats().rejected,
         &p[..3]
+    );
+    // the fair baseline: the open loop fed the same command sequence at the same instants
+    let commands = log.lock().unwrap().clone();
+    let mut replay = scene("tethered_rov");
+    let mut fed = ControlLoop::new(vec![Box::new(Replay { commands, k: 0 })], 0.0).unwrap();
+    fed.run_until(&mut replay, t_end).unwrap();
+    let fed_evals = replay.stats().rhs_evals + replay.sensor_evals();
+    println!(
+        "open loop fed the same commands: {fed_evals} evaluations, steps {} rejected {}; \
+         closed / fed = {:.3}",
+        replay.stats().accepted,
+        replay.stats().rejected,
+        closed as f64 / fed_evals as f64
+    );
+    // the closed loop costs what its command sequence costs: the loop itself adds nothing
+    assert!(
+        (closed as f64 / fed_evals as f64 - 1.0).abs() < 0.05,
+        "{closed} vs {fed_evals}"
     );
     let err = ((p[0] + 7.8).powi(2) + p[1].powi(2) + (p[2] + 20.2).powi(2)).sqrt();
     assert!(err < 0.1, "station not held: {err} m");
