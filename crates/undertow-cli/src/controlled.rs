@@ -47,7 +47,9 @@ impl Controlled {
     /// time after every control interval; gives the graph back to `scene`. Sensor reads that
     /// needed an evaluation are counted in `rhs_evals`.
     pub fn run<R: Recorder>(self, scene: &mut Simulation, rec: &mut R) -> Result<Stats, Failure> {
-        let Self { mut sim, mut ctl, .. } = self;
+        let Self {
+            mut sim, mut ctl, ..
+        } = self;
         let result = run_loop(&mut sim, &mut ctl, scene, rec);
         let mut stats = sim.stats();
         stats.rhs_evals += sim.sensor_evals();

@@ -18,8 +18,8 @@ pub use pid::{Pid, PidGains};
 pub use scene::from_scene;
 pub use sensors::{SensorModel, Sensors};
 pub use station::{StationKeeping, StationKeepingGains};
-pub use winch::{height, ConstantTension, DrumLimits, HeaveCompensation};
 use undertow_sim::{Landing, SimError, Simulator};
+pub use winch::{height, ConstantTension, DrumLimits, HeaveCompensation};
 
 /// A discrete-time controller. [`ControlLoop`] calls [`Controller::update`] at `t0 + k T`
 /// (T = [`Controller::period`]); what it writes is held until its next sample.

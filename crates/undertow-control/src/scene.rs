@@ -201,8 +201,7 @@ pub fn from_scene(
                 max_rate,
                 ..
             } => {
-                let Some((body, offset)) = setup.drum.as_ref().and_then(|d| d.mount.clone())
-                else {
+                let Some((body, offset)) = setup.drum.as_ref().and_then(|d| d.mount.clone()) else {
                     return Err(SimError::Input {
                         name: format!("{tether}.winch_rate"),
                         message: "heave compensation needs the winch on a body".into(),

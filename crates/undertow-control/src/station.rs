@@ -151,10 +151,20 @@ impl Controller for StationKeeping {
     }
 
     fn columns(&self) -> Vec<String> {
-        ["X", "Y", "Z", "N", "x_ref", "y_ref", "z_ref", "heading_ref", "saturated"]
-            .iter()
-            .map(|s| s.to_string())
-            .collect()
+        [
+            "X",
+            "Y",
+            "Z",
+            "N",
+            "x_ref",
+            "y_ref",
+            "z_ref",
+            "heading_ref",
+            "saturated",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect()
     }
 
     fn outputs(&self, out: &mut [f64]) {

@@ -97,6 +97,12 @@ fn pd_step_response_matches_the_closed_form_second_order_system_within_2_percent
         100.0 * (os / os_closed - 1.0),
         100.0 * (ts / ts_ref - 1.0)
     );
-    assert!((os / os_closed - 1.0).abs() < 0.02, "overshoot {os} vs {os_closed}");
-    assert!((ts / ts_ref - 1.0).abs() < 0.02, "settling {ts} vs {ts_ref}");
+    assert!(
+        (os / os_closed - 1.0).abs() < 0.02,
+        "overshoot {os} vs {os_closed}"
+    );
+    assert!(
+        (ts / ts_ref - 1.0).abs() < 0.02,
+        "settling {ts} vs {ts_ref}"
+    );
 }

@@ -100,7 +100,8 @@ fn a_restored_snapshot_replays_the_winch_commands_bit_for_bit() {
     let rate = sim.input("lift.winch_rate").unwrap();
     let paid = sim.sensor_id("lift.paid_out").unwrap();
     let step = |sim: &mut Simulator, k: usize| {
-        sim.set_input(rate, &[0.3 * (0.7 * k as f64).sin()]).unwrap();
+        sim.set_input(rate, &[0.3 * (0.7 * k as f64).sin()])
+            .unwrap();
         sim.advance_to_landing(0.1 * (k + 1) as f64, undertow_sim::Landing::Exact)
             .unwrap();
     };
@@ -118,7 +119,11 @@ fn a_restored_snapshot_replays_the_winch_commands_bit_for_bit() {
     }
     let again = (sim.y().to_vec(), sim.sensor(paid).unwrap()[0]);
     assert_eq!(first.1.to_bits(), again.1.to_bits());
-    assert!(first.0.iter().zip(&again.0).all(|(a, b)| a.to_bits() == b.to_bits()));
+    assert!(first
+        .0
+        .iter()
+        .zip(&again.0)
+        .all(|(a, b)| a.to_bits() == b.to_bits()));
     // the drum moved: 45 m released at the start
     assert!((first.1 - 45.0).abs() > 1e-3, "{}", first.1);
 }

@@ -266,9 +266,10 @@ impl ControllerSpec {
             )
         };
         match self {
-            Self::Pid { sensor, input, .. } => {
-                (vec![("sensor", sensor.clone())], vec![("input", input.clone())])
-            }
+            Self::Pid { sensor, input, .. } => (
+                vec![("sensor", sensor.clone())],
+                vec![("input", input.clone())],
+            ),
             Self::StationKeeping { body, .. }
             | Self::HeadingAutopilot { body, .. }
             | Self::DepthAutopilot { body, .. } => body_ids(body),
@@ -331,9 +332,7 @@ pub fn setups(scene: &SceneFile) -> Vec<ControllerSetup> {
                 .and_then(|t| {
                     let w = t.winch.as_ref()?;
                     Some(Drum {
-                        min_length: w
-                            .min_length
-                            .unwrap_or(t.length / t.elements.max(1) as f64),
+                        min_length: w.min_length.unwrap_or(t.length / t.elements.max(1) as f64),
                         max_length: t.length,
                         max_accel: w.max_accel,
                         max_rate: w.max_rate,
@@ -431,9 +430,19 @@ pub fn check_values(scene: &SceneFile) -> Vec<(String, String, String)> {
                 ..
             } => {
                 for (k, v) in target.iter().enumerate() {
-                    need(v.is_finite(), &format!("target.{k}"), *v, "a finite position, m");
+                    need(
+                        v.is_finite(),
+                        &format!("target.{k}"),
+                        *v,
+                        "a finite position, m",
+                    );
                 }
-                need(heading.is_finite(), "heading", *heading, "a finite heading, rad");
+                need(
+                    heading.is_finite(),
+                    "heading",
+                    *heading,
+                    "a finite heading, rad",
+                );
                 for (field, v) in [
                     ("kp", kp),
                     ("ki", ki),
@@ -459,7 +468,12 @@ pub fn check_values(scene: &SceneFile) -> Vec<(String, String, String)> {
                 omega_ref,
                 ..
             } => {
-                need(heading.is_finite(), "heading", *heading, "a finite heading, rad");
+                need(
+                    heading.is_finite(),
+                    "heading",
+                    *heading,
+                    "a finite heading, rad",
+                );
                 for (field, v) in [("kp", kp), ("ki", ki), ("kd", kd)] {
                     need(nonneg(*v), field, *v, "a gain >= 0");
                 }
@@ -477,7 +491,12 @@ pub fn check_values(scene: &SceneFile) -> Vec<(String, String, String)> {
                 omega_ref,
                 ..
             } => {
-                need(z.is_finite(), "z", *z, "a finite depth set-point (world z), m");
+                need(
+                    z.is_finite(),
+                    "z",
+                    *z,
+                    "a finite depth set-point (world z), m",
+                );
                 for (field, v) in [("kp", kp), ("ki", ki), ("kd", kd)] {
                     need(nonneg(*v), field, *v, "a gain >= 0");
                 }
@@ -496,7 +515,12 @@ pub fn check_values(scene: &SceneFile) -> Vec<(String, String, String)> {
                 need(pos(*tension), "tension", *tension, "a set tension > 0, N");
                 need(nonneg(*kp), "kp", *kp, "a gain >= 0, (m/s)/N");
                 need(nonneg(*ki), "ki", *ki, "a gain >= 0, (m/s)/(N s)");
-                need(pos(*max_rate), "max_rate", *max_rate, "a speed limit > 0, m/s");
+                need(
+                    pos(*max_rate),
+                    "max_rate",
+                    *max_rate,
+                    "a speed limit > 0, m/s",
+                );
             }
             ControllerSpec::HeaveCompensation { gain, max_rate, .. } => {
                 need(gain.is_finite(), "gain", *gain, "a finite gain");
@@ -589,12 +613,11 @@ pub fn check_ids(scene: &SceneFile, graph: &Graph) -> Result<(), BuildFailure> {
     };
     for (i, c) in scene.controllers.iter().enumerate() {
         let (reads, writes) = c.ids();
-        let model_ids = c.sensors().iter().enumerate().map(|(k, s)| {
-            (
-                format!("sensors[{k}].id"),
-                s.id.clone(),
-            )
-        });
+        let model_ids = c
+            .sensors()
+            .iter()
+            .enumerate()
+            .map(|(k, s)| (format!("sensors[{k}].id"), s.id.clone()));
         let reads = reads
             .into_iter()
             .map(|(f, id)| (f.to_string(), id))

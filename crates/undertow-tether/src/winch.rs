@@ -143,7 +143,12 @@ impl Winch {
             None => (0.0, 0.0),
         };
         let accel = Self::limit(self.max_accel);
-        ramp(&mut self.phases, (t, paid, r0, rate), &[(f64::INFINITY, rate)], accel);
+        ramp(
+            &mut self.phases,
+            (t, paid, r0, rate),
+            &[(f64::INFINITY, rate)],
+            accel,
+        );
     }
 
     /// The same winch with `length` \[m\] released at the start (the rest of the tether coiled on
@@ -278,7 +283,12 @@ fn phases(segments: &[WinchSegment], accel: Option<f64>) -> Vec<Phase> {
 
 /// Appends to `out` the phases from `start` = (t \[s\], paid \[m\], rate [m/s], command
 /// [m/s]) through `events` (instant \[s\], the command from then on), the last at infinity.
-fn ramp(out: &mut Vec<Phase>, start: (f64, f64, f64, f64), events: &[(f64, f64)], accel: Option<f64>) {
+fn ramp(
+    out: &mut Vec<Phase>,
+    start: (f64, f64, f64, f64),
+    events: &[(f64, f64)],
+    accel: Option<f64>,
+) {
     let (mut t, mut paid, mut rate, mut cmd) = start;
     out.push(Phase {
         t,
