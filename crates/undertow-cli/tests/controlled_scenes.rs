@@ -30,7 +30,9 @@ fn run(scene: &str, columns: &[&str]) -> (Vec<String>, Vec<Vec<f64>>) {
         assert!(header.iter().any(|h| h == c), "{scene}: no column {c}");
     }
     // the scene's summaries still come from the scene (the graph was given back)
-    assert!(report.summary["tethers"].as_object().is_some_and(|t| !t.is_empty()));
+    assert!(report.summary["tethers"]
+        .as_object()
+        .is_some_and(|t| !t.is_empty()));
     (header, rows)
 }
 

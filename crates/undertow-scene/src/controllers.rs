@@ -213,6 +213,9 @@ pub enum ControllerSpec {
     },
 }
 
+/// An id and the field of the controller that names it.
+pub type NamedId = (&'static str, String);
+
 fn one() -> f64 {
     1.0
 }
@@ -255,7 +258,7 @@ impl ControllerSpec {
     }
 
     /// The sensor and input ids it reads and writes, each with the field that names it.
-    pub fn ids(&self) -> (Vec<(&'static str, String)>, Vec<(&'static str, String)>) {
+    pub fn ids(&self) -> (Vec<NamedId>, Vec<NamedId>) {
         let body_ids = |body: &str| {
             (
                 vec![

@@ -415,6 +415,33 @@ mod tests {
     }
 
     #[test]
+    fn a_commanded_rate_keeps_length_and_rate_continuous_and_ramps_at_max_accel() {
+        let mut w = Winch::new(WinchEnd::From, segments(&[(0.0, 10.0, 0.5)]), Some(0.25));
+        // on the schedule at t = 4 s: ramped to 0.5 m/s by 2 s, 0.5 m then 1 m paid out
+        let (l4, r4) = (w.paid_out(10.0, 4.0), w.rate(4.0));
+        assert!((l4 - 11.5).abs() < 1e-12 && r4 == 0.5, "{l4} {r4}");
+        w.command(4.0, -0.5);
+        assert_eq!(w.paid_out(10.0, 4.0), l4);
+        assert_eq!(w.rate(4.0), r4);
+        // reverses at 0.25 m/s^2: through zero at 6 s, -0.5 m/s at 8 s, then held
+        assert!(w.rate(6.0).abs() < 1e-12);
+        assert!((w.rate(8.0) + 0.5).abs() < 1e-12);
+        assert!(
+            (w.rate(20.0) + 0.5).abs() < 1e-12,
+            "the schedule's end no longer applies"
+        );
+        // 4-6 s: +0.5 m; 6-8 s: -0.5 m; 8-20 s: -6 m
+        assert!((w.paid_out(10.0, 20.0) - (l4 - 6.0)).abs() < 1e-12);
+        // commanding again at 4 s what is in force is a no-op; an earlier command drops it
+        let before = w.clone();
+        w.command(4.0, -0.5);
+        assert_eq!(w, before);
+        w.command(2.0, 0.0);
+        assert_eq!(w.commanded(), Some(0.0));
+        assert!((w.rate(12.0)).abs() < 1e-12);
+    }
+
+    #[test]
     fn coiling_follows_eq_7() {
         let link = 100.0 / 102.0;
         let c = Coiling::at(100.0, 100.0, link, 100);
