@@ -125,45 +125,39 @@ pub fn from_scene(
                 name,
                 body,
                 period,
-                heading,
+                heading: set,
                 kp,
                 ki,
                 kd,
-                n_max,
+                n_max: limit,
                 omega_ref,
                 ..
-            } => {
-                let g = AxisGains {
-                    kp: *kp,
-                    ki: *ki,
-                    kd: *kd,
-                    limit: *n_max,
-                    omega_ref: omega(*omega_ref),
-                };
-                let mut c = Autopilot::new(sim, name, body, Axis::Heading, *heading, g, *period)?;
-                c.sensors = seen;
-                Box::new(c)
             }
-            ControllerSpec::DepthAutopilot {
+            | ControllerSpec::DepthAutopilot {
                 name,
                 body,
                 period,
-                z,
+                z: set,
                 kp,
                 ki,
                 kd,
-                f_max,
+                f_max: limit,
                 omega_ref,
                 ..
             } => {
+                let axis = if matches!(spec, ControllerSpec::HeadingAutopilot { .. }) {
+                    Axis::Heading
+                } else {
+                    Axis::Depth
+                };
                 let g = AxisGains {
                     kp: *kp,
                     ki: *ki,
                     kd: *kd,
-                    limit: *f_max,
+                    limit: *limit,
                     omega_ref: omega(*omega_ref),
                 };
-                let mut c = Autopilot::new(sim, name, body, Axis::Depth, *z, g, *period)?;
+                let mut c = Autopilot::new(sim, name, body, axis, *set, g, *period)?;
                 c.sensors = seen;
                 Box::new(c)
             }
