@@ -210,6 +210,7 @@ pub fn two_link(duration: f64, constraint_ends: bool) -> Result<Simulation> {
         span,
         nodes: true,
         figures: Figures::Complex,
+        controllers: Vec::new(),
     })
 }
 
