@@ -211,6 +211,7 @@ pub fn two_link(duration: f64, constraint_ends: bool) -> Result<Simulation> {
         nodes: true,
         figures: Figures::Complex,
         terrain: None,
+        controllers: Vec::new(),
     })
 }
 

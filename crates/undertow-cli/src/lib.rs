@@ -14,6 +14,7 @@ use clap::{Parser, Subcommand};
 use undertow_scene::Limits;
 
 pub mod linearize;
+pub mod controlled;
 pub mod paper;
 pub mod runner;
 pub mod seabed_profile;

@@ -55,6 +55,8 @@ pub struct Simulation {
     /// The seabed and obstacles every tether and body touches, `None` when the scene has
     /// neither (kept here for outputs that draw them).
     pub terrain: Option<std::sync::Arc<undertow_ocean::Terrain>>,
+    /// The controllers (ids checked against the scene's tables; built by `undertow-control`).
+    pub controllers: Vec<crate::controllers::ControllerSetup>,
 }
 
 fn v3(a: [f64; 3]) -> Vector3<f64> {
@@ -175,6 +177,7 @@ pub fn build_with(
             .map_err(added(format!("tethers[{i}].name")))?;
     }
     let graph = b.finish();
+    crate::controllers::check_ids(scene, &graph)?;
     let method = match scene.solver {
         schema::Solver::Dopri5 { rtol, atol, h_max } => Method::Dopri5(Dopri5Settings {
             h_max: h_max.unwrap_or(f64::INFINITY),
@@ -210,6 +213,7 @@ pub fn build_with(
         nodes: scene.output.nodes,
         figures: scene.output.figures,
         terrain,
+        controllers: crate::controllers::setups(scene),
     })
 }
 
