@@ -13,8 +13,8 @@ use anyhow::{anyhow, Result};
 use clap::{Parser, Subcommand};
 use undertow_scene::Limits;
 
-pub mod linearize;
 pub mod controlled;
+pub mod linearize;
 pub mod paper;
 pub mod runner;
 pub mod seabed_profile;

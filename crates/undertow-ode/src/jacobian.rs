@@ -209,7 +209,11 @@ pub(crate) enum TooLarge {
     },
     /// Not a size: a system's augmented layout that does not fit it (a bug in the system).
     #[error("an augmented Jacobian layout of {states} states in {size} rows for a system of {n}")]
-    Layout { states: usize, size: usize, n: usize },
+    Layout {
+        states: usize,
+        size: usize,
+        n: usize,
+    },
 }
 
 /// Refuses a Newton matrix above [`MAX_NEWTON_MATRIX_BYTES`].

@@ -522,11 +522,6 @@ impl Simulator {
         Ok(&self.row)
     }
 
-    /// The scene back, as it is now (its summaries and statistics).
-    pub fn into_graph(self) -> Graph {
-        self.sys.into_inner().graph
-    }
-
     fn update_sensors(&mut self) -> Result<(), SimError> {
         let t = self.integrator.t();
         if self.sensors_at == Some(t) {
