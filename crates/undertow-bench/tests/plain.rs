@@ -44,10 +44,15 @@ fn plain_tether_derivative_equals_the_products_for_exact_and_lms() {
             let s = variant(&paper(), &spec, Some(n));
             let mut sim = undertow_scene::build(&s).expect("builds");
             let mut y = sim.graph.initial_state();
-            // a state off equilibrium: links stretched and squeezed, elements moving
+            // a state off equilibrium: links stretched and squeezed, elements moving, and the
+            // whole line a metre deeper, so that no element's span reaches the free surface
+            // (the root is at z = 0; the plain model is a fully submerged line)
             for (i, v) in y.iter_mut().enumerate() {
                 let x = i as f64;
                 *v += if i % 6 < 3 { 0.01 } else { 0.5 } * (0.37 * x).sin();
+                if i % 6 == 2 {
+                    *v -= 1.0;
+                }
             }
             // t = 20 s: the fast end rises at 1 m/s through (0, 0, -40)
             let t = 20.0;
