@@ -188,9 +188,19 @@ impl Tether {
 }
 
 impl Tether {
-    /// W_i e for element i.
+    /// W_i e for element i: its own wet inverse mass where the free surface is modelled (an
+    /// element crossing it carries less added mass than a submerged one), as the evaluation
+    /// used.
     fn element_inv_mass(&self, i: usize, e: &super::V3) -> super::V3 {
-        use super::mass::InvMass;
+        use super::mass::{Aniso, InvMass};
+        let d = &self.data;
+        if d.surface {
+            let w = Aniso {
+                wn: d.wn[i],
+                wa: d.wa[i],
+            };
+            return w.apply(&self.tangent(i), e);
+        }
         match self.aniso {
             Some(w) => w.apply(&self.tangent(i), e),
             None => e * self.inv_mu,
