@@ -141,6 +141,35 @@ impl BandLu {
         self.factor_in_place()
     }
 
+    /// Factorizes the matrix whose rows i with `shifted[i]` are those of `I - scale * a` and
+    /// whose other rows are a's own (an augmented Newton matrix: the state rows of an implicit
+    /// stage beside the algebraic rows of its constraints), loaded in one pass.
+    pub fn factor_rows_shifted(
+        &mut self,
+        a: &BandMatrix,
+        scale: f64,
+        shifted: &[bool],
+    ) -> Result<(), Singular> {
+        debug_assert!(a.n == self.n && a.kl == self.kl && a.ku == self.ku);
+        debug_assert_eq!(shifted.len(), self.n);
+        let (n, kl, ku, ld) = (self.n, self.kl, self.ku, self.ld());
+        let (kv, la) = (kl + ku, kl + ku + 1);
+        for j in 0..n {
+            let col = &mut self.ab[j * ld..(j + 1) * ld];
+            col.fill(0.0);
+            let (r0, r1) = a.rows(j);
+            let src = &a.data[j * la + ku + r0 - j..=j * la + ku + r1 - j];
+            let dst = &mut col[kv + r0 - j..=kv + r1 - j];
+            for ((d, &v), &s) in dst.iter_mut().zip(src).zip(&shifted[r0..=r1]) {
+                *d = if s { -scale * v } else { v };
+            }
+            if shifted[j] {
+                col[kv] += 1.0;
+            }
+        }
+        self.factor_in_place()
+    }
+
     /// Puts `diag * I - scale * a` into the factor storage.
     fn load(&mut self, a: &BandMatrix, diag: f64, scale: f64) {
         debug_assert!(a.n == self.n && a.kl == self.kl && a.ku == self.ku);

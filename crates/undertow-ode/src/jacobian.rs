@@ -91,7 +91,6 @@ struct Augmented {
     states: Vec<usize>,
     is_state: Vec<bool>,
     jac: BandMatrix,
-    m: BandMatrix,
     lu: BandLu,
     work: Vec<f64>,
 }
@@ -121,29 +120,14 @@ impl Augmented {
             states,
             is_state,
             jac: BandMatrix::zeros(size, kl, ku),
-            m: BandMatrix::zeros(size, kl, ku),
             lu: BandLu::new(size, kl, ku),
             work: vec![0.0; size],
         })
     }
 
     fn factor(&mut self, scale: f64) -> Result<(), Singular> {
-        let Self {
-            is_state, jac, m, ..
-        } = self;
-        for j in 0..jac.n() {
-            let (r0, r1) = jac.rows(j);
-            for (i, &state) in is_state.iter().enumerate().take(r1 + 1).skip(r0) {
-                let k = jac.get(i, j);
-                let v = if state {
-                    f64::from(i == j) - scale * k
-                } else {
-                    k
-                };
-                m.set(i, j, v);
-            }
-        }
-        self.lu.factor(&self.m)
+        self.lu
+            .factor_rows_shifted(&self.jac, scale, &self.is_state)
     }
 
     fn solve(&mut self, b: &mut [f64]) {
