@@ -138,7 +138,7 @@ pub fn two_link(duration: f64, constraint_ends: bool) -> Result<Simulation> {
     let mut rov = body(
         "rov",
         ModelSpec::Preset("bluerov2_heavy".into()),
-        [0.2, 0.0, -121.2],
+        [-0.2, 0.0, -121.2],
     );
     rov.command = CommandSpec::Force(vec![ForceStepSpec {
         t: 0.0,
@@ -170,7 +170,7 @@ pub fn two_link(duration: f64, constraint_ends: bool) -> Result<Simulation> {
         &env,
     )?;
     let (exc_top, _) = port(&mut b, &mut bodies[1], [0.0, 0.0, -0.5]);
-    let (exc_rov, _) = port(&mut b, &mut bodies[2], [-0.2, 0.0, 0.2]);
+    let (exc_rov, _) = port(&mut b, &mut bodies[2], [0.2, 0.0, 0.2]);
     let excursion = tether(
         "excursion",
         (exc_top, exc_rov),

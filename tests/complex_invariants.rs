@@ -96,65 +96,89 @@ fn hanging_cage_top_tension_is_the_wet_weight_of_cage_and_umbilical() {
     }
 }
 
-/// Spring and constraint couplings of the two-link scene: the mean tensions at the lift's
-/// mounts agree to 0.1 %, the excursion's (about 3 N, the ROV pushing it nearly slack) to 5 %.
-/// Over t >= 10 s the rms differences (printed) are 1.1-1.3 % on the lift (the spring-ended run's
-/// start-up swing, see the next test) and 15-16 % on the nearly slack excursion.
+/// Thread CPU time \[s\] (user + system, clock ticks of 10 ms): the tests of this binary run
+/// on parallel threads, so the process's CPU time would count the others.
+fn thread_cpu() -> f64 {
+    let stat = std::fs::read_to_string("/proc/thread-self/stat").unwrap_or_default();
+    let fields: Vec<f64> = stat
+        .rsplit_once(')')
+        .map(|(_, rest)| {
+            rest.split_whitespace()
+                .map(|f| f.parse().unwrap_or(0.0))
+                .collect()
+        })
+        .unwrap_or_default();
+    fields
+        .get(11)
+        .zip(fields.get(12))
+        .map_or(0.0, |(u, s)| (u + s) / 100.0)
+}
+
+/// Runs a scene file; the outcome and the thread CPU time it took.
+fn timed(file: &str) -> (Outcome, f64) {
+    let sim = load(file);
+    let cpu = thread_cpu();
+    let out = run(sim);
+    (out, thread_cpu() - cpu)
+}
+
+const MOUNTS: [&str; 4] = [
+    "lift.tension_from",
+    "lift.tension_to",
+    "excursion.tension_from",
+    "excursion.tension_to",
+];
+
+/// Spring and constraint couplings of the two-link scene, every mount of both tethers, over the
+/// rows with t >= 20 s: the row-by-row rms difference is within 1 % of the mount's rms tension
+/// and the peak tensions agree within 1 %. The rms, not the largest row: the spring-ended
+/// excursion snaps taut 0.1 s later than the rigid one (its end links stretch), so on the
+/// steep flank of the snap single rows differ by a few percent of the peak while the load
+/// history agrees. From t = 20 s: the spring-ended run starts with unstretched end springs, its
+/// cage drops a few millimetres and rings on them (2.4 % rms in 10-20 s, docs/performance.md);
+/// the constraint run's lift starts with a 42 kN jerk at t = 0 (the straight lift is 1.5e-3 short
+/// of its length). Prints each coupling's cost: steps, RHS evaluations and CPU time.
 #[test]
-fn two_link_spring_and_constraint_ends_carry_the_same_mean_mount_tensions() {
-    let spring = run(load("vessel_cage_rov.ron"));
-    let constraint = run(load("vessel_cage_rov_constraint.ron"));
+fn two_link_spring_and_constraint_ends_agree_within_one_percent_of_each_mounts_rms_and_peak_tension(
+) {
+    let (spring, spring_cpu) = timed("vessel_cage_rov.ron");
+    let (constraint, constraint_cpu) = timed("vessel_cage_rov_constraint.ron");
     let t = spring.rows.col("t");
-    let mut worst: f64 = 0.0;
-    let mut worst_mean: f64 = 0.0;
-    let mut lift_mean: f64 = 0.0;
-    for col in [
-        "lift.tension_from",
-        "lift.tension_to",
-        "excursion.tension_from",
-        "excursion.tension_to",
-    ] {
+    for col in MOUNTS {
         let (a, b) = (spring.rows.col(col), constraint.rows.col(col));
-        // after the start-up transient (the tethers start at rest in a current)
         let pairs: Vec<(f64, f64)> = a
             .iter()
             .zip(&b)
             .zip(&t)
-            .filter(|(_, t)| **t >= 10.0)
+            .filter(|(_, t)| **t >= 20.0)
             .map(|((a, b), _)| (*a, *b))
             .collect();
+        let n = pairs.len() as f64;
         let rms = |f: &dyn Fn(&(f64, f64)) -> f64| {
-            (pairs.iter().map(|p| f(p).powi(2)).sum::<f64>() / pairs.len() as f64).sqrt()
+            (pairs.iter().map(|p| f(p).powi(2)).sum::<f64>() / n).sqrt()
         };
-        let diff = rms(&|p| p.0 - p.1);
-        let level = rms(&|p| p.1);
-        let mean = |k: usize| pairs.iter().map(|p| [p.0, p.1][k]).sum::<f64>() / pairs.len() as f64;
-        let mean_rel = (mean(0) - mean(1)) / mean(1);
+        let (diff, level) = (rms(&|p| p.0 - p.1), rms(&|p| p.1));
+        let peak = |k: usize| pairs.iter().map(|p| [p.0, p.1][k]).fold(f64::MIN, f64::max);
+        let peak_rel = (peak(0) - peak(1)) / peak(1);
+        let largest = pairs.iter().map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
         eprintln!(
-            "{col}: mean tension spring {:.3} N, constraint {:.3} N: {:+.3} %",
-            mean(0),
-            mean(1),
-            100.0 * mean_rel
-        );
-        worst_mean = worst_mean.max(mean_rel.abs());
-        if col.starts_with("lift") {
-            lift_mean = lift_mean.max(mean_rel.abs());
-        }
-        let max_rel = pairs
-            .iter()
-            .map(|(a, b)| (a - b).abs() / b.abs())
-            .fold(0.0, f64::max);
-        eprintln!(
-            "{col}: rms tension {level:.2} N, rms difference {diff:.3e} N ({:.4} %), largest \
-             row difference {:.4} % (t >= 10 s)",
+            "{col} (t >= 20 s): rms tension {level:.2} N, rms difference {:.3} %; peak spring \
+             {:.2} N, constraint {:.2} N: {:+.3} %; largest row difference {:.2} % of the peak",
             100.0 * diff / level,
-            100.0 * max_rel
+            peak(0),
+            peak(1),
+            100.0 * peak_rel,
+            100.0 * largest / peak(1)
         );
-        worst = worst.max(diff / level);
+        assert!(
+            diff < 0.01 * level,
+            "{col}: rms difference {diff} N of {level} N"
+        );
+        assert!(peak_rel.abs() < 0.01, "{col}: peaks differ by {peak_rel}");
     }
     eprintln!(
-        "cost: spring ends {} steps ({} rejected), {} RHS evaluations; constraint ends {} steps \
-         ({} rejected), {} RHS evaluations",
+        "cost over the 60 s: spring ends {} steps ({} rejected), {} RHS evaluations, {spring_cpu:.2} \
+         s CPU; constraint ends {} steps ({} rejected), {} RHS evaluations, {constraint_cpu:.2} s CPU",
         spring.stats.accepted,
         spring.stats.rejected,
         spring.stats.rhs_evals,
@@ -162,12 +186,45 @@ fn two_link_spring_and_constraint_ends_carry_the_same_mean_mount_tensions() {
         constraint.stats.rejected,
         constraint.stats.rhs_evals
     );
-    eprintln!(
-        "largest rms difference {:.2} % of a mount's rms tension",
-        100.0 * worst
-    );
-    assert!(lift_mean < 1e-3, "lift mean tensions differ by {lift_mean}");
-    assert!(worst_mean < 0.05, "mean tensions differ by {worst_mean}");
+    // the stiff end springs (lift k / l_link = 5e5 N/m) set the spring-ended run's step
+    assert!(constraint.stats.rhs_evals * 3 < spring.stats.rhs_evals);
+}
+
+/// The comparison above means something only if the scene is not on a knife edge: a 1e-6 m
+/// sideways offset of the ROV's start moves no mount's tension by more than 0.1 % of its peak
+/// (after t = 1 s) at any row (constraint ends). With the excursion mounted on the ROV's stern, as this scene
+/// had it before, the same offset moved the excursion's tensions by 90 % of their peak: the pull
+/// tipped the ROV over and its out-of-plane motion grew by a factor e every 1.5 s.
+#[test]
+fn two_link_mount_tensions_do_not_move_under_a_micrometre_sideways_offset_of_the_rov() {
+    let file = "vessel_cage_rov_constraint.ron";
+    let src = std::fs::read_to_string(common::scene_path(file)).unwrap();
+    let from = "position: (-0.2, 0.0, -121.2)";
+    assert!(src.contains(from), "{file}: the ROV's start moved");
+    let offset = run(from_text(
+        &src.replace(from, "position: (-0.2, 1e-6, -121.2)"),
+    ));
+    let base = run(load(file));
+    for col in MOUNTS {
+        let (a, b) = (offset.rows.col(col), base.rows.col(col));
+        // the peak after the constraint run's jerk at t = 0 (42 kN on the lift)
+        let peak = b
+            .iter()
+            .zip(base.rows.col("t"))
+            .filter(|(_, t)| *t >= 1.0)
+            .fold(0.0f64, |m, (x, _)| m.max(x.abs()));
+        let largest = a
+            .iter()
+            .zip(&b)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        eprintln!(
+            "{col}: a 1 um sideways start offset moves the tension by {largest:.3e} N at most, \
+             {:.4} % of its peak {peak:.1} N",
+            100.0 * largest / peak
+        );
+        assert!(largest < 1e-3 * peak, "{col}: {largest} N of {peak} N");
+    }
 }
 
 #[test]
@@ -341,42 +398,4 @@ fn free_floating_chain_conserves_linear_and_angular_momentum() {
     );
     assert!(ep < 1e-6, "linear momentum drifts by {ep} of |P0|");
     assert!(el < 1e-6, "angular momentum drifts by {el} of |L0|");
-}
-
-/// The spring-ended scene starts with its end springs unstretched, so the cage drops a few
-/// millimetres and rings on them; once that start-up swing has died away (t >= 30 s: the rms
-/// difference is 2.4 % over 10-20 s, 0.5 % over 20-30 s, measured) the lift umbilical's two
-/// mount tensions agree with the constraint-ended run within 1 % in every row. The excursion
-/// tether is left out: the ROV runs it from slack to taut (0.1-7 N), where an inextensible line's
-/// tension hangs on millimetres of geometry and the two runs part by up to a few newtons
-/// (docs/performance.md, "The two-link complex: spring against constraint ends").
-#[test]
-fn two_link_lift_tensions_agree_within_one_percent_once_the_start_transient_has_decayed() {
-    let spring = run(load("vessel_cage_rov.ron"));
-    let constraint = run(load("vessel_cage_rov_constraint.ron"));
-    let t = spring.rows.col("t");
-    for col in ["lift.tension_from", "lift.tension_to"] {
-        let (a, b) = (spring.rows.col(col), constraint.rows.col(col));
-        let pairs: Vec<(f64, f64)> = a
-            .iter()
-            .zip(&b)
-            .zip(&t)
-            .filter(|(_, t)| **t >= 30.0)
-            .map(|((a, b), _)| (*a, *b))
-            .collect();
-        let n = pairs.len() as f64;
-        let rms = (pairs.iter().map(|(a, b)| (a - b).powi(2)).sum::<f64>() / n).sqrt();
-        let level = (pairs.iter().map(|(_, b)| b * b).sum::<f64>() / n).sqrt();
-        let largest = pairs
-            .iter()
-            .map(|(a, b)| (a - b).abs() / b.abs())
-            .fold(0.0, f64::max);
-        eprintln!(
-            "{col} (t >= 30 s): rms difference {:.4} % of the rms tension {level:.1} N, largest \
-             row {:.4} %",
-            100.0 * rms / level,
-            100.0 * largest
-        );
-        assert!(largest < 0.01, "{col}: a row differs by {largest:.3e}");
-    }
 }
