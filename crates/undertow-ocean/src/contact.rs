@@ -236,8 +236,9 @@ impl Terrain {
         (seabed, f)
     }
 
-    /// The total contact force \[N\] on a point (seabed and obstacles), world frame.
-    #[inline]
+    /// The total contact force \[N\] on a point (seabed and obstacles), world frame: the sum
+    /// of [`Terrain::force`]'s, in the order it adds them.
+    #[inline(always)]
     pub fn total_force(
         &self,
         p_w: &Vector3<f64>,
@@ -245,9 +246,32 @@ impl Terrain {
         axis: &Vector3<f64>,
         c: &ContactPoint,
     ) -> Vector3<f64> {
-        let (s, o) = self.force(p_w, v_w, axis, c);
-        s.map_or(Vector3::zeros(), |s| s.total()) + o.total()
+        // the tests inline into the element loop; the law (rare: a point in contact) is called
+        let mut f = Vector3::zeros();
+        if let Some(s) = &self.seabed {
+            if let Some(t) = s.touch(p_w, c.radius) {
+                let g = law(&t, v_w, axis, c);
+                f = g.normal + g.friction;
+            }
+        }
+        if let Some(obstacles) = &self.obstacles {
+            // summed as `force` sums them: normals and frictions apart
+            let mut o = ContactForce::default();
+            obstacles.for_each_touch(p_w, c.radius, |t| {
+                let g = law(&t, v_w, axis, c);
+                o.normal += g.normal;
+                o.friction += g.friction;
+            });
+            f += o.normal + o.friction;
+        }
+        f
     }
+}
+
+/// [`contact_force`] out of line: the callers' loops stay small.
+#[inline(never)]
+fn law(t: &Touch, v: &Vector3<f64>, axis: &Vector3<f64>, c: &ContactPoint) -> ContactForce {
+    contact_force(t, v, axis, c)
 }
 
 #[cfg(test)]

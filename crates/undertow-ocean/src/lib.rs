@@ -9,6 +9,7 @@
 
 use nalgebra::Vector3;
 
+mod broad_phase;
 pub mod contact;
 pub mod obstacles;
 pub mod seabed;

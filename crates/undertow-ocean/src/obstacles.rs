@@ -1,15 +1,15 @@
 //! Fixed obstacles placed by pose (pipelines, jacket legs, a cage's frame, rocks), their
-//! geometry and point queries through parry3d-f64, found through a bounding-volume hierarchy.
+//! geometry and point queries through parry3d-f64, found through a uniform grid built at
+//! set-up (`broad_phase`: the same cost for 1 obstacle or thousands).
 //!
 //! parry is glam-based; this file is the one boundary: shapes and poses are converted once at
 //! set-up, and a query converts only the query point (three numbers) and its answer.
 
 use nalgebra::{UnitQuaternion, Vector3};
-use parry3d_f64::bounding_volume::Aabb;
 use parry3d_f64::math::{Pose, Rotation, Vector};
-use parry3d_f64::partitioning::{Bvh, BvhBuildStrategy};
 use parry3d_f64::shape::{SharedShape, TriMeshFlags};
 
+use crate::broad_phase::Grid;
 use crate::contact::Touch;
 
 /// An obstacle's shape in its own axes \[m\].
@@ -65,11 +65,9 @@ pub struct Obstacle {
 /// The obstacles of a scene, ready for queries.
 pub struct Obstacles {
     shapes: Vec<(SharedShape, Pose)>,
-    bvh: Bvh,
-    /// the union of every obstacle's box (world frame), nalgebra, so that a point far from
-    /// every obstacle is turned away before anything is converted
-    lo: Vector3<f64>,
-    hi: Vector3<f64>,
+    /// the obstacles' boxes (world frame) on a uniform grid, in nalgebra, so that a point far
+    /// from every obstacle is turned away before anything is converted
+    grid: Grid,
 }
 
 impl std::fmt::Debug for Obstacles {
@@ -84,7 +82,7 @@ fn v(p: &Vector3<f64>) -> Vector {
 }
 
 impl Obstacles {
-    /// Builds the shapes and their hierarchy. Errors name the obstacle and what is wrong (a
+    /// Builds the shapes and their grid. Errors name the obstacle and what is wrong (a
     /// non-positive size, a mesh without triangles or with an index out of range, a non-finite
     /// pose).
     pub fn new(list: &[Obstacle]) -> Result<Self, String> {
@@ -92,20 +90,18 @@ impl Obstacles {
         for o in list {
             shapes.push(build(o).map_err(|m| format!("obstacle `{}`: {m}", o.name))?);
         }
-        let boxes: Vec<Aabb> = shapes.iter().map(|(s, p)| s.compute_aabb(p)).collect();
-        let mut lo = Vector3::repeat(f64::INFINITY);
-        let mut hi = Vector3::repeat(f64::NEG_INFINITY);
-        for b in &boxes {
-            lo = lo.inf(&Vector3::new(b.mins.x, b.mins.y, b.mins.z));
-            hi = hi.sup(&Vector3::new(b.maxs.x, b.maxs.y, b.maxs.z));
-        }
-        let bvh = Bvh::from_leaves(BvhBuildStrategy::default(), &boxes);
-        Ok(Self {
-            shapes,
-            bvh,
-            lo,
-            hi,
-        })
+        let boxes: Vec<_> = shapes
+            .iter()
+            .map(|(s, p)| {
+                let b = s.compute_aabb(p);
+                (
+                    Vector3::new(b.mins.x, b.mins.y, b.mins.z),
+                    Vector3::new(b.maxs.x, b.maxs.y, b.maxs.z),
+                )
+            })
+            .collect();
+        let grid = Grid::new(&boxes);
+        Ok(Self { shapes, grid })
     }
 
     /// Number of obstacles.
@@ -121,39 +117,33 @@ impl Obstacles {
     /// Calls `f` with every contact of the sphere of radius `radius` \[m\] centred at `p_w`
     /// \[m\] (world frame) with an obstacle: its outward normal and penetration. A centre found
     /// inside an obstacle is pushed out through the nearest face. Allocates nothing.
-    #[inline]
+    #[inline(always)]
     pub fn for_each_touch(&self, p_w: &Vector3<f64>, radius: f64, mut f: impl FnMut(Touch)) {
-        let r = Vector3::repeat(radius);
-        let (a, b) = (p_w - r, p_w + r);
-        if a.x > self.hi.x
-            || a.y > self.hi.y
-            || a.z > self.hi.z
-            || b.x < self.lo.x
-            || b.y < self.lo.y
-            || b.z < self.lo.z
-        {
-            return;
-        }
-        let query = Aabb::new(v(&a), v(&b));
-        let pt = v(p_w);
-        for leaf in self.bvh.intersect_aabb(&query) {
-            let (shape, pose) = &self.shapes[leaf as usize];
-            let proj = shape.project_point(pose, pt, false);
-            let d = Vector3::new(proj.point.x, proj.point.y, proj.point.z) - p_w;
-            let dist = d.norm();
-            if proj.is_inside {
-                if dist > 0.0 {
-                    f(Touch {
-                        normal: d / dist,
-                        depth: dist + radius,
-                    });
-                }
-            } else if dist < radius && dist > 0.0 {
-                f(Touch {
-                    normal: -d / dist,
-                    depth: radius - dist,
-                });
+        // the grid's scan inlines into the caller's loop; the narrow phase is called
+        self.grid.for_each_near(p_w, radius, |i| {
+            if let Some(t) = self.touch(i, p_w, radius) {
+                f(t)
             }
+        });
+    }
+
+    /// The contact of obstacle `i` with the sphere of radius `radius` at `p_w`, if any.
+    #[inline(never)]
+    fn touch(&self, i: usize, p_w: &Vector3<f64>, radius: f64) -> Option<Touch> {
+        let (shape, pose) = &self.shapes[i];
+        let proj = shape.project_point(pose, v(p_w), false);
+        let d = Vector3::new(proj.point.x, proj.point.y, proj.point.z) - p_w;
+        let dist = d.norm();
+        if proj.is_inside {
+            (dist > 0.0).then(|| Touch {
+                normal: d / dist,
+                depth: dist + radius,
+            })
+        } else {
+            (dist < radius && dist > 0.0).then(|| Touch {
+                normal: -d / dist,
+                depth: radius - dist,
+            })
         }
     }
 }
