@@ -12,6 +12,9 @@ use parry3d_f64::shape::{SharedShape, TriMeshFlags};
 use crate::broad_phase::Grid;
 use crate::contact::Touch;
 
+/// The most obstacles [`Obstacles::new`] takes (2^26; a scene allows far fewer).
+pub const MAX_OBSTACLES: usize = 1 << 26;
+
 /// An obstacle's shape in its own axes \[m\].
 #[derive(Debug, Clone, PartialEq)]
 pub enum ObstacleShape {
@@ -86,6 +89,13 @@ impl Obstacles {
     /// non-positive size, a mesh without triangles or with an index out of range, a non-finite
     /// pose).
     pub fn new(list: &[Obstacle]) -> Result<Self, String> {
+        if list.len() > MAX_OBSTACLES {
+            // the grid indexes its entries (at most 32 per obstacle) by u32
+            return Err(format!(
+                "{} obstacles: expected at most {MAX_OBSTACLES}",
+                list.len()
+            ));
+        }
         let mut shapes = Vec::with_capacity(list.len());
         for o in list {
             shapes.push(build(o).map_err(|m| format!("obstacle `{}`: {m}", o.name))?);
