@@ -105,7 +105,7 @@ fn right_hand_side_allocates_nothing_after_set_up() {
         ),
         (
             "pipeline_crossing.ron",
-            "a tether on the seabed and over a pipeline (obstacle BVH), an ROV on skids",
+            "a tether on the seabed and over a pipeline (obstacle grid), an ROV on skids",
             5.0,
         ),
         (

@@ -2,8 +2,8 @@
 //! ends, the 5.1 triangle reaching 50 m down) without a terrain, with a flat seabed at 40 m
 //! (the elements below it, about a fifth, in contact; the rest tested and clear), and with 1,
 //! 10, 100 and 1000 spheres of radius 1 m on a lattice over the region the tether spans (the
-//! BVH answers each element; a handful are in contact). ns per evaluation; criterion's elem/s
-//! gives ns per element. Run:
+//! obstacles' grid answers each element; cases in `contact_setup/mod.rs`). ns per evaluation;
+//! criterion's elem/s gives ns per element. Run:
 //! `cargo bench -p undertow-tether --bench contact -- --warm-up-time 1 --measurement-time 2`.
 //! Results: docs/performance.md ("Contact").
 
