@@ -4,11 +4,12 @@
 //!
 //! Each obstacle is listed in every cell that its box, grown by a margin of an eighth of a
 //! cell, overlaps (compressed rows: a range of entries per cell, an entry the obstacle's index
-//! with a copy of its box, so that a candidate is tested without a second look-up: measured
-//! 2.7 % of the whole right-hand side cheaper at 1000 obstacles than an index into the boxes). A query sphere of radius up to
-//! half the margin (a tether element's, in practice) then finds every box it can touch in the
-//! one cell holding its centre: per axis a subtraction, a multiplication, two comparisons (the
-//! point far from every obstacle is turned away by them) and a rounding; then one row. A larger
+//! with a copy of its box, so that a candidate is tested without a second look-up: the whole
+//! right-hand side measured 2.7 % cheaper at 1000 obstacles than with an index into the boxes).
+//! A query sphere of radius up to half the margin (a tether element's, in practice) then finds
+//! every box it can touch in the one cell holding its centre: per axis a subtraction, a
+//! multiplication and a rounding, one test that the three indices are on the grid (a point
+//! beyond the margin of every obstacle's box is turned away there), then one row. A larger
 //! query visits the cells its box covers and reports a box from one of them only.
 //!
 //! Cell k along an axis holds the coordinates that round to k in cell units (round half to
