@@ -116,9 +116,9 @@ fn current(c: &mut Criterion) {
     let mut profile = paper();
     // the same -1 m/s everywhere, written as a depth profile
     profile.water.as_mut().expect("water").current = undertow_scene::Current::Profile(vec![
-        (-200.0, [-1.0, 0.0, 0.0]),
-        (-100.0, [-1.0, 0.0, 0.0]),
-        (0.0, [-1.0, 0.0, 0.0]),
+        (-200.0, [-1.0, 0.0, 0.0].into()),
+        (-100.0, [-1.0, 0.0, 0.0].into()),
+        (0.0, [-1.0, 0.0, 0.0].into()),
     ]);
     for (name, s) in [("uniform", uniform), ("profile", profile)] {
         let mut sim = undertow_scene::build(&s).expect("builds");

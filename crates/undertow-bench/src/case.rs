@@ -406,7 +406,7 @@ struct TraceRecorder {
 impl TraceRecorder {
     fn new(
         graph: &Graph,
-        tether: &undertow_scene::Tether,
+        tether: &undertow_scene::TetherSpec,
         probe: Probe,
         rows: usize,
         limit: f64,

@@ -3,13 +3,14 @@
 //! with bounded error, checked against what the physics says it must be, or stops with a clear
 //! message (naming the tether and the time); none may panic or return silently wrong numbers.
 
+use nalgebra::Vector3;
 use std::path::Path;
 
 use undertow_bench::case::{run_case, variant, Limits, Probe, RunOutcome, Status};
 use undertow_ode::{Dopri5Settings, Method};
 use undertow_scene::{
-    Ends, InitialShape, Motion, Regulator, SceneFile, Segment, Slack, TetherModelSpec, Winch,
-    WinchEnd, WinchSegment,
+    Ends, InitialShape, MotionSpec, Regulator, SceneFile, Slack, TetherModelSpec, VelocitySegment,
+    WinchEnd, WinchSegment, WinchSpec,
 };
 
 fn paper() -> SceneFile {
@@ -216,11 +217,11 @@ fn taut_scene(model: TetherModelSpec) -> SceneFile {
     let mut s = variant(&paper(), &model, None);
     s.duration = 3.0;
     s.output.dt = 0.05;
-    s.points[1].motion = Motion::Piecewise {
-        start: [0.0, 0.0, -100.0],
-        segments: vec![Segment {
+    s.points[1].motion = MotionSpec::Piecewise {
+        start: Vector3::new(0.0, 0.0, -100.0),
+        segments: vec![VelocitySegment {
             until: 3.0,
-            velocity: [0.0, 0.0, -1.0],
+            velocity: Vector3::new(0.0, 0.0, -1.0),
         }],
     };
     s.tethers[0].initial_shape = InitialShape::Straight;
@@ -285,21 +286,21 @@ fn slack_scene(model: TetherModelSpec) -> SceneFile {
     s.duration = 12.0;
     s.output.dt = 0.05;
     s.tethers[0].linear_density = 0.3; // sinks (net weight 2.2 N/m)
-    s.points[1].motion = Motion::Piecewise {
-        start: [100.0, 0.0, 0.0],
+    s.points[1].motion = MotionSpec::Piecewise {
+        start: Vector3::new(100.0, 0.0, 0.0),
         segments: vec![
-            Segment {
+            VelocitySegment {
                 until: 4.0,
-                velocity: [-5.0, 0.0, 0.0],
+                velocity: Vector3::new(-5.0, 0.0, 0.0),
             },
-            Segment {
+            VelocitySegment {
                 until: 8.0,
-                velocity: [4.75, 0.0, 0.0],
+                velocity: Vector3::new(4.75, 0.0, 0.0),
             },
         ],
     };
     s.tethers[0].initial_shape = InitialShape::Straight;
-    s.water.as_mut().unwrap().current = undertow_scene::Current::Uniform([0.0, 0.0, 0.0]);
+    s.water.as_mut().unwrap().current = undertow_scene::Current::Uniform(Vector3::zeros());
     s
 }
 
@@ -366,16 +367,16 @@ fn zigzag_scene(model: TetherModelSpec) -> SceneFile {
     let end = [p[0], 0.0, p[2] - 2.0 * l];
     verts.push(end);
     s.tethers[0].initial_shape = InitialShape::Polyline(verts);
-    s.points[1].motion = Motion::Piecewise {
-        start: end,
+    s.points[1].motion = MotionSpec::Piecewise {
+        start: end.into(),
         segments: vec![
-            Segment {
+            VelocitySegment {
                 until: 4.0,
-                velocity: [0.0, 0.0, 0.0],
+                velocity: Vector3::new(0.0, 0.0, 0.0),
             },
-            Segment {
+            VelocitySegment {
                 until: 8.0,
-                velocity: [0.0, 0.0, -1.0],
+                velocity: Vector3::new(0.0, 0.0, -1.0),
             },
         ],
     };
@@ -432,7 +433,7 @@ fn a_fast_winch_hauls_in_and_pays_out_with_bounded_length_error() {
     let mut s = variant(&paper(), &exact(), None);
     s.duration = 16.0;
     s.output.dt = 0.1;
-    s.tethers[0].winch = Some(Winch {
+    s.tethers[0].winch = Some(WinchSpec {
         at: WinchEnd::From,
         segments: vec![
             WinchSegment {

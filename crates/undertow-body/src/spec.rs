@@ -15,6 +15,7 @@
 //! ```
 
 use crate::component::{Body, Command, CommandStep, ForceStep, InitialState};
+use crate::contact::BodyContactPoint;
 use crate::fossen::{rigid_body_mass_matrix, BodyModel, BodyParams, Coriolis, Restoring};
 use crate::frames::{flu_to_frd, matrix3_swap, matrix6_swap, Matrix6, Vector6};
 use crate::kinematics::quaternion_from_euler_zyx;
@@ -54,25 +55,13 @@ pub struct BodySpec {
     /// Contact points against the scene's seabed and obstacles (skids, a cage's base corners);
     /// default none.
     #[serde(default)]
-    pub contact_points: Vec<ContactPointSpec>,
+    pub contact_points: Vec<BodyContactPoint>,
     /// Outer dimensions (length along body x, width along y, height along z) \[m\] of the box,
     /// centred on the body origin in body axes (FLU), that figures and the replay draw; drawing
     /// only, no physics. *Default*: the preset's ([`presets::preset_dimensions`]), none for a
     /// custom model (then the body is drawn as a marker).
     #[serde(default)]
     pub dimensions: Option<[f64; 3]>,
-}
-
-/// One contact point of a body, `(offset: (x, y, z), radius: r, area: a)`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(rename = "ContactPoint", deny_unknown_fields)]
-pub struct ContactPointSpec {
-    /// Position \[m\], body FLU axes, from the body origin.
-    pub offset: [f64; 3],
-    /// Radius of the point's sphere \[m\], > 0.
-    pub radius: f64,
-    /// Contact area \[m^2\], > 0 (a skid's width x length).
-    pub area: f64,
 }
 
 /// The model of a body.

@@ -15,6 +15,8 @@ mod graph;
 mod model;
 pub mod point;
 mod run;
+#[cfg(feature = "serde")]
+pub mod spec;
 
 pub use builder::{BuildError, Builder};
 pub use graph::{Graph, Shape};

@@ -5,8 +5,13 @@ use std::f64::consts::TAU;
 use nalgebra::{Matrix3, Vector3};
 use undertow_core::{Component, Env, PortId, PortKinematics, Ports, RhsError, Role};
 
-/// Constant velocity until a time.
+/// Constant velocity until a time; the scene file writes `(until: .., velocity: (vx, vy, vz))`.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields)
+)]
 pub struct VelocitySegment {
     /// End of the segment \[s\] (it starts where the previous one ended, or at t = 0).
     pub until: f64,
@@ -77,14 +82,21 @@ impl Piecewise {
     }
 }
 
-/// One sinusoidal component of a [`Harmonic`] motion: `amplitude sin(2 pi t / period + phase)`.
+/// One sinusoidal component of a [`Harmonic`] motion: `amplitude sin(2 pi t / period + phase)`;
+/// the scene file writes `(amplitude: (ax, ay, az), period: .., phase: ..)`, `phase` optional.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields)
+)]
 pub struct HarmonicComponent {
     /// Amplitude \[m\], world frame (each axis moves with this amplitude, all in phase).
     pub amplitude: Vector3<f64>,
     /// Period \[s\], > 0.
     pub period: f64,
-    /// Phase \[rad\] at t = 0.
+    /// Phase \[rad\] at t = 0 (in a scene file, default 0).
+    #[cfg_attr(feature = "serde", serde(default))]
     pub phase: f64,
 }
 

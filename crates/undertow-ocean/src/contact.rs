@@ -24,25 +24,67 @@ pub struct Touch {
     pub depth: f64,
 }
 
-/// Coulomb friction levels in one direction (dimensionless coefficients).
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Coulomb friction levels in one direction (dimensionless coefficients, >= 0, static >=
+/// kinetic); the scene file writes `Coulomb(mu_static: .., mu_kinetic: ..)`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename = "Coulomb", deny_unknown_fields)
+)]
 pub struct Coulomb {
     /// Static coefficient mu_s: the largest friction / normal force before sliding.
+    #[cfg_attr(feature = "serde", serde(rename = "mu_static"))]
     pub static_: f64,
     /// Kinetic coefficient mu_k, once sliding (slip beyond twice the slip speed).
+    #[cfg_attr(feature = "serde", serde(rename = "mu_kinetic"))]
     pub kinetic: f64,
 }
 
-/// Friction of a contact.
+/// Friction of a contact, in a tether element's natural frame (a body's contact points use
+/// `axial` in every direction). In a scene file every field may be left out: no friction,
+/// slip speed [`SCENE_SLIP_SPEED`].
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename = "Friction", deny_unknown_fields)
+)]
 pub struct Friction {
     /// Along the element's axis (for a body's contact point: every direction).
+    #[cfg_attr(feature = "serde", serde(default))]
     pub axial: Coulomb,
     /// Across the element's axis.
+    #[cfg_attr(feature = "serde", serde(default))]
     pub lateral: Coulomb,
     /// Regularisation slip speed v_s [m/s], > 0: below it friction grows linearly with the
     /// slip up to the static level; from v_s to 2 v_s it moves linearly to the kinetic level.
+    #[cfg_attr(feature = "serde", serde(default = "scene_slip_speed"))]
     pub slip_speed: f64,
+}
+
+/// The slip speed a scene file's friction has when it does not give one \[m/s\].
+pub const SCENE_SLIP_SPEED: f64 = 0.01;
+
+#[cfg(feature = "serde")]
+fn scene_slip_speed() -> f64 {
+    SCENE_SLIP_SPEED
+}
+
+#[cfg(feature = "serde")]
+fn moordyn_stiffness() -> f64 {
+    MOORDYN_STIFFNESS
+}
+
+/// A scene's friction when it gives none: no friction, slip speed [`SCENE_SLIP_SPEED`].
+impl Default for Friction {
+    fn default() -> Self {
+        Self {
+            axial: Coulomb::default(),
+            lateral: Coulomb::default(),
+            slip_speed: SCENE_SLIP_SPEED,
+        }
+    }
 }
 
 impl Friction {
@@ -80,16 +122,36 @@ pub const MOORDYN_STIFFNESS: f64 = 3.0e6;
 pub const MOORDYN_DAMPING: f64 = 3.0e5;
 
 /// The contact law's parameters of a scene: per contact area, so that one law serves
-/// elements and points of every size.
+/// elements and points of every size; the scene file's `contact: Contact(...)`, every field
+/// optional (the default: MoorDyn's stiffness, critical damping, no friction).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename = "Contact", deny_unknown_fields)
+)]
 pub struct ContactLaw {
-    /// Normal stiffness per contact area k_b \[Pa/m\] (MoorDyn's default: 3e6).
+    /// Normal stiffness per contact area k_b \[Pa/m\] (N per m of penetration per m^2 of
+    /// contact area, diameter x link length); default 3e6, MoorDyn's.
+    #[cfg_attr(feature = "serde", serde(default = "moordyn_stiffness"))]
     pub stiffness: f64,
-    /// Normal damping per contact area c_b \[Pa s/m\], or `None`: critical damping for each
-    /// point's mass (MoorDyn's default: 3e5).
+    /// Normal damping per contact area c_b \[Pa s/m\], or `None` (the default): critical
+    /// damping for each point's mass (MoorDyn's default is `Some(3e5)`).
+    #[cfg_attr(feature = "serde", serde(default))]
     pub damping: Option<f64>,
-    /// Friction.
+    /// Friction; default none.
+    #[cfg_attr(feature = "serde", serde(default))]
     pub friction: Friction,
+}
+
+impl Default for ContactLaw {
+    fn default() -> Self {
+        Self {
+            stiffness: MOORDYN_STIFFNESS,
+            damping: None,
+            friction: Friction::default(),
+        }
+    }
 }
 
 impl ContactLaw {

@@ -61,8 +61,14 @@ pub struct Water {
     pub current: Current,
 }
 
-/// A current velocity field, world frame [m/s].
+/// A current velocity field, world frame [m/s]; the scene file's `water.current`
+/// (`Uniform((vx, vy, vz))` or `Profile([(z, (vx, vy, vz)), ...])`).
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields)
+)]
 pub enum Current {
     /// The same velocity everywhere [m/s], world frame.
     Uniform(Vector3<f64>),

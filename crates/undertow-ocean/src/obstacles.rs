@@ -12,8 +12,14 @@ use parry3d_f64::shape::{SharedShape, TriMeshFlags};
 
 use crate::contact::Touch;
 
-/// An obstacle's shape in its own axes \[m\].
+/// An obstacle's shape in its own axes \[m\], centred on its origin; the scene file's
+/// `obstacles[i].shape`.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields)
+)]
 pub enum ObstacleShape {
     /// A box with the given half extents along its x, y, z axes.
     Box {

@@ -144,7 +144,9 @@ impl ImplicitSettings {
 
 /// The tableau of [`Method::Implicit`]: both are stiffly accurate, L-stable ESDIRKs with an
 /// explicit first stage shared with the previous step (FSAL) and a filtered error estimate.
+/// A scene file writes `scheme: Esdirk32` or `scheme: Esdirk43` in `Implicit(...)`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum ImplicitScheme {
     /// Kværnø's ESDIRK 3(2): 4 stages (3 implicit), γ ≈ 0.436, step control on the embedded
     /// second-order solution. Its estimate is pessimistic on smooth problems (global errors of

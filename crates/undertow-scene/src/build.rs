@@ -5,14 +5,10 @@ use std::collections::HashMap;
 
 use nalgebra::Vector3;
 use undertow_core::{Env, PortId};
-use undertow_graph::{BuildError, Builder, Graph, Point};
-use undertow_ocean::{Current as OCurrent, Water as OWater};
+use undertow_graph::{BuildError, Builder, Graph};
 use undertow_ode::{Dopri5Settings, ImplicitSettings, Method, Span};
-use undertow_tether::{
-    lay_tether, AddedMass as TAddedMass, DragCoefficients, Ends as TEnds, FarEnd, InternalModel,
-    Regulator as TRegulator, Slack as TSlack, Tether, TetherParams, Winch as TWinch,
-    WinchEnd as TWinchEnd, WinchSegment as TWinchSegment,
-};
+use undertow_tether::spec::SpecError;
+use undertow_tether::Tether;
 
 use crate::limits::{excesses, Limits};
 use crate::schema::{self, SceneFile};
@@ -85,7 +81,7 @@ pub fn build_with(
             expected: e.expected(),
         });
     }
-    let water = scene.water.as_ref().map(ocean_water);
+    let water = scene.water.as_ref().map(schema::Water::medium);
     let env = Env {
         gravity: scene.gravity,
         water,
@@ -119,9 +115,8 @@ pub fn build_with(
     let added = |field: String| move |e: BuildError| at(field, format!("a unique name: {e}"));
     for (i, p) in scene.points.iter().enumerate() {
         let port = b.new_port();
-        let motion = p.motion.to_graph();
-        ports.insert(&p.name, (port, v3(p.motion.start())));
-        b.add(Box::new(Point::new(p.name.clone(), motion, port)))
+        ports.insert(&p.name, (port, p.motion.start()));
+        b.add(Box::new(p.point(port)))
             .map_err(added(format!("points[{i}].name")))?;
     }
     // before the tethers: a tether started at `Equilibrium` rests on it
@@ -131,7 +126,7 @@ pub fn build_with(
             format!("a seabed and obstacles the model accepts: {e}"),
         )
     })?;
-    let law = crate::terrain::contact_law(&scene.contact);
+    let law = scene.contact;
     let contact = terrain.as_deref().map(|t| (t, &law));
     // tether ends on bodies get a port of their own at their offset
     let mut tethers = Vec::with_capacity(scene.tethers.len());
@@ -149,7 +144,7 @@ pub fn build_with(
         }
         tethers.push(
             build_tether(t, &end_ports, &env, contact, scene.duration)
-                .map_err(|(f, m)| at(format!("tethers[{i}]{f}"), m))?,
+                .map_err(|e| at(format!("tethers[{i}]{}", e.field), e.expected))?,
         );
     }
     if let Some(sea) = &sea {
@@ -165,7 +160,7 @@ pub fn build_with(
             .iter_mut()
             .filter(|(s, _)| !s.contact_points.is_empty())
         {
-            body.set_contact(terrain.clone(), &law, &crate::terrain::body_points(spec));
+            body.set_contact(terrain.clone(), &law, &spec.contact_points);
         }
     }
     for (i, (_, body)) in bodies.into_iter().enumerate() {
@@ -190,10 +185,7 @@ pub fn build_with(
             scheme,
         } => Method::Implicit(ImplicitSettings {
             h_max: h_max.unwrap_or(f64::INFINITY),
-            scheme: match scheme {
-                schema::ImplicitScheme::Esdirk32 => undertow_ode::ImplicitScheme::Esdirk32,
-                schema::ImplicitScheme::Esdirk43 => undertow_ode::ImplicitScheme::Esdirk43,
-            },
+            scheme,
             ..ImplicitSettings::new(rtol, atol)
         }),
         schema::Solver::Rk4 { h } => Method::Rk4 { h },
@@ -257,188 +249,35 @@ pub fn output_instants(duration: f64, dt: f64) -> Vec<f64> {
     out
 }
 
-/// A tether's build failure: the field under the tether's path (`.initial_shape`, or empty
-/// for the tether as a whole) and what was expected.
-type TetherFailure = (&'static str, String);
-
+/// The tether of a scene entry, its mounts' names resolved to `ports`.
 fn build_tether(
-    t: &schema::Tether,
+    t: &schema::TetherSpec,
     ports: &HashMap<&str, (PortId, Vector3<f64>)>,
     env: &Env,
     contact: Option<(&undertow_ocean::Terrain, &undertow_ocean::ContactLaw)>,
     duration: f64,
-) -> Result<Tether, TetherFailure> {
-    let mount = |end: &schema::End,
-                 which: &'static str|
-     -> Result<Option<(PortId, Vector3<f64>)>, TetherFailure> {
-        match end {
-            schema::End::Free => Ok(None),
-            schema::End::Mount { at, .. } => {
-                ports.get(at.as_str()).copied().map(Some).ok_or_else(|| {
-                    (
-                        which,
-                        format!("the name of a point or body (`{at}` names none)"),
-                    )
+) -> Result<Tether, SpecError> {
+    let mount = |end: &schema::End, field: &'static str| match end {
+        schema::End::Free => Ok(None),
+        schema::End::Mount { at, .. } => {
+            ports
+                .get(at.as_str())
+                .copied()
+                .map(Some)
+                .ok_or_else(|| SpecError {
+                    field,
+                    expected: format!("the name of a point or body (`{at}` names none)"),
                 })
-            }
         }
     };
-    let (from, from_p) = mount(&t.from, ".from.at")?
-        .ok_or_else(|| (".from", "a Mount (the root must be attached)".to_string()))?;
+    let from = mount(&t.from, ".from.at")?.ok_or_else(|| SpecError {
+        field: ".from",
+        expected: "a Mount (the root must be attached)".to_string(),
+    })?;
     let to = mount(&t.to, ".to.at")?;
-    let model = match &t.model {
-        schema::TetherModelSpec::Aceam {
-            regulator,
-            t0,
-            t1,
-            ends,
-            slack,
-        } => InternalModel::Aceam {
-            regulator: match regulator {
-                schema::Regulator::Exact => TRegulator::Exact,
-                schema::Regulator::Axial => TRegulator::Axial,
-            },
-            t0: *t0,
-            t1: *t1,
-            ends: match ends {
-                schema::Ends::Spring { k } => TEnds::Spring { k: *k },
-                schema::Ends::Constraint => TEnds::Constraint,
-            },
-            slack: match slack {
-                schema::Slack::Rope => TSlack::Rope,
-                schema::Slack::Rod => TSlack::Rod,
-            },
-        },
-        schema::TetherModelSpec::LumpedMass { stiffness, damping } => InternalModel::LumpedMass {
-            stiffness: *stiffness,
-            damping: *damping,
-        },
-    };
-    let winch = t.winch.as_ref().map(|w| tether_winch(w, duration));
-    let mut params = TetherParams {
-        name: t.name.clone(),
-        length: t.length,
-        elements: t.elements,
-        diameter: t.diameter,
-        linear_density: t.linear_density,
-        drag: DragCoefficients {
-            normal: t.drag.normal,
-            tangential: t.drag.tangential,
-        },
-        added_mass: match t.added_mass {
-            schema::AddedMass::Isotropic(c) => TAddedMass::Isotropic(c),
-            schema::AddedMass::PerDirection(normal, axial) => {
-                TAddedMass::PerDirection { normal, axial }
-            }
-        },
-        model,
-        from,
-        to: to.map_or(FarEnd::Free, |(id, _)| FarEnd::Port(id)),
-        initial_positions: Vec::new(),
-        initial_velocities: Vec::new(),
-        winch,
-    };
-    let l_link = params.link_length();
-    params.initial_positions = match &t.initial_shape {
-        schema::InitialShape::Equilibrium => {
-            undertow_tether::equilibrium_on(&params, env, from_p, to.map(|(_, p)| p), contact)
-                .map_err(|m| {
-                    (
-                        ".initial_shape",
-                        format!("a static equilibrium the solver can find: {m}"),
-                    )
-                })?
-        }
-        shape => laid_out(t, shape, from_p, to.map(|(_, p)| p), l_link).map_err(|m| {
-            (
-                ".initial_shape",
-                format!("a shape the tether can be laid on: {m}"),
-            )
-        })?,
-    };
-    Tether::new(params, env).map_err(|e| ("", format!("a tether the model accepts: {e}")))
-}
-
-/// The element positions \[m\] of a tether laid along its `Straight` or `Polyline` shape, a
-/// partly coiled one with its coiled elements behind the drum.
-fn laid_out(
-    t: &schema::Tether,
-    shape: &schema::InitialShape,
-    from_p: Vector3<f64>,
-    to: Option<Vector3<f64>>,
-    l_link: f64,
-) -> Result<Vec<Vector3<f64>>, String> {
-    let released = t
-        .winch
-        .as_ref()
-        .and_then(|w| w.initial_length)
-        .unwrap_or(t.length);
-    // Straight between mounts closer than the released length: the elements are spaced evenly
-    // between them, so every link starts shorter than its rest length by the same factor.
-    let mut spacing = 1.0;
-    let vertices: Vec<Vector3<f64>> = match shape {
-        schema::InitialShape::Polyline(v) => v.iter().map(|p| v3(*p)).collect(),
-        schema::InitialShape::Straight | schema::InitialShape::Equilibrium => match to {
-            Some(p) => {
-                let d = (p - from_p).norm();
-                if d < released {
-                    spacing = d / released;
-                }
-                vec![from_p, p]
-            }
-            None => vec![from_p, from_p - Vector3::new(0.0, 0.0, released)],
-        },
-    };
-    // A tether partly on a drum: its coiled elements start behind the drum (for a drum at
-    // `to`, laid from that end).
-    let drum = t.winch.as_ref().map(|w| match w.at {
-        schema::WinchEnd::From => TWinchEnd::From,
-        schema::WinchEnd::To => TWinchEnd::To,
-    });
-    lay_tether(
-        &vertices,
-        l_link * spacing,
-        t.elements,
-        released * spacing,
-        (t.length - released) * spacing,
-        drum,
-    )
-}
-
-/// The ocean crate's water for a scene's (what the simulator's environment holds).
-pub fn ocean_water(w: &schema::Water) -> OWater {
-    OWater {
-        density: w.density,
-        current: match &w.current {
-            schema::Current::Uniform(v) => OCurrent::Uniform(v3(*v)),
-            schema::Current::Profile(t) => {
-                OCurrent::Profile(t.iter().map(|(z, v)| (*z, v3(*v))).collect())
-            }
-        },
-    }
-}
-
-/// The tether crate's winch for a scene's: its end, segments and acceleration limit. Segments
-/// are cut at `duration` \[s\]: what the drum would do after the run is not scheduled (a
-/// segment far past the end would otherwise give breakpoints nobody reaches).
-pub fn tether_winch(w: &schema::Winch, duration: f64) -> TWinch {
-    let at = match w.at {
-        schema::WinchEnd::From => TWinchEnd::From,
-        schema::WinchEnd::To => TWinchEnd::To,
-    };
-    let segments = w
-        .segments
-        .iter()
-        .filter(|s| s.from < duration)
-        .map(|s| TWinchSegment {
-            from: s.from,
-            until: s.until.min(duration),
-            rate: s.rate,
-        })
-        .collect();
-    let drum = TWinch::new(at, segments, w.max_accel);
-    match w.initial_length {
-        Some(l0) => drum.with_initial_length(l0),
-        None => drum,
-    }
+    let params = t.params(from, to, env, contact, duration)?;
+    Tether::new(params, env).map_err(|e| SpecError {
+        field: "",
+        expected: format!("a tether the model accepts: {e}"),
+    })
 }

@@ -5,7 +5,7 @@
 //! count comes from a ratio of times (so that `1e300 / 5e-324` is `inf`, not a wrapped integer)
 //! and with `checked_*` integer arithmetic elsewhere.
 
-use crate::schema::{End, InitialShape, Motion, SceneFile, Solver, Tether};
+use crate::schema::{End, InitialShape, MotionSpec, SceneFile, Solver, TetherSpec};
 use undertow_body::spec::WavesSpec;
 
 /// Upper bounds on what one scene may ask for. The defaults hold every asset scene with a wide
@@ -117,7 +117,7 @@ fn nodes_per_row(scene: &SceneFile) -> f64 {
 
 /// Breakpoints a tether's winch gives the run, counted from above: two per segment, plus one
 /// per link length paid out or hauled in within the run.
-fn winch_breakpoints(t: &Tether, duration: f64) -> f64 {
+fn winch_breakpoints(t: &TetherSpec, duration: f64) -> f64 {
     let Some(w) = &t.winch else { return 0.0 };
     let link = t.length / t.elements.max(1) as f64;
     w.segments
@@ -262,7 +262,7 @@ pub fn excesses(scene: &SceneFile, limits: &Limits, nodes: bool) -> Vec<Excess> 
     let mut bps = 0.0;
     let mut first_over = None;
     for (i, p) in scene.points.iter().enumerate() {
-        if let Motion::Piecewise { segments, .. } = &p.motion {
+        if let MotionSpec::Piecewise { segments, .. } = &p.motion {
             bps += segments.len() as f64;
             if bps > limits.max_breakpoints as f64 && first_over.is_none() {
                 first_over = Some((format!("points[{i}].motion.segments"), segments.len()));

@@ -136,7 +136,8 @@ impl Checker {
         false
     }
 
-    fn finite_vec(&mut self, field: &str, p: Vec3, what: &str) -> bool {
+    fn finite_vec(&mut self, field: &str, p: impl Into<Vec3>, what: &str) -> bool {
+        let p: Vec3 = p.into();
         let mut ok = true;
         for (i, x) in p.iter().enumerate() {
             ok &= self.finite(&format!("{field}[{i}]"), *x, what);
@@ -282,17 +283,17 @@ impl Checker {
         }
     }
 
-    fn point(&mut self, f: &str, p: &Point, names: &mut HashSet<String>) {
+    fn point(&mut self, f: &str, p: &PointSpec, names: &mut HashSet<String>) {
         self.name(&format!("{f}.name"), &p.name, names, "point");
         match &p.motion {
-            Motion::Fixed(x) => {
+            MotionSpec::Fixed(x) => {
                 self.finite_vec(&format!("{f}.motion"), *x, "position, m");
             }
-            Motion::Piecewise { start, segments } => {
+            MotionSpec::Piecewise { start, segments } => {
                 self.finite_vec(&format!("{f}.motion.start"), *start, "position, m");
                 self.segments(&format!("{f}.motion.segments"), segments);
             }
-            Motion::Harmonic {
+            MotionSpec::Harmonic {
                 mean,
                 components,
                 ramp,
@@ -322,7 +323,7 @@ impl Checker {
     }
 
     /// Velocity segments: `until` finite and strictly increasing from > 0, velocities finite.
-    fn segments(&mut self, f: &str, segments: &[Segment]) {
+    fn segments(&mut self, f: &str, segments: &[VelocitySegment]) {
         let mut prev = 0.0;
         for (i, s) in segments.iter().enumerate() {
             let g = format!("{f}[{i}]");
@@ -384,12 +385,12 @@ impl Checker {
             }
         }
         if let Some(p) = point {
-            return Some(p.motion.start());
+            return Some(p.motion.start().into());
         }
         body.map(|b| crate::build::body_point_start(b, offset.unwrap_or([0.0; 3])))
     }
 
-    fn tether(&mut self, f: &str, t: &Tether, scene: &SceneFile, names: &mut HashSet<String>) {
+    fn tether(&mut self, f: &str, t: &TetherSpec, scene: &SceneFile, names: &mut HashSet<String>) {
         self.name(&format!("{f}.name"), &t.name, names, "tether");
         if matches!(t.from, End::Free) {
             self.bad(
@@ -427,7 +428,7 @@ impl Checker {
             AddedMass::Isotropic(c) => {
                 self.non_negative(&format!("{f}.added_mass"), c, "added-mass coefficient C_a");
             }
-            AddedMass::PerDirection(normal, axial) => {
+            AddedMass::PerDirection { normal, axial } => {
                 self.non_negative(
                     &format!("{f}.added_mass"),
                     normal,
@@ -473,10 +474,10 @@ impl Checker {
         }
     }
 
-    fn shape(&mut self, f: &str, t: &Tether, from: Option<Vec3>, to: Option<Vec3>) {
+    fn shape(&mut self, f: &str, t: &TetherSpec, from: Option<Vec3>, to: Option<Vec3>) {
         let g = format!("{f}.initial_shape");
         // what is laid out: the released part (the rest is on the drum)
-        let length = released_at_start(t);
+        let length = t.released_at_start();
         let what = if length < t.length {
             format!("the tether's released length {} m", num(length))
         } else {
@@ -609,7 +610,7 @@ impl Checker {
         }
     }
 
-    fn winch(&mut self, f: &str, w: &Winch, t: &Tether, duration: f64) {
+    fn winch(&mut self, f: &str, w: &WinchSpec, t: &TetherSpec, duration: f64) {
         if w.at == WinchEnd::To && matches!(t.to, End::Free) {
             self.bad(
                 &format!("{f}.at"),
@@ -728,8 +729,8 @@ impl Checker {
         }
         // The released length as the drum runs it (ramped at max_accel): monotonic between the
         // drum's phase boundaries, so its extremes over the run are found there.
-        let drum = crate::build::tether_winch(w, duration);
-        let ((l_min, t_min), (l_max, t_max)) = drum.extremes(released_at_start(t), duration);
+        let drum = w.drum(duration);
+        let ((l_min, t_min), (l_max, t_max)) = drum.extremes(t.released_at_start(), duration);
         // the segment that was running (or whose ramp was) when the extreme was reached
         let segment = |at: f64| {
             let i = w.segments.iter().rposition(|s| s.from < at).unwrap_or(0);
@@ -792,15 +793,6 @@ impl Checker {
         self.bad(field, value, expected);
         false
     }
-}
-
-/// The released length at t = 0, m: the winch's `initial_length` or the whole tether.
-fn released_at_start(t: &Tether) -> f64 {
-    t.winch
-        .as_ref()
-        .and_then(|w| w.initial_length)
-        .filter(|l| *l > 0.0 && *l <= t.length)
-        .unwrap_or(t.length)
 }
 
 /// The point at arc length `s` (m) along the polyline (its last vertex if `s` is beyond it).

@@ -1,7 +1,8 @@
 //! `Harmonic` point motions and `initial_shape: Equilibrium` load, validate and build from the
 //! contract file edited in one place, and bad values are refused at their field.
 
-use undertow_scene::{build, parse, Motion};
+use nalgebra::Vector3;
+use undertow_scene::{build, parse, MotionSpec};
 
 const SPEC: &str = include_str!("../../../assets/scenes/spec_paper_5_1.ron");
 
@@ -36,7 +37,7 @@ fn harmonic_motion_and_equilibrium_shape_load_and_build() {
     let src = edited("initial_shape: Equilibrium,");
     let scene = parse(&src, "case.ron").unwrap_or_else(|e| panic!("{e}"));
     let m = &scene.points[1].motion;
-    let Motion::Harmonic {
+    let MotionSpec::Harmonic {
         components, ramp, ..
     } = m
     else {
@@ -47,10 +48,11 @@ fn harmonic_motion_and_equilibrium_shape_load_and_build() {
         (2, 0.0, Some(20.0))
     );
     // ramped: at the mean at t = 0; after the ramp the sum of the components plus the drift
-    assert_eq!(m.start(), [0.0, 0.0, -50.0]);
+    assert_eq!(m.start(), Vector3::new(0.0, 0.0, -50.0));
     let t = 25.0_f64;
     let w = |period: f64| 2.0 * std::f64::consts::PI / period;
-    let p = m.position_at(t);
+    // the motion the simulator runs
+    let p = m.motion().at(t).0;
     let expect = [
         1.0 + 2.0 * (w(12.0) * t + 0.5).sin(),
         0.3 * (w(5.0) * t).sin(),

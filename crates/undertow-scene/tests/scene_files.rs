@@ -2,6 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
+use nalgebra::Vector3;
 use undertow_scene::*;
 
 fn scenes_dir() -> PathBuf {
@@ -20,7 +21,10 @@ fn spec_file_loads_with_every_value_as_written() {
     assert_eq!((s.duration, s.gravity), (70.0, 9.81));
     let water = s.water.as_ref().unwrap();
     assert_eq!(water.density, 1024.0);
-    assert_eq!(water.current, Current::Uniform([-1.0, 0.0, 0.0]));
+    assert_eq!(
+        water.current,
+        Current::Uniform(Vector3::new(-1.0, 0.0, 0.0))
+    );
     assert_eq!(
         s.solver,
         Solver::Dopri5 {
@@ -39,14 +43,14 @@ fn spec_file_loads_with_every_value_as_written() {
     );
     assert!(s.bodies.is_empty());
     assert_eq!(s.points.len(), 2);
-    assert_eq!(s.points[0].motion, Motion::Fixed([0.0; 3]));
-    let Motion::Piecewise { start, segments } = &s.points[1].motion else {
+    assert_eq!(s.points[0].motion, MotionSpec::Fixed(Vector3::zeros()));
+    let MotionSpec::Piecewise { start, segments } = &s.points[1].motion else {
         panic!("fast end should be Piecewise");
     };
-    assert_eq!(*start, [0.0, 0.0, -50.0]);
+    assert_eq!(*start, Vector3::new(0.0, 0.0, -50.0));
     let untils: Vec<f64> = segments.iter().map(|g| g.until).collect();
     assert_eq!(untils, [10.0, 35.0, 45.0, 70.0]);
-    assert_eq!(segments[3].velocity, [1.0, 0.0, 0.0]);
+    assert_eq!(segments[3].velocity, Vector3::new(1.0, 0.0, 0.0));
 
     let t = &s.tethers[0];
     assert_eq!(t.name, "umbilical");
@@ -227,7 +231,7 @@ fn paper_5_2_winch_hauls_in_to_87_5_m_and_pays_back_out_to_100_m() {
         (None, None, None, None)
     );
     // The drum the simulator runs (rates switching instantly: no acceleration limit here).
-    let drum = tether_winch(w, s.duration);
+    let drum = w.drum(s.duration);
     let l = |time: f64| drum.paid_out(t.length, time);
     assert_eq!(
         [l(0.0), l(10.0), l(35.0), l(45.0), l(70.0)],
@@ -249,16 +253,19 @@ fn paper_5_2_winch_hauls_in_to_87_5_m_and_pays_back_out_to_100_m() {
 fn fast_end_follows_the_paper_path() {
     // Paper 5.1: (0,0,-50) until 10 s, up 1 m/s to (0,0,-25) at 35 s, still, then +x to (25,0,-25).
     let s = load_scene("spec_paper_5_1.ron");
-    let m = &s.points[1].motion;
-    assert_eq!(m.position_at(10.0), [0.0, 0.0, -50.0]);
-    assert_eq!(m.position_at(22.5), [0.0, 0.0, -37.5]);
-    assert_eq!(m.position_at(35.0), [0.0, 0.0, -25.0]);
-    assert_eq!(m.position_at(45.0), [0.0, 0.0, -25.0]);
-    assert_eq!(m.position_at(70.0), [25.0, 0.0, -25.0]);
-    assert_eq!(m.position_at(100.0), [25.0, 0.0, -25.0]);
-    assert_eq!(m.velocity_at(20.0), [0.0, 0.0, 1.0]);
-    assert_eq!(m.velocity_at(50.0), [1.0, 0.0, 0.0]);
-    assert_eq!(m.velocity_at(80.0), [0.0, 0.0, 0.0]);
+    // The motion the simulator runs.
+    let m = s.points[1].motion.motion();
+    let position_at = |t: f64| <[f64; 3]>::from(m.at(t).0);
+    let velocity_at = |t: f64| <[f64; 3]>::from(m.at(t).1);
+    assert_eq!(position_at(10.0), [0.0, 0.0, -50.0]);
+    assert_eq!(position_at(22.5), [0.0, 0.0, -37.5]);
+    assert_eq!(position_at(35.0), [0.0, 0.0, -25.0]);
+    assert_eq!(position_at(45.0), [0.0, 0.0, -25.0]);
+    assert_eq!(position_at(70.0), [25.0, 0.0, -25.0]);
+    assert_eq!(position_at(100.0), [25.0, 0.0, -25.0]);
+    assert_eq!(velocity_at(20.0), [0.0, 0.0, 1.0]);
+    assert_eq!(velocity_at(50.0), [1.0, 0.0, 0.0]);
+    assert_eq!(velocity_at(80.0), [0.0, 0.0, 0.0]);
 }
 
 #[test]
@@ -293,7 +300,13 @@ fn optional_fields_and_other_variants_load() {
     assert_eq!(s.tethers[0].winch.as_ref().unwrap().max_accel, Some(2.0));
     // `lateral` may be left out (it must be 0); added mass per direction is (normal, axial)
     assert_eq!(s.tethers[0].drag.lateral, 0.0);
-    assert_eq!(s.tethers[0].added_mass, AddedMass::PerDirection(1.0, 0.0));
+    assert_eq!(
+        s.tethers[0].added_mass,
+        AddedMass::PerDirection {
+            normal: 1.0,
+            axial: 0.0
+        }
+    );
 
     let other = source
         .replace("Rk4(h: 0.001)", "SymplecticEuler(h: 0.001)")
@@ -304,7 +317,7 @@ fn optional_fields_and_other_variants_load() {
     let s = parse(&other, "variants.ron").unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(s.solver, Solver::SymplecticEuler { h: 0.001 });
     // The current the simulator runs: linear in z between the entries, constant outside them.
-    let water = ocean_water(&s.water.unwrap());
+    let water = s.water.unwrap().medium();
     let at = |z: f64| {
         let v = water
             .current

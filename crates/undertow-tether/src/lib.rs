@@ -21,6 +21,8 @@ mod layout;
 pub mod lms;
 mod params;
 pub mod shape;
+#[cfg(feature = "serde")]
+pub mod spec;
 mod tether;
 pub mod winch;
 

@@ -21,7 +21,13 @@ pub struct DragCoefficients {
 
 /// The tether's added-mass coefficients (dimensionless): an element of mass m and volume V
 /// has the mass tensor m I + rho V (C_n (I - t t^T) + C_a t t^T) for its unit tangent t.
+/// A scene file writes `1.0` (isotropic) or `(1.0, 0.0)` (normal, axial).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(from = "AddedMassText", into = "AddedMassText")
+)]
 pub enum AddedMass {
     /// The paper's: mu = m + C rho V in every direction.
     Isotropic(f64),
@@ -52,25 +58,61 @@ impl AddedMass {
     }
 }
 
+/// How a scene file spells [`AddedMass`]: a number or a pair (serde cannot read a struct
+/// variant from a bare pair).
+#[cfg(feature = "serde")]
+#[derive(Clone, Copy, serde::Serialize, serde::Deserialize)]
+#[serde(untagged)]
+enum AddedMassText {
+    Isotropic(f64),
+    PerDirection(f64, f64),
+}
+
+#[cfg(feature = "serde")]
+impl From<AddedMassText> for AddedMass {
+    fn from(t: AddedMassText) -> Self {
+        match t {
+            AddedMassText::Isotropic(c) => Self::Isotropic(c),
+            AddedMassText::PerDirection(normal, axial) => Self::PerDirection { normal, axial },
+        }
+    }
+}
+
+#[cfg(feature = "serde")]
+impl From<AddedMass> for AddedMassText {
+    fn from(a: AddedMass) -> Self {
+        match a {
+            AddedMass::Isotropic(c) => Self::Isotropic(c),
+            AddedMass::PerDirection { normal, axial } => Self::PerDirection(normal, axial),
+        }
+    }
+}
+
 impl From<f64> for AddedMass {
     fn from(c: f64) -> Self {
         Self::Isotropic(c)
     }
 }
 
-/// Which inverse-dynamics regulator ACEAM uses.
+/// Which inverse-dynamics regulator ACEAM uses (a scene file writes `Exact` or `Axial`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum Regulator {
-    /// The paper's regulator (eqs. 5-6): axial projections of velocities and forces on each
-    /// element's own axis, solved in O(N) (equivalent to the paper's H = B^-1 R).
-    Axial,
     /// The regulator without axial projections (docs/model.md): a tridiagonal solve per
     /// evaluation of the exact link-length kinematics.
     Exact,
+    /// The paper's regulator (eqs. 5-6): axial projections of velocities and forces on each
+    /// element's own axis, solved in O(N) (equivalent to the paper's H = B^-1 R).
+    Axial,
 }
 
 /// How the end links (mount to first/last element) are held.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields)
+)]
 pub enum Ends {
     /// The paper's proportional law: tension k (l - l_g) / l_g, with l_g = l_link.
     Spring {
@@ -81,19 +123,27 @@ pub enum Ends {
     Constraint,
 }
 
-/// What a regulated link does when the regulator asks it to push.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// What a regulated link does when the regulator asks it to push. The default is [`Slack::Rod`],
+/// so that the paper's scenes mean what the paper computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum Slack {
     /// A rope: tension never negative; a link asked to push goes slack (its constraint is
     /// dropped and the system re-solved), and a link shorter than its given length by more than
     /// [`crate::SLACK_BAND`] (relative) carries no force until it is taut again.
     Rope,
     /// A rod: the regulator may push (negative tension), as in the paper.
+    #[default]
     Rod,
 }
 
-/// The internal force model of a tether.
+/// The internal force model of a tether (a scene file's `tethers[i].model`).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields)
+)]
 pub enum InternalModel {
     /// Automatic control of the elements' axial motion (the paper's ACEAM).
     Aceam {
@@ -105,7 +155,9 @@ pub enum InternalModel {
         t1: f64,
         /// End links.
         ends: Ends,
-        /// Slack handling (Exact regulator only; the Axial one is as published).
+        /// Slack handling (Exact regulator only; the Axial one is as published); in a scene
+        /// file, default [`Slack::Rod`].
+        #[cfg_attr(feature = "serde", serde(default))]
         slack: Slack,
     },
     /// Lumped masses on springs that cannot push: tension max(0, k e + c de/dt) with the strain

@@ -2,8 +2,14 @@
 //! rate limited in acceleration, and the consecutive coiling of links (paper section 4.5,
 //! eq. 7).
 
-/// One interval of constant commanded pay-out rate.
+/// One interval of constant commanded pay-out rate; a scene file writes
+/// `(from: .., until: .., rate: ..)`.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields)
+)]
 pub struct WinchSegment {
     /// Start \[s\].
     pub from: f64,
@@ -15,6 +21,7 @@ pub struct WinchSegment {
 
 /// Which end of the tether the drum is at.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum WinchEnd {
     /// At the `from` port (the paper's root).
     #[default]

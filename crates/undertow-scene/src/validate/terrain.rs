@@ -38,7 +38,7 @@ impl Checker {
                 o.orientation,
                 "roll, pitch, yaw, rad",
             );
-            if let ShapeSpec::Mesh { triangles: t, .. } = &o.shape {
+            if let ObstacleShape::Mesh { triangles: t, .. } = &o.shape {
                 triangles = triangles.saturating_add(t.len());
                 if triangles > MAX_TRIANGLES {
                     self.bad(
@@ -54,7 +54,7 @@ impl Checker {
         for (i, b) in s.bodies.iter().enumerate() {
             for (k, p) in b.contact_points.iter().enumerate() {
                 let f = format!("bodies[{i}].contact_points[{k}]");
-                self.finite_vec(&format!("{f}.offset"), p.offset, "offset, m, body FLU");
+                self.finite_vec(&format!("{f}.offset"), p.offset_b, "offset, m, body FLU");
                 self.positive(&format!("{f}.radius"), p.radius, "radius, m");
                 self.positive(&format!("{f}.area"), p.area, "contact area, m^2");
             }
@@ -148,21 +148,22 @@ impl Checker {
         ok
     }
 
-    fn obstacle_shape(&mut self, f: &str, s: &ShapeSpec) {
+    fn obstacle_shape(&mut self, f: &str, s: &ObstacleShape) {
         match s {
-            ShapeSpec::Box { half_extents } => {
+            ObstacleShape::Box { half_extents } => {
                 for (i, h) in half_extents.iter().enumerate() {
                     self.positive(&format!("{f}.half_extents[{i}]"), *h, "half extent, m");
                 }
             }
-            ShapeSpec::Cylinder { radius, length } | ShapeSpec::Capsule { radius, length } => {
+            ObstacleShape::Cylinder { radius, length }
+            | ObstacleShape::Capsule { radius, length } => {
                 self.positive(&format!("{f}.radius"), *radius, "radius, m");
                 self.positive(&format!("{f}.length"), *length, "length, m");
             }
-            ShapeSpec::Sphere { radius } => {
+            ObstacleShape::Sphere { radius } => {
                 self.positive(&format!("{f}.radius"), *radius, "radius, m");
             }
-            ShapeSpec::Mesh {
+            ObstacleShape::Mesh {
                 vertices,
                 triangles,
             } => {
@@ -190,7 +191,7 @@ impl Checker {
         }
     }
 
-    fn contact(&mut self, c: &ContactSpec) {
+    fn contact(&mut self, c: &ContactLaw) {
         self.positive(
             "contact.stiffness",
             c.stiffness,
@@ -202,13 +203,13 @@ impl Checker {
         let fr = &c.friction;
         for (name, k) in [("axial", &fr.axial), ("lateral", &fr.lateral)] {
             let f = format!("contact.friction.{name}");
-            let ok = self.non_negative(&format!("{f}.mu_static"), k.mu_static, "coefficient")
-                & self.non_negative(&format!("{f}.mu_kinetic"), k.mu_kinetic, "coefficient");
-            if ok && k.mu_kinetic > k.mu_static {
+            let ok = self.non_negative(&format!("{f}.mu_static"), k.static_, "coefficient")
+                & self.non_negative(&format!("{f}.mu_kinetic"), k.kinetic, "coefficient");
+            if ok && k.kinetic > k.static_ {
                 self.bad(
                     &format!("{f}.mu_kinetic"),
-                    num(k.mu_kinetic),
-                    format!("at most mu_static ({})", num(k.mu_static)),
+                    num(k.kinetic),
+                    format!("at most mu_static ({})", num(k.static_)),
                 );
             }
         }
