@@ -11,6 +11,7 @@
 //! * [`presets`]: the three presets with every number's origin;
 //! * [`component`]: [`Body`], the scene component (`Role::Node`);
 //! * [`contact`]: a body's contact points against the seabed and obstacles;
+//! * [`error`]: [`BodyError`], why a body could not be built;
 //! * [`spec`]: the serde types of a scene's `Body(...)` entry and [`spec::build`];
 //! * [`system`]: one body alone in an environment as an ODE system (tests, examples).
 //!
@@ -20,6 +21,7 @@
 pub mod allocation;
 pub mod component;
 pub mod contact;
+pub mod error;
 pub mod fossen;
 pub mod frames;
 pub mod kinematics;
@@ -37,29 +39,4 @@ pub use spec::{build, BodySpec};
 pub use thruster::Thruster;
 pub use waves::{RaoTable, SeaState};
 
-/// Why a body could not be built.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum BodyError {
-    /// A parameter is out of its range or inconsistent.
-    #[error("invalid body model: {0}")]
-    Invalid(String),
-    /// A preset name that does not exist.
-    #[error("unknown body preset `{0}` (expected one of: supply, otter, bluerov2_heavy)")]
-    UnknownPreset(String),
-    /// A field of a scene's body entry is wrong.
-    #[error("body `{body}`, field `{field}`: {message}")]
-    Spec {
-        /// The body's name.
-        body: String,
-        /// The field, as a path (`command.Force[1].t`).
-        field: String,
-        /// What was wrong and what was expected.
-        message: String,
-    },
-}
-
-impl BodyError {
-    pub(crate) fn invalid(message: impl Into<String>) -> Self {
-        BodyError::Invalid(message.into())
-    }
-}
+pub use error::BodyError;
