@@ -19,7 +19,7 @@ pub use contact::{
     MOORDYN_DAMPING, MOORDYN_STIFFNESS,
 };
 pub use obstacles::{Obstacle, ObstacleShape, Obstacles};
-pub use seabed::{Bathymetry, BathymetryError, Seabed};
+pub use seabed::{Bathymetry, BathymetryError, MoorDynFileError, Seabed};
 pub use waves::{Kinematics, Sea, SeaState, WaveComponent, WaveError};
 
 /// The environment of a scene. Immutable during a run (model, not state).

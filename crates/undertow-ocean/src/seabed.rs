@@ -103,6 +103,51 @@ impl std::fmt::Display for BathymetryError {
 
 impl std::error::Error for BathymetryError {}
 
+/// Why a MoorDyn bathymetry file was refused: its name, and what was wrong.
+#[derive(Debug, Clone, PartialEq)]
+pub enum MoorDynFileError {
+    /// The file cannot be read.
+    Unreadable {
+        /// The file, as given.
+        file: String,
+        /// The system's reason.
+        reason: String,
+    },
+    /// Larger than [`MAX_FILE_BYTES`]: refused before it is read.
+    TooLarge {
+        /// The file, as given.
+        file: String,
+        /// Its size \[bytes\].
+        size: u64,
+    },
+    /// Its text is not a bathymetry ([`Bathymetry::from_moordyn`]).
+    Content {
+        /// The file, as given.
+        file: String,
+        /// The line and what was expected.
+        error: BathymetryError,
+    },
+}
+
+// Written by hand: a content error names the line only when it has one (`FILE:LINE: ...`).
+impl std::fmt::Display for MoorDynFileError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Unreadable { file, reason } => write!(f, "{file}: cannot be read ({reason})"),
+            Self::TooLarge { file, size } => write!(
+                f,
+                "{file}: {size} bytes: at most {MAX_FILE_BYTES} are read (refused before reading)"
+            ),
+            Self::Content { file, error } => match error.line {
+                0 => write!(f, "{file}: {}", error.message),
+                k => write!(f, "{file}:{k}: {}", error.message),
+            },
+        }
+    }
+}
+
+impl std::error::Error for MoorDynFileError {}
+
 fn err(line: usize, message: String) -> BathymetryError {
     BathymetryError { line, message }
 }
@@ -249,21 +294,20 @@ impl Bathymetry {
 
     /// Reads a MoorDyn bathymetry file ([`Bathymetry::from_moordyn`]); errors name the file
     /// and line (`FILE:LINE: ...`). The file's size is checked before it is read.
-    pub fn read_moordyn(path: &std::path::Path) -> Result<Self, String> {
-        let name = path.display();
-        let size = std::fs::metadata(path)
-            .map_err(|e| format!("{name}: cannot be read ({e})"))?
-            .len();
+    pub fn read_moordyn(path: &std::path::Path) -> Result<Self, MoorDynFileError> {
+        let file = || path.display().to_string();
+        let unreadable = |e: std::io::Error| MoorDynFileError::Unreadable {
+            file: file(),
+            reason: e.to_string(),
+        };
+        let size = std::fs::metadata(path).map_err(unreadable)?.len();
         if size > MAX_FILE_BYTES {
-            return Err(format!(
-                "{name}: {size} bytes: at most {MAX_FILE_BYTES} are read (refused before reading)"
-            ));
+            return Err(MoorDynFileError::TooLarge { file: file(), size });
         }
-        let text =
-            std::fs::read_to_string(path).map_err(|e| format!("{name}: cannot be read ({e})"))?;
-        Self::from_moordyn(&text).map_err(|e| match e.line {
-            0 => format!("{name}: {}", e.message),
-            k => format!("{name}:{k}: {}", e.message),
+        let text = std::fs::read_to_string(path).map_err(unreadable)?;
+        Self::from_moordyn(&text).map_err(|error| MoorDynFileError::Content {
+            file: file(),
+            error,
         })
     }
 

@@ -5,7 +5,9 @@ use std::path::Path;
 use std::sync::Arc;
 
 use nalgebra::{UnitQuaternion, Vector3};
-use undertow_ocean::{Bathymetry, BathymetryError, Obstacle, Obstacles, Seabed, Terrain};
+use undertow_ocean::{
+    Bathymetry, BathymetryError, MoorDynFileError, Obstacle, Obstacles, Seabed, Terrain,
+};
 
 use crate::schema::{SceneFile, SeabedSpec};
 
@@ -20,7 +22,7 @@ pub enum TerrainError {
     Seabed(#[from] BathymetryError),
     /// The MoorDyn bathymetry file (cannot be read or parsed).
     #[error("seabed: {0}")]
-    SeabedFile(String),
+    SeabedFile(#[from] MoorDynFileError),
 }
 
 /// The scene's terrain, or `None` when it has neither a seabed nor obstacles.
@@ -67,8 +69,6 @@ fn seabed(s: &SeabedSpec) -> Result<Seabed, TerrainError> {
                 .collect();
             Seabed::Grid(Bathymetry::new(x.clone(), y.clone(), z)?)
         }
-        SeabedSpec::MoorDyn { file } => Seabed::Grid(
-            Bathymetry::read_moordyn(Path::new(file)).map_err(TerrainError::SeabedFile)?,
-        ),
+        SeabedSpec::MoorDyn { file } => Seabed::Grid(Bathymetry::read_moordyn(Path::new(file))?),
     })
 }

@@ -464,7 +464,7 @@ fn first_guess(pb: &Problem) -> Result<Vec<V3>, String> {
             hi = mid;
         }
     }
-    crate::shape::lay_along_polyline(&shape(hi), l, n)
+    crate::shape::lay_along_polyline(&shape(hi), l, n).map_err(|e| e.to_string())
 }
 
 #[cfg(test)]

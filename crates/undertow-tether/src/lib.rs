@@ -31,7 +31,7 @@ pub use equilibrium::{equilibrium, equilibrium_on};
 pub use params::{
     AddedMass, DragCoefficients, Ends, FarEnd, InternalModel, Regulator, Slack, TetherParams,
 };
-pub use shape::{lay_along_polyline, lay_along_polyline_behind, lay_tether};
+pub use shape::{lay_along_polyline, lay_along_polyline_behind, lay_tether, ShapeError};
 pub use tether::{Tether, TetherError, OUTPUT_COLUMNS};
 pub use winch::{Winch, WinchEnd, WinchSegment};
 

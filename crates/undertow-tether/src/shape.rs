@@ -5,6 +5,28 @@ use nalgebra::Vector3;
 use crate::layout::Layout;
 use crate::winch::WinchEnd;
 
+/// Why a polyline cannot carry a tether's elements.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ShapeError {
+    /// Fewer than two vertices.
+    #[error("a polyline needs at least two vertices")]
+    TooFewVertices {
+        /// The vertices given.
+        count: usize,
+    },
+    /// Shorter than the elements need.
+    #[error("the polyline is {length:.6} m long, shorter than the {need:.6} m the elements need")]
+    TooShort {
+        /// The polyline's length \[m\].
+        length: f64,
+        /// What the elements need \[m\].
+        need: f64,
+    },
+    /// Every vertex at one place.
+    #[error("the polyline's vertices coincide: no direction to lay it in")]
+    NoDirection,
+}
+
 /// Initial positions \[m\] of a tether's `n` elements at `spacing` along the polyline
 /// `vertices` (world frame, from the `from` mount), numbered from the `from` end, with `coiled`
 /// \[m\] of it on a drum at `drum` (if any). The coiled elements lie behind the drum (see
@@ -18,7 +40,7 @@ pub fn lay_tether(
     released: f64,
     coiled: f64,
     drum: Option<WinchEnd>,
-) -> Result<Vec<Vector3<f64>>, String> {
+) -> Result<Vec<Vector3<f64>>, ShapeError> {
     let layout = Layout::from_drum(drum, n);
     let reversed;
     let line = if layout.flipped() {
@@ -72,7 +94,7 @@ pub fn lay_along_polyline(
     vertices: &[Vector3<f64>],
     spacing: f64,
     n: usize,
-) -> Result<Vec<Vector3<f64>>, String> {
+) -> Result<Vec<Vector3<f64>>, ShapeError> {
     lay_along_polyline_behind(vertices, spacing, n, 0.0)
 }
 
@@ -85,22 +107,25 @@ pub fn lay_along_polyline_behind(
     spacing: f64,
     n: usize,
     behind: f64,
-) -> Result<Vec<Vector3<f64>>, String> {
+) -> Result<Vec<Vector3<f64>>, ShapeError> {
     if vertices.len() < 2 {
-        return Err("a polyline needs at least two vertices".into());
+        return Err(ShapeError::TooFewVertices {
+            count: vertices.len(),
+        });
     }
     let total: f64 = vertices.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
     let need = spacing * n as f64 - behind;
     if total < need * (1.0 - 1e-9) {
-        return Err(format!(
-            "the polyline is {total:.6} m long, shorter than the {need:.6} m the elements need"
-        ));
+        return Err(ShapeError::TooShort {
+            length: total,
+            need,
+        });
     }
     // behind the drum: along the first segment that has a length
     let first_dir = vertices
         .windows(2)
         .find_map(|w| (w[1] - w[0]).try_normalize(0.0))
-        .ok_or_else(|| "the polyline's vertices coincide: no direction to lay it in".to_string())?;
+        .ok_or(ShapeError::NoDirection)?;
     let mut out = Vec::with_capacity(n);
     let mut seg = 0;
     let mut seg_start = 0.0; // arc length at vertices[seg]

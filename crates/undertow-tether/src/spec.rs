@@ -239,7 +239,7 @@ impl TetherSpec {
         from_p: Vector3<f64>,
         to: Option<Vector3<f64>>,
         l_link: f64,
-    ) -> Result<Vec<Vector3<f64>>, String> {
+    ) -> Result<Vec<Vector3<f64>>, crate::ShapeError> {
         let released = self.released_at_start();
         // Straight between mounts closer than the released length: the elements are spaced
         // evenly between them, so every link starts shorter than its rest length by the same
