@@ -173,7 +173,7 @@ pub fn cases(scene: &SceneFile, grid: &BenchGrid) -> Vec<CaseSpec> {
                 for solver in s.cases() {
                     out.push(CaseSpec {
                         model_name: m.name.clone(),
-                        model: m.model.clone(),
+                        model: m.model,
                         elements: n,
                         solver,
                     });

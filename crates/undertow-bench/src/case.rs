@@ -109,7 +109,7 @@ pub struct RunOutcome {
 pub fn variant(scene: &SceneFile, model: &TetherModelSpec, elements: Option<usize>) -> SceneFile {
     let mut s = scene.clone();
     for t in &mut s.tethers {
-        t.model = model.clone();
+        t.model = *model;
         if let Some(n) = elements {
             t.elements = n;
         }

@@ -295,7 +295,7 @@ pub fn stiffness_of(m: &TetherModelSpec) -> Option<f64> {
 
 /// The model with its stiffness replaced (see [`stiffness_of`]); unchanged if it has none.
 pub fn with_stiffness(m: &TetherModelSpec, k_new: f64) -> TetherModelSpec {
-    let mut m = m.clone();
+    let mut m = *m;
     match &mut m {
         TetherModelSpec::Aceam {
             ends: undertow_scene::Ends::Spring { k },
@@ -386,7 +386,7 @@ impl Default for StabilityGrid {
 pub fn default_grid(scene_model: &TetherModelSpec) -> BenchGrid {
     use undertow_scene::{Ends, Regulator, Slack};
     let (t0, t1, ends) = match scene_model {
-        TetherModelSpec::Aceam { t0, t1, ends, .. } => (*t0, *t1, ends.clone()),
+        TetherModelSpec::Aceam { t0, t1, ends, .. } => (*t0, *t1, *ends),
         TetherModelSpec::LumpedMass { .. } => (0.1, 0.025, Ends::Spring { k: 1e4 }),
     };
     let k_acm = match ends {
@@ -397,7 +397,7 @@ pub fn default_grid(scene_model: &TetherModelSpec) -> BenchGrid {
         regulator,
         t0,
         t1,
-        ends: ends.clone(),
+        ends,
         slack: Slack::Rod,
     };
     let lms = |f: f64, name: &str| ModelVariant {

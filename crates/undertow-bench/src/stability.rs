@@ -266,7 +266,7 @@ pub fn run_map(
     let mut variants: Vec<(String, TetherModelSpec)> = Vec::new();
     for m in &grid.models {
         if m.stiffness.is_empty() || stiffness_of(&m.model).is_none() {
-            variants.push((m.name.clone(), m.model.clone()));
+            variants.push((m.name.clone(), m.model));
         } else {
             for &k in &m.stiffness {
                 variants.push((m.name.clone(), with_stiffness(&m.model, k)));
@@ -278,7 +278,7 @@ pub fn run_map(
     for (name, spec) in &variants {
         for &n in &grid.elements {
             for scheme in &grid.fixed {
-                fixed_jobs.push((name.clone(), spec.clone(), n, scheme.clone()));
+                fixed_jobs.push((name.clone(), *spec, n, scheme.clone()));
             }
             for scheme in &grid.adaptive {
                 // ACEAM's regulators couple every element: its Jacobian is dense, and an implicit
@@ -287,7 +287,7 @@ pub fn run_map(
                     continue;
                 }
                 for &rtol in &grid.adaptive_rtol {
-                    adaptive_jobs.push((name.clone(), spec.clone(), n, scheme.clone(), rtol));
+                    adaptive_jobs.push((name.clone(), *spec, n, scheme.clone(), rtol));
                 }
             }
         }
@@ -323,7 +323,7 @@ pub fn run_map(
                     i,
                     FixedRow {
                         model: name.clone(),
-                        spec: spec.clone(),
+                        spec: *spec,
                         stiffness: stiffness_of(spec),
                         elements: *n,
                         scheme: scheme.clone(),
@@ -348,7 +348,7 @@ pub fn run_map(
                 pb.inc(1);
                 Ok(AdaptiveRow {
                     model: name.clone(),
-                    spec: spec.clone(),
+                    spec: *spec,
                     stiffness: stiffness_of(spec),
                     elements: *n,
                     scheme: scheme.clone(),

@@ -238,7 +238,7 @@ fn a_tether_pulled_taut_stretches_by_the_distance_or_stops_with_a_clear_message(
             aceam(Regulator::Exact, Ends::Constraint, Slack::Rod),
         ),
     ] {
-        let o = run(&taut_scene(model.clone()), &dopri(1e-4));
+        let o = run(&taut_scene(model), &dopri(1e-4));
         eprintln!(
             "taut, {name}: {:?}, final length error {:?}, fast-end tension {:?} N",
             o.status,
