@@ -15,8 +15,14 @@ use crate::contact::Touch;
 /// The most obstacles [`Obstacles::new`] takes (2^26; a scene allows far fewer).
 pub const MAX_OBSTACLES: usize = 1 << 26;
 
-/// An obstacle's shape in its own axes \[m\].
+/// An obstacle's shape in its own axes \[m\], centred on its origin; the scene file's
+/// `obstacles[i].shape`.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields)
+)]
 pub enum ObstacleShape {
     /// A box with the given half extents along its x, y, z axes.
     Box {
