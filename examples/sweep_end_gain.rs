@@ -48,7 +48,7 @@ fn run(base: &SceneFile, ends: Ends, n: usize) -> Result<Outcome> {
     let t = &mut scene.tethers[0];
     t.elements = n;
     if let TetherModelSpec::Aceam { ends: e, .. } = &mut t.model {
-        *e = ends.clone();
+        *e = ends;
     }
     let mut sim = undertow::scene::build(&scene).map_err(|e| anyhow!("{e}"))?;
     let mut y = sim.graph.initial_state();
