@@ -165,3 +165,74 @@ fn in_a_regular_wave_the_wetted_length_follows_the_elevation() {
     }
     eprintln!("vertical tether in a 1.2 m regular wave, 16 instants: worst error {worst:e}");
 }
+
+#[test]
+fn a_line_whose_last_element_alone_reaches_the_surface_loses_that_elements_dry_part() {
+    // A vertical line between an anchor below and a port just above the water (`to`): only the
+    // last element's span (its own link, to the port, checked apart from the links kernel)
+    // reaches z = 0, with 3/4 of it under water. Straight at rest, end springs unstretched:
+    // the internal forces cancel, so sum_i mu_a,i a_i = sum_i (f_i rho V g - m g) along z, with
+    // f = 1 for every element but the last (3/4), and its axial added mass by that fraction.
+    let l = LENGTH / (N + 1) as f64;
+    let top = 0.75 * l;
+    let bottom = top - LENGTH;
+    let params = TetherParams {
+        name: "rising".into(),
+        length: LENGTH,
+        elements: N,
+        diameter: D,
+        linear_density: DENSITY,
+        drag: DragCoefficients {
+            normal: 1.2,
+            tangential: 0.01,
+        },
+        added_mass: AddedMass::PerDirection {
+            normal: 1.0,
+            axial: CA_T,
+        },
+        model: InternalModel::Aceam {
+            regulator: Regulator::Exact,
+            t0: 0.1,
+            t1: 0.025,
+            ends: Ends::Spring { k: 1e4 },
+            slack: Slack::Rod,
+        },
+        from: PortId(0),
+        to: FarEnd::Port(PortId(1)),
+        initial_positions: (1..=N)
+            .map(|k| Vector3::new(0.0, 0.0, bottom + l * k as f64))
+            .collect(),
+        initial_velocities: Vec::new(),
+        winch: None,
+    };
+    let mut tether = Tether::new(params, &env()).unwrap();
+    let mut ports = Ports::new(2);
+    for (i, z) in [bottom, top].into_iter().enumerate() {
+        ports.kinematics[i] = PortKinematics {
+            p_w: Vector3::new(0.0, 0.0, z),
+            ..PortKinematics::default()
+        };
+    }
+    let mut y = vec![0.0; tether.state_len()];
+    tether.initial_state(&mut y);
+    let mut dydt = vec![0.0; y.len()];
+    tether
+        .derivative(0.0, &env(), &y, &mut ports, &mut dydt)
+        .unwrap();
+    let (from, to) = tether.end_forces();
+    assert!(
+        from.norm() + to.norm() < 1e-6,
+        "the end springs are unstretched"
+    );
+    let (m, volume) = (DENSITY * l, PI * D * D / 4.0 * l);
+    let wet = |i: usize| if i == N { 0.75 } else { 1.0 };
+    let momentum: f64 = (1..=N)
+        .map(|i| (m + wet(i) * CA_T * RHO * volume) * dydt[6 * (i - 1) + 5])
+        .sum();
+    let want: f64 = (1..=N).map(|i| (wet(i) * RHO * volume - m) * G).sum();
+    let wholly_wet = N as f64 * (RHO * volume - m) * G;
+    let err = (momentum / want - 1.0).abs();
+    eprintln!("sum mu a {momentum:.9} N, want {want:.9} N ({err:e}); wholly wet {wholly_wet:.6} N");
+    assert!(err < 1e-10, "sum mu a {momentum} against {want}: {err:e}");
+    assert!((want - wholly_wet).abs() > 0.2 * RHO * volume * G);
+}

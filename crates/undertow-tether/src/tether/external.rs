@@ -6,14 +6,15 @@
 use undertow_core::{Env, PortKinematics, RhsError};
 
 use super::data::Nodes;
-use super::surface::water_at;
+use super::surface::sea_force;
 use super::{Tether, STRIDE, V3};
 use crate::drag;
 use crate::winch::Coiling;
 
 impl Tether {
     /// The passes of one evaluation with the external force of the medium `env`: one copy of
-    /// them per medium.
+    /// them per medium, each with the force by the submerged part for an evaluation where some
+    /// element reaches the free surface (decided after the links pass, `Tether::at_surface`).
     #[allow(clippy::too_many_arguments)]
     pub(super) fn rhs_in(
         &mut self,
@@ -25,80 +26,47 @@ impl Tether {
         c: Coiling,
         dydt: &mut [f64],
     ) -> Result<(), RhsError> {
-        // the free surface matters once an element may reach it; the waves wherever they are
-        self.data.surface =
-            self.wet && (self.hydro).reaches_surface(y, &from.p_w, to.map(|t| &t.p_w));
-        if self.wet && (self.data.surface || self.sea.is_some()) {
-            return self.rhs_sea(t, env, y, from, to, c, dydt);
+        let (weight, dc, h) = (self.net_weight, self.drag, self.hydro);
+        let contact = self.contact.clone();
+        let contact = contact.as_ref();
+        if self.wet && self.sea.is_some() {
+            // the waves load every element, wherever it is
+            let sea = self.sea.clone();
+            let sea = sea.as_deref();
+            let deep = sea_force::<false>(h, dc, env, sea, contact, t);
+            let wet = sea_force::<true>(h, dc, env, sea, contact, t);
+            return self.rhs(deep, wet, t, y, from, to, c, dydt);
         }
-        let (weight, dc) = (self.net_weight, self.drag);
+        let wet = sea_force::<true>(h, dc, env, None, contact, t);
         match &env.water {
-            _ if self.contact.is_some() => {
-                let contact = self.contact.clone().expect("contact is set");
-                let wet = self.wet;
+            _ if contact.is_some() => {
+                let contact = contact.expect("contact is set");
+                let wet_medium = self.wet;
                 let ext = move |p: &V3, v: &V3, i: &V3| {
-                    let drag = if wet {
+                    let drag = if wet_medium {
                         drag::force(&dc, i, &(v - env.current_at(p)))
                     } else {
                         V3::zeros()
                     };
                     weight + drag + contact.force(p, v, i)
                 };
-                self.rhs(ext, t, y, from, to, c, dydt)
+                self.rhs(ext, wet, t, y, from, to, c, dydt)
             }
-            _ if !self.wet => self.rhs(|_: &V3, _: &V3, _: &V3| weight, t, y, from, to, c, dydt),
+            _ if !self.wet => {
+                let ext = |_: &V3, _: &V3, _: &V3| weight;
+                self.rhs(ext, wet, t, y, from, to, c, dydt)
+            }
             Some(w) if w.current.is_uniform() => {
                 let vc = w.current.velocity_at(&V3::zeros());
                 let ext = move |_: &V3, v: &V3, i: &V3| weight + drag::force(&dc, i, &(v - vc));
-                self.rhs(ext, t, y, from, to, c, dydt)
+                self.rhs(ext, wet, t, y, from, to, c, dydt)
             }
             _ => {
                 let ext =
                     |p: &V3, v: &V3, i: &V3| weight + drag::force(&dc, i, &(v - env.current_at(p)));
-                self.rhs(ext, t, y, from, to, c, dydt)
+                self.rhs(ext, wet, t, y, from, to, c, dydt)
             }
         }
-    }
-
-    /// The passes with the external force of an element at the free surface or in waves
-    /// (docs/model.md, "The free surface", "Waves on the tether"): weight in air, and by the
-    /// submerged fraction f of the element the buoyancy, the drag on its velocity relative to
-    /// the current and the wave particles, and the inertia of the water's acceleration
-    /// (1 + C_a) rho V a_w across and along it; the contact force as everywhere.
-    #[allow(clippy::too_many_arguments)]
-    fn rhs_sea(
-        &mut self,
-        t: f64,
-        env: &Env,
-        y: &[f64],
-        from: &PortKinematics,
-        to: Option<&PortKinematics>,
-        c: Coiling,
-        dydt: &mut [f64],
-    ) -> Result<(), RhsError> {
-        let (h, dc, surface) = (self.hydro, self.drag, self.data.surface);
-        let sea = self.sea.clone();
-        let contact = self.contact.clone();
-        let ext = move |p: &V3, v: &V3, i: &V3| {
-            let (eta, w) = water_at(sea.as_deref(), t, p);
-            let f = if surface {
-                h.wet_fraction(p.z, eta, i.z)
-            } else {
-                1.0
-            };
-            let mut force = V3::new(0.0, 0.0, f * h.buoyancy - h.weight);
-            if f > 0.0 {
-                let along = i * i.dot(&w.acceleration);
-                let inertia = (w.acceleration - along) * h.inertia.0 + along * h.inertia.1;
-                let drag = drag::force(&dc, i, &(v - env.current_at(p) - w.velocity));
-                force += (drag + inertia) * f;
-            }
-            match &contact {
-                Some(c) => force + c.force(p, v, i),
-                None => force,
-            }
-        };
-        self.rhs(ext, t, y, from, to, c, dydt)
     }
 
     /// The free end's external force (its tangent is the last link's).

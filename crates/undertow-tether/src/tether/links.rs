@@ -5,22 +5,23 @@
 use undertow_core::RhsError;
 
 use super::data::{link, Link, Nodes};
+use super::surface::Hydro;
 use super::{Tether, STRIDE, V3};
 use crate::winch::Coiling;
 
 impl Tether {
-    /// The released links `first..links`: each link's unit vector and length, `extra(link,
-    /// given length)` into `q`, and the external force on each element with its own link as
-    /// its tangent. The links between two elements go through one vectorised loop; the link at
-    /// the root (or drum) and the link to the `to` port are computed apart.
+    /// The released links `first..links`: each link's unit vector and length, and `extra(link,
+    /// given length)` into `q`. The links between two elements go through one vectorised loop;
+    /// the link at the root (or drum) and the link to the `to` port are computed apart. Returns
+    /// whether some released element but the last reaches the free surface
+    /// (`Tether::at_surface`).
     #[inline(always)]
-    pub(super) fn links_pass<E: Fn(&V3, &V3, &V3) -> V3, X: Fn(&Link, f64) -> f64>(
+    pub(super) fn links_pass<X: Fn(&Link, f64) -> f64>(
         &mut self,
-        ext: &E,
         nodes: &Nodes,
         c: Coiling,
         extra: X,
-    ) {
+    ) -> bool {
         let (n, first, l_link) = (self.n, c.first, self.l_link);
         let d = &mut self.data;
         let s = &mut d.soa;
@@ -32,10 +33,13 @@ impl Tether {
         d.len[first] = lk.l;
         out[first] = extra(&lk, c.partial);
         let (yel, _) = nodes.y[STRIDE * first..STRIDE * n].as_chunks::<STRIDE>();
+        let hydro = self.hydro;
+        let mut reaches = false;
         if n > first + 1 {
             let a = first + 1..n;
-            links_kernel(
+            reaches = links_kernel(
                 &|lk: &Link| extra(lk, l_link),
+                &hydro,
                 yel,
                 [
                     &mut s.ex[a.clone()],
@@ -53,6 +57,16 @@ impl Tether {
             d.len[n] = lk.l;
             out[n] = extra(&lk, l_link);
         }
+        reaches
+    }
+
+    /// The external force on each element with its own link as its tangent (after
+    /// [`Tether::links_pass`]; a free end's is [`Tether::free_end`]).
+    #[inline(always)]
+    pub(super) fn external_pass<E: Fn(&V3, &V3, &V3) -> V3>(&mut self, ext: &E, nodes: &Nodes) {
+        let (n, first) = (self.n, nodes.first);
+        let s = &mut self.data.soa;
+        let (yel, _) = nodes.y[STRIDE * first..STRIDE * n].as_chunks::<STRIDE>();
         // every element with a link of its own; a free end's tangent is the link before
         let last = if nodes.to.is_some() { n } else { n - 1 };
         let a = first + 1..last + 1;
@@ -89,18 +103,23 @@ impl Tether {
 
 /// The links between consecutive elements of `yel` (one fewer than the elements): unit
 /// vectors, lengths and `extra(link)` into `out`. The external forces are a pass of their own
-/// (`external_kernel`), so that the drag's square root does not wait on the link's.
+/// (`external_kernel`), so that the drag's square root does not wait on the link's. Returns
+/// whether the span of some element but the last (about its node, with its own link, the one
+/// just computed) reaches the free surface's lowest level (`Hydro::reaches`).
 #[inline(always)]
 pub(super) fn links_kernel<X: Fn(&Link) -> f64>(
     extra: &X,
+    surface: &Hydro,
     yel: &[[f64; STRIDE]],
     [ex, ey, ez]: [&mut [f64]; 3],
     out: &mut [f64],
     len: &mut [f64],
-) {
+) -> bool {
     let m = len.len();
     let (yel, ex, ey, ez) = (&yel[..m + 1], &mut ex[..m], &mut ey[..m], &mut ez[..m]);
     let out = &mut out[..m];
+    // an integer or, which vectorises with the loop (a floating-point max reduction would not)
+    let mut reaches = 0u64;
     for k in 0..m {
         let (a, b) = (&yel[k], &yel[k + 1]);
         let lk = link(
@@ -112,5 +131,7 @@ pub(super) fn links_kernel<X: Fn(&Link) -> f64>(
         (ex[k], ey[k], ez[k]) = (lk.e.x, lk.e.y, lk.e.z);
         len[k] = lk.l;
         out[k] = extra(&lk);
+        reaches |= u64::from(surface.reaches(a[2], lk.e.z));
     }
+    reaches != 0
 }

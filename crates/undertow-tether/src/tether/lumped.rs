@@ -13,7 +13,8 @@ impl Tether {
     /// Lumped masses on springs: every released link's unit vector, length and tension (the
     /// link at the drum with its given length), and the check for coincident nodes. The
     /// external forces wait for `accel_pass`, so that the drag's square root is not on the
-    /// same chain as the link's.
+    /// same chain as the link's. Returns whether some element but the last reaches the free
+    /// surface, as [`Tether::links_pass`].
     #[inline(always)]
     pub(super) fn lms(
         &mut self,
@@ -21,7 +22,7 @@ impl Tether {
         c: Coiling,
         stiffness: f64,
         damping: f64,
-    ) -> Result<(), RhsError> {
+    ) -> Result<bool, RhsError> {
         let (ks, cs) = (stiffness / self.l_link, damping / self.l_link);
         // without damping the links' rates are not needed: a third of the links pass
         if damping == 0.0 {
@@ -40,7 +41,7 @@ impl Tether {
         nodes: &Nodes,
         c: Coiling,
         tension: T,
-    ) -> Result<(), RhsError> {
+    ) -> Result<bool, RhsError> {
         let (n, links, first, l_link) = (self.n, self.links, c.first, self.l_link);
         let d = &mut self.data;
         let s = &mut d.soa;
@@ -64,8 +65,10 @@ impl Tether {
         d.force_from += e0 * t0;
         let a = first + 1..n;
         let (yel, _) = y[STRIDE * first..STRIDE * n].as_chunks::<STRIDE>();
-        links_kernel(
+        let hydro = self.hydro;
+        let reaches = links_kernel(
             &|lk: &Link| tension(lk, l_link),
+            &hydro,
             yel,
             [
                 &mut s.ex[a.clone()],
@@ -90,6 +93,6 @@ impl Tether {
         if !(rest.is_finite() && least > 0.0 && (first > 0 || (l0 > 0.0 && l0.is_finite()))) {
             return Err(self.bad_link(first, "its two nodes coincide"));
         }
-        Ok(())
+        Ok(reaches)
     }
 }

@@ -324,12 +324,15 @@ impl Tether {
     }
 
     /// The right-hand side for one medium: `ext(p, v, tangent)` is the external force on an
-    /// element (gravity, buoyancy and drag).
+    /// element wholly under the surface (gravity, buoyancy and drag), `wet` the force by its
+    /// submerged part, taken when some element reaches the free surface in this evaluation
+    /// (decided after the links pass, which knows every tangent: `Tether::at_surface`).
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    fn rhs<E: Fn(&V3, &V3, &V3) -> V3>(
+    fn rhs<E: Fn(&V3, &V3, &V3) -> V3, W: Fn(&V3, &V3, &V3) -> V3>(
         &mut self,
         ext: E,
+        wet: W,
         t: f64,
         y: &[f64],
         from: &PortKinematics,
@@ -346,45 +349,81 @@ impl Tether {
         };
         match self.params.model {
             InternalModel::LumpedMass { stiffness, damping } => {
-                self.lms(&nodes, c, stiffness, damping)?;
+                let reaches = self.lms(&nodes, c, stiffness, damping)?;
+                self.data.surface = self.at_surface(y, reaches);
                 if self.data.surface {
                     self.wet_masses(t, y, c.first);
+                    let d = &self.data;
+                    let w = PerElement {
+                        wn: &d.wn,
+                        wa: &d.wa,
+                    };
+                    self.accel_pass(Computed(&wet), w, y, c.first, dydt);
+                    return Ok(());
                 }
+                match self.aniso {
+                    None => self.accel_pass(Computed(&ext), Iso(self.inv_mu), y, c.first, dydt),
+                    Some(w) => self.accel_pass(Computed(&ext), w, y, c.first, dydt),
+                }
+                Ok(())
             }
             InternalModel::Aceam {
-                regulator,
-                t0,
-                t1,
-                ends,
-                slack,
+                regulator, t0, t1, ..
             } => {
                 let inv_t = (1.0 / t0, 1.0 / t1);
-                let spring = match ends {
-                    Ends::Spring { k } => Some(k),
-                    Ends::Constraint => None,
+                let reaches = match regulator {
+                    Regulator::Exact => self.links_pass(&nodes, c, |lk, g| exact_q(lk, g, inv_t)),
+                    Regulator::Axial => self.links_pass(&nodes, c, |_, _| 0.0),
                 };
-                match regulator {
-                    Regulator::Exact => {
-                        self.links_pass(&ext, &nodes, c, |lk, g| exact_q(lk, g, inv_t))
-                    }
-                    Regulator::Axial => self.links_pass(&ext, &nodes, c, |_, _| 0.0),
-                }
+                self.data.surface = self.at_surface(y, reaches);
                 if self.data.surface {
                     self.wet_masses(t, y, c.first);
+                    self.aceam(&wet, &nodes, c, dydt)
+                } else {
+                    self.aceam(&ext, &nodes, c, dydt)
                 }
-                if spring.is_none() && self.params.winch.is_some() {
-                    self.drum_link(&nodes, c, inv_t);
-                }
-                let springs = self.aceam_ends(&ext, &nodes, c, spring)?;
-                match (regulator, slack) {
-                    (Regulator::Axial, _) => self.axial(&nodes, springs, inv_t),
-                    (Regulator::Exact, Slack::Rod) => {
-                        self.exact_rod(from, to, c.first, spring.is_none(), springs)?
-                    }
-                    (Regulator::Exact, Slack::Rope) => {
-                        self.rope(from, to, c.first, spring.is_none(), springs)?
-                    }
-                }
+            }
+        }
+    }
+
+    /// ACEAM after the links pass, with the external force `ext`: the elements' forces, the
+    /// end links, the regulator's solve and the accelerations.
+    #[inline(always)]
+    fn aceam<E: Fn(&V3, &V3, &V3) -> V3>(
+        &mut self,
+        ext: &E,
+        nodes: &Nodes,
+        c: Coiling,
+        dydt: &mut [f64],
+    ) -> Result<(), RhsError> {
+        let InternalModel::Aceam {
+            regulator,
+            t0,
+            t1,
+            ends,
+            slack,
+        } = self.params.model
+        else {
+            unreachable!("called for ACEAM only")
+        };
+        let (y, from, to) = (nodes.y, nodes.from, nodes.to);
+        let inv_t = (1.0 / t0, 1.0 / t1);
+        let spring = match ends {
+            Ends::Spring { k } => Some(k),
+            Ends::Constraint => None,
+        };
+        self.external_pass(ext, nodes);
+        if spring.is_none() && self.params.winch.is_some() {
+            self.drum_link(nodes, c, inv_t);
+        }
+        let springs = self.aceam_ends(ext, nodes, c, spring)?;
+        match (regulator, slack) {
+            (Regulator::Axial, _) => self.axial(nodes, springs, inv_t),
+            (Regulator::Exact, Slack::Rod) => {
+                self.exact_rod(from, to, c.first, spring.is_none(), springs)?
+            }
+            (Regulator::Exact, Slack::Rope) => {
+                self.rope(from, to, c.first, spring.is_none(), springs)?
             }
         }
         if self.data.surface {
@@ -393,25 +432,12 @@ impl Tether {
                 wn: &d.wn,
                 wa: &d.wa,
             };
-            match self.params.model {
-                InternalModel::LumpedMass { .. } => {
-                    self.accel_pass(Computed(&ext), w, y, c.first, dydt)
-                }
-                InternalModel::Aceam { .. } => self.accel_known(w, y, c.first, dydt),
-            }
+            self.accel_known(w, y, c.first, dydt);
             return Ok(());
         }
-        match (self.params.model, self.aniso) {
-            (InternalModel::LumpedMass { .. }, None) => {
-                self.accel_pass(Computed(&ext), Iso(self.inv_mu), y, c.first, dydt)
-            }
-            (InternalModel::LumpedMass { .. }, Some(w)) => {
-                self.accel_pass(Computed(&ext), w, y, c.first, dydt)
-            }
-            (InternalModel::Aceam { .. }, None) => {
-                self.accel_known(Iso(self.inv_mu), y, c.first, dydt)
-            }
-            (InternalModel::Aceam { .. }, Some(w)) => self.accel_known(w, y, c.first, dydt),
+        match self.aniso {
+            None => self.accel_known(Iso(self.inv_mu), y, c.first, dydt),
+            Some(w) => self.accel_known(w, y, c.first, dydt),
         }
         Ok(())
     }

@@ -3,13 +3,16 @@
 //! (z = 0, or the wave elevation), and its load in the water particles' motion, Morison's drag
 //! on the relative velocity and the Froude-Krylov plus added-mass inertia
 //! (1 + C_a) rho V a_water across and along the element. A tether wholly below the lowest the
-//! surface reaches, in a scene without waves, never comes here.
+//! surface reaches, in a scene without waves, pays a few instructions per element for knowing it.
 
 use std::sync::Arc;
 
+use undertow_core::Env;
 use undertow_ocean::{Kinematics, Sea};
 
 use super::{Tether, STRIDE, V3};
+use crate::contact::ElementContact;
+use crate::drag::{self, DragConstants};
 
 /// The constants of an element's hydrostatic and hydrodynamic load by its submerged part.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -33,6 +36,22 @@ pub(super) struct Hydro {
 }
 
 impl Hydro {
+    /// Whether the span of an element with its node at height `z` \[m\] and the vertical
+    /// component `tz` of its unit tangent reaches the lowest level of the surface. (A NaN
+    /// height or tangent, from a non-finite state or coincident nodes, does not count: such a
+    /// state is refused by the links' check in the same evaluation.)
+    #[inline(always)]
+    pub fn reaches(&self, z: f64, tz: f64) -> bool {
+        // a select, not f64::max: one max instruction in the vectorised links kernel
+        let up = self.half_link * tz.abs();
+        let h = if up > self.half_diameter {
+            up
+        } else {
+            self.half_diameter
+        };
+        z + h >= -self.crest
+    }
+
     /// The submerged fraction [-] of an element with its node at height `z` \[m\] and the
     /// vertical component `tz` of its unit tangent, under a surface at height `eta` \[m\]:
     /// linear in the element's vertical extent.
@@ -41,40 +60,41 @@ impl Hydro {
         let h = (self.half_link * tz.abs()).max(self.half_diameter);
         ((eta - z + h) / (2.0 * h)).clamp(0.0, 1.0)
     }
+}
 
-    /// Whether some element of the state `y` (the ports at `from` and `to`, a free end
-    /// without) may reach the surface: its span above its node, with its own link's tangent,
-    /// above the lowest the surface reaches. One comparison per element; the tangent (a square
-    /// root) only for the few elements within a link of that level.
-    #[inline(always)]
-    pub fn reaches_surface(&self, y: &[f64], from: &V3, to: Option<&V3>) -> bool {
-        let (el, _) = y.as_chunks::<STRIDE>();
-        let level = -self.crest;
-        let near = level - self.reach;
-        let n = el.len();
-        let at = |i: usize| V3::new(el[i][0], el[i][1], el[i][2]);
-        for (k, s) in el.iter().enumerate() {
-            let z = s[2];
-            if z < near {
-                continue;
-            }
-            // element k's own link: to the next node (for a free end, from the node before)
-            let (a, b) = match (k + 1 < n, to) {
-                (true, _) => (at(k), at(k + 1)),
-                (false, Some(t)) => (at(k), *t),
-                (false, None) if k > 0 => (at(k - 1), at(k)),
-                (false, None) => (*from, at(k)),
-            };
-            let d = b - a;
-            let tz = d.z / d.norm();
-            let h = (self.half_link * tz.abs()).max(self.half_diameter);
-            // a NaN here (coincident nodes) counts as reaching: the careful path
-            let top = z + h;
-            if top >= level || top.is_nan() {
-                return true;
-            }
+/// The force on an element by its submerged part (docs/model.md, "The free surface", "Waves
+/// on the tether"): weight in air, and by the submerged fraction f of the element the
+/// buoyancy, the drag on its velocity relative to the current and the wave particles, and the
+/// inertia of the water's acceleration (1 + C_a) rho V a_w across and along it; the contact
+/// force as everywhere. `SURFACE`: whether some element reaches the surface in this evaluation
+/// (without, every f is 1 and is not computed).
+#[inline(always)]
+pub(super) fn sea_force<'a, const SURFACE: bool>(
+    h: Hydro,
+    dc: DragConstants,
+    env: &'a Env,
+    sea: Option<&'a Sea>,
+    contact: Option<&'a ElementContact>,
+    t: f64,
+) -> impl Fn(&V3, &V3, &V3) -> V3 + 'a {
+    move |p: &V3, v: &V3, i: &V3| {
+        let (eta, w) = water_at(sea, t, p);
+        let f = if SURFACE {
+            h.wet_fraction(p.z, eta, i.z)
+        } else {
+            1.0
+        };
+        let mut force = V3::new(0.0, 0.0, f * h.buoyancy - h.weight);
+        if f > 0.0 {
+            let along = i * i.dot(&w.acceleration);
+            let inertia = (w.acceleration - along) * h.inertia.0 + along * h.inertia.1;
+            let drag = drag::force(&dc, i, &(v - env.current_at(p) - w.velocity));
+            force += (drag + inertia) * f;
         }
-        false
+        match contact {
+            Some(c) => force + c.force(p, v, i),
+            None => force,
+        }
     }
 }
 
@@ -94,6 +114,21 @@ impl Tether {
     pub fn set_waves(&mut self, sea: Arc<Sea>) {
         self.hydro.crest = sea.components.iter().map(|c| c.amplitude.abs()).sum();
         self.sea = Some(sea);
+    }
+
+    /// Whether some released element reaches the lowest level of the surface (z = 0, or minus
+    /// the sum of the wave amplitudes) in this evaluation, its span about its node taken with
+    /// its own link's tangent: `reaches`, the links kernel's answer for every element but the
+    /// last (it has each element's height and new tangent at hand, so the check costs a few
+    /// vectorised instructions per element there), and the last element here.
+    #[inline(always)]
+    pub(super) fn at_surface(&self, y: &[f64], reaches: bool) -> bool {
+        let n = self.n;
+        self.wet
+            && (reaches
+                || self
+                    .hydro
+                    .reaches(y[STRIDE * (n - 1) + 2], self.tangent(n).z))
     }
 
     /// Each released element's inverse masses across and along it, with the added mass of its
