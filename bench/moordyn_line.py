@@ -229,7 +229,7 @@ def stats(r):
 
 
 def main():
-    global CA, CAAX
+    global CA, CAAX, CD, CDAX
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--undertow", type=Path, default=Path("target/release/undertow"))
     ap.add_argument("--out", type=Path, required=True)
@@ -239,7 +239,13 @@ def main():
                          "added_mass axial)")
     ap.add_argument("--added-mass", type=float, default=CA,
                     help="normal added-mass coefficient of both codes (undertow's isotropic C_a)")
+    ap.add_argument("--cd", type=float, default=CD,
+                    help="normal drag coefficient of both codes (0 with --cdax 0: no drag, which "
+                         "tells inertia from damping)")
+    ap.add_argument("--cdax", type=float, default=CDAX,
+                    help="axial drag coefficient of both codes (on pi d l)")
     args = ap.parse_args()
+    CD, CDAX = args.cd, args.cdax
     CA = args.added_mass
     CAAX = args.axial_added_mass
     md = ensure_moordyn()
@@ -250,7 +256,8 @@ def main():
     ref = stats(res["moordyn"])
     table = ["| code | top tension at t = 0 [kN] | mean [kN] | amplitude [kN] | mean vs MoorDyn | "
              "amplitude vs MoorDyn | CPU [s] |", "|---|---|---|---|---|---|---|"]
-    summary = {"settings": {"dtM": args.dt, "CaAx": args.axial_added_mass, "window_s": WINDOW}}
+    summary = {"settings": {"dtM": args.dt, "Ca": CA, "CaAx": args.axial_added_mass, "Cd": CD,
+                            "CdAx": CDAX, "window_s": WINDOW}}
     for name in ("moordyn", "lms", "aceam"):
         s = stats(res[name])
         s["cpu_s"] = res[name]["cpu_s"]
