@@ -47,6 +47,21 @@ pub const POSE_COLUMNS: [&str; 12] = [
     "x", "y", "z", "roll", "pitch", "yaw", "u", "v", "w", "p", "q", "r",
 ];
 
+/// The sources of a body's per-source force columns ([`Component::force_columns`],
+/// docs/outputs.md "Forces per source"), before its `contact` (with contact points) and one
+/// `pull_<tether>` per port.
+pub const FORCE_SOURCES: [&str; 5] = [
+    "thrust",
+    "damping",
+    "restoring",
+    "coriolis",
+    "current_inertia",
+];
+
+/// The six columns of one source: force \[N\] and moment about the body origin \[N m\], world
+/// axes.
+pub const WRENCH_AXES: [&str; 6] = ["fx", "fy", "fz", "mx", "my", "mz"];
+
 /// One step of a piecewise-constant thruster command.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CommandStep {
@@ -421,11 +436,31 @@ impl Body {
         r_wb: &Matrix3<f64>,
         ports: Option<&Ports>,
     ) -> Result<Vector6, RhsError> {
-        let p_w = Vector3::new(y[0], y[1], y[2]);
-        let nu_b = Vector6::from_column_slice(&y[NU..NU + 6]);
-        let nu = flu6_to_frd(&nu_b);
-        let r_nb = rotation_swap(r_wb);
-        // Thrusters.
+        let mut tau = self.thrust_frd(y);
+        // Port loads (world forces at body points) as a generalized force about the origin.
+        if let Some(ports) = ports {
+            let mut tau_b = Vector6::zeros();
+            for port in &self.ports {
+                tau_b += port_wrench_b(port, ports, r_wb);
+            }
+            tau += flu6_to_frd(&tau_b);
+        }
+        if let Some(c) = &self.contact {
+            tau += flu6_to_frd(&self.contact_wrench_b(c, y, r_wb));
+        }
+        let (state, fluid) = self.motion_state(env, y, r_wb);
+        let nu_dot = self
+            .model
+            .nu_dot(&state, &fluid, &tau)
+            .map_err(|e| RhsError {
+                message: format!("body `{}`: {e}", self.name),
+            })?;
+        Ok(frd6_to_flu(&nu_dot))
+    }
+
+    /// The thrusters' generalized force at their states in `y` [N, N m], FRD.
+    #[inline(always)]
+    fn thrust_frd(&self, y: &[f64]) -> Vector6 {
         let mut tau = Vector6::zeros();
         for (i, (t, w)) in self
             .model
@@ -436,23 +471,26 @@ impl Body {
         {
             tau += w * t.thrust(y[THRUSTERS + i]);
         }
-        // Port loads (world forces at body points) as a generalized force about the origin.
-        if let Some(ports) = ports {
-            let mut tau_b = Vector6::zeros();
-            for port in &self.ports {
-                let f_b = r_wb.transpose() * ports.force_w[port.id.0 as usize];
-                let m_b = port.offset_b.cross(&f_b);
-                tau_b += Vector6::new(f_b.x, f_b.y, f_b.z, m_b.x, m_b.y, m_b.z);
-            }
-            tau += flu6_to_frd(&tau_b);
-        }
-        if let Some(c) = &self.contact {
-            let (v_b, w_b) = (
-                nu_b.fixed_rows::<3>(0).into(),
-                nu_b.fixed_rows::<3>(3).into(),
-            );
-            tau += flu6_to_frd(&c.wrench_b(&p_w, r_wb, &v_b, &w_b));
-        }
+        tau
+    }
+
+    /// The contact points' generalized force [N, N m], body FLU.
+    #[inline(always)]
+    fn contact_wrench_b(&self, c: &BodyContact, y: &[f64], r_wb: &Matrix3<f64>) -> Vector6 {
+        let p_w = Vector3::new(y[0], y[1], y[2]);
+        let v_b = Vector3::new(y[NU], y[NU + 1], y[NU + 2]);
+        let w_b = Vector3::new(y[NU + 3], y[NU + 4], y[NU + 5]);
+        c.wrench_b(&p_w, r_wb, &v_b, &w_b)
+    }
+
+    /// The motion (pose, velocity, the current and its rate in body axes) and the fluid at the
+    /// state `y`, NED/FRD, as the passive forces take them.
+    #[inline(always)]
+    fn motion_state(&self, env: &Env, y: &[f64], r_wb: &Matrix3<f64>) -> (MotionState, Fluid) {
+        let p_w = Vector3::new(y[0], y[1], y[2]);
+        let nu_b = Vector6::from_column_slice(&y[NU..NU + 6]);
+        let nu = flu6_to_frd(&nu_b);
+        let r_nb = rotation_swap(r_wb);
         // Pose and current in NED/FRD.
         let p_ned = world_to_ned(&p_w);
         let e = euler_zyx(&r_nb);
@@ -489,13 +527,7 @@ impl Body {
             density: env.density(),
             in_water,
         };
-        let nu_dot = self
-            .model
-            .nu_dot(&state, &fluid, &tau)
-            .map_err(|e| RhsError {
-                message: format!("body `{}`: {e}", self.name),
-            })?;
-        Ok(frd6_to_flu(&nu_dot))
+        (state, fluid)
     }
 
     fn quaternion(&self, y: &[f64]) -> Result<Quaternion<f64>, RhsError> {
@@ -862,6 +894,51 @@ impl Component for Body {
         }
     }
 
+    fn force_columns(&self, attached: &dyn Fn(PortId) -> String) -> Vec<String> {
+        let mut sources: Vec<String> = FORCE_SOURCES.iter().map(|s| s.to_string()).collect();
+        if self.contact.is_some() {
+            sources.push("contact".into());
+        }
+        sources.extend(
+            self.ports
+                .iter()
+                .map(|p| format!("pull_{}", attached(p.id))),
+        );
+        sources
+            .iter()
+            .flat_map(|s| WRENCH_AXES.map(|a| format!("{s}_{a}")))
+            .collect()
+    }
+
+    fn force_outputs(&self, _t: f64, env: &Env, y: &[f64], ports: &Ports, out: &mut [f64]) {
+        let Ok(q) = self.quaternion(y) else {
+            out.fill(f64::NAN);
+            return;
+        };
+        let r_wb = rotation_matrix(&q);
+        let (state, fluid) = self.motion_state(env, y, &r_wb);
+        let passive = self.model.passive_by_source(&state, &fluid);
+        let mut chunks = out.chunks_exact_mut(6);
+        let mut put = |w_b: Vector6| {
+            if let Some(c) = chunks.next() {
+                let f = r_wb * Vector3::new(w_b[0], w_b[1], w_b[2]);
+                let m = r_wb * Vector3::new(w_b[3], w_b[4], w_b[5]);
+                c.copy_from_slice(&[f.x, f.y, f.z, m.x, m.y, m.z]);
+            }
+        };
+        put(frd6_to_flu(&self.thrust_frd(y)));
+        put(frd6_to_flu(&passive.damping));
+        put(frd6_to_flu(&passive.restoring));
+        put(frd6_to_flu(&passive.coriolis));
+        put(frd6_to_flu(&passive.current_inertia));
+        if let Some(c) = &self.contact {
+            put(self.contact_wrench_b(c, y, &r_wb));
+        }
+        for port in &self.ports {
+            put(port_wrench_b(port, ports, &r_wb));
+        }
+    }
+
     fn accepted_step(&mut self, _t: f64, y: &[f64], _ports: &Ports) {
         let q = Quaternion::new(y[QUAT], y[QUAT + 1], y[QUAT + 2], y[QUAT + 3]);
         if quaternion_norm_ok(&q) {
@@ -915,6 +992,15 @@ impl Body {
     pub fn dimensions(&self) -> Option<[f64; 3]> {
         self.dimensions
     }
+}
+
+/// The load gathered at `port` (a world force at a body point) as a generalized force about
+/// the body origin [N, N m], body FLU.
+#[inline(always)]
+fn port_wrench_b(port: &BodyPort, ports: &Ports, r_wb: &Matrix3<f64>) -> Vector6 {
+    let f_b = r_wb.transpose() * ports.force_w[port.id.0 as usize];
+    let m_b = port.offset_b.cross(&f_b);
+    Vector6::new(f_b.x, f_b.y, f_b.z, m_b.x, m_b.y, m_b.z)
 }
 
 /// World-frame position of a body point: helper for tests and examples.

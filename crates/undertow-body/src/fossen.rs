@@ -217,6 +217,29 @@ pub struct MotionState {
     pub nu_c_dot: Vector6,
 }
 
+/// Where a passive force comes from ([`BodyModel::passive_by_source`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Passive {
+    Coriolis,
+    Damping,
+    CurrentInertia,
+}
+
+/// The passive generalized forces of a body by source [N, N m], FRD about the body origin, as
+/// they enter the right-hand side (signs included: each is a force on the body).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PassiveForces {
+    /// Gravity and buoyancy (or a vessel's linear restoring and point weights): `−g(η)`.
+    pub restoring: Vector6,
+    /// Rigid-body and added-mass Coriolis-centripetal forces: `−C_RB(ν) ν − C_A(ν_r) ν_r`.
+    pub coriolis: Vector6,
+    /// Linear and quadratic damping and cross-flow drag on the velocity relative to the
+    /// current: `−D_l ν_r − D_q (|ν_r| ∘ ν_r) + τ_cf`.
+    pub damping: Vector6,
+    /// The added mass's share of the current's acceleration in body axes: `M_A ν̇_c`.
+    pub current_inertia: Vector6,
+}
+
 /// A checked, immutable body model with its precomputed inverse mass matrices.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BodyModel {
@@ -462,24 +485,49 @@ impl BodyModel {
     /// Every generalized force except τ: `−C_RB ν − C_A ν_r − D(ν_r) ν_r + τ_cf + M_A ν̇_c − g`
     /// [N, N m], FRD.
     pub fn passive_forces(&self, s: &MotionState, fluid: &Fluid) -> Vector6 {
-        let p = &self.params;
         let mut f = self.restoring_forces(s, fluid);
+        self.motion_forces(s, fluid, |_, term| f += term);
+        f
+    }
+
+    /// [`BodyModel::passive_forces`] by source, FRD: their sum is it to rounding.
+    pub fn passive_by_source(&self, s: &MotionState, fluid: &Fluid) -> PassiveForces {
+        let mut out = PassiveForces {
+            restoring: self.restoring_forces(s, fluid),
+            ..PassiveForces::default()
+        };
+        self.motion_forces(s, fluid, |source, term| match source {
+            Passive::Coriolis => out.coriolis += term,
+            Passive::Damping => out.damping += term,
+            Passive::CurrentInertia => out.current_inertia += term,
+        });
+        out
+    }
+
+    /// The passive forces that depend on the motion, each handed to `add` with its source, in
+    /// the order [`BodyModel::passive_forces`] sums them (a term subtracted there is handed
+    /// negated: the same sum bit for bit).
+    #[inline(always)]
+    fn motion_forces(&self, s: &MotionState, fluid: &Fluid, mut add: impl FnMut(Passive, Vector6)) {
+        let p = &self.params;
         if p.coriolis.rigid {
-            f -= self.rigid_coriolis(&s.nu);
+            add(Passive::Coriolis, -self.rigid_coriolis(&s.nu));
         }
         if fluid.in_water {
             let nu_r = s.nu - s.nu_c;
             if p.coriolis.added {
-                f -= self.added_coriolis(&nu_r);
+                add(Passive::Coriolis, -self.added_coriolis(&nu_r));
             }
-            f -= p.d_linear * nu_r;
-            f -= p.d_quadratic * nu_r.map(|x| x.abs() * x);
+            add(Passive::Damping, -(p.d_linear * nu_r));
+            add(
+                Passive::Damping,
+                -(p.d_quadratic * nu_r.map(|x| x.abs() * x)),
+            );
             if let Some(cf) = &p.cross_flow {
-                f += cf.forces(&nu_r);
+                add(Passive::Damping, cf.forces(&nu_r));
             }
-            f += p.m_a * s.nu_c_dot;
+            add(Passive::CurrentInertia, p.m_a * s.nu_c_dot);
         }
-        f
     }
 
     /// ν̇ [m/s², rad/s²], FRD, under the generalized force `tau` [N, N m] (thrusters, ports).

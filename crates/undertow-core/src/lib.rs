@@ -306,6 +306,19 @@ pub trait Component: Send + Sync {
     /// `out` has the length of [`Component::columns`].
     fn outputs(&self, _t: f64, _y: &[f64], _out: &mut [f64]) {}
 
+    /// Names of this component's per-source force columns (without the `<name>.` prefix),
+    /// written only when a run asks for them (`output.forces`, docs/outputs.md "Forces per
+    /// source"); `attached(port)` names what is attached at one of its ports (the tethers
+    /// there), for a node's column of that port's pull. Set-up only; none by default.
+    fn force_columns(&self, _attached: &dyn Fn(PortId) -> String) -> Vec<String> {
+        Vec::new()
+    }
+
+    /// Values of [`Component::force_columns`] at (t, y), after a `derivative` call at the same
+    /// (t, y) whose port loads `ports` still holds. Recomputed from the state and that call's
+    /// caches, so the right-hand side pays nothing for them. Must not allocate.
+    fn force_outputs(&self, _t: f64, _env: &Env, _y: &[f64], _ports: &Ports, _out: &mut [f64]) {}
+
     /// Called after every accepted integrator step (for running statistics such as the largest
     /// length error), with the ports published at the accepted (t, y). Must not allocate.
     fn accepted_step(&mut self, _t: f64, _y: &[f64], _ports: &Ports) {}

@@ -29,6 +29,9 @@ pub struct Graph {
     /// scene pays nothing for it)
     coupling: Option<Coupling>,
     coupling_on: bool,
+    /// where each component's per-source force columns start in a row, when the run writes
+    /// them (none: rows end with the components' own columns and cost nothing more)
+    forces: Option<Vec<std::ops::Range<usize>>>,
 }
 
 impl Clone for Graph {
@@ -49,6 +52,7 @@ impl Clone for Graph {
             scratch: self.scratch.clone(),
             coupling: self.coupling.clone(),
             coupling_on: self.coupling_on,
+            forces: self.forces.clone(),
         }
     }
 }
@@ -81,6 +85,7 @@ impl Graph {
         Self {
             coupling,
             coupling_on: true,
+            forces: None,
             env,
             components,
             offsets,
@@ -142,15 +147,70 @@ impl Graph {
         self.components[i].set_input_at(t, index, values)
     }
 
-    /// The columns of component `i` within an output row ([`Graph::columns`]).
+    /// The columns of component `i` within an output row ([`Graph::columns`]), its
+    /// per-source force columns apart ([`Graph::force_columns`]).
     pub fn component_columns(&self, i: usize) -> std::ops::Range<usize> {
         let o = self.col_offsets[i];
         let end = self
             .col_offsets
             .get(i + 1)
             .copied()
-            .unwrap_or(self.columns.len());
+            .unwrap_or(self.base_columns());
         o..end
+    }
+
+    /// How many columns a row has without the per-source forces.
+    fn base_columns(&self) -> usize {
+        match &self.forces {
+            Some(f) => f.first().map_or(self.columns.len(), |r| r.start),
+            None => self.columns.len(),
+        }
+    }
+
+    /// Writes the per-source forces of every component in each row from now on (`true`;
+    /// docs/outputs.md "Forces per source") or not (`false`, the default: rows end with the
+    /// components' own columns). Their columns, `<component>.<column>`
+    /// ([`Component::force_columns`]), come after every other column; a body's pull of a port
+    /// is named after the tethers attached there. Set-up only (before a run takes its row
+    /// length from [`Graph::columns`]).
+    pub fn set_force_outputs(&mut self, on: bool) {
+        let base = self.base_columns();
+        self.columns.truncate(base);
+        self.forces = None;
+        if !on {
+            return;
+        }
+        let attached = |port: undertow_core::PortId| {
+            let names: Vec<&str> = self
+                .edges
+                .iter()
+                .map(|&e| &self.components[e])
+                .filter(|c| c.ports().contains(&port))
+                .map(|c| c.name())
+                .collect();
+            if names.is_empty() {
+                format!("port{}", port.0)
+            } else {
+                names.join("+")
+            }
+        };
+        let mut ranges = Vec::with_capacity(self.components.len());
+        let mut extra = Vec::new();
+        for c in &self.components {
+            let start = base + extra.len();
+            for col in c.force_columns(&attached) {
+                extra.push(format!("{}.{}", c.name(), col));
+            }
+            ranges.push(start..base + extra.len());
+        }
+        self.columns.extend(extra);
+        self.forces = Some(ranges);
+    }
+
+    /// The per-source force columns of component `i` within an output row (empty when the run
+    /// does not write them, [`Graph::set_force_outputs`]).
+    pub fn force_columns(&self, i: usize) -> std::ops::Range<usize> {
+        self.forces.as_ref().map_or(0..0, |f| f[i].clone())
     }
 
     /// The environment.
@@ -222,14 +282,11 @@ impl Graph {
     pub fn fill_row(&self, t: f64, y: &[f64], row: &mut [f64]) {
         row[0] = t;
         for (i, c) in self.components.iter().enumerate() {
-            let o = self.col_offsets[i];
-            let n = if i + 1 < self.col_offsets.len() {
-                self.col_offsets[i + 1]
-            } else {
-                self.columns.len()
-            } - o;
             let b = self.offsets[i]..self.offsets[i] + c.state_len();
-            c.outputs(t, &y[b], &mut row[o..o + n]);
+            c.outputs(t, &y[b.clone()], &mut row[self.component_columns(i)]);
+            if let Some(f) = &self.forces {
+                c.force_outputs(t, &self.env, &y[b], &self.ports, &mut row[f[i].clone()]);
+            }
         }
     }
 

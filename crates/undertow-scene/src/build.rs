@@ -199,6 +199,8 @@ pub fn build_with(
         schema::Solver::Rk4 { h } => Method::Rk4 { h },
         schema::Solver::SymplecticEuler { h } => Method::SymplecticEuler { h },
     };
+    let mut graph = graph;
+    graph.set_force_outputs(scene.output.forces);
     let span = Span {
         t0: 0.0,
         t_end: scene.duration,

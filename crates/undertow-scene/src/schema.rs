@@ -308,6 +308,12 @@ pub struct Output {
     /// whole complex; also `true`) or `Paper(figure, bound)` (the paper's Figure 5 or 6 set).
     #[serde(default)]
     pub figures: Figures,
+    /// Write the forces on every body and tether by source (thrust, damping, restoring, each
+    /// tether's pull; weight, buoyancy, drag, the ends...) in timeseries.csv, after every other
+    /// column (docs/outputs.md "Forces per source"). Default false: the run computes nothing
+    /// for them.
+    #[serde(default)]
+    pub forces: bool,
 }
 
 /// The figure set a run draws (`output.figures`), a property of the scene, never of its name.

@@ -34,7 +34,8 @@ fn spec_file_loads_with_every_value_as_written() {
         Output {
             dt: 0.1,
             nodes: false,
-            figures: Figures::Complex
+            figures: Figures::Complex,
+            forces: false,
         }
     );
     assert!(s.bodies.is_empty());
@@ -156,6 +157,7 @@ fn paper_variants_differ_from_the_spec_only_where_named() {
             figure: 5,
             bound: Some(0.0003),
         },
+        forces: false,
     };
     let cases = [
         (

@@ -30,7 +30,7 @@ pub use params::{
     AddedMass, DragCoefficients, Ends, FarEnd, InternalModel, Regulator, Slack, TetherParams,
 };
 pub use shape::{lay_along_polyline, lay_along_polyline_behind, lay_tether};
-pub use tether::{Tether, TetherError, OUTPUT_COLUMNS};
+pub use tether::{Tether, TetherError, FORCE_AXES, FORCE_SOURCES, OUTPUT_COLUMNS};
 pub use winch::{Winch, WinchEnd, WinchSegment};
 
 /// Relative shortening beyond which a rope link counts as slack and carries no force until it

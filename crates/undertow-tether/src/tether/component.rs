@@ -265,6 +265,14 @@ impl Component for Tether {
         }
     }
 
+    fn force_columns(&self, _attached: &dyn Fn(PortId) -> String) -> Vec<String> {
+        self.source_columns()
+    }
+
+    fn force_outputs(&self, t: f64, env: &Env, y: &[f64], _ports: &Ports, out: &mut [f64]) {
+        self.source_outputs(t, env, y, out);
+    }
+
     fn accepted_step(&mut self, t: f64, y: &[f64], ports: &Ports) {
         let c = self.coiling(t);
         let from = ports.kin(self.from).p_w;

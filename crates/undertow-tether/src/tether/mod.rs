@@ -19,6 +19,8 @@ mod external;
 mod links;
 mod lumped;
 mod mass;
+mod sources;
+pub use sources::{FORCE_AXES, FORCE_SOURCES};
 mod surface;
 
 use nalgebra::Vector3;
