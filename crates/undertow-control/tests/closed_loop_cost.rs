@@ -118,3 +118,68 @@ fn station_keeping_at_10_hz_costs_less_than_the_restarting_loop_and_sensors_cost
     // the only sensor evaluation is the first read, at t = 0, before any step
     assert!(sim.sensor_evals() <= 1, "{}", sim.sensor_evals());
 }
+
+/// Writes `force` at every sample, scaled by `1 + jitter` at odd samples: with `jitter = 0`
+/// the inputs never change (the exact landings alone), with a tiny one every sample is a
+/// breakpoint whose jump is negligible, with 0.1 every sample jumps by 4 N.
+struct Constant {
+    force: [f64; 6],
+    jitter: f64,
+    k: usize,
+}
+
+impl Controller for Constant {
+    fn period(&self) -> f64 {
+        0.1
+    }
+    fn update(&mut self, _t: f64, sim: &mut Simulator) -> Result<(), SimError> {
+        let id = sim.input("rov.force")?;
+        let s = if self.k % 2 == 1 {
+            1.0 + self.jitter
+        } else {
+            1.0
+        };
+        self.k += 1;
+        sim.set_input(id, &self.force.map(|f| f * s))
+    }
+}
+
+/// Where the closed loop's cost goes (docs/control.md, "The closed loop's cost"): the
+/// integrator's share, exact landings on every sample and one evaluation on the right of each
+/// breakpoint with the step size and controller memory kept, stays within the 1.15x target;
+/// what is left is the size of the command jumps (the thrusters' 0.1 s transients).
+#[test]
+fn landings_and_breakpoints_cost_within_the_target_the_jumps_cost_the_rest() {
+    let t_end = 60.0;
+    let mut open = scene("tethered_rov");
+    open.advance_to(t_end).unwrap();
+    let o = open.stats();
+    println!(
+        "tethered_rov open loop: {} evaluations, {} steps, {} rejected",
+        o.rhs_evals, o.accepted, o.rejected
+    );
+    let mut ratios = Vec::new();
+    for jitter in [0.0, 1e-12, 1e-3, 1e-1] {
+        let mut sim = scene("tethered_rov");
+        let c = Constant {
+            force: [40.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            jitter,
+            k: 0,
+        };
+        let mut ctl = ControlLoop::new(vec![Box::new(c)], 0.0).unwrap();
+        ctl.run_until(&mut sim, t_end).unwrap();
+        let s = sim.stats();
+        let ratio = s.rhs_evals as f64 / o.rhs_evals as f64;
+        println!(
+            "40 N written at 10 Hz, jump {jitter:e}: {} evaluations ({ratio:.3}x), {} steps, {} \
+             rejected",
+            s.rhs_evals, s.accepted, s.rejected
+        );
+        ratios.push(ratio);
+    }
+    // exact landings alone; plus a breakpoint per sample (600 evaluations on the right)
+    assert!(ratios[0] < 1.10, "landings {:.3}x", ratios[0]);
+    assert!(ratios[1] < 1.15 && ratios[2] < 1.15, "{ratios:?}");
+    // 4 N jumps cost steps: the transients, not the loop
+    assert!(ratios[3] > ratios[2] + 0.2, "{ratios:?}");
+}
