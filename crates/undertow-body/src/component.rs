@@ -627,6 +627,12 @@ impl Component for Body {
         }
     }
 
+    fn clear_input(&mut self, _index: usize) {
+        // both inputs write the held thruster commands
+        self.live = None;
+        self.last_allocation = None;
+    }
+
     fn sensor_specs(&self) -> Vec<SensorSpec> {
         let group =
             |name: &str, columns: std::ops::Range<usize>, units: &str, frame: &str| SensorSpec {

@@ -241,6 +241,12 @@ pub trait Component: Send + Sync {
         self.set_input(index, values)
     }
 
+    /// Forgets input `index` ([`Component::input_specs`]): from now on the component follows
+    /// what it was built with again (a body's command schedule, a winch's segments), as if the
+    /// input had never been set. For restoring a snapshot taken before the input was first set,
+    /// and for a reset. By default there is nothing to forget.
+    fn clear_input(&mut self, _index: usize) {}
+
     /// The table of this component's sensors (set-up only): by default one per output column
     /// ([`SensorSpec::from_column`]); components add groups (a body's pose).
     fn sensor_specs(&self) -> Vec<SensorSpec> {

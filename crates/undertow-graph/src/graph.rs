@@ -136,6 +136,11 @@ impl Graph {
         self.components[i].set_input(index, values)
     }
 
+    /// Forgets input `index` of component `i` ([`Component::clear_input`]).
+    pub fn clear_component_input(&mut self, i: usize, index: usize) {
+        self.components[i].clear_input(index);
+    }
+
     /// [`Graph::set_component_input`] at time `t` \[s\] ([`Component::set_input_at`]).
     pub fn set_component_input_at(
         &mut self,

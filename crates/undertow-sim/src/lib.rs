@@ -621,9 +621,18 @@ impl Simulator {
     }
 
     /// Restores a snapshot of this simulator: time, state, the integrator's memory and the
-    /// inputs set when it was taken (inputs set only later keep their last values).
+    /// inputs set when it was taken; inputs set only later are forgotten (their components
+    /// follow what the scene built again: a body's command schedule, a winch's segments).
     pub fn set_state(&mut self, state: &SimState) -> Result<(), SimError> {
         self.integrator = state.integrator.clone();
+        for (k, slot) in self.inputs.iter().enumerate() {
+            if self.input_set[k] && !state.set[k] {
+                self.sys
+                    .get_mut()
+                    .graph
+                    .clear_component_input(slot.component, slot.index);
+            }
+        }
         for (k, slot) in self.inputs.iter().enumerate() {
             if state.set[k] {
                 let v = &state.inputs[slot.offset..slot.offset + slot.entry.size];

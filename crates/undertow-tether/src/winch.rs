@@ -130,6 +130,13 @@ impl Winch {
         });
     }
 
+    /// Forgets every command: the drum follows its segments again.
+    pub fn clear_commands(&mut self) {
+        self.commands.clear();
+        self.phases.clear();
+        self.phases.extend_from_slice(&self.scheduled);
+    }
+
     /// The rate commanded last [m/s], if any.
     pub fn commanded(&self) -> Option<f64> {
         self.commands.last().map(|c| c.rate)

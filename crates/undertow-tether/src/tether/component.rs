@@ -182,6 +182,12 @@ impl Component for Tether {
         }
     }
 
+    fn clear_input(&mut self, index: usize) {
+        if let (Some(w), 0) = (&mut self.params.winch, index) {
+            w.clear_commands();
+        }
+    }
+
     fn breakpoints(&self) -> Vec<f64> {
         match &self.params.winch {
             Some(w) => w.breakpoints(
