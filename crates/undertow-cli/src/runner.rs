@@ -337,6 +337,36 @@ impl OutputDir {
     }
 }
 
+/// The scene's controllers for summary.json: name, kind, sample period \[s\] and the input
+/// and sensor ids each writes and reads (docs/outputs.md).
+fn controllers_summary(setups: &[undertow_scene::controllers::ControllerSetup]) -> Value {
+    use undertow_scene::controllers::ControllerSpec as C;
+    let list = setups
+        .iter()
+        .map(|c| {
+            let s = &c.spec;
+            let kind = match s {
+                C::Pid { .. } => "Pid",
+                C::StationKeeping { .. } => "StationKeeping",
+                C::HeadingAutopilot { .. } => "HeadingAutopilot",
+                C::DepthAutopilot { .. } => "DepthAutopilot",
+                C::ConstantTension { .. } => "ConstantTension",
+                C::HeaveCompensation { .. } => "HeaveCompensation",
+            };
+            let (sensors, inputs) = s.ids();
+            let ids = |v: Vec<(&str, String)>| v.into_iter().map(|(_, id)| id).collect::<Vec<_>>();
+            json!({
+                "name": s.name(),
+                "kind": kind,
+                "period": s.period(),
+                "inputs": ids(inputs),
+                "sensors": ids(sensors),
+            })
+        })
+        .collect();
+    Value::Array(list)
+}
+
 fn write_run(
     sim: &mut Simulation,
     out: &Path,
@@ -448,6 +478,7 @@ fn write_run(
         "t_reached": if diverged.is_none() && !rec.interrupted { sim.span.t_end } else { rec.t_reached },
         "figures": sim.figures,
         "seabed_profile": seabed,
+        "controllers": controllers_summary(&sim.controllers),
     });
     let sp = out.join("summary.json");
     fs::write(&sp, serde_json::to_string_pretty(&summary)? + "\n").map_err(|e| named(&sp, e))?;
