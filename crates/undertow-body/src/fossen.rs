@@ -225,6 +225,23 @@ enum Passive {
     CurrentInertia,
 }
 
+/// One term of a sum of generalized forces, added or subtracted.
+#[derive(Debug, Clone, Copy)]
+enum Term {
+    Plus(Vector6),
+    Minus(Vector6),
+}
+
+impl Term {
+    #[inline(always)]
+    fn apply(self, to: &mut Vector6) {
+        match self {
+            Term::Plus(v) => *to += v,
+            Term::Minus(v) => *to -= v,
+        }
+    }
+}
+
 /// The passive generalized forces of a body by source [N, N m], FRD about the body origin, as
 /// they enter the right-hand side (signs included: each is a force on the body).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -486,7 +503,7 @@ impl BodyModel {
     /// [N, N m], FRD.
     pub fn passive_forces(&self, s: &MotionState, fluid: &Fluid) -> Vector6 {
         let mut f = self.restoring_forces(s, fluid);
-        self.motion_forces(s, fluid, |_, term| f += term);
+        self.motion_forces(s, fluid, |_, term| term.apply(&mut f));
         f
     }
 
@@ -497,36 +514,35 @@ impl BodyModel {
             ..PassiveForces::default()
         };
         self.motion_forces(s, fluid, |source, term| match source {
-            Passive::Coriolis => out.coriolis += term,
-            Passive::Damping => out.damping += term,
-            Passive::CurrentInertia => out.current_inertia += term,
+            Passive::Coriolis => term.apply(&mut out.coriolis),
+            Passive::Damping => term.apply(&mut out.damping),
+            Passive::CurrentInertia => term.apply(&mut out.current_inertia),
         });
         out
     }
 
-    /// The passive forces that depend on the motion, each handed to `add` with its source, in
-    /// the order [`BodyModel::passive_forces`] sums them (a term subtracted there is handed
-    /// negated: the same sum bit for bit).
+    /// The passive forces that depend on the motion, each handed to `add` with its source and
+    /// its sign, in the order [`BodyModel::passive_forces`] sums them.
     #[inline(always)]
-    fn motion_forces(&self, s: &MotionState, fluid: &Fluid, mut add: impl FnMut(Passive, Vector6)) {
+    fn motion_forces(&self, s: &MotionState, fluid: &Fluid, mut add: impl FnMut(Passive, Term)) {
         let p = &self.params;
         if p.coriolis.rigid {
-            add(Passive::Coriolis, -self.rigid_coriolis(&s.nu));
+            add(Passive::Coriolis, Term::Minus(self.rigid_coriolis(&s.nu)));
         }
         if fluid.in_water {
             let nu_r = s.nu - s.nu_c;
             if p.coriolis.added {
-                add(Passive::Coriolis, -self.added_coriolis(&nu_r));
+                add(Passive::Coriolis, Term::Minus(self.added_coriolis(&nu_r)));
             }
-            add(Passive::Damping, -(p.d_linear * nu_r));
+            add(Passive::Damping, Term::Minus(p.d_linear * nu_r));
             add(
                 Passive::Damping,
-                -(p.d_quadratic * nu_r.map(|x| x.abs() * x)),
+                Term::Minus(p.d_quadratic * nu_r.map(|x| x.abs() * x)),
             );
             if let Some(cf) = &p.cross_flow {
-                add(Passive::Damping, cf.forces(&nu_r));
+                add(Passive::Damping, Term::Plus(cf.forces(&nu_r)));
             }
-            add(Passive::CurrentInertia, p.m_a * s.nu_c_dot);
+            add(Passive::CurrentInertia, Term::Plus(p.m_a * s.nu_c_dot));
         }
     }
 
