@@ -241,6 +241,12 @@ pub trait Component: Send + Sync {
         self.set_input(index, values)
     }
 
+    /// Forgets input `index` ([`Component::input_specs`]): from now on the component follows
+    /// what it was built with again (a body's command schedule, a winch's segments), as if the
+    /// input had never been set. For restoring a snapshot taken before the input was first set,
+    /// and for a reset. By default there is nothing to forget.
+    fn clear_input(&mut self, _index: usize) {}
+
     /// The table of this component's sensors (set-up only): by default one per output column
     /// ([`SensorSpec::from_column`]); components add groups (a body's pose).
     fn sensor_specs(&self) -> Vec<SensorSpec> {
@@ -305,6 +311,19 @@ pub trait Component: Send + Sync {
     /// Values of the output columns at (t, y), after a `derivative` call at the same (t, y).
     /// `out` has the length of [`Component::columns`].
     fn outputs(&self, _t: f64, _y: &[f64], _out: &mut [f64]) {}
+
+    /// Names of this component's per-source force columns (without the `<name>.` prefix),
+    /// written only when a run asks for them (`output.forces`, docs/outputs.md "Forces per
+    /// source"); `attached(port)` names what is attached at one of its ports (the tethers
+    /// there), for a node's column of that port's pull. Set-up only; none by default.
+    fn force_columns(&self, _attached: &dyn Fn(PortId) -> String) -> Vec<String> {
+        Vec::new()
+    }
+
+    /// Values of [`Component::force_columns`] at (t, y), after a `derivative` call at the same
+    /// (t, y) whose port loads `ports` still holds. Recomputed from the state and that call's
+    /// caches, so the right-hand side pays nothing for them. Must not allocate.
+    fn force_outputs(&self, _t: f64, _env: &Env, _y: &[f64], _ports: &Ports, _out: &mut [f64]) {}
 
     /// Called after every accepted integrator step (for running statistics such as the largest
     /// length error), with the ports published at the accepted (t, y). Must not allocate.

@@ -182,6 +182,12 @@ impl Component for Tether {
         }
     }
 
+    fn clear_input(&mut self, index: usize) {
+        if let (Some(w), 0) = (&mut self.params.winch, index) {
+            w.clear_commands();
+        }
+    }
+
     fn breakpoints(&self) -> Vec<f64> {
         match &self.params.winch {
             Some(w) => w.breakpoints(
@@ -263,6 +269,14 @@ impl Component for Tether {
         if let Some(c) = &self.contact {
             out[vals.len()..].copy_from_slice(&self.contact_outputs(c, y));
         }
+    }
+
+    fn force_columns(&self, _attached: &dyn Fn(PortId) -> String) -> Vec<String> {
+        self.source_columns()
+    }
+
+    fn force_outputs(&self, t: f64, env: &Env, y: &[f64], _ports: &Ports, out: &mut [f64]) {
+        self.source_outputs(t, env, y, out);
     }
 
     fn accepted_step(&mut self, t: f64, y: &[f64], ports: &Ports) {
