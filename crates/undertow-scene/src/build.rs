@@ -152,6 +152,11 @@ pub fn build_with(
             t.set_waves(sea.clone());
         }
     }
+    if scene.water.as_ref().is_some_and(|w| !w.free_surface) {
+        for t in &mut tethers {
+            t.without_free_surface();
+        }
+    }
     if let Some(terrain) = &terrain {
         for t in &mut tethers {
             t.set_contact(terrain.clone(), &law);

@@ -130,6 +130,17 @@ pub struct Water {
     /// water). The seabed is set apart (`seabed`).
     #[serde(default)]
     pub depth: Option<f64>,
+    /// Whether the water has a free surface at z = 0 (default true): a tether element above it
+    /// keeps its weight only, one crossing it is loaded by its submerged part. `false`: the
+    /// water fills all space, every tether element is wholly submerged whatever its height (the
+    /// paper's model, Blintsov 2017, whose scenes set it); no waves then. Bodies are modelled
+    /// wholly submerged either way.
+    #[serde(default = "free_surface_default")]
+    pub free_surface: bool,
+}
+
+fn free_surface_default() -> bool {
+    true
 }
 
 /// Time integrator.

@@ -218,6 +218,13 @@ impl Checker {
     fn water(&mut self, w: &Water) {
         // 0 is allowed: the spec's vacuum is `water: None` or density 0.
         self.non_negative("water.density", w.density, "water density, kg/m^3");
+        if !w.free_surface && w.waves.is_some() {
+            self.bad_derived(
+                "water.free_surface",
+                "false".into(),
+                "true where the scene has `water.waves` (waves need a surface)",
+            );
+        }
         match &w.current {
             Current::Uniform(v) => {
                 self.finite_vec("water.current", *v, "current velocity, m/s");

@@ -25,6 +25,8 @@ fn moving_state(elements: usize, t_end: f64) -> (Graph, f64, Vec<f64>) {
     let text = std::fs::read_to_string(&src)
         .unwrap()
         .replace("elements: 101,", &format!("elements: {elements},"))
+        // the paper's scene is wholly submerged; this test wants the surface at the root
+        .replace("free_surface: false,", "free_surface: true,")
         .replace("duration: 70.0,", &format!("duration: {t_end},"))
         .replace(
             "dt: 0.1, nodes: true",

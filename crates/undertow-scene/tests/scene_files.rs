@@ -134,11 +134,22 @@ fn every_scene_in_assets_loads() {
     }
 }
 
-/// Everything but the name, the model, the winch and the output flags.
+/// Everything but the name, the model, the winch and the output flags; and `a`, a paper
+/// scene, has no free surface (`water.free_surface: false`, the paper's wholly submerged
+/// tether), where the pinned contract file `b` keeps the default (its 101 elements never reach
+/// z = 0: the same outputs either way, docs/paper_reproduction.md).
 fn same_physics(a: &SceneFile, b: &SceneFile) {
+    assert_eq!(a.water.as_ref().map(|w| w.free_surface), Some(false));
+    let with_surface = |s: &SceneFile| {
+        s.water.clone().map(|mut w| {
+            w.free_surface = true;
+            w
+        })
+    };
+    assert_eq!(with_surface(a), b.water);
     assert_eq!(
-        (a.duration, a.gravity, &a.water, &a.solver, &a.points),
-        (b.duration, b.gravity, &b.water, &b.solver, &b.points)
+        (a.duration, a.gravity, &a.solver, &a.points),
+        (b.duration, b.gravity, &b.solver, &b.points)
     );
     let (ta, tb) = (&a.tethers[0], &b.tethers[0]);
     assert_eq!(

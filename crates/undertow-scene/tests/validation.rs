@@ -319,6 +319,16 @@ const CASES: &[Case] = &[
         47,
         "no drum",
     ),
+    (
+        &[(
+            "current: Uniform((-1.0, 0.0, 0.0)),",
+            "current: Uniform((-1.0, 0.0, 0.0)), free_surface: false, \
+             waves: Some(Jonswap(hs: 2.5, tp: 9.0, direction: 0.0, components: 20, seed: 7)),",
+        )],
+        "water.free_surface",
+        10,
+        "waves need a surface",
+    ),
 ];
 
 #[test]

@@ -236,3 +236,22 @@ fn a_line_whose_last_element_alone_reaches_the_surface_loses_that_elements_dry_p
     assert!(err < 1e-10, "sum mu a {momentum} against {want}: {err:e}");
     assert!((want - wholly_wet).abs() > 0.2 * RHO * volume * G);
 }
+
+#[test]
+fn without_a_free_surface_the_line_above_z_zero_pulls_with_its_wet_weight_everywhere() {
+    // the paper's model (`water.free_surface: false`): the water fills all space, so the same
+    // line, 5.05 m of it above z = 0, weighs (m - rho A) g per metre along its whole length
+    let area = PI * D * D / 4.0;
+    let want = (DENSITY - RHO * area) * G * LENGTH;
+    for slack in [Slack::Rod, Slack::Rope] {
+        let mut tether = hanging(slack, 1.2);
+        tether.without_free_surface();
+        let got = top_pull(&mut tether, 0.0);
+        let err = (got / want - 1.0).abs();
+        eprintln!("{slack:?}: top tension {got:.6} N, wet weight {want:.6} N, error {err:e}");
+        assert!(
+            err < 1e-12,
+            "{slack:?}: top tension {got} against {want}: {err:e}"
+        );
+    }
+}

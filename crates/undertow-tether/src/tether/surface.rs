@@ -116,6 +116,13 @@ impl Tether {
         self.sea = Some(sea);
     }
 
+    /// Takes the free surface away: the water fills all space and every element is wholly
+    /// submerged whatever its height (the paper's model; a scene's `water.free_surface:
+    /// false`). The lowest level of the surface is then +infinity, which no element reaches.
+    pub fn without_free_surface(&mut self) {
+        self.hydro.crest = f64::NEG_INFINITY;
+    }
+
     /// Whether some released element reaches the lowest level of the surface (z = 0, or minus
     /// the sum of the wave amplitudes) in this evaluation, its span about its node taken with
     /// its own link's tangent: `reaches`, the links kernel's answer for every element but the
