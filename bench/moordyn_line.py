@@ -12,8 +12,10 @@ their static equilibrium (MoorDyn: its dynamic-relaxation initial condition; und
 the fairlead (undertow's `tension_to`; for MoorDyn EA times the strain of its last segment,
 computed from its node positions, which is its segment tension with BA = 0): the same end-force
 definition, without the end node's share of weight and drag. Reported over the last three
-periods (32-56 s): mean and amplitude ((max - min) / 2) of the top tension, and the CPU time of
-each code.
+periods (32-56 s): mean, amplitude ((max - min) / 2) and first harmonic of the top tension, and
+the CPU time of each code. MoorDyn is stepped in 1 ms `Step`s, each given the secant velocity of
+the fairlead over it (see `run_moordyn`: with 10 ms steps and the fairlead's own velocity its
+amplitude read 15 % low).
 
 Usage (not run by CI; MoorDyn is pip-installed on first use, so run it in a virtual
 environment):
@@ -23,7 +25,8 @@ environment):
     .venv-moordyn/bin/python bench/moordyn_line.py --undertow target/release/undertow \\
         --out out/moordyn_line
 
-Writes OUT/moordyn_line.json, the undertow scenes and runs under OUT, and prints a Markdown table.
+`--elements N` sets undertow's element count (MoorDyn N + 1 segments, its dtM in proportion to
+the segment length). Writes OUT/moordyn_line.json, the undertow scenes and runs under OUT, and prints a Markdown table.
 `--axial-added-mass` sets the axial added-mass coefficient of both codes (MoorDyn's CaAx and
 undertow's `added_mass: (normal, axial)` tuple; default 0, a slender line's physics; equal to
 `--added-mass` gives undertow's isotropic model and the rope slack).
@@ -117,7 +120,14 @@ def top_tension_md(md, line) -> float:
     return EA * max(strain, 0.0)
 
 
-def run_moordyn(md, work: Path, dt: float, caax: float):
+def run_moordyn(md, work: Path, dt: float, caax: float, coupling: float):
+    """MoorDyn over `coupling`-long `Step`s. Inside a `Step` MoorDyn moves a coupled point at
+    the velocity it is given from the position it is given (Point::updateFairlead): with the
+    fairlead's own velocity at the start of each step its path overshoots the prescribed one by
+    a dt^2 / 2 at the step's end (1.2e-4 m at 0.01 s here), the very instant the tension is
+    read, and with EA / l = 5.3e7 N/m on the last segment that is kilonewtons. So each step is
+    given the secant velocity (x(t + dt) - x(t)) / dt: the path is the prescribed one at every
+    step boundary and within a dt^2 / 8 between them."""
     work.mkdir(parents=True, exist_ok=True)
     deck = work / "line.txt"
     deck.write_text(DECK.format(diam=DIAM, mass=MASS, ea=EA, cd=CD, ca=CA, cdax=CDAX, caax=caax,
@@ -135,18 +145,22 @@ def run_moordyn(md, work: Path, dt: float, caax: float):
             md.Init(system, x, v)
             cpu_ic = time.process_time() - c0
         line = md.GetLine(system, 1)
-        steps = round(DURATION / OUTPUT_DT)
+        steps = round(DURATION / coupling)
+        every = round(OUTPUT_DT / coupling)
         cpu = 0.0
         for k in range(steps + 1):
-            t = k * OUTPUT_DT
-            t_out.append(t)
-            ten.append(top_tension_md(md, line))
+            t = k * coupling
+            if k % every == 0:
+                t_out.append(t)
+                ten.append(top_tension_md(md, line))
             if k == steps:
                 break
-            x, v = fairlead(t)
+            x, _ = fairlead(t)
+            x1, _ = fairlead(t + coupling)
+            v = [(x1[i] - x[i]) / coupling for i in range(3)]
             c0 = time.process_time()
             with Silence():
-                md.Step(system, x, v, t, OUTPUT_DT)
+                md.Step(system, x, v, t, coupling)
             cpu += time.process_time() - c0
         with Silence():
             md.Close(system)
@@ -224,16 +238,28 @@ def run_undertow(exe: Path, out: Path, model: str):
 
 def stats(r):
     w = [x for t, x in zip(r["t"], r["tension"]) if WINDOW[0] - 1e-9 <= t <= WINDOW[1] + 1e-9]
+    # the first harmonic at the fairlead's period over the window's whole periods
+    om = 2.0 * math.pi / PERIOD
+    h = [(t, x) for t, x in zip(r["t"], r["tension"]) if WINDOW[0] - 1e-9 <= t < WINDOW[1] - 1e-9]
+    c = 2.0 / len(h) * sum(x * math.cos(om * t) for t, x in h)
+    s = 2.0 / len(h) * sum(x * math.sin(om * t) for t, x in h)
     return {"mean_n": sum(w) / len(w), "amplitude_n": (max(w) - min(w)) / 2.0,
-            "t0_n": r["tension"][0]}
+            "first_harmonic_n": math.hypot(c, s), "t0_n": r["tension"][0]}
 
 
 def main():
-    global CA, CAAX, CD, CDAX
+    global CA, CAAX, CD, CDAX, ELEMENTS, SEGS
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--undertow", type=Path, default=Path("target/release/undertow"))
     ap.add_argument("--out", type=Path, required=True)
-    ap.add_argument("--dt", type=float, default=5e-4, help="MoorDyn dtM [s] (RK4)")
+    ap.add_argument("--dt", type=float, default=None,
+                    help="MoorDyn dtM [s] (RK4; default 5e-4 s at 40 segments, in proportion "
+                         "to the segment length)")
+    ap.add_argument("--coupling", type=float, default=1e-3,
+                    help="MoorDyn's coupling step [s]: the length of each Step (the tension is "
+                         "read and the fairlead set between steps)")
+    ap.add_argument("--elements", type=int, default=ELEMENTS,
+                    help="undertow's element count N (MoorDyn gets N + 1 segments)")
     ap.add_argument("--axial-added-mass", type=float, default=0.0,
                     help="axial added-mass coefficient of both codes (MoorDyn CaAx, undertow's "
                          "added_mass axial)")
@@ -248,15 +274,23 @@ def main():
     CD, CDAX = args.cd, args.cdax
     CA = args.added_mass
     CAAX = args.axial_added_mass
+    ELEMENTS, SEGS = args.elements, args.elements + 1
+    if args.dt is None:
+        args.dt = 5e-4 * 40 / SEGS
+    if abs(round(OUTPUT_DT / args.coupling) * args.coupling - OUTPUT_DT) > 1e-12:
+        ap.error(f"--coupling {args.coupling}: must divide the output step {OUTPUT_DT} s")
     md = ensure_moordyn()
     args.out.mkdir(parents=True, exist_ok=True)
-    res = {"moordyn": run_moordyn(md, args.out / "moordyn", args.dt, args.axial_added_mass)}
+    res = {"moordyn": run_moordyn(md, args.out / "moordyn", args.dt, args.axial_added_mass,
+                                     args.coupling)}
     for model in ("lms", "aceam"):
         res[model] = run_undertow(args.undertow, args.out, model)
     ref = stats(res["moordyn"])
-    table = ["| code | top tension at t = 0 [kN] | mean [kN] | amplitude [kN] | mean vs MoorDyn | "
-             "amplitude vs MoorDyn | CPU [s] |", "|---|---|---|---|---|---|---|"]
-    summary = {"settings": {"dtM": args.dt, "Ca": CA, "CaAx": args.axial_added_mass, "Cd": CD,
+    table = ["| code | top tension at t = 0 [kN] | mean [kN] | amplitude [kN] | first harmonic [kN] "
+             "| mean vs MoorDyn | amplitude vs MoorDyn | CPU [s] |",
+             "|---|---|---|---|---|---|---|---|"]
+    summary = {"settings": {"dtM": args.dt, "coupling": args.coupling, "elements": ELEMENTS,
+                            "segments": SEGS, "Ca": CA, "CaAx": args.axial_added_mass, "Cd": CD,
                             "CdAx": CDAX, "window_s": WINDOW}}
     for name in ("moordyn", "lms", "aceam"):
         s = stats(res[name])
@@ -267,12 +301,15 @@ def main():
         s["mean_vs_moordyn"] = s["mean_n"] / ref["mean_n"] - 1.0
         s["amplitude_vs_moordyn"] = s["amplitude_n"] / ref["amplitude_n"] - 1.0
         summary[name] = s
-        label = {"moordyn": f"MoorDyn {MOORDYN_VERSION} (RK4, dtM {args.dt:g} s, CaAx "
+        label = {"moordyn": f"MoorDyn {MOORDYN_VERSION} ({SEGS} segments, RK4, dtM "
+                            f"{args.dt:g} s, Step {args.coupling:g} s, CaAx "
                             f"{args.axial_added_mass:g})",
-                 "lms": "undertow LMS (Dopri5 1e-6)", "aceam": "undertow ACEAM exact, "
-                 "constraint ends (Dopri5 1e-6)"}[name]
+                 "lms": f"undertow LMS (N = {ELEMENTS}, Dopri5 1e-6)",
+                 "aceam": f"undertow ACEAM exact, constraint ends (N = {ELEMENTS}, Dopri5 "
+                          "1e-6)"}[name]
         table.append(f"| {label} | {s['t0_n'] / 1e3:.3f} | {s['mean_n'] / 1e3:.3f} | "
-                     f"{s['amplitude_n'] / 1e3:.3f} | {s['mean_vs_moordyn'] * 100:+.2f} % | "
+                     f"{s['amplitude_n'] / 1e3:.3f} | {s['first_harmonic_n'] / 1e3:.3f} | "
+                     f"{s['mean_vs_moordyn'] * 100:+.2f} % | "
                      f"{s['amplitude_vs_moordyn'] * 100:+.2f} % | {s['cpu_s']:.2f} |")
     (args.out / "moordyn_line.json").write_text(json.dumps(summary, indent=2))
     print("\n".join(table))
