@@ -129,7 +129,7 @@ def run_moordyn(md, work: Path, dt: float, caax: float, coupling: float):
     given the secant velocity (x(t + dt) - x(t)) / dt: the path is the prescribed one at every
     step boundary and within a dt^2 / 8 between them."""
     work.mkdir(parents=True, exist_ok=True)
-    deck = work / "line.txt"
+    deck = (work / "line.txt").resolve()
     deck.write_text(DECK.format(diam=DIAM, mass=MASS, ea=EA, cd=CD, ca=CA, cdax=CDAX, caax=caax,
                                 ax=ANCHOR[0], ay=ANCHOR[1], az=ANCHOR[2], fx=FAIRLEAD[0],
                                 fy=FAIRLEAD[1], fz=FAIRLEAD[2], length=LENGTH, segs=SEGS,
