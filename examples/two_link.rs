@@ -16,9 +16,9 @@ use undertow::body::spec::{
     build_in, BodySpec, CommandSpec, CustomModelSpec, ForceStepSpec, InertiaSpec, MatrixSpec,
     ModelSpec, PoseSpec, RestoringSpec, WavesSpec,
 };
+use undertow::core::{Current, Water};
 use undertow::core::{Env, PortId};
 use undertow::graph::{Builder, Graph, Recorder};
-use undertow::ocean::{Current, Water};
 use undertow::ode::{Dopri5Settings, Flow, Method, Span};
 use undertow::scene::{build::port_at_start, output_instants, Figures, Simulation};
 use undertow::tether::{

@@ -267,7 +267,7 @@ impl undertow::core::Component for Puller {
         y: &[f64],
         ports: &mut undertow::core::Ports,
         dydt: &mut [f64],
-    ) -> Result<(), undertow::ode::RhsError> {
+    ) -> Result<(), undertow::core::RhsError> {
         let a = (self.axis * self.force + ports.force_w[self.port.0 as usize]) / self.mass;
         dydt.copy_from_slice(&[y[3], y[4], y[5], a.x, a.y, a.z]);
         Ok(())
@@ -292,7 +292,8 @@ fn slide(
     duration: f64,
 ) -> f64 {
     use nalgebra::Vector3;
-    use undertow::ocean::{ContactLaw, Current, Terrain, Water};
+    use undertow::core::{Current, Water};
+    use undertow::ocean::{ContactLaw, Terrain};
     use undertow::tether::{
         DragCoefficients, Ends, FarEnd, InternalModel, Regulator, Slack, Tether, TetherParams,
     };

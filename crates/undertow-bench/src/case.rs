@@ -267,7 +267,8 @@ pub fn drive<R: Recorder>(
     max_evals: Option<u64>,
 ) -> (Result<Stats, undertow_ode::Failure>, bool, Option<f64>) {
     use std::cell::{Cell, RefCell};
-    use undertow_ode::{Failure, FailureReason, Observer, OdeSystem, RhsError};
+    use undertow_core::RhsError;
+    use undertow_ode::{Failure, FailureReason, Observer, OdeSystem};
 
     struct Sys<'a, 'g> {
         g: &'a RefCell<&'g mut Graph>,
@@ -293,14 +294,14 @@ pub fn drive<R: Recorder>(
         fn jacobian_bandwidth(&self) -> Option<(usize, usize)> {
             self.band
         }
-        fn augmented_jacobian_layout(&self) -> Option<undertow_ode::AugmentedLayout> {
+        fn augmented_jacobian_layout(&self) -> Option<undertow_core::AugmentedLayout> {
             self.g.borrow().augmented_jacobian_layout()
         }
         fn augmented_jacobian(
             &mut self,
             t: f64,
             y: &[f64],
-            jac: &mut undertow_ode::BandMatrix,
+            jac: &mut undertow_core::BandMatrix,
         ) -> Result<Option<u64>, RhsError> {
             let r = self.g.borrow_mut().augmented_jacobian(t, y, jac);
             if let Ok(Some(e)) = r {

@@ -32,7 +32,8 @@ use crate::waves::{RaoTable, Sea, WaveFrequencyMotion, WaveMotion};
 use crate::BodyError;
 use nalgebra::{Matrix3, Quaternion, SMatrix, Vector3};
 use undertow_core::{
-    Component, Env, InputSpec, PortId, PortKinematics, Ports, RhsError, Role, SensorSpec,
+    Component, Env, InputError, InputSpec, PortId, PortKinematics, Ports, RhsError, Role,
+    SensorSpec,
 };
 
 /// Index of the first quaternion entry in the state block.
@@ -591,20 +592,27 @@ impl Component for Body {
         ]
     }
 
-    fn set_input(&mut self, index: usize, values: &[f64]) -> Result<(), String> {
+    fn set_input(&mut self, index: usize, values: &[f64]) -> Result<(), InputError> {
         match index {
             0 => self.set_inputs(values),
             1 => {
                 if values.len() != 6 || values.iter().any(|v| !v.is_finite()) {
-                    return Err(format!(
-                        "body `{}`: force input = {values:?}: expected 6 finite numbers \
-                         (X, Y, Z [N], K, M, N [N m], body FLU)",
-                        self.name
-                    ));
+                    return Err(InputError::Values {
+                        kind: "body",
+                        component: self.name.clone(),
+                        input: "force input".into(),
+                        values: values.to_vec(),
+                        at: None,
+                        expected: "6 finite numbers (X, Y, Z [N], K, M, N [N m], body FLU)",
+                    });
                 }
                 let thrusters = self.model.thrusters();
                 let Some(alloc) = self.allocator.as_mut() else {
-                    return Err(format!("body `{}` has no thrusters", self.name));
+                    return Err(InputError::Missing {
+                        kind: "body",
+                        component: self.name.clone(),
+                        missing: "thrusters",
+                    });
                 };
                 let tau = Vector6::from_column_slice(values);
                 let mut thrust = std::mem::take(&mut self.thrust_buf);
@@ -623,7 +631,11 @@ impl Component for Body {
                 self.command_buf = commands;
                 r
             }
-            _ => Err(format!("body `{}` has no input number {index}", self.name)),
+            _ => Err(InputError::NoSuchInput {
+                kind: "body",
+                component: self.name.clone(),
+                index,
+            }),
         }
     }
 
@@ -661,23 +673,28 @@ impl Component for Body {
         s
     }
 
-    fn set_inputs(&mut self, values: &[f64]) -> Result<(), String> {
+    fn set_inputs(&mut self, values: &[f64]) -> Result<(), InputError> {
         let thrusters = self.model.thrusters();
         if values.len() != thrusters.len() {
-            return Err(format!(
-                "body `{}`: {} inputs given, expected one command per thruster ({})",
-                self.name,
-                values.len(),
-                thrusters.len()
-            ));
+            return Err(InputError::Count {
+                kind: "body",
+                component: self.name.clone(),
+                given: values.len(),
+                expected: thrusters.len(),
+                per: "one command per thruster",
+            });
         }
         // commands beyond [command_min, command_max] saturate in the thruster model
         for (t, &u) in thrusters.iter().zip(values) {
             if !u.is_finite() {
-                return Err(format!(
-                    "body `{}`: thruster `{}` command = {u}: expected a finite number",
-                    self.name, t.name
-                ));
+                return Err(InputError::Values {
+                    kind: "body",
+                    component: self.name.clone(),
+                    input: format!("thruster `{}` command", t.name),
+                    values: vec![u],
+                    at: None,
+                    expected: "a finite number",
+                });
             }
         }
         match &mut self.live {

@@ -3,8 +3,9 @@
 //! for many components.
 
 use crate::component::Body;
+use undertow_core::RhsError;
 use undertow_core::{Component, Env, Ports};
-use undertow_ode::{integrate, Failure, Flow, Method, Observer, OdeSystem, RhsError, Span, Stats};
+use undertow_ode::{integrate, Failure, Flow, Method, Observer, OdeSystem, Span, Stats};
 
 /// A body and its environment, with a port table for the body's own ports (no edges: the port
 /// loads stay zero unless a test sets them).

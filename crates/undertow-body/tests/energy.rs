@@ -46,9 +46,9 @@ fn body() -> SingleBody {
     let body = Body::new("free", BodyModel::new(params).unwrap(), init, Command::None).unwrap();
     let env = Env {
         gravity: 9.81,
-        water: Some(undertow_ocean::Water {
+        water: Some(undertow_core::Water {
             density: 1025.0,
-            current: undertow_ocean::Current::Uniform(Vector3::zeros()),
+            current: undertow_core::Current::Uniform(Vector3::zeros()),
         }),
     };
     SingleBody::new(body, env, 0)

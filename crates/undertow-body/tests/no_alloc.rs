@@ -9,7 +9,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use undertow_body::spec::{build_in, BodySpec};
 use undertow_body::{presets, Allocator, Vector6};
 use undertow_core::{Component, Env, PortId, Ports};
-use undertow_ocean::{Current, Water};
+use undertow_core::{Current, Water};
 
 struct Counting;
 

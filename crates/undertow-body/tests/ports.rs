@@ -7,7 +7,7 @@ use nalgebra::{Quaternion, Vector3};
 use undertow_body::component::{point_w, NU, QUAT};
 use undertow_body::kinematics::{quaternion_from_euler_zyx, rotation_matrix};
 use undertow_body::{presets, Body, BodyModel, Command, CommandStep, InitialState, Vector6};
-use undertow_core::{Component, PortId, Ports};
+use undertow_core::{Component, InputError, PortId, Ports};
 
 fn rov() -> (Body, undertow_core::Env) {
     let env = sea(Vector3::new(0.3, -0.2, 0.0));
@@ -150,11 +150,27 @@ fn set_inputs_replace_the_command_schedule_and_refuse_bad_values() {
         );
     }
     let e = b.set_inputs(&[0.1; 3]).unwrap_err();
-    assert!(e.contains("3 inputs given") && e.contains("(8)"), "{e}");
+    assert!(
+        matches!(
+            e,
+            InputError::Count {
+                given: 3,
+                expected: 8,
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    assert!(
+        e.to_string().contains("3 inputs given") && e.to_string().contains("(8)"),
+        "{e}"
+    );
     let mut bad = u.clone();
     bad[2] = f64::NAN;
-    assert!(b
-        .set_inputs(&bad)
-        .unwrap_err()
-        .contains("expected a finite number"));
+    let e = b.set_inputs(&bad).unwrap_err();
+    assert!(
+        matches!(&e, InputError::Values { values, .. } if values[0].is_nan()),
+        "{e:?}"
+    );
+    assert!(e.to_string().contains("expected a finite number"), "{e}");
 }

@@ -132,9 +132,9 @@ fn custom_model_in_flu_equals_the_same_model_built_in_frd() {
     let preset = build(&ron::from_str(&preset_text).unwrap()).unwrap();
     let env = undertow_core::Env {
         gravity: 9.81,
-        water: Some(undertow_ocean::Water {
+        water: Some(undertow_core::Water {
             density: 1025.0,
-            current: undertow_ocean::Current::Uniform(nalgebra::Vector3::new(0.2, -0.1, 0.0)),
+            current: undertow_core::Current::Uniform(nalgebra::Vector3::new(0.2, -0.1, 0.0)),
         }),
     };
     let mut y = vec![0.0; 21];

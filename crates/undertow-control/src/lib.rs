@@ -41,6 +41,17 @@ pub trait Controller: Send {
     fn outputs(&self, _out: &mut [f64]) {}
 }
 
+/// A controller [`ControlLoop::new`] cannot run: its sample period is not a finite positive
+/// number.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error("controller {index}: period = {period} s, expected a finite period > 0")]
+pub struct PeriodError {
+    /// The controller's index in the loop's list.
+    pub index: usize,
+    /// Its period \[s\].
+    pub period: f64,
+}
+
 /// Runs controllers on a simulator: each controller's sample instants are exact landings of the
 /// integrator, and their input changes breakpoints (the integrator keeps its step size and
 /// controller memory across them).
@@ -56,13 +67,11 @@ pub struct ControlLoop {
 impl ControlLoop {
     /// A loop over `controllers`, their first samples at `t0` \[s\]. Periods must be finite and
     /// positive (an error names the controller's index and period).
-    pub fn new(controllers: Vec<Box<dyn Controller>>, t0: f64) -> Result<Self, String> {
-        for (i, c) in controllers.iter().enumerate() {
-            let p = c.period();
-            if !(p > 0.0 && p.is_finite()) {
-                return Err(format!(
-                    "controller {i}: period = {p} s, expected a finite period > 0"
-                ));
+    pub fn new(controllers: Vec<Box<dyn Controller>>, t0: f64) -> Result<Self, PeriodError> {
+        for (index, c) in controllers.iter().enumerate() {
+            let period = c.period();
+            if !(period > 0.0 && period.is_finite()) {
+                return Err(PeriodError { index, period });
             }
         }
         Ok(Self {

@@ -5,6 +5,7 @@ use crate::autopilot::{Autopilot, Axis, AxisGains};
 use crate::sensors::{SensorModel, Sensors};
 use crate::winch::{ConstantTension, DrumLimits, HeaveCompensation};
 use crate::{Controller, Pid, PidGains, StationKeeping, StationKeepingGains};
+use undertow_core::InputError;
 use undertow_scene::controllers::{ControllerSetup, ControllerSpec, Drum};
 use undertow_sim::{SimError, Simulator};
 
@@ -198,7 +199,11 @@ pub fn from_scene(
                 let Some((body, offset)) = setup.drum.as_ref().and_then(|d| d.mount.clone()) else {
                     return Err(SimError::Input {
                         name: format!("{tether}.winch_rate"),
-                        message: "heave compensation needs the winch on a body".into(),
+                        error: InputError::Missing {
+                            kind: "tether",
+                            component: tether.clone(),
+                            missing: "winch on a body (heave compensation needs one)",
+                        },
                     });
                 };
                 let lim = limits(setup.drum.as_ref(), *max_rate);

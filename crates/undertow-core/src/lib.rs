@@ -15,11 +15,23 @@
 //! Components keep their parameters (the model) apart from their state (a slice of the global
 //! vector they do not own). Caches filled by `derivative` (tensions, end forces) are *data*, as in
 //! MuJoCo's `mjData`: [`Component::outputs`] reads what the last `derivative` call computed.
+//!
+//! Below the trait sits the vocabulary it speaks, which the crates under the components share:
+//! the environment ([`Env`]: gravity, water, current), the errors ([`RhsError`],
+//! [`InputError`]) and the band storage of Jacobians ([`BandMatrix`], [`AugmentedLayout`]).
+//! This crate depends on nalgebra only: the integrators (`undertow-ode`) and the ocean
+//! (`undertow-ocean`) sit above it.
 #![warn(missing_docs)]
 
+mod band;
+mod env;
+mod error;
+
+pub use band::{AugmentedLayout, BandMatrix};
+pub use env::{Current, Env, Water};
+pub use error::{InputError, RhsError};
+
 use nalgebra::{Matrix3, Vector3};
-pub use undertow_ocean::Env;
-pub use undertow_ode::RhsError;
 
 /// Index of a port in the scene's port table.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -180,7 +192,7 @@ pub trait Component: Send + Sync {
 
     /// The layout of [`Component::augmented_jacobian`] for this block, or `None` (the default).
     /// See `undertow_ode::OdeSystem::augmented_jacobian`.
-    fn augmented_jacobian_layout(&self) -> Option<undertow_ode::AugmentedLayout> {
+    fn augmented_jacobian_layout(&self) -> Option<AugmentedLayout> {
         None
     }
 
@@ -195,7 +207,7 @@ pub trait Component: Send + Sync {
         _env: &Env,
         _y: &[f64],
         _ports: &mut Ports,
-        _jac: &mut undertow_ode::BandMatrix,
+        _jac: &mut BandMatrix,
     ) -> Result<Option<u64>, RhsError> {
         Ok(None)
     }
@@ -215,8 +227,10 @@ pub trait Component: Send + Sync {
     /// Sets the inputs, held from now on until set again (they replace any schedule the
     /// component was built with): what a controller does between integration intervals, as
     /// MuJoCo's `ctrl`. Errors name the expected count or the bad value.
-    fn set_inputs(&mut self, _values: &[f64]) -> Result<(), String> {
-        Err(format!("component `{}` has no inputs", self.name()))
+    fn set_inputs(&mut self, _values: &[f64]) -> Result<(), InputError> {
+        Err(InputError::NoInputs {
+            component: self.name().to_string(),
+        })
     }
 
     /// The table of this component's inputs (set-up only); empty for a component without any.
@@ -227,17 +241,18 @@ pub trait Component: Send + Sync {
 
     /// Sets input `index` of [`Component::input_specs`], held from now on until set again.
     /// Errors name the expected size or the bad value.
-    fn set_input(&mut self, index: usize, _values: &[f64]) -> Result<(), String> {
-        Err(format!(
-            "component `{}` has no input number {index}",
-            self.name()
-        ))
+    fn set_input(&mut self, index: usize, _values: &[f64]) -> Result<(), InputError> {
+        Err(InputError::NoSuchInput {
+            kind: "component",
+            component: self.name().to_string(),
+            index,
+        })
     }
 
     /// [`Component::set_input`] at time `t` \[s\] (the simulator's time when it is set): for
     /// inputs whose effect starts at an instant, such as a winch's commanded rate (its drum
     /// ramps from its state at `t`). By default the time is not needed.
-    fn set_input_at(&mut self, _t: f64, index: usize, values: &[f64]) -> Result<(), String> {
+    fn set_input_at(&mut self, _t: f64, index: usize, values: &[f64]) -> Result<(), InputError> {
         self.set_input(index, values)
     }
 

@@ -3,8 +3,8 @@
 use nalgebra::Vector3;
 
 use crate::coupling::Coupling;
-use undertow_core::{Component, Env, Ports, Role};
-use undertow_ode::{OdeSystem, RhsError};
+use undertow_core::{Component, Env, InputError, Ports, RhsError, Role};
+use undertow_ode::OdeSystem;
 
 /// The shape of one component: its index and its points \[m\], world frame, each with a flag
 /// that is false for an inactive point (an element coiled on a winch).
@@ -116,12 +116,14 @@ impl Graph {
     /// Sets the inputs of the component named `name` ([`Component::set_inputs`]: a body's
     /// thruster commands), held until set again; for a controller that runs the graph one
     /// control interval at a time.
-    pub fn set_inputs(&mut self, name: &str, values: &[f64]) -> Result<(), String> {
+    pub fn set_inputs(&mut self, name: &str, values: &[f64]) -> Result<(), InputError> {
         let c = self
             .components
             .iter_mut()
             .find(|c| c.name() == name)
-            .ok_or_else(|| format!("no component named `{name}`"))?;
+            .ok_or_else(|| InputError::UnknownComponent {
+                name: name.to_string(),
+            })?;
         c.set_inputs(values)
     }
 
@@ -132,7 +134,7 @@ impl Graph {
         i: usize,
         index: usize,
         values: &[f64],
-    ) -> Result<(), String> {
+    ) -> Result<(), InputError> {
         self.components[i].set_input(index, values)
     }
 
@@ -148,7 +150,7 @@ impl Graph {
         t: f64,
         index: usize,
         values: &[f64],
-    ) -> Result<(), String> {
+    ) -> Result<(), InputError> {
         self.components[i].set_input_at(t, index, values)
     }
 
@@ -455,7 +457,7 @@ impl OdeSystem for Graph {
         }
     }
 
-    fn augmented_jacobian_layout(&self) -> Option<undertow_ode::AugmentedLayout> {
+    fn augmented_jacobian_layout(&self) -> Option<undertow_core::AugmentedLayout> {
         let mut with_state = self.components.iter().filter(|c| c.state_len() > 0);
         match (with_state.next(), with_state.next()) {
             (Some(c), None) if c.state_len() == self.dim => c.augmented_jacobian_layout(),
@@ -467,7 +469,7 @@ impl OdeSystem for Graph {
         &mut self,
         t: f64,
         y: &[f64],
-        jac: &mut undertow_ode::BandMatrix,
+        jac: &mut undertow_core::BandMatrix,
     ) -> Result<Option<u64>, RhsError> {
         // the ports were published for (t, y) by the evaluation just made
         let Some(i) = self.components.iter().position(|c| c.state_len() > 0) else {

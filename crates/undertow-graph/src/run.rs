@@ -72,7 +72,7 @@ impl OdeSystem for Sys<'_, '_> {
     fn dim(&self) -> usize {
         self.dim
     }
-    fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), undertow_ode::RhsError> {
+    fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), undertow_core::RhsError> {
         self.g.borrow_mut().rhs(t, y, dydt)
     }
     fn kinematic_mask(&self) -> Option<&[bool]> {
@@ -84,15 +84,15 @@ impl OdeSystem for Sys<'_, '_> {
     fn jacobian_bandwidth(&self) -> Option<(usize, usize)> {
         self.g.borrow().jacobian_bandwidth()
     }
-    fn augmented_jacobian_layout(&self) -> Option<undertow_ode::AugmentedLayout> {
+    fn augmented_jacobian_layout(&self) -> Option<undertow_core::AugmentedLayout> {
         self.g.borrow().augmented_jacobian_layout()
     }
     fn augmented_jacobian(
         &mut self,
         t: f64,
         y: &[f64],
-        jac: &mut undertow_ode::BandMatrix,
-    ) -> Result<Option<u64>, undertow_ode::RhsError> {
+        jac: &mut undertow_core::BandMatrix,
+    ) -> Result<Option<u64>, undertow_core::RhsError> {
         self.g.borrow_mut().augmented_jacobian(t, y, jac)
     }
 }
@@ -101,7 +101,7 @@ struct Obs<'a, 'g, R> {
     g: &'a RefCell<&'g mut Graph>,
     rec: &'a mut R,
     row: Vec<f64>,
-    error: Option<(f64, undertow_ode::RhsError)>,
+    error: Option<(f64, undertow_core::RhsError)>,
 }
 
 impl<R: Recorder> Observer for Obs<'_, '_, R> {

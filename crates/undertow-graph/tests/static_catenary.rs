@@ -12,9 +12,9 @@ mod common;
 
 use common::*;
 use nalgebra::Vector3;
+use undertow_core::Current;
 use undertow_core::PortId;
 use undertow_graph::Motion;
-use undertow_ocean::Current;
 use undertow_ode::Method;
 use undertow_tether::{
     equilibrium, lay_along_polyline, DragCoefficients, Ends, FarEnd, InternalModel, Regulator,

@@ -71,6 +71,69 @@ pub struct Obstacle {
     pub orientation: UnitQuaternion<f64>,
 }
 
+/// Why [`Obstacles::new`] refused a list: too many obstacles, or one of them (named) and what is
+/// wrong with it.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ObstacleError {
+    /// More than [`MAX_OBSTACLES`].
+    #[error("{count} obstacles: expected at most {MAX_OBSTACLES}")]
+    TooMany {
+        /// The obstacles given.
+        count: usize,
+    },
+    /// One obstacle's geometry or pose.
+    #[error("obstacle `{obstacle}`: {problem}")]
+    Invalid {
+        /// The obstacle's name.
+        obstacle: String,
+        /// What is wrong with it.
+        problem: GeometryError,
+    },
+}
+
+/// What is wrong with one obstacle's geometry or pose (the value, and the expectation).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum GeometryError {
+    /// A size that is not a finite positive number.
+    #[error("{what} {value}: expected a finite number > 0")]
+    NotPositive {
+        /// Which size ("radius", "half extent x", ...).
+        what: &'static str,
+        /// Its value \[m\].
+        value: f64,
+    },
+    /// A pose with a non-finite number.
+    #[error("pose (position {position:?}, orientation {orientation:?}): expected finite numbers")]
+    Pose {
+        /// Position \[m\], world frame.
+        position: [f64; 3],
+        /// Orientation quaternion (i, j, k, w).
+        orientation: [f64; 4],
+    },
+    /// A mesh with no triangle.
+    #[error("mesh with no triangles: expected at least one")]
+    NoTriangles,
+    /// A mesh vertex with a non-finite coordinate.
+    #[error("mesh vertex {index}: expected finite coordinates")]
+    Vertex {
+        /// The vertex.
+        index: usize,
+    },
+    /// A triangle indexing past the vertices.
+    #[error("mesh triangle {index} {triangle:?}: expected vertex indices below {vertices}")]
+    Triangle {
+        /// The triangle.
+        index: usize,
+        /// Its vertex indices.
+        triangle: [u32; 3],
+        /// The number of vertices.
+        vertices: usize,
+    },
+    /// A mesh parry3d refused.
+    #[error("mesh: {0:?}")]
+    Mesh(parry3d_f64::shape::TriMeshBuilderError),
+}
+
 /// The obstacles of a scene, ready for queries.
 pub struct Obstacles {
     shapes: Vec<(SharedShape, Pose)>,
@@ -94,17 +157,17 @@ impl Obstacles {
     /// Builds the shapes and their grid. Errors name the obstacle and what is wrong (a
     /// non-positive size, a mesh without triangles or with an index out of range, a non-finite
     /// pose).
-    pub fn new(list: &[Obstacle]) -> Result<Self, String> {
+    pub fn new(list: &[Obstacle]) -> Result<Self, ObstacleError> {
         if list.len() > MAX_OBSTACLES {
             // the grid indexes its entries (at most 32 per obstacle) by u32
-            return Err(format!(
-                "{} obstacles: expected at most {MAX_OBSTACLES}",
-                list.len()
-            ));
+            return Err(ObstacleError::TooMany { count: list.len() });
         }
         let mut shapes = Vec::with_capacity(list.len());
         for o in list {
-            shapes.push(build(o).map_err(|m| format!("obstacle `{}`: {m}", o.name))?);
+            shapes.push(build(o).map_err(|problem| ObstacleError::Invalid {
+                obstacle: o.name.clone(),
+                problem,
+            })?);
         }
         let boxes: Vec<_> = shapes
             .iter()
@@ -164,15 +227,15 @@ impl Obstacles {
     }
 }
 
-fn positive(what: &str, x: f64) -> Result<f64, String> {
+fn positive(what: &'static str, x: f64) -> Result<f64, GeometryError> {
     if x.is_finite() && x > 0.0 {
         Ok(x)
     } else {
-        Err(format!("{what} {x}: expected a finite number > 0"))
+        Err(GeometryError::NotPositive { what, value: x })
     }
 }
 
-fn build(o: &Obstacle) -> Result<(SharedShape, Pose), String> {
+fn build(o: &Obstacle) -> Result<(SharedShape, Pose), GeometryError> {
     let q = o.orientation.quaternion();
     if !o
         .position
@@ -180,11 +243,10 @@ fn build(o: &Obstacle) -> Result<(SharedShape, Pose), String> {
         .chain(q.coords.iter())
         .all(|c| c.is_finite())
     {
-        return Err(format!(
-            "pose (position {:?}, orientation {:?}): expected finite numbers",
-            o.position.as_slice(),
-            q.coords.as_slice()
-        ));
+        return Err(GeometryError::Pose {
+            position: o.position.into(),
+            orientation: q.coords.into(),
+        });
     }
     let mut rot = Rotation::from_xyzw(q.i, q.j, q.k, q.w);
     // parry's cylinders and capsules run along their y axis; ours along x
@@ -212,30 +274,30 @@ fn build(o: &Obstacle) -> Result<(SharedShape, Pose), String> {
             triangles,
         } => {
             if triangles.is_empty() {
-                return Err("mesh with no triangles: expected at least one".into());
+                return Err(GeometryError::NoTriangles);
             }
             if let Some(k) = vertices
                 .iter()
                 .position(|p| !p.iter().all(|c| c.is_finite()))
             {
-                return Err(format!("mesh vertex {k}: expected finite coordinates"));
+                return Err(GeometryError::Vertex { index: k });
             }
             if let Some(t) = triangles
                 .iter()
                 .position(|t| t.iter().any(|&i| i as usize >= vertices.len()))
             {
-                return Err(format!(
-                    "mesh triangle {t} {:?}: expected vertex indices below {}",
-                    triangles[t],
-                    vertices.len()
-                ));
+                return Err(GeometryError::Triangle {
+                    index: t,
+                    triangle: triangles[t],
+                    vertices: vertices.len(),
+                });
             }
             SharedShape::trimesh_with_flags(
                 vertices.iter().map(v).collect(),
                 triangles.clone(),
                 TriMeshFlags::ORIENTED,
             )
-            .map_err(|e| format!("mesh: {e:?}"))?
+            .map_err(GeometryError::Mesh)?
         }
     };
     Ok((shape, Pose::from_parts(v(&o.position), rot)))
@@ -310,7 +372,20 @@ mod tests {
     fn bad_geometry_is_refused_with_the_obstacle_named() {
         let e = Obstacles::new(&[ob(ObstacleShape::Sphere { radius: -1.0 }, Vector3::zeros())])
             .unwrap_err();
-        assert!(e.contains("`o`") && e.contains("radius -1"));
+        assert_eq!(
+            e,
+            ObstacleError::Invalid {
+                obstacle: "o".into(),
+                problem: GeometryError::NotPositive {
+                    what: "radius",
+                    value: -1.0
+                }
+            }
+        );
+        assert_eq!(
+            e.to_string(),
+            "obstacle `o`: radius -1: expected a finite number > 0"
+        );
         let e = Obstacles::new(&[ob(
             ObstacleShape::Mesh {
                 vertices: vec![],
@@ -319,12 +394,21 @@ mod tests {
             Vector3::zeros(),
         )])
         .unwrap_err();
-        assert!(e.contains("no triangles"));
+        assert!(e.to_string().contains("no triangles"), "{e}");
         let e = Obstacles::new(&[ob(
             ObstacleShape::Sphere { radius: 1.0 },
             Vector3::new(f64::NAN, 0.0, 0.0),
         )])
         .unwrap_err();
-        assert!(e.contains("pose"));
+        assert!(
+            matches!(&e, ObstacleError::Invalid { problem: GeometryError::Pose { position, .. }, .. } if position[0].is_nan()),
+            "{e:?}"
+        );
+        assert!(
+            e.to_string().starts_with(
+                "obstacle `o`: pose (position [NaN, 0.0, 0.0], orientation [0.0, 0.0, 0.0, 1.0])"
+            ),
+            "{e}"
+        );
     }
 }

@@ -8,9 +8,9 @@
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use std::hint::black_box;
 use std::time::Duration;
+use undertow_core::RhsError;
 use undertow_ode::{
-    integrate, Dopri5Settings, Flow, ImplicitSettings, Method, Observer, OdeSystem, RhsError, Span,
-    Stats,
+    integrate, Dopri5Settings, Flow, ImplicitSettings, Method, Observer, OdeSystem, Span, Stats,
 };
 
 struct Decay {

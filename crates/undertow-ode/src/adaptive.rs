@@ -1,7 +1,8 @@
 //! Hairer's initial-step heuristic, shared by the adaptive schemes.
 
-use crate::api::{OdeSystem, RhsError, Stats, Tolerances};
+use crate::api::{OdeSystem, Stats, Tolerances};
 use crate::norm::{scaled_sq_sum, sum_lanes};
+use undertow_core::RhsError;
 
 impl Tolerances {
     /// Hairer's initial step (`hinit` in `dopri5.f`) for a scheme whose local error is

@@ -1,4 +1,8 @@
 //! The public types of the integrators. Keep these names: every crate above codes against them.
+//! The right-hand side's error and the band storage of an augmented Jacobian are
+//! `undertow-core`'s ([`RhsError`], [`AugmentedLayout`], [`BandMatrix`]).
+
+use undertow_core::{AugmentedLayout, BandMatrix, RhsError};
 
 /// A first-order system dy/dt = f(t, y).
 pub trait OdeSystem {
@@ -54,37 +58,11 @@ pub trait OdeSystem {
         &mut self,
         _t: f64,
         _y: &[f64],
-        _jac: &mut crate::BandMatrix,
+        _jac: &mut BandMatrix,
     ) -> Result<Option<u64>, RhsError> {
         Ok(None)
     }
 }
-
-/// Where the states sit in an augmented Jacobian ([`OdeSystem::augmented_jacobian`]).
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct AugmentedLayout {
-    /// Rows (= columns) of the augmented matrix: the states and the auxiliary unknowns.
-    pub size: usize,
-    /// Sub- and super-diagonals of its band.
-    pub band: (usize, usize),
-    /// The augmented index of each state (length [`OdeSystem::dim`], distinct, below `size`).
-    pub states: Vec<usize>,
-}
-
-/// An error raised by a right-hand side (e.g. a singular solve), with where it happened.
-#[derive(Debug, Clone, PartialEq)]
-pub struct RhsError {
-    /// What went wrong and where (component, element).
-    pub message: String,
-}
-
-impl std::fmt::Display for RhsError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.message)
-    }
-}
-
-impl std::error::Error for RhsError {}
 
 /// A time scheme and its settings. Plain data (serializable by the scene crate's own mirror).
 #[derive(Debug, Clone, PartialEq)]

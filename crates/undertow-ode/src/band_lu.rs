@@ -1,4 +1,5 @@
-//! Band matrices and their LU factorization with partial pivoting, in LAPACK's `gbtrf` storage.
+//! The LU factorization with partial pivoting of band matrices ([`BandMatrix`], undertow-core's),
+//! in LAPACK's `gbtrf` storage.
 //!
 //! A band matrix with `kl` sub- and `ku` super-diagonals is stored column by column,
 //! `kl + ku + 1` entries per column. Its LU factors need `kl` more rows: row interchanges (partial
@@ -7,88 +8,7 @@
 //! in LAPACK's 1-based `dgbtrf`). Without pivoting a band LU can fail or lose all accuracy on
 //! matrices that are perfectly regular (a zero or tiny diagonal entry), hence the pivoting.
 
-/// A square band matrix: `kl` sub-diagonals, `ku` super-diagonals.
-#[derive(Debug, Clone)]
-pub struct BandMatrix {
-    n: usize,
-    kl: usize,
-    ku: usize,
-    /// Column-major, `kl + ku + 1` rows: entry (i, j) at `(ku + i - j) + j (kl + ku + 1)`.
-    data: Vec<f64>,
-}
-
-impl BandMatrix {
-    /// A zero `n x n` band matrix.
-    pub fn zeros(n: usize, kl: usize, ku: usize) -> Self {
-        Self {
-            n,
-            kl,
-            ku,
-            data: vec![0.0; (kl + ku + 1) * n],
-        }
-    }
-
-    /// Dimension.
-    pub fn n(&self) -> usize {
-        self.n
-    }
-
-    /// Sub-diagonals.
-    pub fn kl(&self) -> usize {
-        self.kl
-    }
-
-    /// Super-diagonals.
-    pub fn ku(&self) -> usize {
-        self.ku
-    }
-
-    /// Rows of column j inside the band: `first..=last`.
-    pub fn rows(&self, j: usize) -> (usize, usize) {
-        (j.saturating_sub(self.ku), (j + self.kl).min(self.n - 1))
-    }
-
-    /// Position of entry (i, j), which must lie inside the band, in [`BandMatrix::data`].
-    #[inline]
-    pub fn index(&self, i: usize, j: usize) -> usize {
-        debug_assert!(i + self.ku >= j && i <= j + self.kl && i < self.n && j < self.n);
-        (self.ku + i - j) + j * (self.kl + self.ku + 1)
-    }
-
-    /// The stored entries (see [`BandMatrix::index`]).
-    pub fn data(&self) -> &[f64] {
-        &self.data
-    }
-
-    /// The stored entries, writable.
-    pub fn data_mut(&mut self) -> &mut [f64] {
-        &mut self.data
-    }
-
-    /// Entry (i, j), which must lie inside the band.
-    pub fn get(&self, i: usize, j: usize) -> f64 {
-        self.data[self.index(i, j)]
-    }
-
-    /// Sets entry (i, j), which must lie inside the band.
-    pub fn set(&mut self, i: usize, j: usize, v: f64) {
-        let k = self.index(i, j);
-        self.data[k] = v;
-    }
-
-    /// `out = A x`.
-    #[cfg(test)]
-    #[allow(clippy::needless_range_loop)]
-    pub fn mul_vec(&self, x: &[f64], out: &mut [f64]) {
-        out.iter_mut().for_each(|v| *v = 0.0);
-        for j in 0..self.n {
-            let (r0, r1) = self.rows(j);
-            for (i, o) in out.iter_mut().enumerate().take(r1 + 1).skip(r0) {
-                *o += self.get(i, j) * x[j];
-            }
-        }
-    }
-}
+use undertow_core::BandMatrix;
 
 /// The matrix was singular to working precision (a zero pivot in column `column`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -150,7 +70,7 @@ impl BandLu {
         scale: f64,
         shifted: &[bool],
     ) -> Result<(), Singular> {
-        debug_assert!(a.n == self.n && a.kl == self.kl && a.ku == self.ku);
+        debug_assert!(a.n() == self.n && a.kl() == self.kl && a.ku() == self.ku);
         debug_assert_eq!(shifted.len(), self.n);
         let (n, kl, ku, ld) = (self.n, self.kl, self.ku, self.ld());
         let (kv, la) = (kl + ku, kl + ku + 1);
@@ -158,7 +78,7 @@ impl BandLu {
             let col = &mut self.ab[j * ld..(j + 1) * ld];
             col.fill(0.0);
             let (r0, r1) = a.rows(j);
-            let src = &a.data[j * la + ku + r0 - j..=j * la + ku + r1 - j];
+            let src = &a.data()[j * la + ku + r0 - j..=j * la + ku + r1 - j];
             let dst = &mut col[kv + r0 - j..=kv + r1 - j];
             for ((d, &v), &s) in dst.iter_mut().zip(src).zip(&shifted[r0..=r1]) {
                 *d = if s { -scale * v } else { v };
@@ -172,7 +92,7 @@ impl BandLu {
 
     /// Puts `diag * I - scale * a` into the factor storage.
     fn load(&mut self, a: &BandMatrix, diag: f64, scale: f64) {
-        debug_assert!(a.n == self.n && a.kl == self.kl && a.ku == self.ku);
+        debug_assert!(a.n() == self.n && a.kl() == self.kl && a.ku() == self.ku);
         let (n, kl, ku, ld) = (self.n, self.kl, self.ku, self.ld());
         let kv = kl + ku;
         for j in 0..n {
@@ -295,6 +215,17 @@ impl BandLu {
 mod tests {
     use super::*;
 
+    /// `out = A x`.
+    fn mul_vec(a: &BandMatrix, x: &[f64], out: &mut [f64]) {
+        out.iter_mut().for_each(|v| *v = 0.0);
+        for j in 0..a.n() {
+            let (r0, r1) = a.rows(j);
+            for (i, o) in out.iter_mut().enumerate().take(r1 + 1).skip(r0) {
+                *o += a.get(i, j) * x[j];
+            }
+        }
+    }
+
     /// A deterministic generator of numbers in [-1, 1).
     struct Lcg(u64);
 
@@ -335,7 +266,7 @@ mod tests {
         let mut x = b.clone();
         lu.solve(&mut x);
         let mut ax = vec![0.0; n];
-        a.mul_vec(&x, &mut ax);
+        mul_vec(a, &x, &mut ax);
         let r = (0..n)
             .map(|i| (x[i] - s * ax[i] - b[i]).abs())
             .fold(0.0, f64::max);

@@ -5,10 +5,11 @@
 //! Nørsett & Wanner, *Solving ODEs I*, 2nd ed., §II.4–II.6) so that step sequences are
 //! comparable with the reference code.
 
-use crate::api::{FailureReason, OdeSystem, RhsError, Stats, Tolerances};
+use crate::api::{FailureReason, OdeSystem, Stats, Tolerances};
 use crate::driver::{underflow_reason, AdaptiveScheme, Attempt, Trial};
 use crate::fixed_step::{FixedStep, StepTimes};
 use crate::norm::{first_non_finite, max_nan};
+use undertow_core::RhsError;
 
 const C2: f64 = 0.2;
 const C3: f64 = 0.3;

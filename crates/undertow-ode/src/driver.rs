@@ -11,8 +11,9 @@
 //! derivative on the right of it (one RHS evaluation): the step size and the controller's memory
 //! survive it.
 
-use crate::api::{Failure, FailureReason, Flow, Observer, OdeSystem, RhsError, Stats, Tolerances};
+use crate::api::{Failure, FailureReason, Flow, Observer, OdeSystem, Stats, Tolerances};
 use crate::schedule::Schedule;
+use undertow_core::RhsError;
 
 /// One trial step: from `t` over `h`; stages at the step's end are evaluated at `t_last` (one
 /// ulp before a breakpoint the step ends on).

@@ -11,13 +11,14 @@
 //! system declares a band) is kept across steps while Newton converges fast, and refactorized
 //! only when `h γ` changes.
 
-use crate::api::{FailureReason, ImplicitScheme, OdeSystem, RhsError, Stats, Tolerances};
+use crate::api::{FailureReason, ImplicitScheme, OdeSystem, Stats, Tolerances};
 use crate::band_lu::Singular;
 use crate::driver::{underflow_reason, AdaptiveScheme, Attempt, Trial};
 use crate::fixed_step::{FixedStep, StepTimes};
 use crate::jacobian::NewtonMatrix;
 use crate::jacobian::TooLarge;
 use crate::norm::{first_non_finite, max_nan, sum_lanes};
+use undertow_core::RhsError;
 
 /// Most stages of a tableau (the explicit one included).
 const MAX_STAGES: usize = 6;
@@ -472,7 +473,7 @@ impl Esdirk {
         scheme: ImplicitScheme,
         bandwidth: Option<(usize, usize)>,
         mask: Option<&[bool]>,
-        augmented: Option<crate::api::AugmentedLayout>,
+        augmented: Option<undertow_core::AugmentedLayout>,
     ) -> Result<Self, TooLarge> {
         let tab = scheme.tableau();
         Ok(Self {
@@ -683,7 +684,7 @@ impl EsdirkFixed {
         bandwidth: Option<(usize, usize)>,
         mask: Option<&[bool]>,
         scheme: ImplicitScheme,
-        augmented: Option<crate::api::AugmentedLayout>,
+        augmented: Option<undertow_core::AugmentedLayout>,
     ) -> Result<Self, TooLarge> {
         let tab = scheme.tableau();
         Ok(Self {

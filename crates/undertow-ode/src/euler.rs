@@ -9,8 +9,9 @@
 //! modified energy is conserved, so oscillations neither grow nor decay over long runs). This is
 //! how the Python Vehicle Simulator steps `nu` then `eta`.
 
-use crate::api::{OdeSystem, RhsError, Stats};
+use crate::api::{OdeSystem, Stats};
 use crate::fixed_step::{FixedStep, StepTimes};
+use undertow_core::RhsError;
 
 /// The kinematic mask and the derivative buffer.
 #[derive(Clone)]

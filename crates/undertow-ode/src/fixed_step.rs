@@ -2,9 +2,10 @@
 //! that would cross a breakpoint, an output instant or t_end shortened to end exactly on it (and
 //! the grid re-anchored there), so that outputs are states of the scheme, not interpolations.
 
-use crate::api::{Failure, FailureReason, Flow, Observer, OdeSystem, RhsError, Stats};
+use crate::api::{Failure, FailureReason, Flow, Observer, OdeSystem, Stats};
 use crate::norm::{all_finite, first_non_finite};
 use crate::schedule::{invalid, Schedule};
+use undertow_core::RhsError;
 
 /// The instants of one step.
 #[derive(Debug, Clone, Copy)]

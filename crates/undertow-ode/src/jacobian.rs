@@ -12,10 +12,11 @@
 //! `3 w` apart and looks at `w` more rows on either side of each band: a non-zero difference
 //! there widens the band (storage re-allocated, once) and the estimate is repeated.
 
-use crate::api::{AugmentedLayout, OdeSystem, RhsError, Stats};
-use crate::band_lu::{BandLu, BandMatrix, Singular};
+use crate::api::{OdeSystem, Stats};
+use crate::band_lu::{BandLu, Singular};
 use crate::dense_lu::{DenseLu, DenseMatrix};
 use crate::second_order::Reduced;
+use undertow_core::{AugmentedLayout, BandMatrix, RhsError};
 
 /// The perturbation of entry `y` (Hairer's `sqrt(uround max(1e-5, |y|))`), rounded so that
 /// `y + δ` is exact.

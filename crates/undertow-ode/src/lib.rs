@@ -128,7 +128,7 @@ mod schedule;
 mod second_order;
 
 pub use api::*;
-pub use band_lu::{BandLu, BandMatrix, Singular};
+pub use band_lu::{BandLu, Singular};
 pub use dense_lu::{DenseLu, DenseMatrix};
 pub use driver::Landing;
 pub use integrator::Integrator;

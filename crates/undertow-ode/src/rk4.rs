@@ -1,8 +1,9 @@
 //! Classic fourth-order Runge–Kutta (Kutta 1901) with a fixed step: four RHS evaluations per
 //! step, weights 1/6, 1/3, 1/3, 1/6.
 
-use crate::api::{OdeSystem, RhsError, Stats};
+use crate::api::{OdeSystem, Stats};
 use crate::fixed_step::{FixedStep, StepTimes};
+use undertow_core::RhsError;
 
 /// Stage buffers of RK4.
 #[derive(Clone)]

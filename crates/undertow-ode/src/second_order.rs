@@ -16,7 +16,8 @@
 //! in a dynamic column) and checked on every later one; a Jacobian that breaks it switches the
 //! Newton matrix back to the full band for the rest of the run.
 
-use crate::band_lu::{BandLu, BandMatrix, Singular};
+use crate::band_lu::{BandLu, Singular};
+use undertow_core::BandMatrix;
 
 /// "No entry".
 const NONE: usize = usize::MAX;

@@ -4,9 +4,10 @@
 mod common;
 
 use common::{span, Oscillator, Quiet};
+use undertow_core::RhsError;
 use undertow_ode::{
     dopri5_fixed, integrate, Dopri5Settings, Failure, FailureReason, Flow, ImplicitSettings,
-    Method, Observer, OdeSystem, RhsError, Span,
+    Method, Observer, OdeSystem, Span,
 };
 
 /// Entry 1 gets a NaN derivative from t = 0.5 on; entry 0 is a constant drift.

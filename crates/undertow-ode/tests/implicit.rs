@@ -4,9 +4,10 @@
 mod common;
 
 use common::{span, ExpSin, Oscillator, Piecewise, Quiet, Recorder};
+use undertow_core::RhsError;
 use undertow_ode::{
     esdirk_fixed, integrate, Dopri5Settings, FailureReason, ImplicitScheme, ImplicitSettings,
-    Method, OdeSystem, RhsError, Span, Stats,
+    Method, OdeSystem, Span, Stats,
 };
 
 fn implicit(tol: f64) -> Method {

@@ -6,9 +6,9 @@
 mod common;
 
 use common::{Oscillator, Quiet};
+use undertow_core::RhsError;
 use undertow_ode::{
     integrate, Dopri5Settings, Flow, ImplicitSettings, Integrator, Landing, Method, OdeSystem,
-    RhsError,
 };
 
 fn methods() -> Vec<Method> {

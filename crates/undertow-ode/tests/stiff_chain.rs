@@ -6,8 +6,9 @@
 mod common;
 
 use common::{span, Quiet};
+use undertow_core::RhsError;
 use undertow_ode::{
-    integrate, Dopri5Settings, ImplicitScheme, ImplicitSettings, Method, OdeSystem, RhsError, Stats,
+    integrate, Dopri5Settings, ImplicitScheme, ImplicitSettings, Method, OdeSystem, Stats,
 };
 
 const N: usize = 10;

@@ -241,10 +241,11 @@ impl Figures {
 
 /// A rigid body (vessel, ROV): the body crate's scene entry `Body(...)`, see docs/bodies.md.
 pub use undertow_body::spec::{BodySpec, WavesSpec};
+pub use undertow_core::Current;
 /// A point: the graph crate's scene entry `Point(...)`.
 pub use undertow_graph::spec::{MotionSpec, PointSpec};
 pub use undertow_graph::{HarmonicComponent, VelocitySegment};
-pub use undertow_ocean::{ContactLaw, Coulomb, Current, Friction, ObstacleShape};
+pub use undertow_ocean::{ContactLaw, Coulomb, Friction, ObstacleShape};
 /// A tether: the tether crate's scene entry `Tether(...)`.
 pub use undertow_tether::spec::{Drag, End, InitialShape, TetherSpec, WinchSpec};
 pub use undertow_tether::{
@@ -256,8 +257,8 @@ pub type TetherModelSpec = InternalModel;
 
 impl Water {
     /// The medium every component sees (`Env::water`): density and current.
-    pub fn medium(&self) -> undertow_ocean::Water {
-        undertow_ocean::Water {
+    pub fn medium(&self) -> undertow_core::Water {
+        undertow_core::Water {
             density: self.density,
             current: self.current.clone(),
         }

@@ -6,7 +6,8 @@ use std::sync::Arc;
 
 use nalgebra::{UnitQuaternion, Vector3};
 use undertow_ocean::{
-    Bathymetry, BathymetryError, MoorDynFileError, Obstacle, Obstacles, Seabed, Terrain,
+    Bathymetry, BathymetryError, MoorDynFileError, Obstacle, ObstacleError, Obstacles, Seabed,
+    Terrain,
 };
 
 use crate::schema::{SceneFile, SeabedSpec};
@@ -16,7 +17,7 @@ use crate::schema::{SceneFile, SeabedSpec};
 pub enum TerrainError {
     /// The obstacles (a shape's size, the count).
     #[error("{0}")]
-    Obstacles(String),
+    Obstacles(ObstacleError),
     /// The seabed's grid or MoorDyn file.
     #[error("seabed: {0}")]
     Seabed(#[from] BathymetryError),

@@ -9,8 +9,9 @@
 
 use std::path::Path;
 
+use undertow_core::BandMatrix;
 use undertow_graph::{Graph, Recorder};
-use undertow_ode::{BandMatrix, Dopri5Settings, Flow, Method, OdeSystem};
+use undertow_ode::{Dopri5Settings, Flow, Method, OdeSystem};
 
 struct Nothing;
 impl Recorder for Nothing {

@@ -47,9 +47,9 @@
 
 use std::cell::RefCell;
 
-use undertow_core::Component;
+use undertow_core::{Component, InputError, RhsError};
 use undertow_graph::Graph;
-use undertow_ode::{Failure, Flow, Integrator, Method, Observer, OdeSystem, RhsError, Stats};
+use undertow_ode::{Failure, Flow, Integrator, Method, Observer, OdeSystem, Stats};
 
 pub use undertow_ode::Landing;
 
@@ -103,12 +103,12 @@ pub enum SimError {
         given: usize,
     },
     /// The component refused the values.
-    #[error("input `{name}`: {message}")]
+    #[error("input `{name}`: {error}")]
     Input {
         /// The input.
         name: String,
         /// The component's reason.
-        message: String,
+        error: InputError,
     },
     /// The integration failed (where and when).
     #[error("{0}")]
@@ -179,14 +179,14 @@ impl OdeSystem for AsSystem<'_> {
     fn jacobian_bandwidth(&self) -> Option<(usize, usize)> {
         self.sys.borrow().graph.jacobian_bandwidth()
     }
-    fn augmented_jacobian_layout(&self) -> Option<undertow_ode::AugmentedLayout> {
+    fn augmented_jacobian_layout(&self) -> Option<undertow_core::AugmentedLayout> {
         self.sys.borrow().graph.augmented_jacobian_layout()
     }
     fn augmented_jacobian(
         &mut self,
         t: f64,
         y: &[f64],
-        jac: &mut undertow_ode::BandMatrix,
+        jac: &mut undertow_core::BandMatrix,
     ) -> Result<Option<u64>, RhsError> {
         self.sys.borrow_mut().graph.augmented_jacobian(t, y, jac)
     }
@@ -490,9 +490,9 @@ impl Simulator {
             .get_mut()
             .graph
             .set_component_input_at(slot.component, t, slot.index, values)
-            .map_err(|message| SimError::Input {
+            .map_err(|error| SimError::Input {
                 name: slot.entry.name.clone(),
-                message,
+                error,
             })?;
         self.input_values[range].copy_from_slice(values);
         self.input_set[k] = true;
@@ -640,9 +640,9 @@ impl Simulator {
                     .get_mut()
                     .graph
                     .set_component_input_at(slot.component, state.t(), slot.index, v)
-                    .map_err(|message| SimError::Input {
+                    .map_err(|error| SimError::Input {
                         name: slot.entry.name.clone(),
-                        message,
+                        error,
                     })?;
             }
         }

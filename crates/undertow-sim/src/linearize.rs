@@ -116,10 +116,10 @@ impl Simulator {
             let v = &u0[slot.offset..slot.offset + slot.entry.size];
             graph
                 .set_component_input(slot.component, slot.index, v)
-                .map_err(|message| {
+                .map_err(|error| {
                     LinearizeError::Input(SimError::Input {
                         name: slot.entry.name.clone(),
-                        message,
+                        error,
                     })
                 })?;
         }
@@ -188,10 +188,10 @@ impl Simulator {
                     u[k] = v;
                     graph
                         .set_component_input(slot.component, slot.index, &u)
-                        .map_err(|message| {
+                        .map_err(|error| {
                             LinearizeError::Input(SimError::Input {
                                 name: slot.entry.name.clone(),
-                                message,
+                                error,
                             })
                         })?;
                     eval(graph, &x0, &name, f, hh)

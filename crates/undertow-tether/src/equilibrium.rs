@@ -23,12 +23,13 @@
 //! is indeterminate without the history of how the line was laid).
 
 use nalgebra::Vector3;
-use undertow_core::Env;
+use undertow_core::{BandMatrix, Env};
 use undertow_ocean::{ContactLaw, ContactPoint, Terrain};
-use undertow_ode::{BandLu, BandMatrix};
+use undertow_ode::BandLu;
 
 use crate::drag::{self, DragConstants};
 use crate::params::{Ends, FarEnd, InternalModel, Slack, TetherParams};
+use crate::shape::ShapeError;
 
 type V3 = Vector3<f64>;
 
@@ -45,6 +46,85 @@ pub const STALL_TOLERANCE: f64 = 1e-9;
 
 /// Half-width of the Jacobian's band.
 const BAND: usize = 6;
+
+/// Why [`equilibrium`] found no static shape: the tether's set-up, or the Newton solve (at which
+/// iteration, with what residual).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum EquilibriumError {
+    /// A winch starts with part of the tether on its drum.
+    #[error(
+        "Equilibrium needs the whole tether released, but the winch starts with {released} m of \
+         {length} m released: lay a partly coiled tether out with Straight or Polyline"
+    )]
+    PartlyCoiled {
+        /// The length released at the start \[m\].
+        released: f64,
+        /// The tether's length \[m\].
+        length: f64,
+    },
+    /// The end positions given do not match the tether's ends (a far end on a port needs its
+    /// position, a free one none), or the tether has no elements.
+    #[error("Equilibrium: the end positions do not match the tether's ends")]
+    Ends,
+    /// The two mounts are at one place.
+    #[error("Equilibrium: the two mounts coincide at t = 0")]
+    MountsCoincide,
+    /// The first guess could not be laid along its parabola.
+    #[error(transparent)]
+    FirstGuess(#[from] ShapeError),
+    /// Nothing pulls on the elements.
+    #[error(
+        "Equilibrium: no force acts on the elements (neutrally buoyant, no current): the static \
+         shape is not unique; lay the tether out with Straight or Polyline"
+    )]
+    NoForce,
+    /// Newton used up its iterations ([`MAX_ITERATIONS`]).
+    #[error(
+        "Equilibrium: Newton did not converge in {MAX_ITERATIONS} iterations: largest scaled \
+         residual {residual:.3e} (tolerance {TOLERANCE:.0e})"
+    )]
+    NotConverged {
+        /// The largest scaled residual left.
+        residual: f64,
+    },
+    /// The Newton matrix was singular.
+    #[error(
+        "Equilibrium: the static equations are singular at iteration {iteration} (unknown \
+         {unknown}, {}), largest scaled residual {residual:.3e}",
+        describe(*unknown)
+    )]
+    Singular {
+        /// The Newton iteration (from 1).
+        iteration: usize,
+        /// The unknown of the zero pivot (in the module's ordering).
+        unknown: usize,
+        /// The largest scaled residual then.
+        residual: f64,
+    },
+    /// No step along the Newton direction lowered the residual.
+    #[error(
+        "Equilibrium: Newton stalled at iteration {iteration}: no step along the Newton \
+         direction lowers the largest scaled residual {residual:.3e} (tolerance \
+         {TOLERANCE:.0e}); the mounts may be farther apart than the tether can reach"
+    )]
+    Stalled {
+        /// The Newton iteration (from 1).
+        iteration: usize,
+        /// The largest scaled residual.
+        residual: f64,
+    },
+    /// The shape found needs a link that cannot push to push.
+    #[error(
+        "Equilibrium: link {link} would have to push ({tension:.6e} N) to hold the static \
+         shape, which a rope or a spring link cannot"
+    )]
+    Pushes {
+        /// The link (from 0 at the `from` end).
+        link: usize,
+        /// Its tension \[N\] (negative).
+        tension: f64,
+    },
+}
 
 /// How a link behaves at rest.
 #[derive(Debug, Clone, Copy)]
@@ -180,7 +260,7 @@ pub fn equilibrium(
     env: &Env,
     from: V3,
     to: Option<V3>,
-) -> Result<Vec<V3>, String> {
+) -> Result<Vec<V3>, EquilibriumError> {
     equilibrium_on(params, env, from, to, None)
 }
 
@@ -193,19 +273,18 @@ pub fn equilibrium_on(
     from: V3,
     to: Option<V3>,
     contact: Option<(&Terrain, &ContactLaw)>,
-) -> Result<Vec<V3>, String> {
+) -> Result<Vec<V3>, EquilibriumError> {
     let n = params.elements;
     if let Some(l0) = params.winch.as_ref().and_then(|w| w.initial_length()) {
         if l0 < params.length {
-            return Err(format!(
-                "Equilibrium needs the whole tether released, but the winch starts with {l0} m of \
-                 {} m released: lay a partly coiled tether out with Straight or Polyline",
-                params.length
-            ));
+            return Err(EquilibriumError::PartlyCoiled {
+                released: l0,
+                length: params.length,
+            });
         }
     }
     if n == 0 || matches!(params.to, FarEnd::Port(_)) != to.is_some() {
-        return Err("Equilibrium: the end positions do not match the tether's ends".into());
+        return Err(EquilibriumError::Ends);
     }
     let links = params.links();
     let l_link = params.link_length();
@@ -267,11 +346,7 @@ pub fn equilibrium_on(
         .map(|i| pb.free_force(&pb.node(&x, i), &pb.tangent(i)).norm())
         .fold(0.0, f64::max);
     if pb.f_scale == 0.0 {
-        return Err(
-            "Equilibrium: no force acts on the elements (neutrally buoyant, no current): the \
-             static shape is not unique; lay the tether out with Straight or Polyline"
-                .into(),
-        );
+        return Err(EquilibriumError::NoForce);
     }
     least_squares_tensions(&pb, &x)
         .into_iter()
@@ -286,20 +361,14 @@ pub fn equilibrium_on(
     let mut iterations = 0;
     while res > TOLERANCE {
         if iterations == MAX_ITERATIONS {
-            return Err(format!(
-                "Equilibrium: Newton did not converge in {MAX_ITERATIONS} iterations: largest \
-                 scaled residual {res:.3e} (tolerance {TOLERANCE:.0e})"
-            ));
+            return Err(EquilibriumError::NotConverged { residual: res });
         }
         iterations += 1;
         pb.jacobian(&mut x, &mut jac, &mut rp, &mut rm);
-        lu.factor(&jac).map_err(|s| {
-            format!(
-                "Equilibrium: the static equations are singular at iteration {iterations} \
-                 (unknown {}, {}), largest scaled residual {res:.3e}",
-                s.column,
-                describe(s.column)
-            )
+        lu.factor(&jac).map_err(|s| EquilibriumError::Singular {
+            iteration: iterations,
+            unknown: s.column,
+            residual: res,
         })?;
         dx.iter_mut().zip(&r).for_each(|(d, ri)| *d = -ri);
         lu.solve(&mut dx);
@@ -323,11 +392,10 @@ pub fn equilibrium_on(
                 return finish(&mut pb, &x, &mut r, links, rod);
             }
             if lambda < 1e-10 {
-                return Err(format!(
-                    "Equilibrium: Newton stalled at iteration {iterations}: no step along the \
-                     Newton direction lowers the largest scaled residual {res:.3e} (tolerance \
-                     {TOLERANCE:.0e}); the mounts may be farther apart than the tether can reach"
-                ));
+                return Err(EquilibriumError::Stalled {
+                    iteration: iterations,
+                    residual: res,
+                });
             }
         }
         std::mem::swap(&mut x, &mut trial);
@@ -344,7 +412,7 @@ fn finish(
     r: &mut [f64],
     links: usize,
     rod: bool,
-) -> Result<Vec<V3>, String> {
+) -> Result<Vec<V3>, EquilibriumError> {
     pb.residual(x, r);
     for k in 0..links {
         let t = x[4 * k];
@@ -353,10 +421,10 @@ fn finish(
             Law::Rigid => !rod && t < 0.0,
         };
         if pushes {
-            return Err(format!(
-                "Equilibrium: link {k} would have to push ({t:.6e} N) to hold the static shape, \
-                 which a rope or a spring link cannot"
-            ));
+            return Err(EquilibriumError::Pushes {
+                link: k,
+                tension: t,
+            });
         }
     }
     Ok((1..=pb.n).map(|i| pb.node(x, i)).collect())
@@ -415,7 +483,7 @@ fn least_squares_tensions(pb: &Problem, x: &[f64]) -> Vec<f64> {
 /// Where Newton starts without a given shape: for a free end, straight along the force on its
 /// elements; between two mounts, a parabola of the tether's length sagging along the force's
 /// part normal to the chord (the straight chord if the mounts are a length or more apart).
-fn first_guess(pb: &Problem) -> Result<Vec<V3>, String> {
+fn first_guess(pb: &Problem) -> Result<Vec<V3>, EquilibriumError> {
     let (n, l) = (pb.n, pb.l_link);
     let Some(to) = pb.to else {
         let mut t = -V3::z();
@@ -431,7 +499,7 @@ fn first_guess(pb: &Problem) -> Result<Vec<V3>, String> {
     let span = chord.norm();
     let length = l * pb.links as f64;
     if span == 0.0 {
-        return Err("Equilibrium: the two mounts coincide at t = 0".into());
+        return Err(EquilibriumError::MountsCoincide);
     }
     let c = chord / span;
     if span >= length {
@@ -464,7 +532,7 @@ fn first_guess(pb: &Problem) -> Result<Vec<V3>, String> {
             hi = mid;
         }
     }
-    crate::shape::lay_along_polyline(&shape(hi), l, n).map_err(|e| e.to_string())
+    Ok(crate::shape::lay_along_polyline(&shape(hi), l, n)?)
 }
 
 #[cfg(test)]
@@ -472,7 +540,7 @@ mod tests {
     use super::*;
     use crate::params::{DragCoefficients, Regulator};
     use undertow_core::PortId;
-    use undertow_ocean::{Current, Water};
+    use undertow_core::{Current, Water};
 
     fn params(model: InternalModel, to: FarEnd) -> TetherParams {
         TetherParams {
@@ -545,7 +613,15 @@ mod tests {
             Some(V3::new(31.0, 0.0, 0.0)),
         )
         .unwrap_err();
-        assert!(err.contains("residual"), "{err}");
-        assert!(err.contains("iteration"), "{err}");
+        assert!(
+            matches!(
+                err,
+                EquilibriumError::Stalled { residual, .. } | EquilibriumError::NotConverged { residual }
+                    if residual > TOLERANCE
+            ),
+            "{err:?}"
+        );
+        let m = err.to_string();
+        assert!(m.contains("residual") && m.contains("iteration"), "{m}");
     }
 }

@@ -27,7 +27,7 @@ mod tether;
 pub mod winch;
 
 pub use contact::{ContactTally, ElementContact};
-pub use equilibrium::{equilibrium, equilibrium_on};
+pub use equilibrium::{equilibrium, equilibrium_on, EquilibriumError};
 pub use params::{
     AddedMass, DragCoefficients, Ends, FarEnd, InternalModel, Regulator, Slack, TetherParams,
 };

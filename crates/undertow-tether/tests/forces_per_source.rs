@@ -8,7 +8,8 @@ use std::sync::Arc;
 
 use nalgebra::{Matrix3, Vector3};
 use undertow_core::{Component, Env, PortId, PortKinematics, Ports};
-use undertow_ocean::{Current, SeaState, Water};
+use undertow_core::{Current, Water};
+use undertow_ocean::SeaState;
 use undertow_tether::{AddedMass, DragCoefficients, FarEnd, InternalModel, Tether, TetherParams};
 
 const G: f64 = 9.81;

@@ -9,7 +9,8 @@ use std::sync::Arc;
 
 use nalgebra::Vector3;
 use undertow_core::{Component, Env, PortId, PortKinematics, Ports};
-use undertow_ocean::{Current, SeaState, Water};
+use undertow_core::{Current, Water};
+use undertow_ocean::SeaState;
 use undertow_tether::{
     AddedMass, DragCoefficients, Ends, FarEnd, InternalModel, Regulator, Slack, Tether,
     TetherParams,

@@ -19,7 +19,7 @@
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use std::f64::consts::PI;
 use undertow_core::{Component, Env, PortId, PortKinematics, Ports};
-use undertow_ocean::{Current, Water};
+use undertow_core::{Current, Water};
 use undertow_tether::{
     DragCoefficients, Ends, FarEnd, InternalModel, Regulator, Slack, Tether, TetherParams, Winch,
     WinchEnd, WinchSegment,

@@ -10,8 +10,9 @@ use std::sync::Arc;
 
 use nalgebra::{Matrix3, Vector3};
 use undertow_core::{Component, Env, PortId, PortKinematics, Ports};
+use undertow_core::{Current, Water};
 use undertow_ocean::waves::wavenumber;
-use undertow_ocean::{Current, SeaState, Water};
+use undertow_ocean::SeaState;
 use undertow_tether::{AddedMass, DragCoefficients, FarEnd, InternalModel, Tether, TetherParams};
 
 const RHO: f64 = 1025.0;

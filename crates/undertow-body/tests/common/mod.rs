@@ -3,7 +3,7 @@
 
 use nalgebra::Vector3;
 use undertow_core::Env;
-use undertow_ocean::{Current, Water};
+use undertow_core::{Current, Water};
 
 /// A reference CSV: `#` comment lines, a header, numeric rows.
 pub struct Csv {

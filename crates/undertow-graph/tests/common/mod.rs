@@ -3,9 +3,9 @@
 #![allow(dead_code)] // each test binary uses a different subset
 
 use nalgebra::Vector3;
+use undertow_core::{Current, Water};
 use undertow_core::{Env, PortId};
 use undertow_graph::{Builder, Graph, Motion, Point, Recorder};
-use undertow_ocean::{Current, Water};
 use undertow_ode::{Dopri5Settings, Flow, Method, Span, Stats};
 use undertow_tether::{
     DragCoefficients, Ends, FarEnd, InternalModel, Regulator, Slack, Tether, TetherParams, Winch,

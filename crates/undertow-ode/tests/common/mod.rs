@@ -1,7 +1,8 @@
 //! Test problems with known solutions, and observers.
 #![allow(dead_code)]
 
-use undertow_ode::{Flow, Observer, OdeSystem, RhsError, Span};
+use undertow_core::RhsError;
+use undertow_ode::{Flow, Observer, OdeSystem, Span};
 
 /// x' = v, v' = -w^2 x; x(0) = 1, v(0) = 0: x = cos(w t), v = -w sin(w t). x is kinematic.
 pub struct Oscillator {

@@ -4,7 +4,7 @@
 
 use nalgebra::Vector3;
 use undertow_core::{Component, Env, PortId, PortKinematics, Ports};
-use undertow_ocean::{Current, Water};
+use undertow_core::{Current, Water};
 use undertow_tether::{
     lay_along_polyline, DragCoefficients, Ends, FarEnd, InternalModel, Regulator, Slack, Tether,
     TetherParams,

@@ -14,8 +14,8 @@
 //! Jacobian whatever N. B and D are exact. Links that are not regulated (end springs, coiled
 //! links) get the row T_k = 0 (their forces are functions of y, seen by the differences).
 
+use undertow_core::{AugmentedLayout, BandMatrix};
 use undertow_core::{Env, Ports, RhsError};
-use undertow_ode::{AugmentedLayout, BandMatrix};
 
 use super::{Tether, STRIDE};
 use crate::params::{Ends, InternalModel, Regulator, Slack};

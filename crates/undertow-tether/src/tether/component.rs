@@ -2,7 +2,7 @@
 //! one evaluation of its right-hand side around the passes of the other files.
 
 use nalgebra::Vector3;
-use undertow_core::{Component, Env, InputSpec, PortId, Ports, RhsError, Role};
+use undertow_core::{Component, Env, InputError, InputSpec, PortId, Ports, RhsError, Role};
 
 use super::{Tether, STRIDE};
 use crate::params::{Ends, InternalModel};
@@ -133,7 +133,7 @@ impl Component for Tether {
         }
     }
 
-    fn augmented_jacobian_layout(&self) -> Option<undertow_ode::AugmentedLayout> {
+    fn augmented_jacobian_layout(&self) -> Option<undertow_core::AugmentedLayout> {
         self.augmented_layout()
     }
 
@@ -143,7 +143,7 @@ impl Component for Tether {
         env: &Env,
         y: &[f64],
         ports: &mut Ports,
-        jac: &mut undertow_ode::BandMatrix,
+        jac: &mut undertow_core::BandMatrix,
     ) -> Result<Option<u64>, RhsError> {
         Tether::augmented_jacobian(self, t, env, y, ports, jac)
     }
@@ -160,25 +160,34 @@ impl Component for Tether {
         }
     }
 
-    fn set_input(&mut self, index: usize, values: &[f64]) -> Result<(), String> {
-        Err(format!(
-            "tether `{}`: input {index} ({values:?}) needs the time it is set at",
-            self.params.name
-        ))
+    fn set_input(&mut self, index: usize, values: &[f64]) -> Result<(), InputError> {
+        Err(InputError::NeedsTime {
+            kind: "tether",
+            component: self.params.name.clone(),
+            index,
+            values: values.to_vec(),
+        })
     }
 
-    fn set_input_at(&mut self, t: f64, index: usize, values: &[f64]) -> Result<(), String> {
-        let name = &self.params.name;
+    fn set_input_at(&mut self, t: f64, index: usize, values: &[f64]) -> Result<(), InputError> {
         match (&mut self.params.winch, index, values) {
             (Some(w), 0, &[rate]) if rate.is_finite() && t.is_finite() => {
                 w.command(t, rate);
                 Ok(())
             }
-            (Some(_), 0, _) => Err(format!(
-                "tether `{name}`: winch_rate = {values:?} at t = {t} s: expected one finite \
-                 rate [m/s]"
-            )),
-            _ => Err(format!("tether `{name}` has no input number {index}")),
+            (Some(_), 0, _) => Err(InputError::Values {
+                kind: "tether",
+                component: self.params.name.clone(),
+                input: "winch_rate".into(),
+                values: values.to_vec(),
+                at: Some(t),
+                expected: "one finite rate [m/s]",
+            }),
+            _ => Err(InputError::NoSuchInput {
+                kind: "tether",
+                component: self.params.name.clone(),
+                index,
+            }),
         }
     }
 
