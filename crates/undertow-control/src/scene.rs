@@ -199,11 +199,11 @@ pub fn from_scene(
                 let Some((body, offset)) = setup.drum.as_ref().and_then(|d| d.mount.clone()) else {
                     return Err(SimError::Input {
                         name: format!("{tether}.winch_rate"),
-                        error: InputError::Missing {
+                        error: Box::new(InputError::Missing {
                             kind: "tether",
                             component: tether.clone(),
                             missing: "winch on a body (heave compensation needs one)",
-                        },
+                        }),
                     });
                 };
                 let lim = limits(setup.drum.as_ref(), *max_rate);

@@ -107,8 +107,9 @@ pub enum SimError {
     Input {
         /// The input.
         name: String,
-        /// The component's reason.
-        error: InputError,
+        /// The component's reason (boxed: it names values and the rule, and a simulator's
+        /// result stays small).
+        error: Box<InputError>,
     },
     /// The integration failed (where and when).
     #[error("{0}")]
@@ -492,7 +493,7 @@ impl Simulator {
             .set_component_input_at(slot.component, t, slot.index, values)
             .map_err(|error| SimError::Input {
                 name: slot.entry.name.clone(),
-                error,
+                error: Box::new(error),
             })?;
         self.input_values[range].copy_from_slice(values);
         self.input_set[k] = true;
@@ -642,7 +643,7 @@ impl Simulator {
                     .set_component_input_at(slot.component, state.t(), slot.index, v)
                     .map_err(|error| SimError::Input {
                         name: slot.entry.name.clone(),
-                        error,
+                        error: Box::new(error),
                     })?;
             }
         }

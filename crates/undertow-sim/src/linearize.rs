@@ -119,7 +119,7 @@ impl Simulator {
                 .map_err(|error| {
                     LinearizeError::Input(SimError::Input {
                         name: slot.entry.name.clone(),
-                        error,
+                        error: Box::new(error),
                     })
                 })?;
         }
@@ -191,7 +191,7 @@ impl Simulator {
                         .map_err(|error| {
                             LinearizeError::Input(SimError::Input {
                                 name: slot.entry.name.clone(),
-                                error,
+                                error: Box::new(error),
                             })
                         })?;
                     eval(graph, &x0, &name, f, hh)

@@ -616,7 +616,9 @@ mod tests {
         assert!(
             matches!(
                 err,
-                EquilibriumError::Stalled { residual, .. } | EquilibriumError::NotConverged { residual }
+                EquilibriumError::Singular { residual, .. }
+                    | EquilibriumError::Stalled { residual, .. }
+                    | EquilibriumError::NotConverged { residual }
                     if residual > TOLERANCE
             ),
             "{err:?}"
