@@ -17,6 +17,8 @@
 //! superposition `y = η + η_WF`), and moves its ports with the wave-frequency motion too; the
 //! velocity columns are the low-frequency ν.
 
+use std::sync::Arc;
+
 use crate::allocation::{Allocation, Allocator};
 use crate::contact::{BodyContact, BodyContactPoint};
 use crate::fossen::skew;
@@ -134,9 +136,11 @@ struct PlannedForce {
     allocation: Allocation,
 }
 
-/// A rigid body in a scene. See the module docs for the state layout.
+/// What a body is built from and never changes in a run: shared by every run of a scene (a
+/// run's copy of the body copies the pointer, not the thrusters, the command plan and the
+/// RAO tables).
 #[derive(Debug, Clone)]
-pub struct Body {
+struct Built {
     name: String,
     model: BodyModel,
     initial: InitialState,
@@ -145,6 +149,15 @@ pub struct Body {
     unit_wrenches: Vec<Vector6>,
     waves: Option<WaveMotion>,
     ports: Vec<BodyPort>,
+    /// drawing box (length, width, height) \[m\], body axes; reported in the summary only
+    dimensions: Option<[f64; 3]>,
+}
+
+/// A rigid body in a scene. See the module docs for the state layout.
+#[derive(Debug, Clone)]
+pub struct Body {
+    /// The parameters (set-up only: the builder methods change them before any copy).
+    built: Arc<Built>,
     yaw_ref: f64,
     /// thruster commands set by a controller ([`Component::set_inputs`]), replacing `command`
     live: Option<Vec<f64>>,
@@ -156,8 +169,6 @@ pub struct Body {
     thrust_buf: Vec<f64>,
     command_buf: Vec<f64>,
     last_allocation: Option<Allocation>,
-    /// drawing box (length, width, height) \[m\], body axes; reported in the summary only
-    dimensions: Option<[f64; 3]>,
 }
 
 /// Wave-frequency displacement of the body, world frame: translation, its rates, and the small
@@ -290,7 +301,7 @@ impl Body {
         } else {
             None
         };
-        Ok(Self {
+        let built = Built {
             unit_wrenches: model
                 .thrusters()
                 .iter()
@@ -303,6 +314,10 @@ impl Body {
             plan,
             waves: None,
             ports: Vec::new(),
+            dimensions: None,
+        };
+        Ok(Self {
+            built: Arc::new(built),
             yaw_ref,
             live: None,
             contact: None,
@@ -310,7 +325,6 @@ impl Body {
             thrust_buf: vec![0.0; n_thrusters],
             command_buf: Vec::with_capacity(n_thrusters),
             last_allocation: None,
-            dimensions: None,
         })
     }
 
@@ -320,30 +334,41 @@ impl Body {
         self.last_allocation.as_ref()
     }
 
+    /// Whether this body and `other` share their parameters (one a copy of the other, as each
+    /// run of a scene made with `undertow_graph::Model::data` is): the model, the command
+    /// plan, the ports and the RAO tables are one allocation, not copies.
+    pub fn shares_parameters_with(&self, other: &Body) -> bool {
+        Arc::ptr_eq(&self.built, &other.built)
+    }
+
     /// The model.
     pub fn model(&self) -> &BodyModel {
-        &self.model
+        &self.built.model
     }
 
     /// The command.
     pub fn command(&self) -> &Command {
-        &self.command
+        &self.built.command
     }
 
     /// For a force command: each step's start \[s\] and allocation outcome (achieved and unmet
     /// generalized force in body FRD, saturation, feasibility).
     pub fn allocations(&self) -> Vec<(f64, Allocation)> {
-        self.plan.iter().map(|p| (p.t, p.allocation)).collect()
+        self.built
+            .plan
+            .iter()
+            .map(|p| (p.t, p.allocation))
+            .collect()
     }
 
     /// Adds wave-frequency motion from the realized sea `sea` and the vessel's RAO table.
     pub fn set_waves(&mut self, sea: Sea, rao: &RaoTable) {
-        self.waves = Some(WaveMotion::new(sea, rao));
+        Arc::make_mut(&mut self.built).waves = Some(WaveMotion::new(sea, rao));
     }
 
     /// The wave-frequency motion, if the body has waves.
     pub fn waves(&self) -> Option<&WaveMotion> {
-        self.waves.as_ref()
+        self.built.waves.as_ref()
     }
 
     /// Puts the body's contact `points` in contact with `terrain` under `law`
@@ -354,7 +379,7 @@ impl Body {
         law: &undertow_ocean::ContactLaw,
         points: &[BodyContactPoint],
     ) {
-        let mass = self.model.mass_matrix(true)[(2, 2)];
+        let mass = self.built.model.mass_matrix(true)[(2, 2)];
         self.contact = Some(BodyContact::new(terrain, law, points, mass));
     }
 
@@ -365,7 +390,7 @@ impl Body {
             self.point_inverse_mass(true, &offset_b, &offset_b),
             self.point_inverse_mass(false, &offset_b, &offset_b),
         );
-        self.ports.push(BodyPort {
+        Arc::make_mut(&mut self.built).ports.push(BodyPort {
             offset_b,
             id,
             k_water,
@@ -389,7 +414,8 @@ impl Body {
             j.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-skew(r)));
             j
         };
-        self.model
+        self.built
+            .model
             .inverse_mass_matrix(in_water)
             .map_or(Matrix3::zeros(), |m_inv| {
                 j(p_b) * matrix6_swap(m_inv) * j(q_b).transpose()
@@ -402,7 +428,7 @@ impl Body {
         if let Some(u) = &self.live {
             return u[i];
         }
-        match &self.command {
+        match &self.built.command {
             Command::None => 0.0,
             Command::Thrusters(steps) => {
                 let k = steps.partition_point(|s| s.t <= t);
@@ -413,19 +439,19 @@ impl Body {
                 }
             }
             Command::Force(_) => {
-                let k = self.plan.partition_point(|s| s.t <= t);
+                let k = self.built.plan.partition_point(|s| s.t <= t);
                 if k == 0 {
                     0.0
                 } else {
-                    self.plan[k - 1].commands[i]
+                    self.built.plan[k - 1].commands[i]
                 }
             }
         }
     }
 
     fn active_plan(&self, t: f64) -> Option<&PlannedForce> {
-        let k = self.plan.partition_point(|s| s.t <= t);
-        (k > 0).then(|| &self.plan[k - 1])
+        let k = self.built.plan.partition_point(|s| s.t <= t);
+        (k > 0).then(|| &self.built.plan[k - 1])
     }
 
     /// ν̇ in body FLU from the state block, with or without the port loads.
@@ -440,7 +466,7 @@ impl Body {
         // Port loads (world forces at body points) as a generalized force about the origin.
         if let Some(ports) = ports {
             let mut tau_b = Vector6::zeros();
-            for port in &self.ports {
+            for port in &self.built.ports {
                 tau_b += port_wrench_b(port, ports, r_wb);
             }
             tau += flu6_to_frd(&tau_b);
@@ -450,10 +476,11 @@ impl Body {
         }
         let (state, fluid) = self.motion_state(env, y, r_wb);
         let nu_dot = self
+            .built
             .model
             .nu_dot(&state, &fluid, &tau)
             .map_err(|e| RhsError {
-                message: format!("body `{}`: {e}", self.name),
+                message: format!("body `{}`: {e}", self.built.name),
             })?;
         Ok(frd6_to_flu(&nu_dot))
     }
@@ -463,10 +490,11 @@ impl Body {
     fn thrust_frd(&self, y: &[f64]) -> Vector6 {
         let mut tau = Vector6::zeros();
         for (i, (t, w)) in self
+            .built
             .model
             .thrusters()
             .iter()
-            .zip(&self.unit_wrenches)
+            .zip(&self.built.unit_wrenches)
             .enumerate()
         {
             tau += w * t.thrust(y[THRUSTERS + i]);
@@ -538,14 +566,14 @@ impl Body {
             Err(RhsError {
                 message: format!(
                     "body `{}`: orientation quaternion is zero or not finite",
-                    self.name
+                    self.built.name
                 ),
             })
         }
     }
 
     fn wave_offset(&self, t: f64, y: &[f64], r_wb: &Matrix3<f64>) -> Option<WaveOffset> {
-        let wm = self.waves.as_ref()?;
+        let wm = self.built.waves.as_ref()?;
         let p_w = Vector3::new(y[0], y[1], y[2]);
         let v_w = r_wb * Vector3::new(y[NU], y[NU + 1], y[NU + 2]);
         let yaw = euler_zyx(r_wb)[2];
@@ -555,15 +583,16 @@ impl Body {
 
 impl Component for Body {
     fn name(&self) -> &str {
-        &self.name
+        &self.built.name
     }
 
     fn ports(&self) -> Vec<PortId> {
-        self.ports.iter().map(|p| p.id).collect()
+        self.built.ports.iter().map(|p| p.id).collect()
     }
 
     fn inputs(&self) -> Vec<String> {
-        self.model
+        self.built
+            .model
             .thrusters()
             .iter()
             .map(|t| format!("{}.command", t.name))
@@ -571,7 +600,7 @@ impl Component for Body {
     }
 
     fn input_specs(&self) -> Vec<InputSpec> {
-        let n = self.model.thrusters().len();
+        let n = self.built.model.thrusters().len();
         if n == 0 {
             return Vec::new();
         }
@@ -599,12 +628,12 @@ impl Component for Body {
                     return Err(format!(
                         "body `{}`: force input = {values:?}: expected 6 finite numbers \
                          (X, Y, Z [N], K, M, N [N m], body FLU)",
-                        self.name
+                        self.built.name
                     ));
                 }
-                let thrusters = self.model.thrusters();
+                let thrusters = self.built.model.thrusters();
                 let Some(alloc) = self.allocator.as_mut() else {
-                    return Err(format!("body `{}` has no thrusters", self.name));
+                    return Err(format!("body `{}` has no thrusters", self.built.name));
                 };
                 let tau = Vector6::from_column_slice(values);
                 let mut thrust = std::mem::take(&mut self.thrust_buf);
@@ -623,7 +652,10 @@ impl Component for Body {
                 self.command_buf = commands;
                 r
             }
-            _ => Err(format!("body `{}` has no input number {index}", self.name)),
+            _ => Err(format!(
+                "body `{}` has no input number {index}",
+                self.built.name
+            )),
         }
     }
 
@@ -662,11 +694,11 @@ impl Component for Body {
     }
 
     fn set_inputs(&mut self, values: &[f64]) -> Result<(), String> {
-        let thrusters = self.model.thrusters();
+        let thrusters = self.built.model.thrusters();
         if values.len() != thrusters.len() {
             return Err(format!(
                 "body `{}`: {} inputs given, expected one command per thruster ({})",
-                self.name,
+                self.built.name,
                 values.len(),
                 thrusters.len()
             ));
@@ -676,7 +708,7 @@ impl Component for Body {
             if !u.is_finite() {
                 return Err(format!(
                     "body `{}`: thruster `{}` command = {u}: expected a finite number",
-                    self.name, t.name
+                    self.built.name, t.name
                 ));
             }
         }
@@ -694,7 +726,7 @@ impl Component for Body {
         p: PortId,
         q: PortId,
     ) -> Option<Matrix3<f64>> {
-        let find = |id: PortId| self.ports.iter().find(|b| b.id == id);
+        let find = |id: PortId| self.built.ports.iter().find(|b| b.id == id);
         let (bp, bq) = (find(p)?, find(q)?);
         // the rotation as publish computes it (a broken quaternion: NaN, as publish does)
         let r_wb = self
@@ -713,16 +745,16 @@ impl Component for Body {
     }
 
     fn state_len(&self) -> usize {
-        THRUSTERS + self.model.thrusters().len()
+        THRUSTERS + self.built.model.thrusters().len()
     }
 
     fn initial_state(&self, y: &mut [f64]) {
-        let s = &self.initial;
+        let s = &self.built.initial;
         let q = s.orientation.normalize();
         y[0..3].copy_from_slice(s.position_w.as_slice());
         y[QUAT..QUAT + 4].copy_from_slice(&[q.w, q.i, q.j, q.k]);
         y[NU..NU + 6].copy_from_slice(s.nu_b.as_slice());
-        let nt = self.model.thrusters().len();
+        let nt = self.built.model.thrusters().len();
         match &s.thruster_states {
             Some(n) => y[THRUSTERS..THRUSTERS + nt].copy_from_slice(n),
             None => y[THRUSTERS..THRUSTERS + nt].fill(0.0),
@@ -739,16 +771,20 @@ impl Component for Body {
             "x", "y", "z", "qw", "qx", "qy", "qz", "u", "v", "w", "p", "q", "r",
         ];
         match NAMES.get(index) {
-            Some(n) => format!("body {}, {n}", self.name),
-            None => match self.model.thrusters().get(index - THRUSTERS) {
-                Some(t) => format!("body {}, thruster {} state", self.name, t.name),
-                None => format!("body {}, entry {index}", self.name),
+            Some(n) => format!("body {}, {n}", self.built.name),
+            None => match self.built.model.thrusters().get(index - THRUSTERS) {
+                Some(t) => format!("body {}, thruster {} state", self.built.name, t.name),
+                None => format!("body {}, entry {index}", self.built.name),
             },
         }
     }
 
     fn breakpoints(&self) -> Vec<f64> {
-        match &self.command {
+        if self.live.is_some() {
+            // a controller's commands replace the schedule: its switches no longer happen
+            return Vec::new();
+        }
+        match &self.built.command {
             Command::None => Vec::new(),
             Command::Thrusters(s) => s.iter().map(|s| s.t).filter(|t| t.is_finite()).collect(),
             Command::Force(s) => s.iter().map(|s| s.t).filter(|t| t.is_finite()).collect(),
@@ -756,12 +792,12 @@ impl Component for Body {
     }
 
     fn publish(&self, t: f64, env: &Env, y: &[f64], ports: &mut Ports) {
-        if self.ports.is_empty() {
+        if self.built.ports.is_empty() {
             return;
         }
         let Ok(q) = self.quaternion(y) else {
             // A broken state: publish NaN so that the failure shows where it started.
-            for port in &self.ports {
+            for port in &self.built.ports {
                 ports.kinematics[port.id.0 as usize] = PortKinematics {
                     p_w: Vector3::repeat(f64::NAN),
                     v_w: Vector3::repeat(f64::NAN),
@@ -778,7 +814,7 @@ impl Component for Body {
         let nu_dot = self.nu_dot_b(env, y, &r_wb, None).ok();
         let in_water = env.water.is_some();
         let wave = self.wave_offset(t, y, &r_wb);
-        for port in &self.ports {
+        for port in &self.built.ports {
             let r = port.offset_b;
             let r_w = r_wb * r;
             let mut p = p_w + r_w;
@@ -820,7 +856,7 @@ impl Component for Body {
     ) -> Result<(), RhsError> {
         let q = self.quaternion(y)?;
         let r_wb = rotation_matrix(&q);
-        let with_ports = (!self.ports.is_empty()).then_some(&*ports);
+        let with_ports = (!self.built.ports.is_empty()).then_some(&*ports);
         let nu_dot = self.nu_dot_b(env, y, &r_wb, with_ports)?;
         let v_b = Vector3::new(y[NU], y[NU + 1], y[NU + 2]);
         let w_b = Vector3::new(y[NU + 3], y[NU + 4], y[NU + 5]);
@@ -829,7 +865,7 @@ impl Component for Body {
         dydt[0..3].copy_from_slice(p_dot.as_slice());
         dydt[QUAT..QUAT + 4].copy_from_slice(&[q_dot.w, q_dot.i, q_dot.j, q_dot.k]);
         dydt[NU..NU + 6].copy_from_slice(nu_dot.as_slice());
-        for (i, th) in self.model.thrusters().iter().enumerate() {
+        for (i, th) in self.built.model.thrusters().iter().enumerate() {
             dydt[THRUSTERS + i] = th.rate(y[THRUSTERS + i], self.command_of(t, i));
         }
         Ok(())
@@ -838,12 +874,13 @@ impl Component for Body {
     fn columns(&self) -> Vec<String> {
         let mut c: Vec<String> = POSE_COLUMNS.iter().map(|s| s.to_string()).collect();
         c.extend(
-            self.model
+            self.built
+                .model
                 .thrusters()
                 .iter()
                 .map(|t| format!("{}.thrust", t.name)),
         );
-        if matches!(self.command, Command::Force(_)) {
+        if matches!(self.built.command, Command::Force(_)) {
             c.extend(
                 ["alloc_unmet_force", "alloc_unmet_moment", "alloc_saturated"].map(String::from),
             );
@@ -873,11 +910,11 @@ impl Component for Body {
         out[0..3].copy_from_slice(p.as_slice());
         out[3..6].copy_from_slice(&e);
         out[6..12].copy_from_slice(&y[NU..NU + 6]);
-        let nt = self.model.thrusters().len();
-        for (i, th) in self.model.thrusters().iter().enumerate() {
+        let nt = self.built.model.thrusters().len();
+        for (i, th) in self.built.model.thrusters().iter().enumerate() {
             out[12 + i] = th.thrust(y[THRUSTERS + i]);
         }
-        if matches!(self.command, Command::Force(_)) {
+        if matches!(self.built.command, Command::Force(_)) {
             let (f, m, s) = match self.active_plan(t) {
                 Some(p) => {
                     let u = &p.allocation.unmet;
@@ -906,7 +943,8 @@ impl Component for Body {
             sources.push("contact".into());
         }
         sources.extend(
-            self.ports
+            self.built
+                .ports
                 .iter()
                 .map(|p| format!("pull_{}", attached(p.id))),
         );
@@ -923,7 +961,7 @@ impl Component for Body {
         };
         let r_wb = rotation_matrix(&q);
         let (state, fluid) = self.motion_state(env, y, &r_wb);
-        let passive = self.model.passive_by_source(&state, &fluid);
+        let passive = self.built.model.passive_by_source(&state, &fluid);
         let mut chunks = out.chunks_exact_mut(6);
         let mut put = |w_b: Vector6| {
             if let Some(c) = chunks.next() {
@@ -940,7 +978,7 @@ impl Component for Body {
         if let Some(c) = &self.contact {
             put(self.contact_wrench_b(c, y, &r_wb));
         }
-        for port in &self.ports {
+        for port in &self.built.ports {
             put(port_wrench_b(port, ports, &r_wb));
         }
     }
@@ -955,14 +993,14 @@ impl Component for Body {
 
     fn summary(&self) -> Vec<(String, f64)> {
         let mut out = self.allocation_summary();
-        if let Some([l, w, h]) = self.dimensions {
+        if let Some([l, w, h]) = self.built.dimensions {
             out.extend([
                 ("length".to_string(), l),
                 ("width".to_string(), w),
                 ("height".to_string(), h),
             ]);
         }
-        for th in self.model.thrusters() {
+        for th in self.built.model.thrusters() {
             out.push((format!("{}.max_thrust", th.name), th.max_thrust()));
             out.push((format!("{}.min_thrust", th.name), th.min_thrust()));
         }
@@ -973,11 +1011,17 @@ impl Component for Body {
 impl Body {
     /// The allocation counters of a `Force` command's plan (empty without one).
     fn allocation_summary(&self) -> Vec<(String, f64)> {
-        if self.plan.is_empty() {
+        if self.built.plan.is_empty() {
             return Vec::new();
         }
-        let infeasible = self.plan.iter().filter(|p| !p.allocation.feasible).count();
+        let infeasible = self
+            .built
+            .plan
+            .iter()
+            .filter(|p| !p.allocation.feasible)
+            .count();
         let worst = self
+            .built
             .plan
             .iter()
             .map(|p| p.allocation.unmet.amax())
@@ -991,12 +1035,12 @@ impl Body {
     /// Sets the drawing box (length, width, height) \[m\], body axes, centred on the body
     /// origin, that the summary reports for figures and the replay (no physics).
     pub fn set_dimensions(&mut self, dimensions: [f64; 3]) {
-        self.dimensions = Some(dimensions);
+        Arc::make_mut(&mut self.built).dimensions = Some(dimensions);
     }
 
     /// The drawing box set by [`Body::set_dimensions`], if any.
     pub fn dimensions(&self) -> Option<[f64; 3]> {
-        self.dimensions
+        self.built.dimensions
     }
 }
 

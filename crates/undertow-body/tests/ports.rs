@@ -158,3 +158,28 @@ fn set_inputs_replace_the_command_schedule_and_refuse_bad_values() {
         .unwrap_err()
         .contains("expected a finite number"));
 }
+
+/// A run's copy of a body (what `undertow_graph::Model::data` makes per run) shares its
+/// parameters; a port added to a copy (set-up only) gives that copy its own, leaving the
+/// original's as they were; a controller's commands stay the copy's own.
+#[test]
+fn copies_share_the_parameters_and_keep_their_own_commands() {
+    let (a, env) = rov();
+    let mut b = a.clone();
+    assert!(a.shares_parameters_with(&b));
+    b.set_input(0, &[0.5; 8]).unwrap();
+    let mut y = vec![0.0; a.state_len()];
+    a.initial_state(&mut y);
+    let mut ports = Ports::new(2);
+    let (mut da, mut db) = (vec![0.0; y.len()], vec![0.0; y.len()]);
+    let mut a = a;
+    a.publish(0.5, &env, &y, &mut ports);
+    a.derivative(0.5, &env, &y, &mut ports, &mut da).unwrap();
+    b.publish(0.5, &env, &y, &mut ports);
+    b.derivative(0.5, &env, &y, &mut ports, &mut db).unwrap();
+    assert_ne!(da, db, "the copy's thrusters run its own commands");
+    let mut c = a.clone();
+    c.add_port(Vector3::zeros(), PortId(2));
+    assert!(!a.shares_parameters_with(&c) && a.shares_parameters_with(&b));
+    assert_eq!((a.ports().len(), c.ports().len()), (2, 3));
+}

@@ -201,7 +201,11 @@ pub trait Component: Send + Sync {
     }
 
     /// Instants \[s\] where this component's inputs are discontinuous (prescribed velocity jumps,
-    /// winch switches), so the integrator never steps across them. Called once at set-up.
+    /// winch switches, a drum coiling or releasing a link), so the integrator never steps
+    /// across them. Called at set-up, and again after each input set at run time
+    /// ([`Component::set_input_at`], [`Component::clear_input`]): the instants after that time
+    /// replace those given before (a commanded drum's own coil and release instants; none of a
+    /// body's command schedule once a controller holds its commands).
     fn breakpoints(&self) -> Vec<f64> {
         Vec::new()
     }

@@ -8,8 +8,9 @@
 //! from the state, not kept from the last publish. So runs made from one model never share
 //! anything mutable, and one model can serve rollouts on several threads at once.
 //!
-//! A run's data is the model's components copied as built (their parameters come along:
-//! the scene's large shared parts, such as the seabed and obstacles, are behind `Arc`).
+//! A run's data is the model's components copied as built; the copies share the components'
+//! parameters (a body's model and plan, a tether's parameters, the seabed and obstacles are
+//! behind `Arc`) and own only what a run changes.
 
 use crate::graph::Graph;
 

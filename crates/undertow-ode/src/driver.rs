@@ -206,6 +206,18 @@ impl<A: AdaptiveScheme> AdaptiveDriver<A> {
         }
     }
 
+    /// Replaces the breakpoints after the scheme's own time (past an interpolated view, the
+    /// end of the last step: no step is ever taken from before it again without a
+    /// [`AdaptiveDriver::discontinuity`], which moves that time back first).
+    pub fn replace_breakpoints(&mut self, bps: &[f64]) {
+        self.sched.replace_after(self.t, bps);
+    }
+
+    /// The instants the run will not step across.
+    pub fn schedule(&self) -> &Schedule {
+        &self.sched
+    }
+
     fn fail(&self, t: f64, reason: FailureReason) -> Failure {
         Failure {
             t,

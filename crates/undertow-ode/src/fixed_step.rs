@@ -58,6 +58,16 @@ pub(crate) struct FixedDriver<F> {
 }
 
 impl<F: FixedStep> FixedDriver<F> {
+    /// Replaces the breakpoints after the current time.
+    pub fn replace_breakpoints(&mut self, bps: &[f64]) {
+        self.sched.replace_after(self.t, bps);
+    }
+
+    /// The instants the run will not step across.
+    pub fn schedule(&self) -> &Schedule {
+        &self.sched
+    }
+
     /// A driver at (t0, y0) with nominal step `h` \[s\] (checked: finite, > 0).
     pub fn new(scheme: F, h: f64, sched: Schedule, t0: f64, y0: &[f64]) -> Result<Self, Failure> {
         if !(h > 0.0 && h.is_finite()) {

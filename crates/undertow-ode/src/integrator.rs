@@ -226,6 +226,21 @@ impl Integrator {
         each!(&mut self.engine, d => d.discontinuity())
     }
 
+    /// Replaces the breakpoints after [`Integrator::t`] with `breakpoints` \[s\] (any order;
+    /// those at or before `t`, or past the run's end, are ignored; after an interpolated
+    /// landing without [`Integrator::discontinuity`], `t` is the end of the step taken past it): the instants where the
+    /// system's right-hand side will jump, as an input set at `t` has made them (a commanded
+    /// winch drum coiling or releasing a link). No step crosses them, exactly as with those
+    /// given at set-up. Allocates only when the list outgrows what it held.
+    pub fn set_breakpoints_after(&mut self, breakpoints: &[f64]) {
+        each!(&mut self.engine, d => d.replace_breakpoints(breakpoints))
+    }
+
+    /// The breakpoints \[s\] still ahead (increasing): no step crosses them.
+    pub fn pending_breakpoints(&self) -> &[f64] {
+        each!(&self.engine, d => d.schedule().pending_breakpoints())
+    }
+
     /// Replaces time and state (a reset, or a state restored from elsewhere); the next step
     /// starts with a fresh stage derivative, keeping the step size and controller memory. To
     /// replay a run bit for bit, restore a clone of the whole integrator instead.

@@ -102,6 +102,26 @@ impl Schedule {
         self.next_out = self.outputs.partition_point(|&o| o <= t);
     }
 
+    /// Replaces every breakpoint after `t` \[s\] with those of `bps` inside (t, end), sorted
+    /// and without duplicates; the ones at or before `t` count as passed. NaNs are dropped
+    /// (the caller's components give finite instants). Allocates only when the list outgrows
+    /// its capacity.
+    pub fn replace_after(&mut self, t: f64, bps: &[f64]) {
+        let keep = self.breakpoints.partition_point(|&b| b <= t);
+        self.breakpoints.truncate(keep);
+        let end = self.end;
+        self.breakpoints
+            .extend(bps.iter().copied().filter(|&b| b > t && b < end));
+        self.breakpoints[keep..].sort_by(f64::total_cmp);
+        self.breakpoints.dedup();
+        self.next_bp = keep;
+    }
+
+    /// The breakpoints not yet passed, increasing.
+    pub fn pending_breakpoints(&self) -> &[f64] {
+        &self.breakpoints[self.next_bp..]
+    }
+
     /// Moves past the breakpoint the run has just landed on.
     pub fn pass_breakpoint(&mut self) {
         self.next_bp += 1;
@@ -160,6 +180,17 @@ mod tests {
         assert_eq!(sch.next_breakpoint(), Some(0.7));
         sch.pass_breakpoint();
         assert_eq!(sch.next_breakpoint(), None);
+    }
+
+    #[test]
+    fn replaced_breakpoints_keep_the_passed_ones_and_sort_the_new_ones() {
+        let s = span(vec![0.2, 0.4, 0.6], vec![]);
+        let mut sch = Schedule::new(&s).unwrap();
+        sch.pass_breakpoint();
+        sch.replace_after(0.3, &[0.9, 0.5, 0.1, 0.5, 1.5, f64::NAN]);
+        assert_eq!(sch.pending_breakpoints(), &[0.5, 0.9]);
+        sch.seek(0.0);
+        assert_eq!(sch.pending_breakpoints(), &[0.2, 0.5, 0.9]);
     }
 
     #[test]

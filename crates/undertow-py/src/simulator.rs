@@ -76,16 +76,25 @@ pub struct PySimulator {
     /// simulator is an error.
     sim: Mutex<undertow_sim::Simulator>,
     name: String,
+    /// Whether rows carry the per-source forces (asked here or by the scene's `output`).
+    forces: bool,
 }
 
 impl PySimulator {
-    fn open(py: Python<'_>, source: &Source) -> PyResult<Self> {
-        let built = build(py, source)?;
+    fn open(py: Python<'_>, source: &Source, forces: bool) -> PyResult<Self> {
+        let mut built = build(py, source)?;
+        let g = &built.graph;
+        let asked = (0..g.components().len()).any(|i| !g.force_columns(i).is_empty());
+        let forces = forces || asked;
+        if forces && !asked {
+            built.graph.set_force_outputs(true);
+        }
         let sim = undertow_sim::Simulator::new(built.graph, built.method)
             .map_err(|e| PyValueError::new_err(format!("{}: {e}", source.name())))?;
         Ok(Self {
             sim: Mutex::new(sim),
             name: built.name,
+            forces,
         })
     }
 
@@ -103,21 +112,26 @@ impl PySimulator {
 #[pymethods]
 impl PySimulator {
     /// A simulator of a scene: a path, or the RON text of a scene (`"Scene(...)"`).
+    /// `forces=True` computes the forces per source (`forces()`), as the scene's
+    /// `output: Output(forces: true)` does.
     #[new]
-    fn new(py: Python<'_>, scene: std::path::PathBuf) -> PyResult<Self> {
-        Self::open(py, &Source::of(&scene.to_string_lossy()))
+    #[pyo3(signature = (scene, forces = false))]
+    fn new(py: Python<'_>, scene: std::path::PathBuf, forces: bool) -> PyResult<Self> {
+        Self::open(py, &Source::of(&scene.to_string_lossy()), forces)
     }
 
-    /// A simulator of the scene file at `path`.
+    /// A simulator of the scene file at `path` (`forces` as for the constructor).
     #[staticmethod]
-    fn from_file(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Self> {
-        Self::open(py, &Source::File(path))
+    #[pyo3(signature = (path, forces = false))]
+    fn from_file(py: Python<'_>, path: std::path::PathBuf, forces: bool) -> PyResult<Self> {
+        Self::open(py, &Source::File(path), forces)
     }
 
-    /// A simulator of a scene given as RON text.
+    /// A simulator of a scene given as RON text (`forces` as for the constructor).
     #[staticmethod]
-    fn from_string(py: Python<'_>, text: String) -> PyResult<Self> {
-        Self::open(py, &Source::Text(text))
+    #[pyo3(signature = (text, forces = false))]
+    fn from_string(py: Python<'_>, text: String, forces: bool) -> PyResult<Self> {
+        Self::open(py, &Source::Text(text), forces)
     }
 
     /// The scene's name.
@@ -166,6 +180,42 @@ impl PySimulator {
         let id = sim.sensor_id(name).map_err(sim_error)?;
         let v = sim.sensor(id).map_err(sim_error)?;
         Ok(PyArray1::from_slice(py, v))
+    }
+
+    /// The forces per source at `t` (docs/outputs.md "Forces per source"), each the force on
+    /// its component in world axes: `{"<body>.<source>": [fx, fy, fz (N), mx, my, mz (N m,
+    /// about the body origin)], "<tether>.<source>": [fx, fy, fz (N)]}`, e.g. `rov.thrust`,
+    /// `rov.pull_umbilical`, `umbilical.drag`. Read as the sensors are (free after an exact
+    /// landing). Needs `forces=True` (or the scene's `output: Output(forces: true)`).
+    fn forces<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        if !self.forces {
+            return Err(PyValueError::new_err(format!(
+                "{}: forces per source are not computed: make the simulator with \
+                 forces=True (or give the scene output: Output(forces: true))",
+                self.name
+            )));
+        }
+        let mut sim = self.sim()?;
+        let row = sim.row().map_err(sim_error)?.to_vec();
+        let g = sim.graph();
+        let columns = g.columns();
+        let d = PyDict::new(py);
+        // the columns of one source are consecutive, `<component>.<source>_<axis>`
+        let stem = |c: &str| c.rsplit_once('_').map_or(c, |(s, _)| s).to_string();
+        for i in 0..g.components().len() {
+            let range = g.force_columns(i);
+            let mut k = range.start;
+            while k < range.end {
+                let name = stem(&columns[k]);
+                let mut e = k + 1;
+                while e < range.end && stem(&columns[e]) == name {
+                    e += 1;
+                }
+                d.set_item(name, PyArray1::from_slice(py, &row[k..e]))?;
+                k = e;
+            }
+        }
+        Ok(d)
     }
 
     /// The input table: `[{name, size, units, frame}, ...]`.

@@ -216,3 +216,32 @@ def test_linearize_of_the_rov_has_the_thruster_lag_and_an_input_matrix(tmp_path)
     doc = json.loads((tmp_path / "linearization.json").read_text())
     assert doc["states"] == lin["states"] and doc["inputs"] == lin["inputs"]
     assert doc["least_damped_modes"] or doc["slowest_modes"]
+
+
+def test_forces_per_source_are_read_by_name_and_balance_across_a_mount():
+    sim = undertow.Simulator.from_file(TETHERED, forces=True)
+    sim.advance_to(3.0, exact=True)
+    f = sim.forces()
+    body = {"thrust", "damping", "restoring", "coriolis", "current_inertia", "pull_umbilical"}
+    tether = {"weight", "buoyancy", "drag", "wave_inertia", "end_from", "end_to"}
+    assert {f"rov.{s}" for s in body} <= set(f)
+    assert {f"umbilical.{s}" for s in tether} <= set(f)
+    assert all(v.shape == (6,) for k, v in f.items() if k.startswith("rov."))
+    assert all(v.shape == (3,) for k, v in f.items() if k.startswith("umbilical."))
+    # the tether's pull on the ROV is the opposite of the ROV's mount force on the tether
+    pull, end = f["rov.pull_umbilical"][:3], f["umbilical.end_to"]
+    assert np.linalg.norm(pull) > 1.0
+    np.testing.assert_allclose(pull, -end, rtol=0, atol=1e-9 * np.linalg.norm(end))
+    # the water's weight on the tether: buoyancy up, weight down, both along z only
+    w, b = f["umbilical.weight"], f["umbilical.buoyancy"]
+    assert w[2] < 0 < b[2] and abs(w[0]) + abs(w[1]) + abs(b[0]) + abs(b[1]) == 0.0
+    # reading is free after an exact landing, and the forces follow the state
+    assert sim.stats()["sensor_evals"] == 0
+    sim.advance_to(6.0, exact=True)
+    assert not np.array_equal(sim.forces()["rov.pull_umbilical"], f["rov.pull_umbilical"])
+
+
+def test_forces_need_to_be_asked_for():
+    sim = undertow.Simulator.from_file(TETHERED)
+    with pytest.raises(ValueError, match="forces=True"):
+        sim.forces()

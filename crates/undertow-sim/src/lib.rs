@@ -242,6 +242,11 @@ pub struct Simulator {
     sensors_at: Option<f64>,
     row: Vec<f64>,
     sensor_evals: u64,
+    /// Each component's breakpoints as it last gave them ([`Component::breakpoints`]), those
+    /// given at set-up by no component (a span's own), and the work buffer of their union.
+    component_bps: Vec<Vec<f64>>,
+    fixed_bps: Vec<f64>,
+    merged_bps: Vec<f64>,
 }
 
 /// A component's inputs (entry, index in its table) and sensors (entry, its columns).
@@ -320,7 +325,7 @@ impl Simulator {
     pub fn starting_at(graph: Graph, method: Method, t0: f64) -> Result<Self, SimError> {
         let y0 = graph.initial_state();
         let breakpoints = graph.breakpoints();
-        Self::with_integrator(graph, &y0, |view| {
+        Self::with_integrator(graph, &y0, &breakpoints, |view| {
             Integrator::with_instants(view, &method, t0, &y0, &breakpoints, &[])
         })
         .map_err(|(f, _)| SimError::Integration(f))
@@ -345,7 +350,7 @@ impl Simulator {
         span: &undertow_ode::Span,
         y0: &[f64],
     ) -> Result<Self, (Failure, Box<Graph>)> {
-        Self::with_integrator(graph, y0, |view| {
+        Self::with_integrator(graph, y0, &span.breakpoints, |view| {
             Integrator::for_span(view, method, span, y0)
         })
     }
@@ -353,6 +358,7 @@ impl Simulator {
     fn with_integrator(
         graph: Graph,
         y0: &[f64],
+        breakpoints: &[f64],
         make: impl FnOnce(&AsSystem) -> Result<Integrator, Failure>,
     ) -> Result<Self, (Failure, Box<Graph>)> {
         let mask = graph
@@ -387,6 +393,13 @@ impl Simulator {
             }
         }
         let row = vec![0.0; graph.columns().len()];
+        let component_bps: Vec<Vec<f64>> =
+            graph.components().iter().map(|c| c.breakpoints()).collect();
+        let fixed_bps: Vec<f64> = breakpoints
+            .iter()
+            .copied()
+            .filter(|b| !component_bps.iter().any(|l| l.contains(b)))
+            .collect();
         let sys = RefCell::new(Sys {
             graph,
             last_t: f64::NAN,
@@ -421,6 +434,9 @@ impl Simulator {
             sensors_at: None,
             row,
             sensor_evals: 0,
+            component_bps,
+            fixed_bps,
+            merged_bps: Vec::new(),
         })
     }
 
@@ -497,8 +513,34 @@ impl Simulator {
         self.input_values[range].copy_from_slice(values);
         self.input_set[k] = true;
         self.integrator.discontinuity();
+        let c = self.inputs[k].component;
+        self.refresh_breakpoints(c);
         self.sensors_at = None;
         Ok(())
+    }
+
+    /// Component `c`'s inputs changed at [`Simulator::t`]: if its breakpoints changed with
+    /// them (a commanded drum's coil and release instants), the integrator's breakpoints after
+    /// `t` become the union of every component's (and the set-up's own) after `t`.
+    fn refresh_breakpoints(&mut self, c: usize) {
+        let now = self.sys.get_mut().graph.components()[c].breakpoints();
+        if now == self.component_bps[c] {
+            return;
+        }
+        self.component_bps[c] = now;
+        self.merged_bps.clear();
+        self.merged_bps.extend_from_slice(&self.fixed_bps);
+        for list in &self.component_bps {
+            self.merged_bps.extend_from_slice(list);
+        }
+        self.integrator.set_breakpoints_after(&self.merged_bps);
+    }
+
+    /// The breakpoints \[s\] ahead, increasing: instants no step crosses (those of the scene at
+    /// set-up and those its inputs have made since, such as a commanded drum's coil and
+    /// release instants).
+    pub fn pending_breakpoints(&self) -> &[f64] {
+        self.integrator.pending_breakpoints()
     }
 
     /// The values an input holds now (zeros until it is first set).
@@ -648,6 +690,12 @@ impl Simulator {
         }
         self.input_values.copy_from_slice(&state.inputs);
         self.input_set.copy_from_slice(&state.set);
+        // the snapshot's integrator holds the breakpoints of its inputs: the components, given
+        // those inputs again, give them again
+        let graph = &self.sys.get_mut().graph;
+        for (list, c) in self.component_bps.iter_mut().zip(graph.components()) {
+            *list = c.breakpoints();
+        }
         self.sensors_at = None;
         self.sys.get_mut().last_t = f64::NAN;
         Ok(())

@@ -239,22 +239,30 @@ impl Winch {
 
     /// The instants where the drum's acceleration jumps, and those where a link is wholly
     /// coiled or starts to be released (the coiled length crosses a multiple of `link` \[m\]),
-    /// with `coiled0` \[m\] coiled at the start of the schedule.
-    pub fn breakpoints(&self, link: f64, coiled0: f64) -> Vec<f64> {
+    /// with `coiled0` \[m\] coiled at the start of the schedule, on a tether `full` \[m\]
+    /// long. A commanded rate held for ever (the last phase after [`Winch::command`]) gives
+    /// its crossings until the tether is wholly released (paying out) or wholly coiled
+    /// (hauling in): at most one per link.
+    pub fn breakpoints(&self, link: f64, coiled0: f64, full: f64) -> Vec<f64> {
         let mut out = Vec::new();
         for (j, p) in self.phases.iter().enumerate() {
             // the first phase starts the schedule (the run's start or the first segment's)
             if j > 0 {
                 out.push(p.t);
             }
-            let Some(next) = self.phases.get(j + 1) else {
-                break;
-            };
             if p.rate == 0.0 && p.accel == 0.0 {
                 continue;
             }
             // coiled length c(t) = coiled0 - paid(t), monotonic over the phase
-            let (c0, c1) = (coiled0 - p.paid, coiled0 - next.paid);
+            let c0 = coiled0 - p.paid;
+            let c1 = match self.phases.get(j + 1) {
+                Some(next) => coiled0 - next.paid,
+                // held for ever at a constant rate: paying out down to nothing coiled (the
+                // crossing at 0 included), hauling in up to the whole tether
+                None if p.accel == 0.0 && p.rate > 0.0 && c0 > 0.0 => -0.5 * link,
+                None if p.accel == 0.0 && p.rate < 0.0 && c0 < full => full,
+                None => break,
+            };
             let (lo, hi) = if c0 < c1 { (c0, c1) } else { (c1, c0) };
             let sign = if c1 > c0 { -1.0 } else { 1.0 }; // sign of the rate over the phase
             let mut k = (lo / link).floor() + 1.0;
@@ -469,7 +477,7 @@ mod tests {
     fn breakpoints_fall_where_a_link_is_wholly_coiled() {
         let link = 100.0 / 102.0;
         let w = paper_winch();
-        let b = w.breakpoints(link, 0.0);
+        let b = w.breakpoints(link, 0.0, 100.0);
         // 12.5 m hauled in: 12 whole links plus the 4 switch instants
         assert_eq!(b.len(), 4 + 2 * 12);
         for &t in &b {
@@ -478,6 +486,41 @@ mod tests {
                 let k = coiled / link;
                 assert!((k - k.round()).abs() < 1e-9, "t={t} k={k}");
             }
+        }
+    }
+
+    #[test]
+    fn commanded_rates_give_the_scheduled_breakpoints_and_a_held_rate_stops_at_the_drum() {
+        let link = 100.0 / 102.0;
+        let scheduled = paper_winch().breakpoints(link, 0.0, 100.0);
+        let mut w = Winch::new(WinchEnd::From, Vec::new(), None);
+        for (t, rate) in [(10.0, -0.5), (35.0, 0.0), (45.0, 0.5), (70.0, 0.0)] {
+            w.command(t, rate);
+        }
+        // the first command's instant starts the commanded phases (a simulator's breakpoint
+        // already: the input changes there)
+        let after: Vec<f64> = scheduled.iter().copied().filter(|&t| t > 10.0).collect();
+        assert_eq!(w.breakpoints(link, 0.0, 100.0), after);
+        // hauling in for ever: a crossing per link until the whole tether is coiled
+        // (k link < 100 m for k = 1..=101)
+        let mut held = Winch::new(WinchEnd::From, Vec::new(), None);
+        held.command(10.0, -0.5);
+        let b = held.breakpoints(link, 0.0, 100.0);
+        assert_eq!(b.len(), 101);
+        assert!(
+            (b[100] - (10.0 + 101.0 * link / 0.5)).abs() < 1e-9,
+            "{}",
+            b[100]
+        );
+        // paying out from 5 m coiled: crossings down to nothing coiled, the one at 0 included
+        let mut out = Winch::new(WinchEnd::From, Vec::new(), None).with_initial_length(95.0);
+        out.command(2.0, 0.25);
+        let b = out.breakpoints(link, 5.0, 100.0);
+        assert_eq!(b.len(), 6, "{b:?}");
+        assert!((b[5] - 22.0).abs() < 1e-12, "{b:?}");
+        for &t in &b {
+            let k = (100.0 - out.paid_out(95.0, t)) / link;
+            assert!((k - k.round()).abs() < 1e-9, "t = {t}: {k} links coiled");
         }
     }
 
@@ -558,7 +601,7 @@ mod tests {
             segments(&[(10.0, 35.0, -0.5), (35.0, 60.0, 0.5)]),
             Some(0.2),
         );
-        let b = w.breakpoints(link, 0.0);
+        let b = w.breakpoints(link, 0.0, 100.0);
         let mut crossings = 0;
         for &t in &b {
             let k = (100.0 - w.paid_out(100.0, t)) / link;

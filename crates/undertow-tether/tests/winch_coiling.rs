@@ -195,3 +195,29 @@ fn coiled_element_count_follows_eq_7_over_the_haul() {
         assert!((out[i_paid] - paid).abs() < 1e-12, "t = {t}");
     }
 }
+
+/// A run's copy of a tether (`Component::boxed_clone`, what `undertow_graph::Model::data` makes
+/// per run) shares the parameters with the tether it was copied from; a winch commanded in the
+/// copy leaves the original's drum as built.
+#[test]
+fn copies_share_the_parameters_and_keep_their_own_drum() {
+    let e = env(Vector3::zeros());
+    let (a, _) = paper_tether(&e);
+    let mut b = a.clone();
+    assert!(std::sync::Arc::ptr_eq(a.shared_params(), b.shared_params()));
+    assert_eq!(std::sync::Arc::strong_count(a.shared_params()), 2);
+    b.set_input_at(20.0, 0, &[0.25]).unwrap();
+    assert_eq!(b.winch().unwrap().commanded(), Some(0.25));
+    assert_eq!(a.winch().unwrap().commanded(), None);
+    assert_eq!(
+        a.paid_out(30.0),
+        87.5 + 2.5,
+        "the original follows its segments"
+    );
+    assert!(
+        (b.paid_out(30.0) - (95.0 + 2.5)).abs() < 1e-12,
+        "{}",
+        b.paid_out(30.0)
+    );
+    assert_eq!(b.params().winch.as_ref().unwrap().commanded(), None);
+}

@@ -12,14 +12,14 @@ use crate::COILED_TRACKING;
 impl Tether {
     /// Released length L_r(t) \[m\].
     pub fn paid_out(&self, t: f64) -> f64 {
-        match &self.params.winch {
+        match &self.winch {
             Some(w) => w.paid_out(w.initial_length().unwrap_or(self.params.length), t),
             None => self.params.length,
         }
     }
 
     pub(super) fn coiling(&self, t: f64) -> Coiling {
-        match &self.params.winch {
+        match &self.winch {
             Some(_) => Coiling::at(
                 self.params.length,
                 self.paid_out(t),
@@ -38,8 +38,7 @@ impl Tether {
     /// the pay-out rate); zero when the coiling is clamped (all but one element coiled, or
     /// nothing coiled) and for other models (spring ends hold that link by the proportional law).
     pub(super) fn feed_forward(&self, t: f64, released: f64, first: usize) -> f64 {
-        let (Some(w), InternalModel::Aceam { t1, ends, .. }) =
-            (&self.params.winch, self.params.model)
+        let (Some(w), InternalModel::Aceam { t1, ends, .. }) = (&self.winch, self.params.model)
         else {
             return 0.0;
         };
@@ -85,7 +84,7 @@ impl Tether {
         let d = &self.data;
         let first = c.first;
         let coiled = self.params.length - d.paid_out;
-        let rate = self.params.winch.as_ref().map_or(0.0, |w| w.rate(t));
+        let rate = self.winch.as_ref().map_or(0.0, |w| w.rate(t));
         let e = d.soa.e(first);
         let stretch = (d.len[first] - c.partial).max(0.0);
         let v_target = from.v_w + e * rate;

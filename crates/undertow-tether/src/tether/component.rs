@@ -39,7 +39,7 @@ impl Tether {
             } => (first + 1, self.n.saturating_sub(1)),
             // every link is held (constraint ends) or a spring (LMS); on a winch, the partly
             // coiled link's relative error is meaningless as its given length goes to zero
-            _ if self.params.winch.is_some() => (first + 1, self.links - 1),
+            _ if self.winch.is_some() => (first + 1, self.links - 1),
             _ => (first, self.links - 1),
         };
         (lo..=hi.min(self.links - 1))
@@ -149,7 +149,7 @@ impl Component for Tether {
     }
 
     fn input_specs(&self) -> Vec<InputSpec> {
-        match &self.params.winch {
+        match &self.winch {
             Some(_) => vec![InputSpec {
                 name: "winch_rate".into(),
                 size: 1,
@@ -169,7 +169,7 @@ impl Component for Tether {
 
     fn set_input_at(&mut self, t: f64, index: usize, values: &[f64]) -> Result<(), String> {
         let name = &self.params.name;
-        match (&mut self.params.winch, index, values) {
+        match (&mut self.winch, index, values) {
             (Some(w), 0, &[rate]) if rate.is_finite() && t.is_finite() => {
                 w.command(t, rate);
                 Ok(())
@@ -183,16 +183,17 @@ impl Component for Tether {
     }
 
     fn clear_input(&mut self, index: usize) {
-        if let (Some(w), 0) = (&mut self.params.winch, index) {
+        if let (Some(w), 0) = (&mut self.winch, index) {
             w.clear_commands();
         }
     }
 
     fn breakpoints(&self) -> Vec<f64> {
-        match &self.params.winch {
+        match &self.winch {
             Some(w) => w.breakpoints(
                 self.l_link,
                 self.params.length - w.initial_length().unwrap_or(self.params.length),
+                self.params.length,
             ),
             None => Vec::new(),
         }

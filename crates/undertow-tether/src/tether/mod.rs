@@ -23,6 +23,8 @@ mod sources;
 pub use sources::{FORCE_AXES, FORCE_SOURCES};
 mod surface;
 
+use std::sync::Arc;
+
 use nalgebra::Vector3;
 use undertow_core::{Env, PortId, PortKinematics, RhsError};
 
@@ -30,7 +32,7 @@ use crate::contact::ElementContact;
 use crate::drag::DragConstants;
 use crate::layout::Layout;
 use crate::params::{Ends, FarEnd, InternalModel, Regulator, Slack, TetherParams};
-use crate::winch::Coiling;
+use crate::winch::{Coiling, Winch};
 use accel::Computed;
 use data::{Data, Nodes};
 use exact::exact_q;
@@ -63,7 +65,11 @@ type V3 = Vector3<f64>;
 /// and the buffers one right-hand-side evaluation works in (the data), allocated once.
 #[derive(Clone)]
 pub struct Tether {
-    params: TetherParams,
+    /// What the tether was built from, shared by every run of a scene (a run's copy of the
+    /// tether copies the pointer, not the initial positions and the winch's segments).
+    params: Arc<TetherParams>,
+    /// The run's drum: the winch as built, then as commanded (`winch_rate`), or none.
+    winch: Option<Winch>,
     n: usize,
     links: usize,
     l_link: f64,
@@ -247,7 +253,8 @@ impl Tether {
             sea: None,
             work: augmented::AugmentedWork::new(n, links),
             data: Data::new(n, links, l_link),
-            params,
+            winch: params.winch.clone(),
+            params: Arc::new(params),
         })
     }
 
@@ -286,9 +293,21 @@ impl Tether {
     }
 
     /// The parameters this tether was built from, in the scene's order (elements from the
-    /// `from` end, whichever end a winch is at).
+    /// `from` end, whichever end a winch is at); their winch is the drum as built, before any
+    /// command ([`Tether::winch`] is the run's).
     pub fn params(&self) -> &TetherParams {
         &self.params
+    }
+
+    /// The parameters, shared by every copy of this tether (each run of a scene made with
+    /// `undertow_graph::Model::data`): copies point at one allocation.
+    pub fn shared_params(&self) -> &Arc<TetherParams> {
+        &self.params
+    }
+
+    /// The run's drum: as built, or as commanded since (`winch_rate`).
+    pub fn winch(&self) -> Option<&Winch> {
+        self.winch.as_ref()
     }
 
     /// Mass of one element with its added mass, mu \[kg\] (across the element, when its normal
@@ -415,7 +434,7 @@ impl Tether {
             Ends::Constraint => None,
         };
         self.external_pass(ext, nodes);
-        if spring.is_none() && self.params.winch.is_some() {
+        if spring.is_none() && self.winch.is_some() {
             self.drum_link(nodes, c, inv_t);
         }
         let springs = self.aceam_ends(ext, nodes, c, spring)?;
