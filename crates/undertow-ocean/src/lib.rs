@@ -21,7 +21,7 @@ pub use contact::{
 };
 pub use obstacles::{Obstacle, ObstacleShape, Obstacles};
 pub use seabed::{Bathymetry, BathymetryError, MoorDynFileError, Seabed};
-pub use waves::{Kinematics, Sea, SeaState, WaveComponent, WaveError};
+pub use waves::{Kinematics, Sea, SeaState, Stretching, WaveComponent, WaveError};
 
 /// The environment of a scene. Immutable during a run (model, not state).
 #[derive(Debug, Clone, PartialEq)]

@@ -13,10 +13,15 @@
 //! ω²  = g k tanh kh   (k = ω²/g in deep water)
 //! ```
 //!
-//! The dispersion relation is solved once per component when the sea is realized. Above the
-//! mean surface (in a crest) the kinematics are those at z = 0 (constant extrapolation, not
-//! Wheeler stretching); below the bed, those at the bed. The acceleration is the local one
-//! (∂u/∂t), as linear theory has it.
+//! The dispersion relation is solved once per component when the sea is realized. The formulas
+//! hold up to the mean surface z = 0; how they are taken up to the instantaneous surface ζ is
+//! the sea's [`Stretching`]: `None` (the formulas as they stand below z = 0, those at z = 0 in a
+//! crest above it: constant extrapolation) or `Wheeler` (Wheeler 1970: the water column from
+//! the bed to ζ mapped onto the one from the bed to z = 0, every depth factor taken at
+//! z' = (z − ζ) h / (h + ζ), z' = z − ζ in deep water, its limit; the surface's particles then
+//! move as those at z = 0). Above ζ the kinematics are those at ζ; below the bed, those at the
+//! bed. The acceleration is the local one (∂u/∂t), as linear theory has it (with Wheeler, the
+//! local acceleration at the stretched point, as OrcaFlex and MoorDyn take it).
 
 use nalgebra::Vector3;
 use std::f64::consts::TAU;
@@ -154,6 +159,17 @@ pub struct WaveComponent {
     pub phase: f64,
 }
 
+/// How the linear kinematics are taken up to the instantaneous surface (module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum Stretching {
+    /// The formulas at the point below z = 0, at z = 0 above it (in a crest).
+    #[default]
+    None,
+    /// Wheeler's: at z' = (z − ζ) h / (h + ζ) (z − ζ in deep water).
+    Wheeler,
+}
+
 /// The realized wave components of a sea state: immutable during a run, shared (by `Arc`)
 /// by every component that feels the waves.
 #[derive(Debug, Clone, PartialEq)]
@@ -164,6 +180,9 @@ pub struct Sea {
     pub direction: f64,
     /// Water depth h \[m\] of the dispersion relation and the depth decay; `None`: deep water.
     pub depth: Option<f64>,
+    /// How the kinematics are taken up to the instantaneous surface (default `None`;
+    /// [`Sea::with_stretching`]).
+    pub stretching: Stretching,
     /// Per component, 1 / (1 − e^{−2kh}) (1 in deep water): the depth factors' common
     /// denominator, computed once.
     decay: Vec<f64>,
@@ -275,8 +294,15 @@ impl Sea {
             components,
             direction,
             depth,
+            stretching: Stretching::None,
             decay,
         }
+    }
+
+    /// The same sea with its kinematics taken up to the instantaneous surface by `stretching`.
+    pub fn with_stretching(mut self, stretching: Stretching) -> Self {
+        self.stretching = stretching;
+        self
     }
 
     /// Wave elevation ζ \[m\] (up) at world point `p_w` at time `t` \[s\].
@@ -298,13 +324,26 @@ impl Sea {
     }
 
     /// The elevation ζ \[m\] and the water particles' kinematics at world point `p_w` \[m\] and
-    /// time `t` \[s\] (module docs: z above 0 taken at 0, below the bed at the bed).
+    /// time `t` \[s\] (module docs: the depth factors at z, or Wheeler's stretched z', taken
+    /// at 0 above it and at the bed below the bed).
     pub fn kinematics(&self, t: f64, p_w: &Vector3<f64>) -> (f64, Kinematics) {
         let (s, c) = self.direction.sin_cos();
         let x = p_w.x * c + p_w.y * s;
+        let z = match self.stretching {
+            Stretching::None => p_w.z,
+            Stretching::Wheeler => {
+                let zeta = self.elevation(t, p_w);
+                match self.depth {
+                    // a trough down to the bed (h + ζ <= 0) leaves no water column: the bed's
+                    Some(h) if h + zeta <= 0.0 => -h,
+                    Some(h) => (p_w.z - zeta) * h / (h + zeta),
+                    None => p_w.z - zeta,
+                }
+            }
+        };
         let z = match self.depth {
-            Some(h) => p_w.z.clamp(-h, 0.0),
-            None => p_w.z.min(0.0),
+            Some(h) => z.clamp(-h, 0.0),
+            None => z.min(0.0),
         };
         let (mut zeta, mut uh, mut uz, mut ah, mut az) = (0.0, 0.0, 0.0, 0.0, 0.0);
         for (w, &den) in self.components.iter().zip(&self.decay) {
@@ -438,5 +477,74 @@ mod tests {
         let sea = sea.realize_in(9.81, Some(20.0)).unwrap();
         let (_, k) = sea.kinematics(1.0, &Vector3::new(3.0, 0.0, -20.0));
         assert!(k.velocity.z.abs() < 1e-15);
+    }
+
+    #[test]
+    fn wheeler_stretching_takes_the_kinematics_at_the_stretched_depth_in_a_crest() {
+        let (a, omega, h, g) = (1.5, 0.7, 20.0, 9.81);
+        // a point 0.8 m above the mean surface, under a crest 1.5 cos(0.6) = 1.238 m high
+        let theta: f64 = 0.6;
+        let (t, p) = (theta / omega, Vector3::new(0.0, 0.0, 0.8));
+        let wave = SeaState::Regular {
+            amplitude: a,
+            omega,
+            direction: 0.0,
+            phase: 0.0,
+        };
+        let zeta = a * theta.cos();
+        for depth in [Some(h), None] {
+            let k = wavenumber(omega, g, depth);
+            let sea = wave.realize_in(g, depth).unwrap();
+            let wheeler = sea.clone().with_stretching(Stretching::Wheeler);
+            // the closed forms: Airy's depth factors at z' = (z - zeta) h / (h + zeta)
+            let factors = |z: f64| -> (f64, f64) {
+                match depth {
+                    Some(h) => (
+                        (k * (z + h)).cosh() / (k * h).sinh(),
+                        (k * (z + h)).sinh() / (k * h).sinh(),
+                    ),
+                    None => ((k * z).exp(), (k * z).exp()),
+                }
+            };
+            let stretched = match depth {
+                Some(h) => (p.z - zeta) * h / (h + zeta),
+                None => p.z - zeta,
+            };
+            for (s, z) in [(&wheeler, stretched), (&sea, 0.0)] {
+                let (c, sn) = factors(z);
+                let want = [
+                    a * omega * c * theta.cos(),
+                    -a * omega * sn * theta.sin(),
+                    -a * omega * omega * c * theta.sin(),
+                    -a * omega * omega * sn * theta.cos(),
+                ];
+                let (e, kin) = s.kinematics(t, &p);
+                let got = [
+                    kin.velocity.x,
+                    kin.velocity.z,
+                    kin.acceleration.x,
+                    kin.acceleration.z,
+                ];
+                assert!((e - zeta).abs() < 1e-12);
+                for (g, w) in got.iter().zip(want) {
+                    assert!(
+                        (g - w).abs() < 1e-12,
+                        "{depth:?} {:?}: {got:?} vs {want:?}",
+                        s.stretching
+                    );
+                }
+            }
+            // stretched below the mean level: smaller than the unstretched value at z = 0
+            let below = wheeler.kinematics(t, &p).1.velocity.x;
+            assert!(below < sea.kinematics(t, &p).1.velocity.x && stretched < 0.0);
+            // at the surface itself, Wheeler's kinematics are those of z = 0
+            let at = Vector3::new(0.0, 0.0, zeta);
+            assert!(
+                (wheeler.kinematics(t, &at).1.velocity
+                    - sea.kinematics(t, &Vector3::zeros()).1.velocity)
+                    .norm()
+                    < 1e-12
+            );
+        }
     }
 }

@@ -128,6 +128,7 @@ pub fn build_with(
     })?;
     let law = scene.contact;
     let contact = terrain.as_deref().map(|t| (t, &law));
+    let free_surface = scene.water.as_ref().is_none_or(|w| w.free_surface);
     // tether ends on bodies get a port of their own at their offset
     let mut tethers = Vec::with_capacity(scene.tethers.len());
     for (i, t) in scene.tethers.iter().enumerate() {
@@ -143,7 +144,7 @@ pub fn build_with(
             }
         }
         tethers.push(
-            build_tether(t, &end_ports, &env, contact, scene.duration)
+            build_tether(t, &end_ports, &env, contact, free_surface, scene.duration)
                 .map_err(|e| at(format!("tethers[{i}]{}", e.field), e.expected))?,
         );
     }
@@ -262,6 +263,7 @@ fn build_tether(
     ports: &HashMap<&str, (PortId, Vector3<f64>)>,
     env: &Env,
     contact: Option<(&undertow_ocean::Terrain, &undertow_ocean::ContactLaw)>,
+    free_surface: bool,
     duration: f64,
 ) -> Result<Tether, SpecError> {
     let mount = |end: &schema::End, field: &'static str| match end {
@@ -282,7 +284,7 @@ fn build_tether(
         expected: "a Mount (the root must be attached)".to_string(),
     })?;
     let to = mount(&t.to, ".to.at")?;
-    let params = t.params(from, to, env, contact, duration)?;
+    let params = t.params(from, to, env, contact, free_surface, duration)?;
     Tether::new(params, env).map_err(|e| SpecError {
         field: "",
         expected: format!("a tether the model accepts: {e}"),

@@ -137,6 +137,16 @@ pub struct Water {
     /// wholly submerged either way.
     #[serde(default = "free_surface_default")]
     pub free_surface: bool,
+    /// How the waves' linear (Airy) kinematics on the tethers are taken up to the instantaneous
+    /// surface: `Wheeler` (default: every depth factor at z' = (z - eta) h / (h + eta), z - eta
+    /// in deep water, so a crest's particles move as those at z = 0) or `None` (the formulas at
+    /// the point below z = 0, those at z = 0 above it). Only with `waves`.
+    #[serde(default = "wave_stretching_default")]
+    pub wave_stretching: Stretching,
+}
+
+fn wave_stretching_default() -> Stretching {
+    Stretching::Wheeler
 }
 
 fn free_surface_default() -> bool {
@@ -244,7 +254,7 @@ pub use undertow_body::spec::{BodySpec, WavesSpec};
 /// A point: the graph crate's scene entry `Point(...)`.
 pub use undertow_graph::spec::{MotionSpec, PointSpec};
 pub use undertow_graph::{HarmonicComponent, VelocitySegment};
-pub use undertow_ocean::{ContactLaw, Coulomb, Current, Friction, ObstacleShape};
+pub use undertow_ocean::{ContactLaw, Coulomb, Current, Friction, ObstacleShape, Stretching};
 /// A tether: the tether crate's scene entry `Tether(...)`.
 pub use undertow_tether::spec::{Drag, End, InitialShape, TetherSpec, WinchSpec};
 pub use undertow_tether::{

@@ -8,7 +8,8 @@ use undertow_ocean::Sea;
 use crate::schema::SceneFile;
 
 /// The scene's sea, realized once (its components drawn from the seed, each wavenumber from
-/// the dispersion relation in `water.depth`), or `None` without waves. The error says what is
+/// the dispersion relation in `water.depth`, its kinematics stretched by
+/// `water.wave_stretching`), or `None` without waves. The error says what is
 /// wrong with the values and what was expected.
 pub fn sea(scene: &SceneFile) -> Result<Option<Arc<Sea>>, String> {
     let Some(water) = &scene.water else {
@@ -23,6 +24,6 @@ pub fn sea(scene: &SceneFile) -> Result<Option<Arc<Sea>>, String> {
     waves
         .sea_state()
         .realize_in(scene.gravity, water.depth)
-        .map(|s| Some(Arc::new(s)))
+        .map(|s| Some(Arc::new(s.with_stretching(water.wave_stretching))))
         .map_err(|e| e.to_string())
 }

@@ -29,6 +29,7 @@ use undertow_ode::{BandLu, BandMatrix};
 
 use crate::drag::{self, DragConstants};
 use crate::params::{Ends, FarEnd, InternalModel, Slack, TetherParams};
+use crate::tether::surface::Hydro;
 
 type V3 = Vector3<f64>;
 
@@ -67,6 +68,9 @@ struct Problem<'a> {
     /// the terrain and each element's contact point, where the scene has a terrain
     contact: Option<(&'a Terrain, ContactPoint)>,
     laws: Vec<Law>,
+    /// the free surface (still, at z = 0) and the constants of an element's load by its
+    /// submerged part; `None`: the water fills all space, or there is no water
+    surface: Option<Hydro>,
     /// force scale \[N\]
     f_scale: f64,
     /// per link, the unit vector and length of the last residual
@@ -94,9 +98,19 @@ impl Problem<'_> {
         self.free_force(p, t) + self.contact_force(p, t)
     }
 
-    /// Weight, buoyancy and the current's drag \[N\] on an element at rest at `p`.
+    /// Weight, buoyancy and the current's drag \[N\] on an element at rest at `p`: by its
+    /// submerged part under the still surface z = 0 when its span reaches it, as the run
+    /// computes them (`tether::surface::sea_force`, the waves' elevation and particles taken
+    /// at rest), else the wholly submerged element's.
     fn free_force(&self, p: &V3, t: &V3) -> V3 {
-        self.weight + drag::force(&self.drag, t, &(-self.env.current_at(p)))
+        let drag = drag::force(&self.drag, t, &(-self.env.current_at(p)));
+        match &self.surface {
+            Some(h) if h.reaches(p.z, t.z) => {
+                let f = h.wet_fraction(p.z, 0.0, t.z);
+                V3::new(0.0, 0.0, f * h.buoyancy - h.weight) + drag * f
+            }
+            _ => self.weight + drag,
+        }
     }
 
     /// The terrain's reaction \[N\] on an element at rest at `p` (zero without a terrain).
@@ -181,18 +195,23 @@ pub fn equilibrium(
     from: V3,
     to: Option<V3>,
 ) -> Result<Vec<V3>, String> {
-    equilibrium_on(params, env, from, to, None)
+    equilibrium_on(params, env, from, to, None, true)
 }
 
 /// [`equilibrium`] on a terrain: the elements rest on the seabed and against the obstacles of
 /// `contact` under its law's normal stiffness (frictionless, see the module's opening). The
-/// first guess is lifted out of the seabed onto its surface.
+/// first guess is lifted out of the seabed onto its surface. `free_surface`: whether the water
+/// ends at the still surface z = 0 (a scene's `water.free_surface`, default true; with waves
+/// the shape is solved against this mean surface), an element's buoyancy and drag then taken
+/// by its submerged part as in the run; `false`: the water fills all space (the paper's
+/// model), as [`equilibrium`] with the surface far above.
 pub fn equilibrium_on(
     params: &TetherParams,
     env: &Env,
     from: V3,
     to: Option<V3>,
     contact: Option<(&Terrain, &ContactLaw)>,
+    free_surface: bool,
 ) -> Result<Vec<V3>, String> {
     let n = params.elements;
     if let Some(l0) = params.winch.as_ref().and_then(|w| w.initial_length()) {
@@ -239,6 +258,7 @@ pub fn equilibrium_on(
             (terrain, law.point(0.5 * params.diameter, area, 1.0))
         }),
         laws,
+        surface: (free_surface && env.density() > 0.0).then(|| Hydro::new(params, env)),
         f_scale: 1.0,
         e: vec![V3::zeros(); links],
         len: vec![0.0; links],

@@ -190,13 +190,15 @@ impl TetherSpec {
 
     /// The tether's parameters between the resolved mounts `from` and `to` (`None`: a free
     /// end), laid out on its initial shape (an `Equilibrium` solved in `env` on `contact`'s
-    /// terrain), its winch cut at `duration` \[s\].
+    /// terrain, under the still free surface z = 0 when `free_surface`, else wholly
+    /// submerged: [`crate::equilibrium_on`]), its winch cut at `duration` \[s\].
     pub fn params(
         &self,
         from: Mounted,
         to: Option<Mounted>,
         env: &Env,
         contact: Option<(&Terrain, &ContactLaw)>,
+        free_surface: bool,
         duration: f64,
     ) -> Result<TetherParams, SpecError> {
         let mut params = TetherParams {
@@ -216,11 +218,14 @@ impl TetherSpec {
         };
         let to_p = to.map(|(_, p)| p);
         params.initial_positions = match &self.initial_shape {
-            InitialShape::Equilibrium => crate::equilibrium_on(&params, env, from.1, to_p, contact)
-                .map_err(|m| SpecError {
-                    field: ".initial_shape",
-                    expected: format!("a static equilibrium the solver can find: {m}"),
-                })?,
+            InitialShape::Equilibrium => {
+                crate::equilibrium_on(&params, env, from.1, to_p, contact, free_surface).map_err(
+                    |m| SpecError {
+                        field: ".initial_shape",
+                        expected: format!("a static equilibrium the solver can find: {m}"),
+                    },
+                )?
+            }
             shape => self
                 .laid_out(shape, from.1, to_p, params.link_length())
                 .map_err(|m| SpecError {

@@ -275,8 +275,8 @@ impl Component for Tether {
         self.source_columns()
     }
 
-    fn force_outputs(&self, t: f64, env: &Env, y: &[f64], _ports: &Ports, out: &mut [f64]) {
-        self.source_outputs(t, env, y, out);
+    fn force_outputs(&self, t: f64, env: &Env, y: &[f64], ports: &Ports, out: &mut [f64]) {
+        self.source_outputs(t, env, y, ports, out);
     }
 
     fn accepted_step(&mut self, t: f64, y: &[f64], ports: &Ports) {

@@ -21,7 +21,7 @@ mod lumped;
 mod mass;
 mod sources;
 pub use sources::{FORCE_AXES, FORCE_SOURCES};
-mod surface;
+pub(crate) mod surface;
 
 use nalgebra::Vector3;
 use undertow_core::{Env, PortId, PortKinematics, RhsError};
@@ -233,17 +233,7 @@ impl Tether {
             to,
             layout,
             contact: None,
-            hydro: Hydro {
-                weight: mass * env.gravity,
-                buoyancy: rho * volume * env.gravity,
-                mass,
-                added: (ca_n * rho * volume, ca_a * rho * volume),
-                inertia: ((1.0 + ca_n) * rho * volume, (1.0 + ca_a) * rho * volume),
-                half_link: 0.5 * l_link,
-                half_diameter: 0.5 * params.diameter,
-                reach: 0.5 * l_link.max(params.diameter),
-                crest: 0.0,
-            },
+            hydro: Hydro::new(&params, env),
             sea: None,
             work: augmented::AugmentedWork::new(n, links),
             data: Data::new(n, links, l_link),

@@ -13,10 +13,12 @@ use undertow_ocean::{Kinematics, Sea};
 use super::{Tether, STRIDE, V3};
 use crate::contact::ElementContact;
 use crate::drag::{self, DragConstants};
+use crate::params::TetherParams;
 
-/// The constants of an element's hydrostatic and hydrodynamic load by its submerged part.
+/// The constants of an element's hydrostatic and hydrodynamic load by its submerged part (the
+/// run's and the static solve's, `crate::equilibrium`).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(super) struct Hydro {
+pub(crate) struct Hydro {
     /// weight in air m g \[N\] and full buoyancy rho V g \[N\]
     pub weight: f64,
     pub buoyancy: f64,
@@ -36,6 +38,28 @@ pub(super) struct Hydro {
 }
 
 impl Hydro {
+    /// The constants of one element of the tether `params` in `env`, under a flat surface at
+    /// z = 0 (no waves yet: `Tether::set_waves` raises `crest`).
+    pub fn new(params: &TetherParams, env: &Env) -> Self {
+        let l_link = params.link_length();
+        let rho = env.density();
+        let area = std::f64::consts::PI * params.diameter * params.diameter / 4.0;
+        let volume = area * l_link;
+        let mass = params.linear_density * l_link;
+        let (ca_n, ca_a) = (params.added_mass.normal(), params.added_mass.axial());
+        Self {
+            weight: mass * env.gravity,
+            buoyancy: rho * volume * env.gravity,
+            mass,
+            added: (ca_n * rho * volume, ca_a * rho * volume),
+            inertia: ((1.0 + ca_n) * rho * volume, (1.0 + ca_a) * rho * volume),
+            half_link: 0.5 * l_link,
+            half_diameter: 0.5 * params.diameter,
+            reach: 0.5 * l_link.max(params.diameter),
+            crest: 0.0,
+        }
+    }
+
     /// Whether the span of an element with its node at height `z` \[m\] and the vertical
     /// component `tz` of its unit tangent reaches the lowest level of the surface. (A NaN
     /// height or tangent, from a non-finite state or coincident nodes, does not count: such a
