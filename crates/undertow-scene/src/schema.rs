@@ -140,7 +140,7 @@ pub struct Water {
     /// How the waves' linear (Airy) kinematics on the tethers are taken up to the instantaneous
     /// surface: `Wheeler` (default: every depth factor at z' = (z - eta) h / (h + eta), z - eta
     /// in deep water, so a crest's particles move as those at z = 0) or `None` (the formulas at
-    /// the point below z = 0, those at z = 0 above it). Only with `waves`.
+    /// the point below z = 0, those at z = 0 above it). Read only with `waves`.
     #[serde(default = "wave_stretching_default")]
     pub wave_stretching: Stretching,
 }
