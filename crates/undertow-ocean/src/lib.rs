@@ -18,4 +18,4 @@ pub use contact::{
 };
 pub use obstacles::{GeometryError, Obstacle, ObstacleError, ObstacleShape, Obstacles};
 pub use seabed::{Bathymetry, BathymetryError, MoorDynFileError, Seabed};
-pub use waves::{Kinematics, Sea, SeaState, WaveComponent, WaveError};
+pub use waves::{Kinematics, Sea, SeaState, Stretching, WaveComponent, WaveError};
