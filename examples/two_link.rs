@@ -207,6 +207,7 @@ pub fn two_link(duration: f64, constraint_ends: bool) -> Result<Simulation> {
         .into(),
         graph,
         method: Method::Dopri5(Dopri5Settings::new(1e-4, 1e-6)),
+        solver_choice: None,
         span,
         nodes: true,
         figures: Figures::Complex,

@@ -469,6 +469,8 @@ fn write_run(
             "rhs_evals": stats.rhs_evals,
             "jacobian_evals": stats.jacobian_evals,
             "factorizations": stats.factorizations,
+            "newton_failures": stats.newton_failures,
+            "auto": sim.solver_choice,
         },
         "tethers": tethers,
         "bodies": others,

@@ -311,6 +311,9 @@ pub struct Stats {
     pub jacobian_evals: u64,
     /// Matrix factorizations (implicit schemes only).
     pub factorizations: u64,
+    /// Rejected steps whose Newton iterations did not converge (implicit schemes only; also
+    /// counted in `rejected`).
+    pub newton_failures: u64,
 }
 
 /// Why a run failed.

@@ -156,6 +156,15 @@ pub const FAC_MAX: f64 = 5.0;
 pub const KEEP_STEP_BELOW: f64 = 1.2;
 /// The step after a Newton failure with a fresh Jacobian, as a fraction of the failed one.
 pub const NEWTON_FAILURE_SHRINK: f64 = 0.5;
+/// After a Newton failure with a fresh Jacobian the steps are held below this fraction of the
+/// failed one, a bound that grows by [`NEWTON_CAP_RELAX`] per accepted step: where Newton's
+/// convergence, not the error estimate, limits the step (the error asks for twice the step
+/// and Newton fails there), the controller would otherwise grow into the same failure every
+/// few steps (paper 5.1, N = 101: 138 Newton failures of 177 rejections without the bound,
+/// 46 of 88 with it; docs/performance.md "Implicit ACEAM").
+pub const NEWTON_FAILURE_CAP: f64 = 0.7;
+/// Growth per accepted step of the bound of [`NEWTON_FAILURE_CAP`].
+pub const NEWTON_CAP_RELAX: f64 = 1.05;
 
 /// Why the implicit stages of a step could not be completed.
 enum StageFailure {
@@ -464,6 +473,9 @@ pub(crate) struct Esdirk {
     accepted_last: bool,
     /// The step starts on a discontinuity: start-of-step evaluations one ulp after it.
     after_breakpoint: bool,
+    /// The largest step Newton is trusted with: a fraction of the last step whose Newton
+    /// iterations failed with a fresh Jacobian, relaxed after each accepted step.
+    h_newton: f64,
 }
 
 impl Esdirk {
@@ -489,6 +501,7 @@ impl Esdirk {
             worst: None,
             accepted_last: false,
             after_breakpoint: false,
+            h_newton: f64::INFINITY,
         })
     }
 }
@@ -565,6 +578,7 @@ impl AdaptiveScheme for Esdirk {
             Ok(()) => {}
             Err(StageFailure::Rhs(e)) => return Err(e),
             Err(failure) => {
+                stats.newton_failures += 1;
                 self.rejected_last = true;
                 self.non_finite = match failure {
                     StageFailure::NonFinite(i) => Some(i),
@@ -576,6 +590,7 @@ impl AdaptiveScheme for Esdirk {
                 // A Newton failure says nothing about the convergence rate to expect next.
                 st.eta = 1.0;
                 return Ok(Attempt::Rejected(if self.jacobian_fresh {
+                    self.h_newton = h * NEWTON_FAILURE_CAP;
                     h * NEWTON_FAILURE_SHRINK
                 } else {
                     // Blame the old Jacobian first: re-estimate it and retry the same step.
@@ -606,6 +621,9 @@ impl AdaptiveScheme for Esdirk {
             fac
         };
         self.rejected_last = false;
+        // Newton, not the error, bounds the step here: approach the step that failed slowly.
+        h_next = h_next.min(self.h_newton.max(h));
+        self.h_newton *= NEWTON_CAP_RELAX;
         if st.theta_max > JACOBIAN_REUSE_RATE {
             self.need_jacobian = true;
         }

@@ -92,11 +92,14 @@ struct Augmented {
     is_state: Vec<bool>,
     jac: BandMatrix,
     lu: BandLu,
+    /// The Newton matrix reduced to its dynamic and algebraic unknowns (the kinematic rows
+    /// eliminated, [`crate::second_order`]), while the Jacobians keep that structure.
+    reduced: Option<Reduced>,
     work: Vec<f64>,
 }
 
 impl Augmented {
-    fn new(n: usize, layout: AugmentedLayout) -> Result<Self, TooLarge> {
+    fn new(n: usize, layout: AugmentedLayout, mask: Option<&[bool]>) -> Result<Self, TooLarge> {
         let AugmentedLayout {
             size,
             band: (kl, ku),
@@ -116,16 +119,36 @@ impl Augmented {
         }
         let last = size.saturating_sub(1);
         let (kl, ku) = (kl.min(last), ku.min(last));
+        let reduced = mask.filter(|m| m.len() == n).and_then(|m| {
+            let mut kinematic = vec![false; size];
+            for (&s, &k) in states.iter().zip(m) {
+                kinematic[s] = k;
+            }
+            Reduced::with_rows(&kinematic, &is_state)
+        });
         Ok(Self {
             states,
             is_state,
             jac: BandMatrix::zeros(size, kl, ku),
             lu: BandLu::new(size, kl, ku),
+            reduced,
             work: vec![0.0; size],
         })
     }
 
+    /// After a new Jacobian: keeps the reduced form while its structure holds.
+    fn update(&mut self) {
+        if let Some(r) = &mut self.reduced {
+            if !r.update(&self.jac) {
+                self.reduced = None;
+            }
+        }
+    }
+
     fn factor(&mut self, scale: f64) -> Result<(), Singular> {
+        if let Some(r) = &mut self.reduced {
+            return r.factor(&self.jac, scale);
+        }
         self.lu
             .factor_rows_shifted(&self.jac, scale, &self.is_state)
     }
@@ -135,7 +158,10 @@ impl Augmented {
         for (&s, v) in self.states.iter().zip(b.iter()) {
             self.work[s] = *v;
         }
-        self.lu.solve(&mut self.work);
+        match &mut self.reduced {
+            Some(r) => r.solve(&self.jac, &mut self.work),
+            None => self.lu.solve(&mut self.work),
+        }
         for (&s, v) in self.states.iter().zip(b.iter_mut()) {
             *v = self.work[s];
         }
@@ -246,7 +272,7 @@ impl NewtonMatrix {
         mask: Option<&[bool]>,
         augmented: Option<AugmentedLayout>,
     ) -> Result<Self, TooLarge> {
-        let augmented = augmented.map(|l| Augmented::new(n, l)).transpose()?;
+        let augmented = augmented.map(|l| Augmented::new(n, l, mask)).transpose()?;
         // with an augmented Jacobian the system's own matrix is not needed: a diagonal band
         // stands in (widened by the band check if the system ever stops providing it)
         let bandwidth = if augmented.is_some() {
@@ -318,6 +344,7 @@ impl NewtonMatrix {
             a.jac.data_mut().fill(0.0);
             match sys.augmented_jacobian(t, y, &mut a.jac)? {
                 Some(evals) => {
+                    a.update();
                     stats.rhs_evals += evals;
                     stats.jacobian_evals += 1;
                     return Ok(());

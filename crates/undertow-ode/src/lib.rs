@@ -68,7 +68,8 @@
 //!   system's band at a state, for tests of a declaration. The Jacobian is kept across steps
 //!   while every stage converges at a rate below 0.1, re-estimated after slow convergence,
 //!   after a breakpoint, and before a Newton failure is blamed on the step size (then h
-//!   halves). Band systems are factorized by an LU with partial pivoting within the band
+//!   halves, and the steps stay below 0.7 of the failed one, a bound relaxed by 5 % per
+//!   accepted step). Band systems are factorized by an LU with partial pivoting within the band
 //!   (LAPACK `gbtrf` storage), dense ones by a dense LU. **Second-order band systems** (a
 //!   [`OdeSystem::kinematic_mask`] whose kinematic rows of the Jacobian hold one entry each, in
 //!   a velocity's column: `x' = c v`) are solved in reduced form, on the dynamic entries only
@@ -142,8 +143,8 @@ pub mod controller {
 /// The constants of the implicit (ESDIRK) scheme's Newton iterations and step controller.
 pub mod implicit {
     pub use crate::esdirk::{
-        FAC_MAX, FAC_MIN, JACOBIAN_REUSE_RATE, KEEP_STEP_BELOW, NEWTON_FAILURE_SHRINK,
-        NEWTON_KAPPA, NEWTON_MAX_ITERS, SAFETY,
+        FAC_MAX, FAC_MIN, JACOBIAN_REUSE_RATE, KEEP_STEP_BELOW, NEWTON_CAP_RELAX,
+        NEWTON_FAILURE_CAP, NEWTON_FAILURE_SHRINK, NEWTON_KAPPA, NEWTON_MAX_ITERS, SAFETY,
     };
     pub use crate::jacobian::{newton_matrix_bytes, MAX_NEWTON_MATRIX_BYTES};
 }

@@ -12,6 +12,12 @@
 //! times, the solve about three times cheaper. This is exact algebra (the Schur complement of
 //! the identity block), not an approximation.
 //!
+//! The same elimination serves an augmented Newton matrix (`[[I − sA, −sB], [C, D]]`, see
+//! `OdeSystem::augmented_jacobian`): its algebraic rows are not shifted (`M_rj = K_rj`), so a
+//! kinematic column k adds `s c_k K_rk` to column p(k) of such a row and `−K_rk b_k` to its
+//! right-hand side ([`Reduced::with_rows`]). For the exact regulator's tether (per element
+//! x, v and one link tension) that leaves v and T: 4N + 1 unknowns instead of 7N + 1.
+//!
 //! The structure is taken from the first Jacobian (every kinematic row: at most one non-zero,
 //! in a dynamic column) and checked on every later one; a Jacobian that breaks it switches the
 //! Newton matrix back to the full band for the rest of the run.
@@ -26,6 +32,12 @@ const NONE: usize = usize::MAX;
 pub(crate) struct Reduced {
     /// Whether each entry is kinematic.
     kinematic: Vec<bool>,
+    /// Whether each row is a shifted one (`δ − sJ`) rather than an algebraic one (`J`).
+    shifted: Vec<bool>,
+    /// `shifted` of each reduced row.
+    shifted_reduced: Vec<bool>,
+    /// Every row is shifted (the plain second-order case).
+    all_shifted: bool,
     /// Reduced index of each dynamic entry (`NONE` for kinematic ones).
     rank: Vec<usize>,
     /// Original index of each reduced entry.
@@ -39,6 +51,8 @@ pub(crate) struct Reduced {
     /// Every entry of J in a dynamic row inside the band that lands in the reduced matrix, as
     /// (position in J's storage, position in `m`'s storage, column of J).
     entries: Vec<(usize, usize, usize)>,
+    /// The entries of reduced row r are `entries[entry_start[r]..entry_start[r + 1]]`.
+    entry_start: Vec<usize>,
     /// The entries of `J_DK` (dynamic row, kinematic column) row by row, as (position in J's
     /// storage, column of J), for the reduced right-hand side; those of reduced row r are
     /// `coupling[coupling_start[r]..coupling_start[r + 1]]`.
@@ -58,7 +72,16 @@ pub(crate) struct Reduced {
 impl Reduced {
     /// Work space for a system with this kinematic mask, if it has both kinds of entries.
     pub fn new(mask: &[bool]) -> Option<Self> {
+        Self::with_rows(mask, &vec![true; mask.len()])
+    }
+
+    /// As [`Reduced::new`] for a matrix whose rows with `shifted[i]` false are algebraic
+    /// (taken as J's own rather than `δ − sJ`); kinematic rows must be shifted.
+    pub fn with_rows(mask: &[bool], shifted: &[bool]) -> Option<Self> {
         let n = mask.len();
+        if shifted.len() != n || mask.iter().zip(shifted).any(|(&k, &s)| k && !s) {
+            return None;
+        }
         let nd = mask.iter().filter(|k| !**k).count();
         if nd == 0 || nd == n {
             return None;
@@ -73,12 +96,16 @@ impl Reduced {
         }
         Some(Self {
             kinematic: mask.to_vec(),
+            shifted: shifted.to_vec(),
+            shifted_reduced: dynamic.iter().map(|&a| shifted[a]).collect(),
+            all_shifted: shifted.iter().all(|&s| s),
             rank,
             dynamic,
             vel: vec![NONE; n],
             coef: vec![0.0; n],
             structured: false,
             entries: Vec::new(),
+            entry_start: Vec::new(),
             coupling: Vec::new(),
             coupling_start: Vec::new(),
             follows: Vec::new(),
@@ -101,8 +128,10 @@ impl Reduced {
             let (c0, c1) = (k.saturating_sub(jac.kl()), (k + jac.ku()).min(n - 1));
             let mut found = NONE;
             let mut value = 0.0;
-            for j in c0..=c1 {
-                let v = jac.get(k, j);
+            // row k's entries lie kl + ku apart in band storage
+            let (data, stride) = (jac.data(), (jac.kl() + jac.ku()).max(1));
+            let first = jac.index(k, c0);
+            for (j, &v) in (c0..=c1).zip(data[first..].iter().step_by(stride)) {
                 if v != 0.0 {
                     if found != NONE || self.kinematic[j] {
                         return false;
@@ -136,6 +165,7 @@ impl Reduced {
         self.lu = BandLu::new(nd, kl, ku);
         for (ra, &a) in self.dynamic.iter().enumerate() {
             self.coupling_start.push(self.coupling.len());
+            self.entry_start.push(self.entries.len());
             for j in self.row_columns(jac, a) {
                 let rb = self.target(j);
                 if rb != NONE {
@@ -148,6 +178,7 @@ impl Reduced {
             }
         }
         self.coupling_start.push(self.coupling.len());
+        self.entry_start.push(self.entries.len());
         for (k, &p) in self.vel.iter().enumerate() {
             if self.kinematic[k] && p != NONE {
                 self.follows.push((k, p));
@@ -198,15 +229,33 @@ impl Reduced {
         self.scale = s;
         let (jd, md) = (jac.data(), self.m.data_mut());
         md.fill(0.0);
-        for &(src, dst, j) in &self.entries {
-            let v = jd[src];
-            md[dst] += if self.kinematic[j] {
-                s * s * v * self.coef[j]
-            } else {
-                s * v
-            };
+        if self.all_shifted {
+            for &(src, dst, j) in &self.entries {
+                let v = jd[src];
+                md[dst] += if self.kinematic[j] {
+                    s * s * v * self.coef[j]
+                } else {
+                    s * v
+                };
+            }
+            return self.lu.factor_shifted(&self.m, 1.0);
         }
-        self.lu.factor_shifted(&self.m, 1.0)
+        for (ra, &a) in self.dynamic.iter().enumerate() {
+            // a shifted row's m is s J_DD + s² J_DK C P (the matrix is I − m), an algebraic
+            // row's is K_DD + s K_DK C P (the matrix is m)
+            let f = if self.shifted[a] { s } else { 1.0 };
+            let row = self.entry_start[ra]..self.entry_start[ra + 1];
+            for &(src, dst, j) in &self.entries[row] {
+                let v = jd[src];
+                md[dst] += if self.kinematic[j] {
+                    f * s * v * self.coef[j]
+                } else {
+                    f * v
+                };
+            }
+        }
+        self.lu
+            .factor_rows_shifted(&self.m, 1.0, &self.shifted_reduced)
     }
 
     /// Solves `(I − sJ) x = b` in place with the last factorization.
@@ -225,7 +274,11 @@ impl Reduced {
             for (s0, k0) in rest {
                 acc0 += jd[*s0] * b[*k0];
             }
-            *r = b[a] + s * (acc0 + acc1);
+            *r = if self.shifted[a] {
+                b[a] + s * (acc0 + acc1)
+            } else {
+                b[a] - (acc0 + acc1)
+            };
         }
         self.lu.solve(&mut self.rhs);
         for (r, &a) in self.rhs.iter().zip(&self.dynamic) {
@@ -299,6 +352,52 @@ mod tests {
             for i in 0..n {
                 assert!(
                     (x_red[i] - x_full[i]).abs() < 1e-11 * scale,
+                    "s {s}, entry {i}: {} vs {}",
+                    x_red[i],
+                    x_full[i]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn reduced_augmented_solve_equals_the_full_augmented_solve() {
+        // per mass (x, y, vx, vy, T): kinematic rows c v, dynamic rows and an algebraic row
+        // (a constraint's, not shifted) random over the masses e − 1..=e + 1
+        let (m, w) = (10, 5);
+        let n = w * m;
+        let mut rng = Lcg(5);
+        let mut jac = BandMatrix::zeros(n, 9, 9);
+        let mask: Vec<bool> = (0..n).map(|i| i % w < 2).collect();
+        let shifted: Vec<bool> = (0..n).map(|i| i % w != 4).collect();
+        for i in 0..n {
+            if mask[i] {
+                jac.set(i, i + 2, if i % w == 0 { 1.0 } else { 2.0 });
+                continue;
+            }
+            let e = i / w;
+            for j in (w * e).saturating_sub(w)..(w * e + 2 * w).min(n) {
+                if jac.rows(j).0 <= i && i <= jac.rows(j).1 {
+                    jac.set(i, j, 1e3 * rng.next());
+                }
+            }
+        }
+        assert!(Reduced::with_rows(&mask, &vec![false; n]).is_none());
+        let mut r = Reduced::with_rows(&mask, &shifted).unwrap();
+        assert!(r.update(&jac));
+        assert_eq!(r.m.n(), 3 * m);
+        for s in [1e-4, 1e-2, 0.3] {
+            r.factor(&jac, s).unwrap();
+            let mut full = BandLu::new(n, jac.kl(), jac.ku());
+            full.factor_rows_shifted(&jac, s, &shifted).unwrap();
+            let b: Vec<f64> = (0..n).map(|_| rng.next()).collect();
+            let (mut x_red, mut x_full) = (b.clone(), b.clone());
+            r.solve(&jac, &mut x_red);
+            full.solve(&mut x_full);
+            let scale = x_full.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+            for i in 0..n {
+                assert!(
+                    (x_red[i] - x_full[i]).abs() < 1e-10 * scale,
                     "s {s}, entry {i}: {} vs {}",
                     x_red[i],
                     x_full[i]

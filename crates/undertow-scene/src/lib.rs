@@ -16,7 +16,7 @@ pub mod sea;
 pub mod terrain;
 pub mod validate;
 
-pub use build::{build, output_instants, BuildFailure, Simulation};
+pub use build::{build, output_instants, BuildFailure, Simulation, AUTO_IMPLICIT_ELEMENTS};
 pub use controllers::{ControllerSpec, SensorModel};
 pub use error::SceneError;
 pub use limits::Limits;

@@ -187,9 +187,9 @@ pub fn excesses(scene: &SceneFile, limits: &Limits, nodes: bool) -> Vec<Excess> 
     }
     let (field, h, scheme) = match scene.solver {
         Solver::Rk4 { h } | Solver::SymplecticEuler { h } => ("solver.h", Some(h), "fixed step"),
-        Solver::Dopri5 { h_max, .. } | Solver::Implicit { h_max, .. } => {
-            ("solver.h_max", h_max, "largest step")
-        }
+        Solver::Dopri5 { h_max, .. }
+        | Solver::Auto { h_max, .. }
+        | Solver::Implicit { h_max, .. } => ("solver.h_max", h_max, "largest step"),
     };
     if let Some(h) = h {
         over(

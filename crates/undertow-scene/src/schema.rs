@@ -31,7 +31,9 @@ pub struct SceneFile {
     pub gravity: f64,
     /// The water the scene is in; `None` is vacuum (no buoyancy, drag or added mass).
     pub water: Option<Water>,
-    /// Time integrator and its settings.
+    /// Time integrator and its settings; default [`Solver::Auto`] with its default
+    /// tolerances.
+    #[serde(default)]
     pub solver: Solver,
     /// What the run writes and how often.
     pub output: Output,
@@ -143,10 +145,45 @@ fn free_surface_default() -> bool {
     true
 }
 
+fn auto_rtol() -> f64 {
+    1e-3
+}
+
+fn auto_atol() -> f64 {
+    1e-6
+}
+
+impl Default for Solver {
+    /// `Auto` with its default tolerances (rtol 1e-3, atol 1e-6).
+    fn default() -> Self {
+        Solver::Auto {
+            rtol: auto_rtol(),
+            atol: auto_atol(),
+            h_max: None,
+        }
+    }
+}
+
 /// Time integrator.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub enum Solver {
+    /// Chooses `Dopri5` or `Implicit` (the ESDIRK 3(2)) with these settings from the scene when
+    /// it is built (docs/scene.md, "Solver"): the implicit scheme where the scene's tether has
+    /// the exact regulator's augmented Jacobian and at least
+    /// [`crate::AUTO_IMPLICIT_ELEMENTS`] elements, the explicit one otherwise. `summary.json`
+    /// says which and why.
+    Auto {
+        /// Relative tolerance, in (0, 1); default 1e-3.
+        #[serde(default = "auto_rtol")]
+        rtol: f64,
+        /// Absolute tolerance (m, m/s), in (0, 1); default 1e-6.
+        #[serde(default = "auto_atol")]
+        atol: f64,
+        /// Largest step, s (default: none).
+        #[serde(default)]
+        h_max: Option<f64>,
+    },
     /// Dormand–Prince 5(4) with adaptive step.
     Dopri5 {
         /// Relative tolerance, dimensionless, in (0, 1).

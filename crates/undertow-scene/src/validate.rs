@@ -264,6 +264,7 @@ impl Checker {
     fn solver(&mut self, solver: &Solver, duration: Option<f64>) {
         match solver {
             Solver::Dopri5 { rtol, atol, h_max }
+            | Solver::Auto { rtol, atol, h_max }
             | Solver::Implicit {
                 rtol, atol, h_max, ..
             } => {

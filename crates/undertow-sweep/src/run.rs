@@ -260,7 +260,9 @@ pub fn estimated_cost(scene: &SceneFile) -> f64 {
         .fold(0.0, f64::max);
     let rate = match scene.solver {
         Solver::Rk4 { h } | Solver::SymplecticEuler { h } => 1.0 / h,
-        Solver::Dopri5 { rtol, .. } => (10.0 * rtol.powf(-0.2)).max(stiffest / 3.3),
+        Solver::Dopri5 { rtol, .. } | Solver::Auto { rtol, .. } => {
+            (10.0 * rtol.powf(-0.2)).max(stiffest / 3.3)
+        }
         // implicit: stiffness costs Newton work, not steps
         Solver::Implicit { rtol, .. } => 10.0 * rtol.powf(-0.2),
     };

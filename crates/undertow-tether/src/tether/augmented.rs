@@ -24,6 +24,8 @@ use crate::params::{Ends, InternalModel, Regulator, Slack};
 const SLOT: usize = STRIDE + 1;
 /// The band of the augmented matrix.
 const BAND: (usize, usize) = (2 * SLOT - 1, SLOT + 3);
+/// Column groups of the differences: columns this far apart share no row.
+const GROUPS: usize = BAND.0 + BAND.1 + 1;
 
 /// Augmented index of state entry `j` of the tether's block.
 #[inline(always)]
@@ -138,21 +140,18 @@ impl Tether {
         let (f0, f1, yp) = (&mut w.f0, &mut w.f1, &mut w.y);
         self.data.frozen = true;
         let mut result = self.derivative(t, env, y, ports, f0);
-        let groups = BAND.0 + BAND.1 + 1;
         let size = STRIDE * n + links;
         yp.copy_from_slice(y);
         let mut evals = 1;
-        for g in 0..groups {
+        for g in 0..GROUPS {
             if result.is_err() {
                 break;
             }
-            let cols = (0..STRIDE * n).filter(|&j| state_slot(j) % groups == g);
-            let mut any = false;
-            for j in cols.clone() {
+            let cols = &w.cols[w.group_start[g]..w.group_start[g + 1]];
+            for &j in cols {
                 yp[j] = y[j] + perturbation(y[j]);
-                any = true;
             }
-            if !any {
+            if cols.is_empty() {
                 continue;
             }
             evals += 1;
@@ -162,19 +161,27 @@ impl Tether {
                 break;
             }
             self.residuals((lo, hi), &mut w.r1);
-            for j in cols {
+            for &j in cols {
                 let c = state_slot(j);
                 let inv = 1.0 / (yp[j] - y[j]);
                 let (r0, r1) = (c.saturating_sub(BAND.1), (c + BAND.0).min(size - 1));
-                for ra in r0..=r1 {
-                    if ra % SLOT == 0 {
-                        let k = ra / SLOT;
+                // column c's rows r0..=r1 lie one after the other in band storage
+                let base = jac.index(r0, c);
+                let col = &mut jac.data_mut()[base..=base + (r1 - r0)];
+                // the rows slot by slot: a link's tension row, then an element's six
+                let (mut k, mut q) = (r0 / SLOT, r0 % SLOT);
+                for v in col.iter_mut() {
+                    if q == 0 {
                         if k >= lo && k <= hi {
-                            jac.set(ra, c, (w.r1[k] - w.r0[k]) * inv);
+                            *v = (w.r1[k] - w.r0[k]) * inv;
                         }
                     } else {
-                        let s = STRIDE * (ra / SLOT) + ra % SLOT - 1;
-                        jac.set(ra, c, (f1[s] - f0[s]) * inv);
+                        let s = STRIDE * k + q - 1;
+                        *v = (f1[s] - f0[s]) * inv;
+                    }
+                    q += 1;
+                    if q == SLOT {
+                        (k, q) = (k + 1, 0);
                     }
                 }
                 yp[j] = y[j];
@@ -225,6 +232,10 @@ pub(super) struct AugmentedWork {
     f0: Vec<f64>,
     f1: Vec<f64>,
     y: Vec<f64>,
+    /// The state columns of each difference group: group g's are
+    /// `cols[group_start[g]..group_start[g + 1]]`.
+    cols: Vec<usize>,
+    group_start: Vec<usize>,
 }
 
 impl AugmentedWork {
@@ -236,6 +247,16 @@ impl AugmentedWork {
             f0: vec![0.0; STRIDE * n],
             f1: vec![0.0; STRIDE * n],
             y: vec![0.0; STRIDE * n],
+            cols: (0..GROUPS)
+                .flat_map(|g| (0..STRIDE * n).filter(move |&j| state_slot(j) % GROUPS == g))
+                .collect(),
+            group_start: (0..=GROUPS)
+                .map(|g| {
+                    (0..STRIDE * n)
+                        .filter(|&j| state_slot(j) % GROUPS < g)
+                        .count()
+                })
+                .collect(),
         }
     }
 }
