@@ -163,10 +163,6 @@ pub const NEWTON_FAILURE_SHRINK: f64 = 0.5;
 /// few steps (paper 5.1, N = 101: 138 Newton failures of 177 rejections without the bound,
 /// 46 of 88 with it; docs/performance.md "Implicit ACEAM").
 pub const NEWTON_FAILURE_CAP: f64 = 0.7;
-/// The factors of `I − h'γJ` serve a step h while `|h/h' − 1|` stays within this (and Newton
-/// converges), with the increments scaled by `2 / (1 + h/h')` (CVODE's `dgmax` and
-/// correction).
-pub const REFACTOR_RATIO: f64 = 0.2;
 /// Growth per accepted step of the bound of [`NEWTON_FAILURE_CAP`].
 pub const NEWTON_CAP_RELAX: f64 = 1.05;
 
@@ -227,7 +223,6 @@ impl Stages {
         t: f64,
         hg: f64,
         newton: &mut NewtonMatrix,
-        correction: f64,
         r: &[f64],
         z: &mut [f64],
         k: &mut [f64],
@@ -250,11 +245,6 @@ impl Stages {
                 dz[i] = r[i] + hg * fz[i] - z[i];
             }
             newton.solve(dz);
-            if correction != 1.0 {
-                for d in dz.iter_mut() {
-                    *d *= correction;
-                }
-            }
             let dz_r: &[f64] = dz;
             let norm = (sum_lanes(n, |i| {
                 let q = dz_r[i] * inv_scale[i];
@@ -308,18 +298,10 @@ impl Stages {
         t_last: f64,
         y0: &[f64],
         newton: &mut NewtonMatrix,
-        factored_hg: f64,
         stats: &mut Stats,
     ) -> Result<(), StageFailure> {
         let n = y0.len();
         let hg = h * tab.gamma;
-        // With the factors of I − h'γJ for a nearby step h', the stiff components' increments
-        // come out h/h' too large and the others right: CVODE's compromise 2 / (1 + h/h').
-        let correction = if factored_hg == hg {
-            1.0
-        } else {
-            2.0 / (1.0 + hg / factored_hg)
-        };
         self.theta_max = 0.0;
         self.iterations = 0;
         // Hairer: start each step from a slightly pessimistic convergence factor.
@@ -364,7 +346,6 @@ impl Stages {
                 ti,
                 hg,
                 newton,
-                correction,
                 r,
                 z,
                 &mut rest[0],
@@ -495,8 +476,6 @@ pub(crate) struct Esdirk {
     /// The largest step Newton is trusted with: a fraction of the last step whose Newton
     /// iterations failed with a fresh Jacobian, relaxed after each accepted step.
     h_newton: f64,
-    /// Refactorize for the next trial even when the last factors were for a nearby step.
-    refactor: bool,
 }
 
 impl Esdirk {
@@ -523,7 +502,6 @@ impl Esdirk {
             accepted_last: false,
             after_breakpoint: false,
             h_newton: f64::INFINITY,
-            refactor: false,
         })
     }
 }
@@ -580,12 +558,7 @@ impl AdaptiveScheme for Esdirk {
         let hg = h * tab.gamma;
         let mut outcome = Ok(());
         let mut singular = false;
-        // Factors for a step within REFACTOR_RATIO of this one serve it (CVODE's dgmax).
-        let stale_ok = self.factored_hg.is_finite()
-            && (hg / self.factored_hg - 1.0).abs() <= REFACTOR_RATIO
-            && !self.refactor;
-        if hg != self.factored_hg && !stale_ok {
-            self.refactor = false;
+        if hg != self.factored_hg {
             match self.newton.factor(hg, stats) {
                 Ok(()) => self.factored_hg = hg,
                 Err(Singular { .. }) => {
@@ -598,17 +571,7 @@ impl AdaptiveScheme for Esdirk {
         let st = &mut self.st;
         if outcome.is_ok() {
             st.set_scale(y0, tol.atol, tol.rtol);
-            outcome = st.compute(
-                sys,
-                tab,
-                t,
-                h,
-                t_last,
-                y0,
-                &mut self.newton,
-                self.factored_hg,
-                stats,
-            );
+            outcome = st.compute(sys, tab, t, h, t_last, y0, &mut self.newton, stats);
         }
         self.accepted_last = false;
         match outcome {
@@ -626,12 +589,7 @@ impl AdaptiveScheme for Esdirk {
                 }
                 // A Newton failure says nothing about the convergence rate to expect next.
                 st.eta = 1.0;
-                let stale = !singular && self.factored_hg != h * tab.gamma;
-                return Ok(Attempt::Rejected(if stale {
-                    // Blame the factors of another step first: refactorize, retry this step.
-                    self.refactor = true;
-                    h
-                } else if self.jacobian_fresh {
+                return Ok(Attempt::Rejected(if self.jacobian_fresh {
                     self.h_newton = h * NEWTON_FAILURE_CAP;
                     h * NEWTON_FAILURE_SHRINK
                 } else {
@@ -784,7 +742,6 @@ impl FixedStep for EsdirkFixed {
             tm.t_last,
             y,
             &mut self.newton,
-            tm.h * self.tab.gamma,
             stats,
         ) {
             Ok(()) => {

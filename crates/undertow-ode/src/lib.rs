@@ -81,7 +81,8 @@
 //!   RHS solves for auxiliary unknowns (constraint forces) can instead give an **augmented
 //!   Jacobian** ([`OdeSystem::augmented_jacobian`]): with those unknowns in the matrix, a
 //!   Jacobian that is dense in the states alone becomes banded, and the Newton systems are
-//!   solved exactly by one band LU of the augmented matrix.
+//!   solved exactly by one band LU of the augmented matrix (reduced, with a kinematic mask, to
+//!   its dynamic and auxiliary unknowns as above).
 //!
 //! A run whose step falls below `h_min` fails with [`FailureReason::StepSizeUnderflow`],
 //! naming the state entry ([`OdeSystem::describe`]) with the largest weighted error in the last
@@ -108,8 +109,9 @@
 //! [`Stats::rhs_evals`] counts every call of [`OdeSystem::rhs`], including the initial-step
 //! probe, the fresh evaluations after breakpoints and, for the implicit scheme, Newton
 //! iterations and difference Jacobians; [`Stats::rejected`] counts error rejections,
-//! non-finite trials and Newton failures; [`Stats::jacobian_evals`] and
-//! [`Stats::factorizations`] count difference Jacobians and LU factorizations.
+//! non-finite trials and Newton failures (these also in [`Stats::newton_failures`]);
+//! [`Stats::jacobian_evals`] and [`Stats::factorizations`] count difference Jacobians and LU
+//! factorizations.
 #![warn(missing_docs)]
 
 mod adaptive;
