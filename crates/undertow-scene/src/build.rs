@@ -239,7 +239,7 @@ pub fn build_with(
 
 /// The fewest tether elements for which `solver: Auto` takes the implicit scheme (where it
 /// applies): measured on paper scene 5.1, docs/performance.md "Implicit ACEAM".
-pub const AUTO_IMPLICIT_ELEMENTS: usize = 400;
+pub const AUTO_IMPLICIT_ELEMENTS: usize = 1000;
 
 /// `solver: Auto`'s choice for a built graph: (implicit, the reason in words). The implicit
 /// scheme pays where the explicit step is bound by stability, not accuracy: many short links
