@@ -68,7 +68,8 @@
 //!   system's band at a state, for tests of a declaration. The Jacobian is kept across steps
 //!   while every stage converges at a rate below 0.1, re-estimated after slow convergence,
 //!   after a breakpoint, and before a Newton failure is blamed on the step size (then h
-//!   halves). Band systems are factorized by an LU with partial pivoting within the band
+//!   halves, and the steps stay below 0.7 of the failed one, a bound relaxed by 5 % per
+//!   accepted step). Band systems are factorized by an LU with partial pivoting within the band
 //!   (LAPACK `gbtrf` storage), dense ones by a dense LU. **Second-order band systems** (a
 //!   [`OdeSystem::kinematic_mask`] whose kinematic rows of the Jacobian hold one entry each, in
 //!   a velocity's column: `x' = c v`) are solved in reduced form, on the dynamic entries only
@@ -80,7 +81,8 @@
 //!   RHS solves for auxiliary unknowns (constraint forces) can instead give an **augmented
 //!   Jacobian** ([`OdeSystem::augmented_jacobian`]): with those unknowns in the matrix, a
 //!   Jacobian that is dense in the states alone becomes banded, and the Newton systems are
-//!   solved exactly by one band LU of the augmented matrix.
+//!   solved exactly by one band LU of the augmented matrix (reduced, with a kinematic mask, to
+//!   its dynamic and auxiliary unknowns as above).
 //!
 //! A run whose step falls below `h_min` fails with [`FailureReason::StepSizeUnderflow`],
 //! naming the state entry ([`OdeSystem::describe`]) with the largest weighted error in the last
@@ -107,8 +109,9 @@
 //! [`Stats::rhs_evals`] counts every call of [`OdeSystem::rhs`], including the initial-step
 //! probe, the fresh evaluations after breakpoints and, for the implicit scheme, Newton
 //! iterations and difference Jacobians; [`Stats::rejected`] counts error rejections,
-//! non-finite trials and Newton failures; [`Stats::jacobian_evals`] and
-//! [`Stats::factorizations`] count difference Jacobians and LU factorizations.
+//! non-finite trials and Newton failures (these also in [`Stats::newton_failures`]);
+//! [`Stats::jacobian_evals`] and [`Stats::factorizations`] count difference Jacobians and LU
+//! factorizations.
 #![warn(missing_docs)]
 
 mod adaptive;
@@ -142,8 +145,8 @@ pub mod controller {
 /// The constants of the implicit (ESDIRK) scheme's Newton iterations and step controller.
 pub mod implicit {
     pub use crate::esdirk::{
-        FAC_MAX, FAC_MIN, JACOBIAN_REUSE_RATE, KEEP_STEP_BELOW, NEWTON_FAILURE_SHRINK,
-        NEWTON_KAPPA, NEWTON_MAX_ITERS, SAFETY,
+        FAC_MAX, FAC_MIN, JACOBIAN_REUSE_RATE, KEEP_STEP_BELOW, NEWTON_CAP_RELAX,
+        NEWTON_FAILURE_CAP, NEWTON_FAILURE_SHRINK, NEWTON_KAPPA, NEWTON_MAX_ITERS, SAFETY,
     };
     pub use crate::jacobian::{newton_matrix_bytes, MAX_NEWTON_MATRIX_BYTES};
 }
