@@ -19,7 +19,10 @@ use std::hint::black_box;
 use std::path::Path;
 use std::time::Duration;
 
-use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion, Throughput};
+use criterion::measurement::WallTime;
+use criterion::{
+    criterion_group, criterion_main, BatchSize, BenchmarkGroup, BenchmarkId, Criterion, Throughput,
+};
 use nalgebra::Vector3;
 use undertow_bench::plain::{PlainModel, PlainTether};
 use undertow_bench::variant;
@@ -91,20 +94,24 @@ fn whole_scene(c: &mut Criterion) {
     g.finish();
 }
 
+/// One evaluation of the built scene's right-hand side at its start state, as `name`.
+fn rhs_at_start(g: &mut BenchmarkGroup<'_, WallTime>, name: &str, s: &SceneFile) {
+    let mut sim = undertow_scene::build(s).expect("builds");
+    let y = sim.graph.initial_state();
+    let mut dydt = vec![0.0; y.len()];
+    g.bench_function(name, |b| {
+        b.iter(|| {
+            sim.graph.rhs(0.0, black_box(&y), &mut dydt).expect("valid");
+            black_box(&dydt);
+        })
+    });
+}
+
 fn graph_rhs(c: &mut Criterion) {
     let mut g = c.benchmark_group("graph_rhs");
     g.throughput(Throughput::Elements(101));
     for (name, model) in models() {
-        let s = variant(&paper(), &model, None);
-        let mut sim = undertow_scene::build(&s).expect("builds");
-        let y = sim.graph.initial_state();
-        let mut dydt = vec![0.0; y.len()];
-        g.bench_function(name, |b| {
-            b.iter(|| {
-                sim.graph.rhs(0.0, black_box(&y), &mut dydt).expect("valid");
-                black_box(&dydt);
-            })
-        });
+        rhs_at_start(&mut g, name, &variant(&paper(), &model, None));
     }
     g.finish();
 }
@@ -121,15 +128,7 @@ fn current(c: &mut Criterion) {
         (0.0, [-1.0, 0.0, 0.0].into()),
     ]);
     for (name, s) in [("uniform", uniform), ("profile", profile)] {
-        let mut sim = undertow_scene::build(&s).expect("builds");
-        let y = sim.graph.initial_state();
-        let mut dydt = vec![0.0; y.len()];
-        g.bench_function(name, |b| {
-            b.iter(|| {
-                sim.graph.rhs(0.0, black_box(&y), &mut dydt).expect("valid");
-                black_box(&dydt);
-            })
-        });
+        rhs_at_start(&mut g, name, &s);
     }
     g.finish();
 }

@@ -433,23 +433,28 @@ pub const CSV_COLUMNS: &[&str] = &[
     "message",
 ];
 
+/// Each case's (CPU seconds, `error`); NaN for both where the case did not finish.
+fn cpu_and(report: &BenchReport, error: &dyn Fn(&CaseResult) -> f64) -> Vec<(f64, f64)> {
+    report
+        .cases
+        .iter()
+        .map(|c| {
+            if c.status.is_finished() {
+                (c.cpu_seconds, error(c))
+            } else {
+                (f64::NAN, f64::NAN)
+            }
+        })
+        .collect()
+}
+
 /// Writes bench.csv, bench.json, verdict.md, reference.csv (the reference run's trace),
 /// pareto.png and pareto_length.png into `dir`; returns the paths written.
 pub fn write_outputs(report: &BenchReport, dir: &Path) -> Result<Vec<PathBuf>> {
     fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     let mut written = Vec::new();
-    let pts: Vec<(f64, f64)> = report
-        .cases
-        .iter()
-        .map(|c| {
-            if c.status.is_finished() {
-                (c.cpu_seconds, c.errors.error)
-            } else {
-                (f64::NAN, f64::NAN)
-            }
-        })
-        .collect();
-    let front = pareto::front(&pts);
+    let headline = |c: &CaseResult| c.errors.error;
+    let front = pareto::front(&cpu_and(report, &headline));
 
     // bench.csv
     let path = dir.join("bench.csv");
@@ -503,7 +508,8 @@ pub fn write_outputs(report: &BenchReport, dir: &Path) -> Result<Vec<PathBuf>> {
     w.flush()?;
     written.push(path);
 
-    // pareto.png: headline error against CPU seconds, one series per model, the front dashed
+    // pareto.png (headline error) and pareto_length.png (length error) against CPU seconds,
+    // one series per model, the front over all models dashed
     let models: Vec<String> = {
         let mut v: Vec<String> = Vec::new();
         for c in &report.cases {
@@ -529,60 +535,44 @@ pub fn write_outputs(report: &BenchReport, dir: &Path) -> Result<Vec<PathBuf>> {
             })
             .collect()
     };
-    let mut series = series_of(&|c| c.errors.error * 100.0);
-    series.push(Series {
-        label: "Pareto front (all models)".into(),
-        points: front
-            .iter()
-            .map(|&i| (pts[i].0, pts[i].1 * 100.0))
-            .collect(),
-        style: SeriesStyle::Dashed,
-    });
-    let path = dir.join("pareto.png");
-    undertow_plot::xy_chart(
-        &path,
-        &format!("{}: tension error against CPU time", report.scene),
-        "CPU time of the run, s",
-        "RMS tension error (worse end) / RMS reference tension, %",
-        &series,
-        true,
-        true,
-    )
-    .map_err(|e| anyhow!("{e}"))?;
-    written.push(path);
-
-    let mut series = series_of(&|c| c.errors.max_abs_length_error * 100.0);
-    let lpts: Vec<(f64, f64)> = report
-        .cases
-        .iter()
-        .map(|c| {
-            if c.status.is_finished() {
-                (c.cpu_seconds, c.errors.max_abs_length_error)
-            } else {
-                (f64::NAN, f64::NAN)
-            }
-        })
-        .collect();
-    series.push(Series {
-        label: "Pareto front (all models)".into(),
-        points: pareto::front(&lpts)
-            .iter()
-            .map(|&i| (lpts[i].0, lpts[i].1 * 100.0))
-            .collect(),
-        style: SeriesStyle::Dashed,
-    });
-    let path = dir.join("pareto_length.png");
-    undertow_plot::xy_chart(
-        &path,
-        &format!("{}: length error against cost", report.scene),
-        "CPU time of the run, s",
-        "max |L_a - L_r| / L_r over the run, %",
-        &series,
-        true,
-        true,
-    )
-    .map_err(|e| anyhow!("{e}"))?;
-    written.push(path);
+    let charts: [(&str, &str, &str, &dyn Fn(&CaseResult) -> f64); 2] = [
+        (
+            "pareto.png",
+            "tension error against CPU time",
+            "RMS tension error (worse end) / RMS reference tension, %",
+            &headline,
+        ),
+        (
+            "pareto_length.png",
+            "length error against cost",
+            "max |L_a - L_r| / L_r over the run, %",
+            &|c| c.errors.max_abs_length_error,
+        ),
+    ];
+    for (file, what, y_label, error) in charts {
+        let mut series = series_of(&|c| error(c) * 100.0);
+        let pts = cpu_and(report, error);
+        series.push(Series {
+            label: "Pareto front (all models)".into(),
+            points: pareto::front(&pts)
+                .iter()
+                .map(|&i| (pts[i].0, pts[i].1 * 100.0))
+                .collect(),
+            style: SeriesStyle::Dashed,
+        });
+        let path = dir.join(file);
+        undertow_plot::xy_chart(
+            &path,
+            &format!("{}: {what}", report.scene),
+            "CPU time of the run, s",
+            y_label,
+            &series,
+            true,
+            true,
+        )
+        .map_err(|e| anyhow!("{e}"))?;
+        written.push(path);
+    }
 
     // reference.csv: the reference trace, for comparisons made outside (bench/moordyn_paper.py)
     let path = dir.join("reference.csv");

@@ -40,6 +40,20 @@ impl CaseErrors {
     }
 }
 
+/// Two runs whose output instants differ (not of the same scene span and output step).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error(
+    "the case has {} output instants ({} .. {} s), the reference {} ({} .. {} s): \
+     expected the same instants",
+    case.0, case.1, case.2, reference.0, reference.1, reference.2
+)]
+pub struct InstantsDiffer {
+    /// The case's instant count, first and last instants \[s\] (NaN when it has none).
+    pub case: (usize, f64, f64),
+    /// The reference's, likewise.
+    pub reference: (usize, f64, f64),
+}
+
 fn rms(v: impl Iterator<Item = f64>) -> f64 {
     let (s, n) = v.fold((0.0, 0usize), |(s, n), x| (s + x * x, n + 1));
     if n == 0 {
@@ -55,7 +69,7 @@ pub fn compare(
     case: &Trace,
     reference: &Trace,
     max_abs_length_error: f64,
-) -> Result<CaseErrors, String> {
+) -> Result<CaseErrors, InstantsDiffer> {
     if case.t.len() != reference.t.len()
         || case
             .t
@@ -63,16 +77,14 @@ pub fn compare(
             .zip(&reference.t)
             .any(|(a, b)| (a - b).abs() > 1e-9 * b.abs().max(1.0))
     {
-        return Err(format!(
-            "the case has {} output instants ({} .. {} s), the reference {} ({} .. {} s): \
-             expected the same instants",
-            case.t.len(),
-            case.t.first().unwrap_or(&f64::NAN),
-            case.t.last().unwrap_or(&f64::NAN),
-            reference.t.len(),
-            reference.t.first().unwrap_or(&f64::NAN),
-            reference.t.last().unwrap_or(&f64::NAN),
-        ));
+        let span = |t: &[f64]| {
+            let at = |v: Option<&f64>| v.copied().unwrap_or(f64::NAN);
+            (t.len(), at(t.first()), at(t.last()))
+        };
+        return Err(InstantsDiffer {
+            case: span(&case.t),
+            reference: span(&reference.t),
+        });
     }
     let diff = |a: &[f64], b: &[f64]| -> Vec<f64> { a.iter().zip(b).map(|(x, y)| x - y).collect() };
     let d_from = diff(&case.tension_from, &reference.tension_from);
@@ -133,8 +145,8 @@ mod tests {
     fn different_instants_are_refused() {
         let r = trace(&[1.0; 4], &[1.0; 4]);
         let c = trace(&[1.0; 3], &[1.0; 3]);
-        assert!(compare(&c, &r, 0.0)
-            .unwrap_err()
-            .contains("3 output instants"));
+        let e = compare(&c, &r, 0.0).unwrap_err();
+        assert_eq!((e.case.0, e.reference.0), (3, 4));
+        assert!(e.to_string().contains("3 output instants"), "{e}");
     }
 }

@@ -12,11 +12,15 @@ use crate::frames::Vector6;
 
 /// One contact point of a body; the scene file's `ContactPoint(offset: (x, y, z), radius: r,
 /// area: a)` in a body's `contact_points`.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(rename = "ContactPoint", deny_unknown_fields)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename = "ContactPoint", deny_unknown_fields)
+)]
 pub struct BodyContactPoint {
     /// Where the point is \[m\], body FLU axes, from the body origin.
-    #[serde(rename = "offset")]
+    #[cfg_attr(feature = "serde", serde(rename = "offset"))]
     pub offset_b: Vector3<f64>,
     /// Radius of its sphere \[m\], > 0.
     pub radius: f64,

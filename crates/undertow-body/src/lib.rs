@@ -12,7 +12,7 @@
 //! * [`component`]: [`Body`], the scene component (`Role::Node`);
 //! * [`contact`]: a body's contact points against the seabed and obstacles;
 //! * [`error`]: [`BodyError`], why a body could not be built;
-//! * [`spec`]: the serde types of a scene's `Body(...)` entry and [`spec::build`];
+//! * `spec` (feature `serde`): the serde types of a scene's `Body(...)` entry and `spec::build`;
 //! * [`system`]: one body alone in an environment as an ODE system (tests, examples).
 //!
 //! See `docs/bodies.md` for the equations, the frames and the validation.
@@ -26,6 +26,7 @@ pub mod fossen;
 pub mod frames;
 pub mod kinematics;
 pub mod presets;
+#[cfg(feature = "serde")]
 pub mod spec;
 pub mod system;
 pub mod thruster;
@@ -35,6 +36,7 @@ pub use allocation::{Allocation, Allocator};
 pub use component::{Body, Command, CommandStep, ForceStep, InitialState};
 pub use fossen::{BodyModel, BodyParams, Coriolis, CrossFlow, PointWeight, Restoring};
 pub use frames::{Matrix6, Vector6};
+#[cfg(feature = "serde")]
 pub use spec::{build, BodySpec};
 pub use thruster::Thruster;
 pub use waves::{RaoTable, SeaState};

@@ -192,34 +192,35 @@ pub fn paper_command(out: &Path) -> Result<Vec<PathBuf>> {
         written.extend(runner::draw_figures(&d.run, &d.figures, out)?);
     }
     let aceam = &get("paper_5_1")?.run;
-    let names40 = CompareNames {
-        lengths: "fig7a_lengths_lms40.png".into(),
-        root_tension: "lms40_root_tension.png".into(),
-        fast_tension: "lms40_fast_tension.png".into(),
-    };
-    written.extend(fig(undertow_plot::compare(
-        aceam,
-        "ACEAM (exact regulator)",
-        &get("paper_5_1_lms40")?.run,
-        "LMS, k_lms = 40 k_acm",
-        "umbilical",
-        out,
-        names40,
-    ))?);
-    let names011 = CompareNames {
-        lengths: "fig7b_lengths_lms011.png".into(),
-        root_tension: "fig8a_root_tension.png".into(),
-        fast_tension: "fig8b_fast_tension.png".into(),
-    };
-    written.extend(fig(undertow_plot::compare(
-        aceam,
-        "ACEAM (exact regulator)",
-        &get("paper_5_1_lms011")?.run,
-        "LMS, k_lms = 0.11 k_acm",
-        "umbilical",
-        out,
-        names011,
-    ))?);
+    // Figures 7 and 8: ACEAM against the LMS at the two stiffnesses
+    let against = [
+        (
+            "paper_5_1_lms40",
+            "LMS, k_lms = 40 k_acm",
+            ["fig7a_lengths_lms40.png", "lms40_root_tension.png", "lms40_fast_tension.png"],
+        ),
+        (
+            "paper_5_1_lms011",
+            "LMS, k_lms = 0.11 k_acm",
+            ["fig7b_lengths_lms011.png", "fig8a_root_tension.png", "fig8b_fast_tension.png"],
+        ),
+    ];
+    for (key, label, [lengths, root_tension, fast_tension]) in against {
+        let names = CompareNames {
+            lengths: lengths.into(),
+            root_tension: root_tension.into(),
+            fast_tension: fast_tension.into(),
+        };
+        written.extend(fig(undertow_plot::compare(
+            aceam,
+            "ACEAM (exact regulator)",
+            &get(key)?.run,
+            label,
+            "umbilical",
+            out,
+            names,
+        ))?);
+    }
     let table = table(&done)?;
     let tp = out.join("paper_table.md");
     fs::write(&tp, table).with_context(|| format!("writing {}", tp.display()))?;

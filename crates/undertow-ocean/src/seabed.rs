@@ -7,8 +7,15 @@ use nalgebra::Vector3;
 
 use crate::contact::Touch;
 
-/// The seabed's height field, world frame (z up, origin at the mean free surface).
+/// The seabed's height field, world frame (z up, origin at the mean free surface); `Flat` and
+/// `Plane` are also the scene file's `seabed` forms of those names (serde, behind the `serde`
+/// feature).
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields)
+)]
 pub enum Seabed {
     /// Flat at z = -depth.
     Flat {
@@ -24,7 +31,10 @@ pub enum Seabed {
         /// dz/dy of the seabed (dimensionless).
         slope_y: f64,
     },
-    /// Bathymetry on a regular x-y grid, bilinear in each cell.
+    /// Bathymetry on a regular x-y grid, bilinear in each cell. No text form of its own: a
+    /// scene builds it from a grid of depths or a MoorDyn file ([`Bathymetry::new`],
+    /// [`Bathymetry::read_moordyn`]).
+    #[cfg_attr(feature = "serde", serde(skip))]
     Grid(Bathymetry),
 }
 

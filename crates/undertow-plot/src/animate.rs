@@ -87,7 +87,7 @@ pub fn side_animation(
         fig.size = ANIMATION_SIZE;
         fig.panels[0].x_range = Some(xr);
         fig.panels[0].y_range = Some(yr);
-        let img = render(&fig).map_err(draw_err)?;
+        let img = render(&fig).map_err(|e| draw_err(e.to_string()))?;
         gif.blit_bitmap((0, 0), img.size, &img.rgb)
             .map_err(|e| draw_err(e.to_string()))?;
         gif.present().map_err(|e| draw_err(e.to_string()))?;

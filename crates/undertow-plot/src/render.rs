@@ -216,8 +216,15 @@ impl Rendered {
 
 type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
 
-fn err<E: std::fmt::Display>(e: E) -> String {
-    e.to_string()
+/// Why a figure could not be drawn into its buffer.
+#[derive(Debug, thiserror::Error)]
+pub(crate) enum DrawError {
+    /// plotters' own error.
+    #[error(transparent)]
+    Plotters(#[from] DrawingAreaErrorKind<<BitMapBackend<'static> as DrawingBackend>::ErrorType>),
+    /// A panel has nothing to draw.
+    #[error("no finite data to draw (all values missing, or non-positive on a log axis)")]
+    NoData,
 }
 
 pub(crate) fn font(size: f64) -> TextStyle<'static> {
@@ -369,12 +376,11 @@ fn legend_entries(panel: &Panel) -> Vec<LegendEntry> {
 }
 
 /// Width of the legend column right of the plot, px (0 when there is nothing to list).
-fn legend_width(area: &Area, entries: &[LegendEntry]) -> Result<u32, String> {
+fn legend_width(area: &Area, entries: &[LegendEntry]) -> Result<u32, DrawError> {
     let mut w = 0;
     for e in entries {
         let (tw, _) = area
-            .estimate_text_size(&e.label, &font(LEGEND_PX))
-            .map_err(err)?;
+            .estimate_text_size(&e.label, &font(LEGEND_PX))?;
         w = w.max(tw);
     }
     Ok(if entries.is_empty() {
@@ -385,7 +391,7 @@ fn legend_width(area: &Area, entries: &[LegendEntry]) -> Result<u32, String> {
 }
 
 /// Draws a legend swatch (line or marker) centred vertically on `y`, from `x` to `x + LEGEND_SWATCH`.
-fn draw_swatch(area: &Area, x: i32, y: i32, e: &LegendEntry) -> Result<(), String> {
+fn draw_swatch(area: &Area, x: i32, y: i32, e: &LegendEntry) -> Result<(), DrawError> {
     let style = ShapeStyle {
         color: e.color.to_rgba(),
         filled: false,
@@ -397,26 +403,21 @@ fn draw_swatch(area: &Area, x: i32, y: i32, e: &LegendEntry) -> Result<(), Strin
             .draw(&PathElement::new(
                 vec![(x, y), (x + LEGEND_SWATCH, y)],
                 style,
-            ))
-            .map_err(err)?,
+            ))?,
         Mark::Dashed => {
             for k in 0..3 {
                 let x0 = x + k * 24;
-                area.draw(&PathElement::new(vec![(x0, y), (x0 + 14, y)], style))
-                    .map_err(err)?;
+                area.draw(&PathElement::new(vec![(x0, y), (x0 + 14, y)], style))?;
             }
         }
         Mark::Points => area
-            .draw(&Circle::new((mid, y), 7, e.color.filled()))
-            .map_err(err)?,
+            .draw(&Circle::new((mid, y), 7, e.color.filled()))?,
         Mark::LinePoints => {
             area.draw(&PathElement::new(
                 vec![(x, y), (x + LEGEND_SWATCH, y)],
                 style,
-            ))
-            .map_err(err)?;
-            area.draw(&Circle::new((mid, y), 7, e.color.filled()))
-                .map_err(err)?;
+            ))?;
+            area.draw(&Circle::new((mid, y), 7, e.color.filled()))?;
         }
         Mark::Square | Mark::Triangle => draw_marker(area, (mid, y), e.mark, e.color)?,
     }
@@ -424,7 +425,7 @@ fn draw_swatch(area: &Area, x: i32, y: i32, e: &LegendEntry) -> Result<(), Strin
 }
 
 /// Draws a mount marker centred on `at` (pixels of `area`): filled with `c`, outlined in black.
-fn draw_marker(area: &Area, at: (i32, i32), mark: Mark, c: RGBColor) -> Result<(), String> {
+fn draw_marker(area: &Area, at: (i32, i32), mark: Mark, c: RGBColor) -> Result<(), DrawError> {
     let offsets: &[(i32, i32)] = match mark {
         Mark::Triangle => &[(0, -13), (12, 8), (-12, 8)],
         _ => &[(-10, -10), (10, -10), (10, 10), (-10, 10)],
@@ -432,41 +433,38 @@ fn draw_marker(area: &Area, at: (i32, i32), mark: Mark, c: RGBColor) -> Result<(
     let pts: Vec<(i32, i32)> = offsets.iter().map(|o| (at.0 + o.0, at.1 + o.1)).collect();
     let mut outline = pts.clone();
     outline.push(pts[0]);
-    area.draw(&Polygon::new(pts, c.filled())).map_err(err)?;
-    area.draw(&PathElement::new(outline, BLACK.stroke_width(2)))
-        .map_err(err)?;
+    area.draw(&Polygon::new(pts, c.filled()))?;
+    area.draw(&PathElement::new(outline, BLACK.stroke_width(2)))?;
     Ok(())
 }
 
-fn draw_legend(area: &Area, entries: &[LegendEntry]) -> Result<(), String> {
+fn draw_legend(area: &Area, entries: &[LegendEntry]) -> Result<(), DrawError> {
     let x = 14;
     let mut y = MARGIN_TOP as i32 + 24;
     let style = font(LEGEND_PX).pos(Pos::new(HPos::Left, VPos::Center));
     for e in entries {
         draw_swatch(area, x, y, e)?;
-        area.draw_text(&e.label, &style, (x + LEGEND_SWATCH + 16, y))
-            .map_err(err)?;
+        area.draw_text(&e.label, &style, (x + LEGEND_SWATCH + 16, y))?;
         y += LEGEND_ROW;
     }
     Ok(())
 }
 
 /// Renders the figure into an RGB buffer.
-pub(crate) fn render(fig: &Figure) -> Result<Rendered, String> {
+pub(crate) fn render(fig: &Figure) -> Result<Rendered, DrawError> {
     let (w, h) = fig.size;
     let mut rgb = vec![255u8; 3 * w as usize * h as usize];
     let mut infos = Vec::with_capacity(fig.panels.len());
     {
         let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
-        root.fill(&WHITE).map_err(err)?;
+        root.fill(&WHITE)?;
         let (title_area, body) = root.split_vertically(TITLE_STRIP);
         title_area
             .draw_text(
                 &fig.title,
                 &font(TITLE_PX).pos(Pos::new(HPos::Center, VPos::Center)),
                 ((w / 2) as i32, (TITLE_STRIP / 2) as i32 + 4),
-            )
-            .map_err(err)?;
+            )?;
         let entries: Vec<Vec<LegendEntry>> = fig.panels.iter().map(legend_entries).collect();
         // One legend width for all panels keeps stacked time axes aligned.
         let mut lw = 0;
@@ -480,7 +478,7 @@ pub(crate) fn render(fig: &Figure) -> Result<Rendered, String> {
             infos.push(draw_panel(&plot_area, panel)?);
             draw_legend(&legend_area, entries)?;
         }
-        root.present().map_err(err)?;
+        root.present()?;
     }
     Ok(Rendered {
         rgb,
@@ -500,9 +498,9 @@ fn builder<'a, 'b>(area: &'a Area<'b>) -> ChartBuilder<'a, 'b, BitMapBackend<'b>
     b
 }
 
-fn draw_panel(area: &Area, panel: &Panel) -> Result<PanelInfo, String> {
+fn draw_panel(area: &Area, panel: &Panel) -> Result<PanelInfo, DrawError> {
     let (xr, yr) = extent(panel)
-        .ok_or("no finite data to draw (all values missing, or non-positive on a log axis)")?;
+        .ok_or(DrawError::NoData)?;
     let xr = match panel.x_range {
         Some(r) if r.1 > r.0 => r,
         _ if panel.log_x => pad_log(xr),
@@ -524,8 +522,7 @@ fn draw_panel(area: &Area, panel: &Panel) -> Result<PanelInfo, String> {
                 // The plotting area's size does not depend on the ranges: measure it with a
                 // throw-away chart (building draws nothing), then choose ranges to fit it.
                 let probe = builder(area)
-                    .build_cartesian_2d(0.0..1.0, 0.0..1.0)
-                    .map_err(err)?;
+                    .build_cartesian_2d(0.0..1.0, 0.0..1.0)?;
                 let dims = probe.plotting_area().dim_in_pixel();
                 equal_aspect_ranges((xr, yr), dims)
             } else {
@@ -553,7 +550,7 @@ fn draw_in<X, Y>(
     y_spec: Y,
     xr: (f64, f64),
     yr: (f64, f64),
-) -> Result<PanelInfo, String>
+) -> Result<PanelInfo, DrawError>
 where
     X: AsRangedCoord<Value = f64>,
     Y: AsRangedCoord<Value = f64>,
@@ -561,8 +558,7 @@ where
     Y::CoordDescType: Ranged<ValueType = f64> + ValueFormatter<f64>,
 {
     let mut chart = builder(area)
-        .build_cartesian_2d(x_spec, y_spec)
-        .map_err(err)?;
+        .build_cartesian_2d(x_spec, y_spec)?;
     let (dx, dy) = (linear_decimals(xr.1 - xr.0), linear_decimals(yr.1 - yr.0));
     let linear_x = move |v: &f64| fmt_num(*v, dx);
     let linear_y = move |v: &f64| fmt_num(*v, dy);
@@ -589,7 +585,7 @@ where
         } else {
             mesh.y_label_formatter(&linear_y);
         }
-        mesh.draw().map_err(err)?;
+        mesh.draw()?;
     }
     for tr in &panel.traces {
         let style = ShapeStyle {
@@ -600,18 +596,15 @@ where
         for run in drawable_runs(&tr.points, panel.log_x, panel.log_y) {
             if matches!(tr.mark, Mark::Line | Mark::LinePoints) {
                 chart
-                    .draw_series(LineSeries::new(run.iter().copied(), style))
-                    .map_err(err)?;
+                    .draw_series(LineSeries::new(run.iter().copied(), style))?;
             }
             if tr.mark == Mark::Dashed {
                 chart
-                    .draw_series(DashedLineSeries::new(run.iter().copied(), 18, 12, style))
-                    .map_err(err)?;
+                    .draw_series(DashedLineSeries::new(run.iter().copied(), 18, 12, style))?;
             }
             if matches!(tr.mark, Mark::Points | Mark::LinePoints) {
                 chart
-                    .draw_series(run.iter().map(|p| Circle::new(*p, 6, tr.color.filled())))
-                    .map_err(err)?;
+                    .draw_series(run.iter().map(|p| Circle::new(*p, 6, tr.color.filled())))?;
             }
             if matches!(tr.mark, Mark::Square | Mark::Triangle) {
                 let pa = chart.plotting_area().strip_coord_spec();
@@ -636,7 +629,7 @@ where
             let c = chart.backend_coord(&(*x, *y));
             let pa = chart.plotting_area().strip_coord_spec();
             let b = pa.get_base_pixel();
-            let (tw, th) = pa.estimate_text_size(text, &font(LEGEND_PX)).map_err(err)?;
+            let (tw, th) = pa.estimate_text_size(text, &font(LEGEND_PX))?;
             let (w, h) = (tw as i32, th as i32 + 4);
             let (lx, mut ly) = (c.0 - b.0 + 14, c.1 - b.1 - 14);
             while taken.iter().any(|r| {
@@ -645,7 +638,7 @@ where
                 ly += h;
             }
             taken.push((lx, ly - h / 2, w, h));
-            pa.draw_text(text, &label_style, (lx, ly)).map_err(err)?;
+            pa.draw_text(text, &label_style, (lx, ly))?;
         }
     }
     let pa = chart.plotting_area().strip_coord_spec();
@@ -712,11 +705,10 @@ fn draw_arrow(
     dims: (u32, u32),
     lines: &[Vec<(i32, i32)>],
     arrow: &Arrow,
-) -> Result<(), String> {
+) -> Result<(), DrawError> {
     let style = font(LEGEND_PX).pos(Pos::new(HPos::Center, VPos::Center));
     let (tw, th) = pa
-        .estimate_text_size(&arrow.label, &font(LEGEND_PX))
-        .map_err(err)?;
+        .estimate_text_size(&arrow.label, &font(LEGEND_PX))?;
     let len = 150;
     let bw = (tw as i32).max(len) + 36;
     let bh = th as i32 + 78;
@@ -741,16 +733,13 @@ fn draw_arrow(
     pa.draw(&Rectangle::new(
         [(x0, y0), (x0 + bw, y0 + bh)],
         WHITE.mix(0.85).filled(),
-    ))
-    .map_err(err)?;
+    ))?;
     pa.draw(&Rectangle::new(
         [(x0, y0), (x0 + bw, y0 + bh)],
         RGBColor(150, 150, 150).stroke_width(1),
-    ))
-    .map_err(err)?;
+    ))?;
     let cx = x0 + bw / 2;
-    pa.draw_text(&arrow.label, &style, (cx, y0 + 12 + th as i32 / 2))
-        .map_err(err)?;
+    pa.draw_text(&arrow.label, &style, (cx, y0 + 12 + th as i32 / 2))?;
     let norm = arrow.dir.0.hypot(arrow.dir.1);
     if norm > 0.0 && norm.is_finite() {
         // Screen y grows downwards.
@@ -760,8 +749,7 @@ fn draw_arrow(
         let tail = (cx - (ux * half) as i32, cy - (uy * half) as i32);
         let tip = (cx + (ux * half) as i32, cy + (uy * half) as i32);
         let blue = RGBColor(20, 60, 160);
-        pa.draw(&PathElement::new(vec![tail, tip], blue.stroke_width(5)))
-            .map_err(err)?;
+        pa.draw(&PathElement::new(vec![tail, tip], blue.stroke_width(5)))?;
         // Arrow head: a filled triangle 26 px long, 22 px wide.
         let (hl, hw) = (26.0, 11.0);
         let base = (f64::from(tip.0) - ux * hl, f64::from(tip.1) - uy * hl);
@@ -771,8 +759,7 @@ fn draw_arrow(
             (f64::from(tip.0) + ux * 4.0) as i32,
             (f64::from(tip.1) + uy * 4.0) as i32,
         );
-        pa.draw(&Polygon::new(vec![tip_ext, p1, p2], blue.filled()))
-            .map_err(err)?;
+        pa.draw(&Polygon::new(vec![tip_ext, p1, p2], blue.filled()))?;
     }
     Ok(())
 }
@@ -784,7 +771,7 @@ pub(crate) fn write_png(fig: &Figure, path: &Path) -> Result<Rendered, PlotError
         path: path.to_path_buf(),
         message,
     };
-    let img = render(fig).map_err(draw_err)?;
+    let img = render(fig).map_err(|e| draw_err(e.to_string()))?;
     let mut file = BitMapBackend::new(path, img.size);
     file.blit_bitmap((0, 0), img.size, &img.rgb)
         .map_err(|e| draw_err(e.to_string()))?;

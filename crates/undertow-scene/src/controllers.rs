@@ -350,18 +350,33 @@ pub fn setups(scene: &SceneFile) -> Vec<ControllerSetup> {
         .collect()
 }
 
+/// Why a tether's drum has no body to be mounted on; displays as what was expected.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum WinchMountError {
+    /// No tether has this name.
+    #[error("a tether of the scene (no tether `{0}`)")]
+    NoTether(String),
+    /// The tether has no winch.
+    #[error("a tether with a winch (`{0}` has none)")]
+    NoWinch(String),
+    /// The winch's end is not mounted on a body (a point, or free).
+    #[error("a tether whose winch is on a body (the winch of `{0}` is not)")]
+    NotOnBody(String),
+}
+
 /// The body a heave-compensated tether's drum is mounted on, with the mount's offset \[m\]
 /// (body FLU): the end the winch is at.
-pub fn winch_mount(scene: &SceneFile, tether: &str) -> Result<(String, Vec3), String> {
+pub fn winch_mount(scene: &SceneFile, tether: &str) -> Result<(String, Vec3), WinchMountError> {
+    let named = || tether.to_string();
     let t = scene
         .tethers
         .iter()
         .find(|t| t.name == tether)
-        .ok_or_else(|| format!("a tether of the scene (no tether `{tether}`)"))?;
+        .ok_or_else(|| WinchMountError::NoTether(named()))?;
     let w = t
         .winch
         .as_ref()
-        .ok_or_else(|| format!("a tether with a winch (`{tether}` has none)"))?;
+        .ok_or_else(|| WinchMountError::NoWinch(named()))?;
     let end = match w.at {
         WinchEnd::From => &t.from,
         WinchEnd::To => &t.to,
@@ -370,9 +385,7 @@ pub fn winch_mount(scene: &SceneFile, tether: &str) -> Result<(String, Vec3), St
         End::Mount { at, offset } if scene.bodies.iter().any(|b| &b.name == at) => {
             Ok((at.clone(), offset.unwrap_or([0.0; 3])))
         }
-        _ => Err(format!(
-            "a tether whose winch is on a body (the winch of `{tether}` is not)"
-        )),
+        _ => Err(WinchMountError::NotOnBody(named())),
     }
 }
 
@@ -575,7 +588,7 @@ pub fn check_values(scene: &SceneFile) -> Vec<(String, String, String)> {
                 ));
             } else if matches!(c, ControllerSpec::HeaveCompensation { .. }) {
                 if let Err(e) = winch_mount(scene, tether) {
-                    bad.push((f("tether"), format!("{tether:?}"), e));
+                    bad.push((f("tether"), format!("{tether:?}"), e.to_string()));
                 }
             }
         }

@@ -8,7 +8,7 @@ use crate::build::{build_with, Simulation};
 use crate::error::SceneError;
 use crate::limits::Limits;
 use crate::locate::{line_col, locate, offset_of, path_at, skip_trivia, token_at};
-use crate::schema::{SceneFile, SeabedSpec};
+use crate::schema::{BathymetrySpec, SceneFile, SeabedSpec};
 use crate::validate::{validate_with, Issue};
 
 /// How many problems [`check`] places in the source at most: placing one scans the file, so
@@ -39,7 +39,7 @@ pub fn load_with(path: &Path, limits: &Limits) -> Result<SceneFile, SceneError> 
 
 /// A bathymetry file named relative to the scene is read from the scene's directory.
 fn resolve_files(scene: &mut SceneFile, path: &Path) {
-    if let Some(SeabedSpec::MoorDyn { file: f }) = &mut scene.seabed {
+    if let Some(SeabedSpec::Bathymetry(BathymetrySpec::MoorDyn { file: f })) = &mut scene.seabed {
         let p = Path::new(f.as_str());
         if p.is_relative() {
             if let Some(dir) = path.parent() {

@@ -7,12 +7,12 @@
 //! and the model builder turns them into a simulation.
 //!
 //! One definition of each type: what a physics crate holds is used here as that crate defines
-//! it (serde behind each crate's `serde` feature): the current, obstacle shapes and the contact
-//! law (`undertow-ocean`), the implicit scheme (`undertow-ode`). A component's scene entry lives
-//! in its own crate with the function that builds it: `Body(...)` in `undertow_body::spec`,
-//! `Tether(...)` in `undertow_tether::spec`, `Point(...)` in `undertow_graph::spec`. What is
-//! left here is the scene's own: the root, the water, the solver, the outputs, the seabed and
-//! the obstacles' poses.
+//! it (serde behind each crate's `serde` feature): the current, the flat and plane seabeds,
+//! obstacle shapes and the contact law (`undertow-ocean`), the implicit scheme (`undertow-ode`).
+//! A component's scene entry lives in its own crate with the function that builds it:
+//! `Body(...)` in `undertow_body::spec`, `Tether(...)` in `undertow_tether::spec`, `Point(...)`
+//! in `undertow_graph::spec`. What is left here is the scene's own: the root, the water, the
+//! solver, the outputs, the bathymetry forms of the seabed and the obstacles' poses.
 
 use serde::{Deserialize, Serialize};
 
@@ -58,24 +58,25 @@ pub struct SceneFile {
     pub controllers: Vec<crate::controllers::ControllerSpec>,
 }
 
-/// The seabed, as a height below the mean free surface (depth positive down).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+/// The seabed (`seabed`): the ocean crate's [`Seabed`] as it defines it, `Flat(depth: ..)` and
+/// `Plane(depth: .., slope_x: .., slope_y: ..)`, or a bathymetry the scene reads,
+/// [`BathymetrySpec`]'s `Grid(...)` and `MoorDyn(...)`. The file writes the four forms alike,
+/// as one enum's variants (read by [`SeabedSpec`]'s `Deserialize`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(untagged)]
 pub enum SeabedSpec {
-    /// Flat at z = -depth.
-    Flat {
-        /// Water depth, m, > 0.
-        depth: f64,
-    },
-    /// A plane z = -depth + slope_x x + slope_y y.
-    Plane {
-        /// Water depth at x = y = 0, m.
-        depth: f64,
-        /// dz/dx of the seabed (tan of its slope along x), dimensionless.
-        slope_x: f64,
-        /// dz/dy of the seabed, dimensionless.
-        slope_y: f64,
-    },
+    /// A flat or plane seabed (a built [`Seabed::Grid`] is accepted from code; a file cannot
+    /// write one).
+    Surface(Seabed),
+    /// A bathymetry grid, written out or read from a file.
+    Bathymetry(BathymetrySpec),
+}
+
+/// A bathymetry as the scene file gives it (depth positive down); the ocean crate's
+/// [`Bathymetry`](undertow_ocean::Bathymetry) once built.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename = "SeabedSpec", deny_unknown_fields)]
+pub enum BathymetrySpec {
     /// Bathymetry on a regular grid, bilinear in each cell; outside the grid, the nearest
     /// edge's depth.
     Grid {
@@ -93,6 +94,74 @@ pub enum SeabedSpec {
         /// Path of the file.
         file: String,
     },
+}
+
+/// The variants a scene's `seabed` may name, in the order the messages list them.
+const SEABED_FORMS: &[&str] = &["Flat", "Plane", "Grid", "MoorDyn"];
+
+/// Reads the variant's name, then hands the variant to the type that defines it ([`Seabed`]
+/// for `Flat` and `Plane`, [`BathymetrySpec`] for `Grid` and `MoorDyn`) on the same
+/// deserializer: positions, field names and messages are that type's own.
+impl<'de> Deserialize<'de> for SeabedSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::{self, value::EnumAccessDeserializer, EnumAccess, IntoDeserializer};
+
+        /// A variant's name, read as an identifier (RON keeps it for its messages).
+        struct Tag(String);
+        impl<'de> Deserialize<'de> for Tag {
+            fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+                struct Name;
+                impl<'de> de::Visitor<'de> for Name {
+                    type Value = Tag;
+                    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                        f.write_str("a variant name")
+                    }
+                    fn visit_str<E: de::Error>(self, v: &str) -> Result<Tag, E> {
+                        Ok(Tag(v.to_string()))
+                    }
+                }
+                d.deserialize_identifier(Name)
+            }
+        }
+        /// The enum again, its name already read.
+        struct Replay<A> {
+            tag: String,
+            rest: A,
+        }
+        impl<'de, A: de::VariantAccess<'de>> EnumAccess<'de> for Replay<A> {
+            type Error = A::Error;
+            type Variant = A;
+            fn variant_seed<S: de::DeserializeSeed<'de>>(
+                self,
+                seed: S,
+            ) -> Result<(S::Value, A), A::Error> {
+                let tag: de::value::StringDeserializer<A::Error> = self.tag.into_deserializer();
+                Ok((seed.deserialize(tag)?, self.rest))
+            }
+        }
+        struct Forms;
+        impl<'de> de::Visitor<'de> for Forms {
+            type Value = SeabedSpec;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a seabed: Flat, Plane, Grid or MoorDyn")
+            }
+            fn visit_enum<A: EnumAccess<'de>>(self, data: A) -> Result<SeabedSpec, A::Error> {
+                let (Tag(tag), rest) = data.variant::<Tag>()?;
+                let surface = match tag.as_str() {
+                    "Flat" | "Plane" => true,
+                    "Grid" | "MoorDyn" => false,
+                    _ => return Err(de::Error::unknown_variant(&tag, SEABED_FORMS)),
+                };
+                let again = EnumAccessDeserializer::new(Replay { tag, rest });
+                if surface {
+                    Seabed::deserialize(again).map(SeabedSpec::Surface)
+                } else {
+                    BathymetrySpec::deserialize(again).map(SeabedSpec::Bathymetry)
+                }
+            }
+        }
+        d.deserialize_enum("SeabedSpec", SEABED_FORMS, Forms)
+    }
 }
 
 /// A fixed obstacle placed by pose.
@@ -244,7 +313,7 @@ pub use undertow_body::spec::{BodySpec, WavesSpec};
 /// A point: the graph crate's scene entry `Point(...)`.
 pub use undertow_graph::spec::{MotionSpec, PointSpec};
 pub use undertow_graph::{HarmonicComponent, VelocitySegment};
-pub use undertow_ocean::{ContactLaw, Coulomb, Current, Friction, ObstacleShape};
+pub use undertow_ocean::{ContactLaw, Coulomb, Current, Friction, ObstacleShape, Seabed};
 /// A tether: the tether crate's scene entry `Tether(...)`.
 pub use undertow_tether::spec::{Drag, End, InitialShape, TetherSpec, WinchSpec};
 pub use undertow_tether::{
@@ -268,10 +337,8 @@ impl Water {
 mod figures_tests {
     use super::Output;
 
-    fn figures(src: &str) -> Result<super::Figures, String> {
-        ron::from_str::<Output>(&format!("Output(dt: 0.1, {src})"))
-            .map(|o| o.figures)
-            .map_err(|e| e.to_string())
+    fn figures(src: &str) -> Result<super::Figures, ron::error::SpannedError> {
+        ron::from_str::<Output>(&format!("Output(dt: 0.1, {src})")).map(|o| o.figures)
     }
 
     #[test]

@@ -9,7 +9,7 @@ use undertow_ocean::{
     Bathymetry, BathymetryError, MoorDynFileError, Obstacle, Obstacles, Seabed, Terrain,
 };
 
-use crate::schema::{SceneFile, SeabedSpec};
+use crate::schema::{BathymetrySpec, SceneFile, SeabedSpec};
 
 /// Why the ocean crate refused a scene's terrain.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -52,23 +52,16 @@ pub fn terrain(scene: &SceneFile) -> Result<Option<Arc<Terrain>>, TerrainError> 
 
 fn seabed(s: &SeabedSpec) -> Result<Seabed, TerrainError> {
     Ok(match s {
-        SeabedSpec::Flat { depth } => Seabed::Flat { depth: *depth },
-        SeabedSpec::Plane {
-            depth,
-            slope_x,
-            slope_y,
-        } => Seabed::Plane {
-            depth: *depth,
-            slope_x: *slope_x,
-            slope_y: *slope_y,
-        },
-        SeabedSpec::Grid { x, y, depth } => {
+        SeabedSpec::Surface(s) => s.clone(),
+        SeabedSpec::Bathymetry(BathymetrySpec::Grid { x, y, depth }) => {
             let z = depth
                 .iter()
                 .map(|row| row.iter().map(|d| -d).collect())
                 .collect();
             Seabed::Grid(Bathymetry::new(x.clone(), y.clone(), z)?)
         }
-        SeabedSpec::MoorDyn { file } => Seabed::Grid(Bathymetry::read_moordyn(Path::new(file))?),
+        SeabedSpec::Bathymetry(BathymetrySpec::MoorDyn { file }) => {
+            Seabed::Grid(Bathymetry::read_moordyn(Path::new(file))?)
+        }
     })
 }

@@ -14,7 +14,9 @@ pub mod run;
 pub mod spec;
 pub mod table;
 
-pub use run::{run_sweep, Outcome, Plan, Report, Shard};
+pub use metrics::MetricError;
+pub use path::PathError;
+pub use run::{run_sweep, CaseError, Outcome, Plan, Report, Shard, ShardError};
 pub use spec::{Case, Metric, Stat, SweepFile};
 pub use table::{merge, Table};
 

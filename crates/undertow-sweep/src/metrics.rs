@@ -25,6 +25,31 @@ struct Gauge {
     last: f64,
 }
 
+/// A metric whose column or summary entry the scene does not have.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MetricError {
+    /// No output column of that name.
+    #[error("metric `{label}`: the scene has no output column `{column}`; close matches: {close}")]
+    NoColumn {
+        /// The metric as the sweep file names it.
+        label: String,
+        /// The column it reads.
+        column: String,
+        /// The scene's columns close to it (all of them when none is).
+        close: String,
+    },
+    /// No summary entry of that name.
+    #[error("metric `{label}`: the run has no summary entry `{column}`; close matches: {close}")]
+    NoSummary {
+        /// The metric as the sweep file names it.
+        label: String,
+        /// The summary entry it reads (`component.key`).
+        column: String,
+        /// The run's entries close to it (all of them when none is).
+        close: String,
+    },
+}
+
 /// A [`Recorder`] that keeps the sweep's statistics of its columns.
 #[derive(Debug, Clone)]
 pub struct Gauges {
@@ -34,7 +59,7 @@ pub struct Gauges {
 impl Gauges {
     /// Maps each metric to its column of `graph`; the error names the metric's column and the
     /// close matches among the scene's columns.
-    pub fn new(metrics: &[Metric], graph: &Graph) -> Result<Self, String> {
+    pub fn new(metrics: &[Metric], graph: &Graph) -> Result<Self, MetricError> {
         let columns = graph.columns();
         let gauges = metrics
             .iter()
@@ -43,12 +68,11 @@ impl Gauges {
                     return Ok(None);
                 }
                 let column = columns.iter().position(|c| *c == m.column).ok_or_else(|| {
-                    format!(
-                        "metric `{}`: the scene has no output column `{}`; close matches: {}",
-                        m.label(),
-                        m.column,
-                        close_matches(&m.column, columns.iter().map(String::as_str))
-                    )
+                    MetricError::NoColumn {
+                        label: m.label(),
+                        column: m.column.clone(),
+                        close: close_matches(&m.column, columns.iter().map(String::as_str)),
+                    }
                 })?;
                 Ok(Some(Gauge {
                     column,
@@ -63,13 +87,13 @@ impl Gauges {
                     last: f64::NAN,
                 }))
             })
-            .collect::<Result<_, String>>()?;
+            .collect::<Result<_, MetricError>>()?;
         Ok(Self { gauges })
     }
 
     /// The metrics' values in order (NaN for a window with no rows); summary metrics are read
     /// from `graph`'s summaries (the error names a missing one and the close matches).
-    pub fn values(&self, metrics: &[Metric], graph: &Graph) -> Result<Vec<f64>, String> {
+    pub fn values(&self, metrics: &[Metric], graph: &Graph) -> Result<Vec<f64>, MetricError> {
         let summaries: Vec<(String, f64)> = graph
             .summaries()
             .into_iter()
@@ -83,13 +107,13 @@ impl Gauges {
                     .iter()
                     .find(|(k, _)| *k == m.column)
                     .map(|(_, v)| *v)
-                    .ok_or_else(|| {
-                        format!(
-                            "metric `{}`: the run has no summary entry `{}`; close matches: {}",
-                            m.label(),
-                            m.column,
-                            close_matches(&m.column, summaries.iter().map(|(k, _)| k.as_str()))
-                        )
+                    .ok_or_else(|| MetricError::NoSummary {
+                        label: m.label(),
+                        column: m.column.clone(),
+                        close: close_matches(
+                            &m.column,
+                            summaries.iter().map(|(k, _)| k.as_str()),
+                        ),
                     }),
                 Some(g) if g.n == 0 => Ok(f64::NAN),
                 Some(g) => Ok(match g.stat {

@@ -28,8 +28,107 @@ pub struct Resolved {
     pub canonical: String,
 }
 
-fn parse(path: &str) -> Result<Vec<Step>, String> {
-    let bad = |why: &str| format!("sweep path `{path}`: {why}");
+/// Why a sweep path cannot be read or set; every message starts with the path.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PathError {
+    /// The path is not written as steps `.field`, `[index]`, `["name"]`.
+    #[error("sweep path `{path}`: {problem}")]
+    Syntax {
+        /// The path as written.
+        path: String,
+        /// What is wrong with it.
+        problem: Syntax,
+    },
+    /// A step of the path is not in the scene.
+    #[error("sweep path `{path}`: {at} {problem}")]
+    Missing {
+        /// The path as written.
+        path: String,
+        /// Where the step was taken: `the scene` or the path so far (`` `tethers[0]` ``).
+        at: String,
+        /// What is there instead.
+        problem: Missing,
+    },
+    /// The sweep's value does not fit where the path points.
+    #[error("sweep path `{path}` holds {held}, the sweep gives {given}")]
+    Mismatch {
+        /// The path as written.
+        path: String,
+        /// What the scene holds there (`a number`, `a whole number`, `a list`...).
+        held: &'static str,
+        /// What the sweep gives, with its value.
+        given: String,
+    },
+}
+
+/// How a path is written wrongly.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Syntax {
+    /// It does not start with a field name.
+    #[error("expected a field name at its start (e.g. `water.current`)")]
+    NoStart,
+    /// A `.` is not followed by a field name (at this byte).
+    #[error("expected a field name after `.` at {0}")]
+    NoFieldAfterDot(usize),
+    /// A `[` is never closed.
+    #[error("a `[` without its `]`")]
+    Unclosed,
+    /// Brackets hold neither an index nor a quoted name.
+    #[error("`[{0}]`: expected an index `[0]` or a name `[\"name\"]`")]
+    BadIndex(String),
+    /// A character that starts no step (at this byte).
+    #[error("unexpected `{0}` at {1}: steps are `.field`, `[index]`, `[\"name\"]`")]
+    Unexpected(char, usize),
+}
+
+/// What the scene holds where a step was taken.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Missing {
+    /// Not a struct: no field to step into.
+    #[error("is {kind}, it has no field `{field}`")]
+    NotAStruct {
+        /// What is there (`a number`...).
+        kind: &'static str,
+        /// The field asked for.
+        field: String,
+    },
+    /// A struct without that field.
+    #[error("has no field `{field}`; close matches: {close}")]
+    NoField {
+        /// The field asked for.
+        field: String,
+        /// The struct's fields close to it (all of them when none is).
+        close: String,
+    },
+    /// Not a list: no item to step into.
+    #[error("is {0}, not a list")]
+    NotAList(&'static str),
+    /// A list too short for the index.
+    #[error("has {len} items, there is no [{index}]")]
+    NoIndex {
+        /// The list's length.
+        len: usize,
+        /// The index asked for.
+        index: usize,
+    },
+    /// A list with no item of that name.
+    #[error("has no item named \"{name}\"; close matches: {close}")]
+    NoName {
+        /// The name asked for.
+        name: String,
+        /// The items' names close to it (all of them when none is).
+        close: String,
+    },
+    /// The resolved place is gone (the tree changed between resolving and setting).
+    #[error("is not there any more")]
+    Gone,
+}
+
+fn parse(path: &str) -> Result<Vec<Step>, PathError> {
+    let bad = |problem: Syntax| PathError::Syntax {
+        path: path.to_string(),
+        problem,
+    };
     let b = path.as_bytes();
     let mut steps = Vec::new();
     let mut i = 0;
@@ -42,9 +141,7 @@ fn parse(path: &str) -> Result<Vec<Step>, String> {
     };
     let first = word(&mut i);
     if first.is_empty() {
-        return Err(bad(
-            "expected a field name at its start (e.g. `water.current`)",
-        ));
+        return Err(bad(Syntax::NoStart));
     }
     steps.push(Step::Key(first));
     while i < b.len() {
@@ -53,7 +150,7 @@ fn parse(path: &str) -> Result<Vec<Step>, String> {
                 i += 1;
                 let w = word(&mut i);
                 if w.is_empty() {
-                    return Err(bad(&format!("expected a field name after `.` at {i}")));
+                    return Err(bad(Syntax::NoFieldAfterDot(i)));
                 }
                 steps.push(Step::Key(w));
             }
@@ -61,7 +158,7 @@ fn parse(path: &str) -> Result<Vec<Step>, String> {
                 i += 1;
                 let close = path[i..]
                     .find(']')
-                    .ok_or_else(|| bad("a `[` without its `]`"))?;
+                    .ok_or_else(|| bad(Syntax::Unclosed))?;
                 let inner = path[i..i + close].trim();
                 i += close + 1;
                 let quoted = inner.len() >= 2
@@ -70,20 +167,13 @@ fn parse(path: &str) -> Result<Vec<Step>, String> {
                 if quoted {
                     steps.push(Step::Name(inner[1..inner.len() - 1].to_string()));
                 } else {
-                    let k = inner.parse().map_err(|_| {
-                        bad(&format!(
-                            "`[{inner}]`: expected an index `[0]` or a name `[\"name\"]`"
-                        ))
-                    })?;
+                    let k = inner
+                        .parse()
+                        .map_err(|_| bad(Syntax::BadIndex(inner.to_string())))?;
                     steps.push(Step::Index(k));
                 }
             }
-            c => {
-                return Err(bad(&format!(
-                    "unexpected `{}` at {i}: steps are `.field`, `[index]`, `[\"name\"]`",
-                    c as char
-                )))
-            }
+            c => return Err(bad(Syntax::Unexpected(c as char, i))),
         }
     }
     Ok(steps)
@@ -159,7 +249,7 @@ pub fn close_matches<'a>(name: &str, candidates: impl IntoIterator<Item = &'a st
 
 /// Resolves `path` on `tree`; the error names the path, the step that does not exist and the
 /// close matches there.
-pub fn resolve(tree: &Value, path: &str) -> Result<Resolved, String> {
+pub fn resolve(tree: &Value, path: &str) -> Result<Resolved, PathError> {
     let steps = parse(path)?;
     let mut node = tree;
     let mut pointer = String::new();
@@ -185,20 +275,24 @@ pub fn resolve(tree: &Value, path: &str) -> Result<Resolved, String> {
         } else {
             format!("`{canonical}`")
         };
-        let fail = |why: String| format!("sweep path `{path}`: {why}");
+        let fail = |problem: Missing| PathError::Missing {
+            path: path.to_string(),
+            at: at.clone(),
+            problem,
+        };
         match step {
             Step::Key(k) => {
                 let Value::Object(m) = node else {
-                    return Err(fail(format!(
-                        "{at} is {}, it has no field `{k}`",
-                        kind(node)
-                    )));
+                    return Err(fail(Missing::NotAStruct {
+                        kind: kind(node),
+                        field: k.clone(),
+                    }));
                 };
                 let Some(next) = m.get(k) else {
-                    return Err(fail(format!(
-                        "{at} has no field `{k}`; close matches: {}",
-                        close_matches(k, m.keys().map(String::as_str))
-                    )));
+                    return Err(fail(Missing::NoField {
+                        field: k.clone(),
+                        close: close_matches(k, m.keys().map(String::as_str)),
+                    }));
                 };
                 if !canonical.is_empty() {
                     canonical.push('.');
@@ -210,13 +304,13 @@ pub fn resolve(tree: &Value, path: &str) -> Result<Resolved, String> {
             }
             Step::Index(i) => {
                 let Value::Array(items) = node else {
-                    return Err(fail(format!("{at} is {}, not a list", kind(node))));
+                    return Err(fail(Missing::NotAList(kind(node))));
                 };
                 let Some(next) = items.get(*i) else {
-                    return Err(fail(format!(
-                        "{at} has {} items, there is no [{i}]",
-                        items.len()
-                    )));
+                    return Err(fail(Missing::NoIndex {
+                        len: items.len(),
+                        index: *i,
+                    }));
                 };
                 canonical.push_str(&format!("[{i}]"));
                 pointer.push_str(&format!("/{i}"));
@@ -224,7 +318,7 @@ pub fn resolve(tree: &Value, path: &str) -> Result<Resolved, String> {
             }
             Step::Name(n) => {
                 let Value::Array(items) = node else {
-                    return Err(fail(format!("{at} is {}, not a list", kind(node))));
+                    return Err(fail(Missing::NotAList(kind(node))));
                 };
                 let name_of = |v: &Value| {
                     let v = variant(v).map_or(v, |k| &v[k]);
@@ -235,10 +329,10 @@ pub fn resolve(tree: &Value, path: &str) -> Result<Resolved, String> {
                     .iter()
                     .position(|v| name_of(v).as_deref() == Some(n.as_str()))
                 else {
-                    return Err(fail(format!(
-                        "{at} has no item named \"{n}\"; close matches: {}",
-                        close_matches(n, names.iter().map(String::as_str))
-                    )));
+                    return Err(fail(Missing::NoName {
+                        name: n.clone(),
+                        close: close_matches(n, names.iter().map(String::as_str)),
+                    }));
                 };
                 canonical.push_str(&format!("[{i}]"));
                 pointer.push_str(&format!("/{i}"));
@@ -251,13 +345,11 @@ pub fn resolve(tree: &Value, path: &str) -> Result<Resolved, String> {
 
 /// `value` made to fit where `old` is: a whole float where a count is, the content of the
 /// variant that is there (the variant is kept), item by item in a list of the same length.
-fn fit(old: &Value, new: Value, path: &str) -> Result<Value, String> {
-    let mismatch = |new: &Value| {
-        Err(format!(
-            "sweep path `{path}` holds {}, the sweep gives {} ({new})",
-            kind(old),
-            kind(new)
-        ))
+fn fit(old: &Value, new: Value, path: &str) -> Result<Value, PathError> {
+    let mismatch = |held: &'static str, given: String| PathError::Mismatch {
+        path: path.to_string(),
+        held,
+        given,
     };
     match (old, new) {
         (Value::Null, n) => Ok(n),
@@ -269,9 +361,7 @@ fn fit(old: &Value, new: Value, path: &str) -> Result<Value, String> {
                 Some(x) if n.is_f64() && x.fract() == 0.0 && x.abs() < 9.0e15 => {
                     Ok(Value::from(x as i64))
                 }
-                _ if n.is_f64() => Err(format!(
-                    "sweep path `{path}` holds a whole number, the sweep gives {n}"
-                )),
+                _ if n.is_f64() => Err(mismatch("a whole number", n.to_string())),
                 _ => Ok(Value::Number(n)),
             }
         }
@@ -287,16 +377,20 @@ fn fit(old: &Value, new: Value, path: &str) -> Result<Value, String> {
             Ok(Value::Object([(v, inner)].into_iter().collect()))
         }
         (o, n) if std::mem::discriminant(o) == std::mem::discriminant(&n) => Ok(n),
-        (_, n) => mismatch(&n),
+        (_, n) => Err(mismatch(kind(old), format!("{} ({n})", kind(&n)))),
     }
 }
 
 /// Sets the value at `path` in `tree` to `value`; returns the path in the validator's form.
-pub fn set(tree: &mut Value, path: &str, value: Value) -> Result<String, String> {
+pub fn set(tree: &mut Value, path: &str, value: Value) -> Result<String, PathError> {
     let r = resolve(tree, path)?;
     let slot = tree
         .pointer_mut(&r.pointer)
-        .ok_or_else(|| format!("sweep path `{path}`: not found"))?;
+        .ok_or_else(|| PathError::Missing {
+            path: path.to_string(),
+            at: format!("`{}`", r.canonical),
+            problem: Missing::Gone,
+        })?;
     *slot = fit(slot, value, path)?;
     Ok(r.canonical)
 }
@@ -339,24 +433,30 @@ mod tests {
         assert_eq!(t["water"]["current"], json!({"Uniform": [-0.5, 0.1, 0.0]}));
         set(&mut t, "tethers[0].elements", json!(51.0)).unwrap();
         assert_eq!(t["tethers"][0]["elements"], json!(51));
-        let e = set(&mut t, "tethers[0].elements", json!(51.5)).unwrap_err();
+        let e = set(&mut t, "tethers[0].elements", json!(51.5))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("whole number"), "{e}");
-        let e = set(&mut t, "tethers[0].name", json!(3.0)).unwrap_err();
+        let e = set(&mut t, "tethers[0].name", json!(3.0))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("holds a string"), "{e}");
     }
 
     #[test]
     fn a_path_that_does_not_exist_names_the_step_and_the_close_matches() {
         let t = scene();
-        let e = resolve(&t, "tethers[0].lenght").unwrap_err();
+        let e = resolve(&t, "tethers[0].lenght").unwrap_err().to_string();
         assert!(e.contains("`tethers[0]` has no field `lenght`"), "{e}");
         assert!(e.contains("close matches: `length`"), "{e}");
-        let e = resolve(&t, r#"tethers["umbilcal"].length"#).unwrap_err();
+        let e = resolve(&t, r#"tethers["umbilcal"].length"#)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("no item named \"umbilcal\""), "{e}");
         assert!(e.contains("`umbilical`"), "{e}");
-        let e = resolve(&t, "tethers[5].length").unwrap_err();
+        let e = resolve(&t, "tethers[5].length").unwrap_err().to_string();
         assert!(e.contains("has 2 items"), "{e}");
-        let e = resolve(&t, "watr.current").unwrap_err();
+        let e = resolve(&t, "watr.current").unwrap_err().to_string();
         assert!(
             e.contains("the scene has no field `watr`; close matches: `water`"),
             "{e}"

@@ -9,10 +9,10 @@ use std::sync::Mutex;
 use anyhow::{anyhow, bail, Context, Result};
 use serde_json::Value as Tree;
 use undertow_bench::cputime::Stopwatch;
-use undertow_scene::SceneFile;
+use undertow_scene::{BuildFailure, SceneError, SceneFile};
 
-use crate::metrics::Gauges;
-use crate::path;
+use crate::metrics::{Gauges, MetricError};
+use crate::path::{self, PathError};
 use crate::spec::{Case, SweepFile};
 use crate::table::{Appender, Meta, Table, TABLE, TAIL};
 
@@ -31,11 +31,16 @@ impl Default for Shard {
     }
 }
 
-impl std::str::FromStr for Shard {
-    type Err = String;
+/// A `--shard` not written `I/N` with 0 <= I < N.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("--shard {0}: expected I/N with 0 <= I < N (e.g. 0/4)")]
+pub struct ShardError(pub String);
 
-    fn from_str(s: &str) -> Result<Self, String> {
-        let bad = || format!("--shard {s}: expected I/N with 0 <= I < N (e.g. 0/4)");
+impl std::str::FromStr for Shard {
+    type Err = ShardError;
+
+    fn from_str(s: &str) -> Result<Self, ShardError> {
+        let bad = || ShardError(s.to_string());
         let (i, n) = s.split_once('/').ok_or_else(bad)?;
         let index: usize = i.trim().parse().map_err(|_| bad())?;
         let count: usize = n.trim().parse().map_err(|_| bad())?;
@@ -61,6 +66,44 @@ pub struct Plan {
     pub header: Vec<String>,
 }
 
+/// Why a case could not run to its end (its row's `failed` message).
+#[derive(Debug, thiserror::Error)]
+pub enum CaseError {
+    /// A swept value cannot be set where its path points.
+    #[error(transparent)]
+    Path(#[from] PathError),
+    /// A swept value has no serde tree (a non-finite number...).
+    #[error("value {value}: {source}")]
+    Value {
+        /// The value, as RON's debug form.
+        value: String,
+        /// serde_json's reason.
+        source: serde_json::Error,
+    },
+    /// The tree with the case's values is not a scene file's.
+    #[error("{file}: the swept scene: {source}")]
+    Scene {
+        /// The scene file.
+        file: String,
+        /// serde's reason.
+        source: serde_json::Error,
+    },
+    /// The swept scene fails validation (a swept value is shown as the sweep's).
+    #[error(transparent)]
+    Invalid(SceneError),
+    /// The swept scene cannot be built.
+    #[error("{file}: {source}")]
+    Build {
+        /// The scene file.
+        file: String,
+        /// What the builder refused.
+        source: BuildFailure,
+    },
+    /// A metric's column or summary entry is missing.
+    #[error(transparent)]
+    Metric(#[from] MetricError),
+}
+
 /// How a case ended.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Outcome {
@@ -76,8 +119,11 @@ pub struct Outcome {
     pub message: String,
 }
 
-fn to_tree(v: &ron::Value) -> Result<Tree, String> {
-    serde_json::to_value(v).map_err(|e| format!("value {v:?}: {e}"))
+fn to_tree(v: &ron::Value) -> Result<Tree, CaseError> {
+    serde_json::to_value(v).map_err(|source| CaseError::Value {
+        value: format!("{v:?}"),
+        source,
+    })
 }
 
 /// A parameter value as sweep.csv writes it: RON text.
@@ -134,21 +180,24 @@ impl Plan {
 
     /// The scene of `case`: the file's tree with the case's values set, validated as a scene
     /// file is (the error of a swept value shows that value).
-    pub fn scene(&self, case: &Case) -> Result<SceneFile, String> {
+    pub fn scene(&self, case: &Case) -> Result<SceneFile, CaseError> {
         let mut tree = self.base.clone();
         let mut set = Vec::new();
         for (p, v) in self.sweep.paths().iter().zip(&case.values) {
             let canonical = path::set(&mut tree, p, to_tree(v)?)?;
             set.push((canonical, show(v)));
         }
-        let scene: SceneFile = serde_json::from_value(tree)
-            .map_err(|e| format!("{}: the swept scene: {e}", self.scene_file))?;
+        let scene: SceneFile =
+            serde_json::from_value(tree).map_err(|source| CaseError::Scene {
+                file: self.scene_file.clone(),
+                source,
+            })?;
         let issues = undertow_scene::load::check(&scene, &self.source, &self.scene_file);
         if let Some(mut e) = issues.into_iter().next() {
             if let Some((_, v)) = set.iter().find(|(c, _)| e.field.starts_with(c.as_str())) {
                 e.value = format!("{v} (set by the sweep)");
             }
-            return Err(e.to_string());
+            return Err(CaseError::Invalid(e));
         }
         Ok(scene)
     }
@@ -164,10 +213,12 @@ impl Plan {
             cpu_seconds: 0.0,
             message: String::new(),
         };
-        let result = (|| -> Result<(), String> {
+        let result = (|| -> Result<(), CaseError> {
             let scene = self.scene(case)?;
-            let mut sim =
-                undertow_scene::build(&scene).map_err(|e| format!("{}: {e}", self.scene_file))?;
+            let mut sim = undertow_scene::build(&scene).map_err(|source| CaseError::Build {
+                file: self.scene_file.clone(),
+                source,
+            })?;
             let mut gauges = Gauges::new(&self.sweep.metrics, &sim.graph)?;
             let mut y = sim.graph.initial_state();
             let run =
@@ -187,9 +238,9 @@ impl Plan {
             }
             Ok(())
         })();
-        if let Err(m) = result {
+        if let Err(e) = result {
             out.status = "failed";
-            out.message = m;
+            out.message = e.to_string();
         }
         out.cpu_seconds = watch.stop().0;
         out

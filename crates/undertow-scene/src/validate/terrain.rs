@@ -64,19 +64,21 @@ impl Checker {
 
     fn seabed(&mut self, b: &SeabedSpec) {
         match b {
-            SeabedSpec::Flat { depth } => {
+            SeabedSpec::Surface(Seabed::Flat { depth }) => {
                 self.positive("seabed.depth", *depth, "water depth, m");
             }
-            SeabedSpec::Plane {
+            SeabedSpec::Surface(Seabed::Plane {
                 depth,
                 slope_x,
                 slope_y,
-            } => {
+            }) => {
                 self.finite("seabed.depth", *depth, "water depth at x = y = 0, m");
                 self.finite("seabed.slope_x", *slope_x, "dz/dx");
                 self.finite("seabed.slope_y", *slope_y, "dz/dy");
             }
-            SeabedSpec::Grid { x, y, depth } => {
+            // built in code, checked when it was built (`Bathymetry::new`)
+            SeabedSpec::Surface(Seabed::Grid(_)) => {}
+            SeabedSpec::Bathymetry(BathymetrySpec::Grid { x, y, depth }) => {
                 let ok = self.ticks("seabed.x", x) & self.ticks("seabed.y", y);
                 if !ok {
                     return;
@@ -112,7 +114,7 @@ impl Checker {
                     }
                 }
             }
-            SeabedSpec::MoorDyn { file } => {
+            SeabedSpec::Bathymetry(BathymetrySpec::MoorDyn { file }) => {
                 if let Err(m) = Bathymetry::read_moordyn(Path::new(file)) {
                     self.bad(
                         "seabed.file",
