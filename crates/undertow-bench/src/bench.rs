@@ -433,8 +433,11 @@ pub const CSV_COLUMNS: &[&str] = &[
     "message",
 ];
 
+/// One number read off a case (an error, dimensionless).
+type OfCase<'a> = &'a dyn Fn(&CaseResult) -> f64;
+
 /// Each case's (CPU seconds, `error`); NaN for both where the case did not finish.
-fn cpu_and(report: &BenchReport, error: &dyn Fn(&CaseResult) -> f64) -> Vec<(f64, f64)> {
+fn cpu_and(report: &BenchReport, error: OfCase) -> Vec<(f64, f64)> {
     report
         .cases
         .iter()
@@ -535,7 +538,7 @@ pub fn write_outputs(report: &BenchReport, dir: &Path) -> Result<Vec<PathBuf>> {
             })
             .collect()
     };
-    let charts: [(&str, &str, &str, &dyn Fn(&CaseResult) -> f64); 2] = [
+    let charts: [(&str, &str, &str, OfCase); 2] = [
         (
             "pareto.png",
             "tension error against CPU time",
@@ -673,19 +676,22 @@ pub fn verdict_markdown(report: &BenchReport) -> String {
          the same or better accuracy.\n\nAt each competitor's best accuracy:\n\n",
         report.default_model
     ));
+    // one Pareto point: competitor, error, case, CPU s, default CPU s, ratio
+    let row = |name: &str, r: &VerdictRow| {
+        format!(
+            "| {name} | {:.3} % | {} | {:.4} | {} | {} |\n",
+            r.level * 100.0,
+            r.case,
+            r.cpu,
+            r.default_cpu.map_or("-".into(), |d| format!("{d:.4}")),
+            r.ratio().map_or("-".into(), |x| format!("{x:.1}x"))
+        )
+    };
     s.push_str("| competitor | best error | its case | its CPU s | default CPU s | ratio |\n");
     s.push_str("|---|---|---|---|---|---|\n");
     for v in &report.verdict {
         match v.best() {
-            Some(r) => s.push_str(&format!(
-                "| {} | {:.3} % | {} | {:.4} | {} | {} |\n",
-                v.name,
-                r.level * 100.0,
-                r.case,
-                r.cpu,
-                r.default_cpu.map_or("-".into(), |d| format!("{d:.4}")),
-                r.ratio().map_or("-".into(), |x| format!("{x:.1}x"))
-            )),
+            Some(r) => s.push_str(&row(&v.name, r)),
             None => s.push_str(&format!(
                 "| {} | - | no finished case | - | - | - |\n",
                 v.name
@@ -724,15 +730,7 @@ pub fn verdict_markdown(report: &BenchReport) -> String {
     s.push_str("\nEvery Pareto point:\n\n| competitor | error | case | CPU s | default CPU s | ratio |\n|---|---|---|---|---|---|\n");
     for v in &report.verdict {
         for r in &v.rows {
-            s.push_str(&format!(
-                "| {} | {:.3} % | {} | {:.4} | {} | {} |\n",
-                v.name,
-                r.level * 100.0,
-                r.case,
-                r.cpu,
-                r.default_cpu.map_or("-".into(), |d| format!("{d:.4}")),
-                r.ratio().map_or("-".into(), |x| format!("{x:.1}x"))
-            ));
+            s.push_str(&row(&v.name, r));
         }
     }
     s

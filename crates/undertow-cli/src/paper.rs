@@ -197,12 +197,20 @@ pub fn paper_command(out: &Path) -> Result<Vec<PathBuf>> {
         (
             "paper_5_1_lms40",
             "LMS, k_lms = 40 k_acm",
-            ["fig7a_lengths_lms40.png", "lms40_root_tension.png", "lms40_fast_tension.png"],
+            [
+                "fig7a_lengths_lms40.png",
+                "lms40_root_tension.png",
+                "lms40_fast_tension.png",
+            ],
         ),
         (
             "paper_5_1_lms011",
             "LMS, k_lms = 0.11 k_acm",
-            ["fig7b_lengths_lms011.png", "fig8a_root_tension.png", "fig8b_fast_tension.png"],
+            [
+                "fig7b_lengths_lms011.png",
+                "fig8a_root_tension.png",
+                "fig8b_fast_tension.png",
+            ],
         ),
     ];
     for (key, label, [lengths, root_tension, fast_tension]) in against {

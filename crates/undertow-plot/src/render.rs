@@ -379,8 +379,7 @@ fn legend_entries(panel: &Panel) -> Vec<LegendEntry> {
 fn legend_width(area: &Area, entries: &[LegendEntry]) -> Result<u32, DrawError> {
     let mut w = 0;
     for e in entries {
-        let (tw, _) = area
-            .estimate_text_size(&e.label, &font(LEGEND_PX))?;
+        let (tw, _) = area.estimate_text_size(&e.label, &font(LEGEND_PX))?;
         w = w.max(tw);
     }
     Ok(if entries.is_empty() {
@@ -399,19 +398,17 @@ fn draw_swatch(area: &Area, x: i32, y: i32, e: &LegendEntry) -> Result<(), DrawE
     };
     let mid = x + LEGEND_SWATCH / 2;
     match e.mark {
-        Mark::Line => area
-            .draw(&PathElement::new(
-                vec![(x, y), (x + LEGEND_SWATCH, y)],
-                style,
-            ))?,
+        Mark::Line => area.draw(&PathElement::new(
+            vec![(x, y), (x + LEGEND_SWATCH, y)],
+            style,
+        ))?,
         Mark::Dashed => {
             for k in 0..3 {
                 let x0 = x + k * 24;
                 area.draw(&PathElement::new(vec![(x0, y), (x0 + 14, y)], style))?;
             }
         }
-        Mark::Points => area
-            .draw(&Circle::new((mid, y), 7, e.color.filled()))?,
+        Mark::Points => area.draw(&Circle::new((mid, y), 7, e.color.filled()))?,
         Mark::LinePoints => {
             area.draw(&PathElement::new(
                 vec![(x, y), (x + LEGEND_SWATCH, y)],
@@ -459,12 +456,11 @@ pub(crate) fn render(fig: &Figure) -> Result<Rendered, DrawError> {
         let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
         root.fill(&WHITE)?;
         let (title_area, body) = root.split_vertically(TITLE_STRIP);
-        title_area
-            .draw_text(
-                &fig.title,
-                &font(TITLE_PX).pos(Pos::new(HPos::Center, VPos::Center)),
-                ((w / 2) as i32, (TITLE_STRIP / 2) as i32 + 4),
-            )?;
+        title_area.draw_text(
+            &fig.title,
+            &font(TITLE_PX).pos(Pos::new(HPos::Center, VPos::Center)),
+            ((w / 2) as i32, (TITLE_STRIP / 2) as i32 + 4),
+        )?;
         let entries: Vec<Vec<LegendEntry>> = fig.panels.iter().map(legend_entries).collect();
         // One legend width for all panels keeps stacked time axes aligned.
         let mut lw = 0;
@@ -499,8 +495,7 @@ fn builder<'a, 'b>(area: &'a Area<'b>) -> ChartBuilder<'a, 'b, BitMapBackend<'b>
 }
 
 fn draw_panel(area: &Area, panel: &Panel) -> Result<PanelInfo, DrawError> {
-    let (xr, yr) = extent(panel)
-        .ok_or(DrawError::NoData)?;
+    let (xr, yr) = extent(panel).ok_or(DrawError::NoData)?;
     let xr = match panel.x_range {
         Some(r) if r.1 > r.0 => r,
         _ if panel.log_x => pad_log(xr),
@@ -521,8 +516,7 @@ fn draw_panel(area: &Area, panel: &Panel) -> Result<PanelInfo, DrawError> {
             let (xr, yr) = if panel.equal_aspect {
                 // The plotting area's size does not depend on the ranges: measure it with a
                 // throw-away chart (building draws nothing), then choose ranges to fit it.
-                let probe = builder(area)
-                    .build_cartesian_2d(0.0..1.0, 0.0..1.0)?;
+                let probe = builder(area).build_cartesian_2d(0.0..1.0, 0.0..1.0)?;
                 let dims = probe.plotting_area().dim_in_pixel();
                 equal_aspect_ranges((xr, yr), dims)
             } else {
@@ -557,8 +551,7 @@ where
     X::CoordDescType: Ranged<ValueType = f64> + ValueFormatter<f64>,
     Y::CoordDescType: Ranged<ValueType = f64> + ValueFormatter<f64>,
 {
-    let mut chart = builder(area)
-        .build_cartesian_2d(x_spec, y_spec)?;
+    let mut chart = builder(area).build_cartesian_2d(x_spec, y_spec)?;
     let (dx, dy) = (linear_decimals(xr.1 - xr.0), linear_decimals(yr.1 - yr.0));
     let linear_x = move |v: &f64| fmt_num(*v, dx);
     let linear_y = move |v: &f64| fmt_num(*v, dy);
@@ -595,16 +588,13 @@ where
         };
         for run in drawable_runs(&tr.points, panel.log_x, panel.log_y) {
             if matches!(tr.mark, Mark::Line | Mark::LinePoints) {
-                chart
-                    .draw_series(LineSeries::new(run.iter().copied(), style))?;
+                chart.draw_series(LineSeries::new(run.iter().copied(), style))?;
             }
             if tr.mark == Mark::Dashed {
-                chart
-                    .draw_series(DashedLineSeries::new(run.iter().copied(), 18, 12, style))?;
+                chart.draw_series(DashedLineSeries::new(run.iter().copied(), 18, 12, style))?;
             }
             if matches!(tr.mark, Mark::Points | Mark::LinePoints) {
-                chart
-                    .draw_series(run.iter().map(|p| Circle::new(*p, 6, tr.color.filled())))?;
+                chart.draw_series(run.iter().map(|p| Circle::new(*p, 6, tr.color.filled())))?;
             }
             if matches!(tr.mark, Mark::Square | Mark::Triangle) {
                 let pa = chart.plotting_area().strip_coord_spec();
@@ -707,8 +697,7 @@ fn draw_arrow(
     arrow: &Arrow,
 ) -> Result<(), DrawError> {
     let style = font(LEGEND_PX).pos(Pos::new(HPos::Center, VPos::Center));
-    let (tw, th) = pa
-        .estimate_text_size(&arrow.label, &font(LEGEND_PX))?;
+    let (tw, th) = pa.estimate_text_size(&arrow.label, &font(LEGEND_PX))?;
     let len = 150;
     let bw = (tw as i32).max(len) + 36;
     let bh = th as i32 + 78;

@@ -114,3 +114,79 @@ fn moordyn_bathymetry_file_is_read_relative_to_the_scene_and_its_errors_name_its
     assert!(e.expected.contains("bathy.txt:5:"), "{e}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn the_seabed_forms_read_into_the_ocean_crates_seabed_and_survive_being_written_back() {
+    use undertow_scene::{BathymetrySpec, SceneFile, Seabed, SeabedSpec};
+    let plane = parse(
+        &with("seabed: Some(Plane(depth: 80.0, slope_x: 0.01, slope_y: -0.02)),"),
+        "plane.ron",
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(
+        plane.seabed,
+        Some(SeabedSpec::Surface(Seabed::Plane {
+            depth: 80.0,
+            slope_x: 0.01,
+            slope_y: -0.02
+        }))
+    );
+    let grid = parse(
+        &with("seabed: Some(Grid(x: [0.0, 10.0], y: [0.0, 10.0], depth: [[50.0, 60.0], [70.0, 80.0]])),"),
+        "grid.ron",
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(
+        grid.seabed,
+        Some(SeabedSpec::Bathymetry(BathymetrySpec::Grid {
+            x: vec![0.0, 10.0],
+            y: vec![0.0, 10.0],
+            depth: vec![vec![50.0, 60.0], vec![70.0, 80.0]]
+        }))
+    );
+    for s in [&plane, &grid] {
+        // as RON text, and as the sweep's serde tree (JSON), the scene reads back the same
+        let text = ron::ser::to_string(s).unwrap();
+        assert_eq!(&parse(&text, "written.ron").unwrap(), s, "{text}");
+        let tree = serde_json::to_value(s).unwrap();
+        assert_eq!(&serde_json::from_value::<SceneFile>(tree).unwrap(), s);
+    }
+}
+
+#[test]
+fn a_misspelt_seabed_form_or_field_is_refused_naming_its_line_and_the_choices() {
+    let cases = [
+        (
+            "seabed: Some(Flatt(depth: 5.0)),",
+            "Flatt",
+            "seabed",
+            "one of `Flat`, `Plane`, `Grid`, `MoorDyn`",
+        ),
+        (
+            "seabed: Some(Flat(dept: 5.0)),",
+            "dept",
+            "seabed.dept",
+            "a known field of Flat: `depth`",
+        ),
+        (
+            "seabed: Some(Grid(xx: [0.0, 1.0], y: [0.0, 1.0], depth: [[1.0, 1.0], [1.0, 1.0]])),",
+            "xx",
+            "seabed.xx",
+            "a known field of Grid: one of `x`, `y`, `depth`",
+        ),
+        (
+            "seabed: Some(MoorDyn(fil: \"b.txt\")),",
+            "fil",
+            "seabed.fil",
+            "a known field of MoorDyn: `file`",
+        ),
+    ];
+    for (extra, anchor, field, expected) in cases {
+        let text = with(extra);
+        let e = parse(&text, "case.ron").expect_err(field);
+        println!("{e}");
+        assert_eq!(e.field, field, "{e}");
+        assert_eq!(e.line, line_of(&text, anchor), "{e}");
+        assert!(e.expected.contains(expected), "{e}");
+    }
+}

@@ -110,10 +110,7 @@ impl Gauges {
                     .ok_or_else(|| MetricError::NoSummary {
                         label: m.label(),
                         column: m.column.clone(),
-                        close: close_matches(
-                            &m.column,
-                            summaries.iter().map(|(k, _)| k.as_str()),
-                        ),
+                        close: close_matches(&m.column, summaries.iter().map(|(k, _)| k.as_str())),
                     }),
                 Some(g) if g.n == 0 => Ok(f64::NAN),
                 Some(g) => Ok(match g.stat {

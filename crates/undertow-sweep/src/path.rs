@@ -156,9 +156,7 @@ fn parse(path: &str) -> Result<Vec<Step>, PathError> {
             }
             b'[' => {
                 i += 1;
-                let close = path[i..]
-                    .find(']')
-                    .ok_or_else(|| bad(Syntax::Unclosed))?;
+                let close = path[i..].find(']').ok_or_else(|| bad(Syntax::Unclosed))?;
                 let inner = path[i..i + close].trim();
                 i += close + 1;
                 let quoted = inner.len() >= 2

@@ -187,11 +187,10 @@ impl Plan {
             let canonical = path::set(&mut tree, p, to_tree(v)?)?;
             set.push((canonical, show(v)));
         }
-        let scene: SceneFile =
-            serde_json::from_value(tree).map_err(|source| CaseError::Scene {
-                file: self.scene_file.clone(),
-                source,
-            })?;
+        let scene: SceneFile = serde_json::from_value(tree).map_err(|source| CaseError::Scene {
+            file: self.scene_file.clone(),
+            source,
+        })?;
         let issues = undertow_scene::load::check(&scene, &self.source, &self.scene_file);
         if let Some(mut e) = issues.into_iter().next() {
             if let Some((_, v)) = set.iter().find(|(c, _)| e.field.starts_with(c.as_str())) {
