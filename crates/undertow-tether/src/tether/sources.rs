@@ -64,7 +64,7 @@ impl Tether {
     /// loads on the `share` \[m\] of the end link next to the mount that no element carries
     /// (half a link between two mounts; nothing at a free end's root, whose elements carry the
     /// whole line), less that piece's inertia at the mount's acceleration. The piece runs from
-    /// the mount along the end link's unit vector `e` (pointing into the line) and moves with
+    /// the mount along the end link's unit vector `e` (pointing into the line; given with `share` as one pair) and moves with
     /// the mount: its weight in air, and by its submerged part its buoyancy, its drag on the
     /// mount's velocity relative to the current and the wave particles, the inertia of the
     /// water's acceleration and its added mass. The mount's acceleration is
@@ -75,8 +75,7 @@ impl Tether {
         env: &Env,
         ports: &Ports,
         port: PortId,
-        e: &V3,
-        share: f64,
+        (e, share): (&V3, f64),
         pull: V3,
     ) -> V3 {
         if share <= 0.0 {
@@ -175,8 +174,7 @@ impl Tether {
                 env,
                 ports,
                 self.from,
-                &d.soa.e(first),
-                0.5 * self.given(first),
+                (&d.soa.e(first), 0.5 * self.given(first)),
                 d.force_from,
             ),
             None => d.force_from,
@@ -188,8 +186,7 @@ impl Tether {
                 env,
                 ports,
                 to,
-                &(-d.soa.e(n)),
-                0.5 * self.l_link,
+                (&(-d.soa.e(n)), 0.5 * self.l_link),
                 d.force_to,
             )
         });
