@@ -291,5 +291,7 @@ fn a_scene_without_the_flag_writes_no_force_column() {
     assert!(!plain.iter().any(|c| c.ends_with("_fx")));
     // the flag appends columns and changes none of the others
     assert_eq!(forces[..plain.len()], plain[..]);
-    assert_eq!(forces.len() - plain.len(), 6 * 6 + 6 * 3);
+    // the ROV's six sources (force and moment), the tether's six sources (force) and its two
+    // ends with their share of the line (force and tension at each)
+    assert_eq!(forces.len() - plain.len(), 6 * 6 + 6 * 3 + 2 * 4);
 }
