@@ -185,7 +185,8 @@ impl PySimulator {
     /// The forces per source at `t` (docs/outputs.md "Forces per source"), each the force on
     /// its component in world axes: `{"<body>.<source>": [fx, fy, fz (N), mx, my, mz (N m,
     /// about the body origin)], "<tether>.<source>": [fx, fy, fz (N)]}`, e.g. `rov.thrust`,
-    /// `rov.pull_umbilical`, `umbilical.drag`. Read as the sensors are (free after an exact
+    /// `rov.pull_umbilical`, `umbilical.drag`, `umbilical.force_to_line`; the magnitudes
+    /// `<tether>.tension_<end>_line` are one value each. Read as the sensors are (free after an exact
     /// landing). Needs `forces=True` (or the scene's `output: Output(forces: true)`).
     fn forces<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         if !self.forces {
@@ -200,8 +201,13 @@ impl PySimulator {
         let g = sim.graph();
         let columns = g.columns();
         let d = PyDict::new(py);
-        // the columns of one source are consecutive, `<component>.<source>_<axis>`
-        let stem = |c: &str| c.rsplit_once('_').map_or(c, |(s, _)| s).to_string();
+        // the columns of one source are consecutive, `<component>.<source>_<axis>`; a column
+        // without an axis suffix (`tension_to_line`) is a source of its own
+        const AXES: [&str; 9] = ["x", "y", "z", "fx", "fy", "fz", "mx", "my", "mz"];
+        let stem = |c: &str| match c.rsplit_once('_') {
+            Some((s, axis)) if AXES.contains(&axis) => s.to_string(),
+            _ => c.to_string(),
+        };
         for i in 0..g.components().len() {
             let range = g.force_columns(i);
             let mut k = range.start;

@@ -227,7 +227,13 @@ def test_forces_per_source_are_read_by_name_and_balance_across_a_mount():
     assert {f"rov.{s}" for s in body} <= set(f)
     assert {f"umbilical.{s}" for s in tether} <= set(f)
     assert all(v.shape == (6,) for k, v in f.items() if k.startswith("rov."))
-    assert all(v.shape == (3,) for k, v in f.items() if k.startswith("umbilical."))
+    assert all(v.shape == (3,) for k, v in f.items() if k.startswith("umbilical.")
+               and not k.startswith("umbilical.tension_"))
+    # the ends with their share of the line: a force and its magnitude
+    for end in ("from", "to"):
+        line, tension = f[f"umbilical.force_{end}_line"], f[f"umbilical.tension_{end}_line"]
+        assert tension.shape == (1,)
+        np.testing.assert_allclose(tension[0], np.linalg.norm(line), rtol=1e-12)
     # the tether's pull on the ROV is the opposite of the ROV's mount force on the tether
     pull, end = f["rov.pull_umbilical"][:3], f["umbilical.end_to"]
     assert np.linalg.norm(pull) > 1.0
