@@ -1,12 +1,16 @@
 //! The closed loop at 10 Hz on the warm integrator (each sample instant an exact landing and a
 //! breakpoint, not a restart) costs less than the loop that restarted the integrator every
 //! interval (2.1x the open loop, docs/control.md before the simulator), and reading the sensors
-//! at exact landings costs no evaluation. The issue's target, 1.15x, is not met: see
-//! docs/control.md (the thrusters' transients after each command change shorten the steps).
+//! at exact landings costs no evaluation. Against the open loop started from the same state
+//! (the same motion) the closed loop costs within the issue's 1.15x; against the scene's own
+//! open loop (40 N forward, the ROV staying near its start) it costs 1.92x, because the closed
+//! loop's ROV crosses 8 m downstream at 0.9 m/s with its tether's end slack, which costs about
+//! three times the steps per second with no controller at all (docs/control.md "Where the cost
+//! goes").
 
 use std::sync::{Arc, Mutex};
 use undertow_control::{ControlLoop, Controller, StationKeeping, StationKeepingGains};
-use undertow_sim::{SimError, Simulator};
+use undertow_sim::{Landing, SimError, Simulator};
 
 /// Wraps a controller and records the force it wrote at each sample.
 struct Logged {
@@ -182,4 +186,74 @@ fn landings_and_breakpoints_cost_within_the_target_the_jumps_cost_the_rest() {
     assert!(ratios[1] < 1.15 && ratios[2] < 1.15, "{ratios:?}");
     // 4 N jumps cost steps: the transients, not the loop
     assert!(ratios[3] > ratios[2] + 0.2, "{ratios:?}");
+}
+
+fn station_keeping(sim: &Simulator) -> StationKeeping {
+    let gains = StationKeepingGains {
+        kp: 150.0,
+        ki: 20.0,
+        kd: 300.0,
+        kp_yaw: 20.0,
+        ki_yaw: 0.0,
+        kd_yaw: 10.0,
+        f_max: 60.0,
+        n_max: 20.0,
+        omega_ref: f64::INFINITY,
+    };
+    StationKeeping::new(sim, "rov", [-7.8, 0.0, -20.2, 0.0], gains, 0.1).unwrap()
+}
+
+/// The closed loop from a split instant on, against the open loop from the same state (the
+/// snapshot taken there, its command held, no landings): within the issue's 1.15x from every
+/// split, during the transit (10 s) and at station (20, 30 s). The rest of the 1.92x is the
+/// transit itself: its first 20 s cost about 3.4 times the scene's open loop over the same
+/// span, and the open loop with the closed loop's saturated command (60 N astern, held from
+/// t = 0, no controller, no breakpoint) costs about three times the scene's open loop too.
+#[test]
+fn closed_loop_costs_what_the_open_loop_from_the_same_state_costs_the_transit_costs_the_rest() {
+    let t_end = 60.0;
+    let mut open = scene("tethered_rov");
+    open.advance_to(20.0).unwrap();
+    let open_20 = open.stats().rhs_evals;
+    for split in [10.0, 20.0, 30.0] {
+        let mut sim = scene("tethered_rov");
+        let sk = station_keeping(&sim);
+        let mut ctl = ControlLoop::new(vec![Box::new(sk)], 0.0).unwrap();
+        ctl.run_until(&mut sim, split).unwrap();
+        let at_split = sim.stats().rhs_evals;
+        let snapshot = sim.state();
+        ctl.run_until(&mut sim, t_end).unwrap();
+        let closed = sim.stats().rhs_evals - at_split;
+        sim.set_state(&snapshot).unwrap();
+        sim.advance_to(t_end).unwrap();
+        let held = sim.stats().rhs_evals - at_split;
+        let ratio = closed as f64 / held as f64;
+        println!(
+            "from {split} s: closed loop {closed} evaluations, open loop from the same state \
+             (command held) {held}: {ratio:.3}x; closed loop before {split} s: {at_split}"
+        );
+        assert!(ratio < 1.15, "from {split} s: {ratio:.3}x");
+        if split == 20.0 {
+            let transit = at_split as f64 / open_20 as f64;
+            println!(
+                "the first 20 s: closed loop {at_split}, the scene's open loop {open_20}: \
+                 {transit:.2}x"
+            );
+            assert!(transit > 2.5, "{transit}");
+        }
+    }
+    // the transit's motion alone: the saturated command held from the start, no controller
+    let mut astern = scene("tethered_rov");
+    let force = astern.input("rov.force").unwrap();
+    astern
+        .set_input(force, &[-60.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+        .unwrap();
+    astern.advance_to_landing(20.0, Landing::Exact).unwrap();
+    let moving = astern.stats().rhs_evals as f64 / open_20 as f64;
+    println!(
+        "60 N astern held over 20 s (no controller): {} evaluations, {moving:.2}x the scene's \
+         open loop",
+        astern.stats().rhs_evals
+    );
+    assert!(moving > 2.5, "{moving}");
 }

@@ -8,7 +8,7 @@
 use crate::api::{FailureReason, OdeSystem, Stats, Tolerances};
 use crate::driver::{underflow_reason, AdaptiveScheme, Attempt, Trial};
 use crate::fixed_step::{FixedStep, StepTimes};
-use crate::norm::{first_non_finite, max_nan};
+use crate::norm::{first_non_finite, max_nan, sum_lanes};
 use undertow_core::RhsError;
 
 const C2: f64 = 0.2;
@@ -371,6 +371,8 @@ pub(crate) struct Dopri5 {
     /// its start state in `st.y1`, its k7 in `st.k1`), so that an underflow after steps that
     /// shrank without a rejection can still name the entry that drove them.
     accepted_last: Option<f64>,
+    /// The weighted error norm of the last trial (NaN before the first).
+    last_err: f64,
 }
 
 impl Dopri5 {
@@ -382,6 +384,7 @@ impl Dopri5 {
             non_finite: None,
             worst: None,
             accepted_last: None,
+            last_err: f64::NAN,
         }
     }
 }
@@ -416,6 +419,7 @@ impl AdaptiveScheme for Dopri5 {
         let Trial { t, h, t_last, .. } = step;
         self.st.compute(sys, t, h, t_last, y0, stats)?;
         let err = self.st.error_norm(h, y0, tol.atol, tol.rtol);
+        self.last_err = err;
         self.accepted_last = None;
         if !err.is_finite() {
             // None when only the norm overflowed: then an underflow is reported as such, in
@@ -459,6 +463,30 @@ impl AdaptiveScheme for Dopri5 {
     ) -> Result<(), RhsError> {
         self.accepted_last = None;
         self.st.first(sys, t.next_up(), y0, stats)
+    }
+
+    fn restart_after_jump<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        y0: &[f64],
+        tol: &Tolerances,
+        stats: &mut Stats,
+    ) -> Result<Option<f64>, RhsError> {
+        // k1 holds f(t-, y0) (the last step's FSAL stage); ytmp is free until the next trial
+        let n = y0.len();
+        self.st.ytmp[..n].copy_from_slice(&self.st.k1[..n]);
+        self.restart(sys, t, y0, false, stats)?;
+        let (k1, left) = (&self.st.k1[..n], &self.st.ytmp[..n]);
+        let sq = sum_lanes(n, |i| {
+            let q = (k1[i] - left[i]) / (tol.atol + tol.rtol * y0[i].abs());
+            q * q
+        });
+        Ok(Some((sq / n.max(1) as f64).sqrt()))
+    }
+
+    fn trial_error(&self) -> Option<(f64, i32)> {
+        Some((self.last_err, 5))
     }
 
     fn underflow<S: OdeSystem + ?Sized>(

@@ -8,8 +8,9 @@
 //! with later targets, and the step size, the first-same-as-last stage and the scheme's memory
 //! (the PI controller's last error, the ESDIRK's Newton matrix) carry over. A discontinuity of f
 //! at the current time ([`AdaptiveDriver::discontinuity`]) only re-evaluates the stage
-//! derivative on the right of it (one RHS evaluation): the step size and the controller's memory
-//! survive it.
+//! derivative on the right of it (one RHS evaluation): the controller's memory survives it, and
+//! so does the step size unless the size of the jump, against the last jump and the error of
+//! the first trial after it ([`JumpTrial`]), calls for a shorter first step.
 
 use crate::api::{Failure, FailureReason, Flow, Observer, OdeSystem, Stats, Tolerances};
 use crate::schedule::Schedule;
@@ -72,6 +73,28 @@ pub(crate) trait AdaptiveScheme: Clone {
         stats: &mut Stats,
     ) -> Result<(), RhsError>;
 
+    /// f jumps at `t` (an input changed): like [`AdaptiveScheme::restart`], and returns the
+    /// weighted RMS norm \[1/s\] of the jump of the first stage derivative, `f(t+) - f(t-)`
+    /// weighted by `atol + rtol |y|`, if the scheme holds `f(t-)` (its first-same-as-last
+    /// stage). The default: a plain restart, no norm.
+    fn restart_after_jump<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        y0: &[f64],
+        _tol: &Tolerances,
+        stats: &mut Stats,
+    ) -> Result<Option<f64>, RhsError> {
+        self.restart(sys, t, y0, false, stats)?;
+        Ok(None)
+    }
+
+    /// The weighted error norm of the last trial and the power of its step it scales with
+    /// (5 for DOPRI5's fourth-order estimate), if the scheme judges by one such norm.
+    fn trial_error(&self) -> Option<(f64, i32)> {
+        None
+    }
+
     /// Why the step fell below `h_min`: the entry that drove it down.
     fn underflow<S: OdeSystem + ?Sized>(
         &mut self,
@@ -118,6 +141,42 @@ pub enum Landing {
     Interpolate,
 }
 
+/// The first trial after a jump of f: the weighted norm \[1/s\] of the jump, the trial's step
+/// \[s\], its error norm and the power of the step that error scales with.
+#[derive(Debug, Clone, Copy)]
+struct JumpTrial {
+    jump: f64,
+    h: f64,
+    err: f64,
+    order: i32,
+}
+
+/// The error the first step after a jump is sized for (the step controller's own target with
+/// its safety factor is about 0.6 after a rejection).
+const JUMP_TARGET_ERROR: f64 = 0.5;
+/// The most a jump shrinks the step (the controllers' smallest ratio after a rejection).
+const JUMP_SHRINK_MIN: f64 = 0.2;
+
+impl JumpTrial {
+    /// The step to try after a jump of norm `jump`, given the step `h` the controller proposes:
+    /// the error of the first trial after the last jump, scaled by the ratio of the jumps
+    /// (the transient a jump starts is linear in it) and by `(h / h_then)^order`, and `h`
+    /// shrunk (never grown, by at most [`JUMP_SHRINK_MIN`]) so that it is about
+    /// [`JUMP_TARGET_ERROR`]. `h` unchanged when the prediction is within the target.
+    fn first_step(&self, jump: f64, h: f64) -> f64 {
+        if !(self.jump > 0.0 && self.err.is_finite() && self.err > 0.0 && self.h > 0.0) {
+            return h;
+        }
+        let predicted = self.err * (jump / self.jump) * (h / self.h).powi(self.order);
+        if !(predicted > JUMP_TARGET_ERROR) {
+            return h;
+        }
+        h * (JUMP_TARGET_ERROR / predicted)
+            .powf(1.0 / self.order as f64)
+            .max(JUMP_SHRINK_MIN)
+    }
+}
+
 /// The adaptive step loop over a scheme `A`, warm across calls.
 #[derive(Clone)]
 pub(crate) struct AdaptiveDriver<A> {
@@ -134,6 +193,15 @@ pub(crate) struct AdaptiveDriver<A> {
     last: Option<(f64, f64)>,
     /// The stage derivative at `t` is to be evaluated again on the right of `t`.
     pending_restart: bool,
+    /// ... because an input changed at the end of the last accepted step (the scheme still
+    /// holds f on the left of it): the size of the jump can choose the first step.
+    pending_jump: bool,
+    /// The first trial after the last jump: the jump's norm, the trial's step and its error.
+    last_jump: Option<JumpTrial>,
+    /// The norm of the jump the next trial is the first after.
+    measuring: Option<f64>,
+    /// The last accepted step ended on a scheduled breakpoint (restarted there as scheduled).
+    on_breakpoint: bool,
     /// The caller's view is an interpolated state (in `yout`) at this time, before `t`.
     view: Option<f64>,
     yout: Vec<f64>,
@@ -153,6 +221,10 @@ impl<A: AdaptiveScheme> AdaptiveDriver<A> {
             started: false,
             last: None,
             pending_restart: false,
+            pending_jump: false,
+            last_jump: None,
+            measuring: None,
+            on_breakpoint: false,
             view: None,
             yout: vec![0.0; y0.len()],
             stats: Stats::default(),
@@ -184,13 +256,19 @@ impl<A: AdaptiveScheme> AdaptiveDriver<A> {
     /// next step starts with a fresh stage derivative on the right of it. An interpolated view
     /// becomes the scheme's state (the work past it is discarded).
     pub fn discontinuity(&mut self) {
+        let mut held = true;
         if let Some(tv) = self.view.take() {
             std::mem::swap(&mut self.y0, &mut self.yout);
             self.t = tv;
             self.last = None;
+            // the scheme's first stage is that of the step's end, not of the view
+            held = false;
         }
         if self.started {
             self.pending_restart = true;
+            // an input changed on a scheduled breakpoint is restarted as the schedule's own
+            // jumps are (a commanded change at a scheduled instant takes the scheduled steps)
+            self.pending_jump = held && !self.on_breakpoint;
         }
     }
 
@@ -202,8 +280,10 @@ impl<A: AdaptiveScheme> AdaptiveDriver<A> {
         self.t = t;
         self.y0.copy_from_slice(y);
         self.sched.seek(t);
+        self.on_breakpoint = false;
         if self.started {
             self.pending_restart = true;
+            self.pending_jump = false;
         }
     }
 
@@ -297,17 +377,32 @@ impl<A: AdaptiveScheme> AdaptiveDriver<A> {
         if target <= self.t {
             return Ok(Flow::Continue);
         }
+        let tol = self.tol;
         if self.pending_restart {
             self.pending_restart = false;
             let t = self.t;
-            if let Err(e) = self
+            if std::mem::take(&mut self.pending_jump) {
+                // f jumps here: size the first step by the jump against the last one
+                match self
+                    .scheme
+                    .restart_after_jump(sys, t, &self.y0, &tol, &mut self.stats)
+                {
+                    Err(e) => return Err(self.fail(t, FailureReason::Rhs(e))),
+                    Ok(Some(jump)) => {
+                        if let Some(last) = &self.last_jump {
+                            self.h = last.first_step(jump, self.h);
+                        }
+                        self.measuring = Some(jump);
+                    }
+                    Ok(None) => {}
+                }
+            } else if let Err(e) = self
                 .scheme
                 .restart(sys, t, &self.y0, false, &mut self.stats)
             {
                 return Err(self.fail(t, FailureReason::Rhs(e)));
             }
         }
-        let tol = self.tol;
         loop {
             let (t, h) = (self.t, self.h);
             // Hairer's test `0.1 |h| <= |t| uround`: t + h would not move t.
@@ -338,6 +433,16 @@ impl<A: AdaptiveScheme> AdaptiveDriver<A> {
             let verdict = self
                 .scheme
                 .attempt(sys, &tol, trial, &self.y0, &mut self.stats);
+            if let Some(jump) = self.measuring.take() {
+                if let Some((err, order)) = self.scheme.trial_error() {
+                    self.last_jump = Some(JumpTrial {
+                        jump,
+                        h: h_step,
+                        err,
+                        order,
+                    });
+                }
+            }
             let mut h_next = match verdict {
                 Err(e) => return Err(self.fail(t, FailureReason::Rhs(e))),
                 Ok(Attempt::Rejected(h_retry)) => {
@@ -358,6 +463,7 @@ impl<A: AdaptiveScheme> AdaptiveDriver<A> {
             self.t = t_new;
             self.h = h_next;
             self.last = Some((t, h_step));
+            self.on_breakpoint = lands && is_breakpoint;
             if obs.accepted_step(t_new, &self.y0) == Flow::Stop {
                 return Ok(Flow::Stop);
             }

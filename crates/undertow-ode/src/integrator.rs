@@ -45,8 +45,9 @@ macro_rules! each {
 ///
 /// An input change of the system between calls is declared with
 /// [`Integrator::discontinuity`]: a breakpoint, not a fresh start (one RHS evaluation on the
-/// right of it; the step size and the controller's memory survive). `Clone` gives a snapshot
-/// from which a run replays bit for bit.
+/// right of it; the step controller's memory survives, and the step size too unless the jump
+/// calls for a shorter first step). `Clone` gives a snapshot from which a run replays bit for
+/// bit.
 #[derive(Clone)]
 pub struct Integrator {
     engine: Engine,
@@ -219,9 +220,13 @@ impl Integrator {
 
     /// The system's right-hand side is discontinuous at [`Integrator::t`] from now on (an input
     /// changed there): the next step starts with a fresh stage derivative on the right of it
-    /// (one RHS evaluation), keeping the step size and the step controller's memory. After an
-    /// interpolated landing the interpolated state becomes the scheme's state (the work past it
-    /// is discarded). Calling it twice at one instant costs nothing more.
+    /// (one RHS evaluation), keeping the step controller's memory. After an exact landing that
+    /// is not a scheduled breakpoint, DOPRI5 sizes the first step by the jump: the weighted norm of `f(t+) − f(t−)` against
+    /// that of the last jump scales the error of the first trial after it (`err (J / J_last)
+    /// (h / h_last)^5`), and the step is shrunk (never grown, by at most 5x) when that exceeds
+    /// 0.5; otherwise, and for the other schemes, the step size is kept. After an interpolated
+    /// landing the interpolated state becomes the scheme's state (the work past it is
+    /// discarded). Calling it twice at one instant costs nothing more.
     pub fn discontinuity(&mut self) {
         each!(&mut self.engine, d => d.discontinuity())
     }

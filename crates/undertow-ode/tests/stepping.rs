@@ -159,3 +159,56 @@ fn a_target_before_the_current_time_is_refused() {
         Ok(Flow::Continue)
     );
 }
+
+/// A first-order lag y' = (u - y) / tau driven by a square wave u = ±1 (a zero-order hold
+/// switching every 0.1 s, five time constants).
+struct Lag {
+    u: f64,
+    tau: f64,
+}
+
+impl OdeSystem for Lag {
+    fn dim(&self) -> usize {
+        1
+    }
+    fn rhs(&mut self, _t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), RhsError> {
+        dydt[0] = (self.u - y[0]) / self.tau;
+        Ok(())
+    }
+}
+
+/// Between jumps the lag settles and the step grows; kept across the next jump, that step
+/// would be rejected there again and again. The first step after a jump is sized from the first
+/// trial after the last one (scaled by the ratio of the jumps): after the first two jumps, the
+/// trials at a jump are accepted (with the step kept, 48 of the 50 jumps were rejected at their
+/// first trial), and the solution stays within the tolerance of the closed form.
+#[test]
+fn equal_jumps_are_not_rejected_once_the_first_one_has_sized_the_step() {
+    let m = Method::Dopri5(Dopri5Settings::new(1e-6, 1e-9));
+    let tau = 0.02;
+    let mut sys = Lag { u: 1.0, tau };
+    let mut it = Integrator::new(&sys, &m, 0.0, &[0.0]).unwrap();
+    let mut rejected_late = 0;
+    let mut y_exact = 0.0f64;
+    let mut worst = 0.0f64;
+    for k in 1..=50u32 {
+        let before = it.stats().rejected;
+        it.advance_to(&mut sys, f64::from(k) * 0.1, Landing::Exact, &mut Quiet)
+            .unwrap();
+        if k > 2 {
+            rejected_late += it.stats().rejected - before;
+        }
+        y_exact = sys.u + (y_exact - sys.u) * (-0.1 / tau).exp();
+        worst = worst.max((it.y()[0] - y_exact).abs());
+        sys.u = -sys.u;
+        it.discontinuity();
+    }
+    let s = it.stats();
+    println!(
+        "50 jumps: {} steps, {} rejected ({rejected_late} after the second interval), {} \
+         evaluations; largest error {worst:.2e}",
+        s.accepted, s.rejected, s.rhs_evals
+    );
+    assert_eq!(rejected_late, 0);
+    assert!(worst < 1e-5, "{worst}");
+}
