@@ -168,7 +168,7 @@ impl JumpTrial {
             return h;
         }
         let predicted = self.err * (jump / self.jump) * (h / self.h).powi(self.order);
-        if !(predicted > JUMP_TARGET_ERROR) {
+        if predicted.is_nan() || predicted <= JUMP_TARGET_ERROR {
             return h;
         }
         h * (JUMP_TARGET_ERROR / predicted)
