@@ -423,30 +423,20 @@ impl Body {
             })
     }
 
-    /// The current command of thruster `i` at time `t`.
+    /// The thrusters' commands held at time `t` (one per thruster), `None` for all zero
+    /// (before the first command).
     #[inline]
-    fn command_of(&self, t: f64, i: usize) -> f64 {
+    fn commands_at(&self, t: f64) -> Option<&[f64]> {
         if let Some(u) = &self.live {
-            return u[i];
+            return Some(u);
         }
         match &self.built.command {
-            Command::None => 0.0,
+            Command::None => None,
             Command::Thrusters(steps) => {
                 let k = steps.partition_point(|s| s.t <= t);
-                if k == 0 {
-                    0.0
-                } else {
-                    steps[k - 1].values[i]
-                }
+                (k > 0).then(|| steps[k - 1].values.as_slice())
             }
-            Command::Force(_) => {
-                let k = self.built.plan.partition_point(|s| s.t <= t);
-                if k == 0 {
-                    0.0
-                } else {
-                    self.built.plan[k - 1].commands[i]
-                }
-            }
+            Command::Force(_) => self.active_plan(t).map(|p| p.commands.as_slice()),
         }
     }
 
@@ -879,8 +869,10 @@ impl Component for Body {
         dydt[0..3].copy_from_slice(p_dot.as_slice());
         dydt[QUAT..QUAT + 4].copy_from_slice(&[q_dot.w, q_dot.i, q_dot.j, q_dot.k]);
         dydt[NU..NU + 6].copy_from_slice(nu_dot.as_slice());
+        let commands = self.commands_at(t);
         for (i, th) in self.built.model.thrusters().iter().enumerate() {
-            dydt[THRUSTERS + i] = th.rate(y[THRUSTERS + i], self.command_of(t, i));
+            let u = commands.map_or(0.0, |u| u[i]);
+            dydt[THRUSTERS + i] = th.rate(y[THRUSTERS + i], u);
         }
         Ok(())
     }

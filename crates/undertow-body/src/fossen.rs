@@ -442,7 +442,7 @@ impl BodyModel {
     }
 
     /// `C_RB(ν) ν` [N, N m], FRD.
-    #[inline]
+    #[inline(always)]
     pub fn rigid_coriolis(&self, nu: &Vector6) -> Vector6 {
         let m = self.params.mass;
         let rg = self.params.r_g_frd;
@@ -455,7 +455,7 @@ impl BodyModel {
     }
 
     /// `C_A(ν_r) ν_r` [N, N m], FRD (PVS `m2c` of the symmetrized `M_A`).
-    #[inline]
+    #[inline(always)]
     pub fn added_coriolis(&self, nu_r: &Vector6) -> Vector6 {
         let a6 = self.m_a_sym * nu_r;
         let a = a6.fixed_rows::<3>(0).into_owned();
