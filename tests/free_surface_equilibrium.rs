@@ -128,12 +128,27 @@ fn line_from_a_mount_above_the_water_started_at_equilibrium_stays_still_with_air
 
 #[test]
 fn line_from_above_the_water_to_a_seabed_near_the_surface_rests_on_the_piecewise_catenary() {
-    // 30 m of line from an anchor on a seabed 4 m deep to a mount 3 m above the water, 24 m
-    // away: 18 m of it lies on the seabed, the rest climbs 3.99 m in water and 3 m in air.
-    // On a frictionless seabed the horizontal tension H is the same everywhere and a catenary's
-    // tension grows by its weight per metre times the height it climbs, so the top tension is
-    // T = H + w_wet h_wet + w_air h_air (the half link at the mount included, `_line`)
-    let (depth, top, span, length, n, d, m) = (4.0, 3.0, 27.0, 30.0, 239, 0.03, 2.0);
+    // 30 m of line from an anchor on a seabed 4 m deep to a mount 3 m above the water, 27 m
+    // away: 18 m of it lies on the seabed, the rest climbs 3.99 m in water and 3 m in air
+    grounded_line_from_above_the_water(27.0);
+}
+
+#[test]
+fn a_sharp_touchdown_just_under_the_surface_still_starts_at_rest_on_the_piecewise_catenary() {
+    // the same line with its anchor 24 m from the mount: 22 m laid, the 8 m that climb bend
+    // sharply at the touchdown and cross the surface 4 m further on. Newton from the sagging
+    // parabola stalls there (scaled residual 0.34 for ACEAM, 0.37 for LMS); the continuation
+    // in the surface's part finds the shape (docs/model.md, "Static equilibrium")
+    grounded_line_from_above_the_water(24.0);
+}
+
+/// A line from an anchor on a seabed 4 m deep to a mount 3 m above the water, `span` away,
+/// started at `Equilibrium`, for ACEAM and LMS: on a frictionless seabed the horizontal
+/// tension H is the same everywhere and a catenary's tension grows by its weight per metre
+/// times the height it climbs, so the top tension is T = H + w_wet h_wet + w_air h_air (the half
+/// link at the mount included, `_line`); and over 10 s of run no element moves.
+fn grounded_line_from_above_the_water(span: f64) {
+    let (depth, top, length, n, d, m) = (4.0, 3.0, 30.0, 239, 0.03, 2.0);
     let area = std::f64::consts::PI * d * d / 4.0;
     let (w_wet, w_air) = ((m - RHO * area) * G, m * G);
     // where the laid elements' centres rest: a radius up, less the penalty's static penetration
@@ -162,9 +177,10 @@ fn line_from_above_the_water_to_a_seabed_near_the_surface_rests_on_the_piecewise
         let reaction = rows.col("line.seabed_reaction")[0];
         let (err, err_link) = ((t_line / want - 1.0).abs(), (t_link / want - 1.0).abs());
         println!(
-            "{name} on a seabed {depth} m deep: H {h:.4} N, laid {:.3} m, top tension with the \
-             half link {t_line:.5} N against H + w h {want:.5} N ({err:.2e}; the end link's \
-             {t_link:.5} N, {err_link:.2e}); no element moves faster than {speed:.2e} m/s",
+            "{name} on a seabed {depth} m deep, {span} m span: H {h:.4} N, laid {:.3} m, top \
+             tension with the half link {t_line:.5} N against H + w h {want:.5} N ({err:.2e}; \
+             the end link's {t_link:.5} N, {err_link:.2e}); no element moves faster than \
+             {speed:.2e} m/s",
             reaction / w_wet
         );
         assert!(
@@ -174,6 +190,7 @@ fn line_from_above_the_water_to_a_seabed_near_the_surface_rests_on_the_piecewise
         assert!(err < 1e-4, "{name}: top tension error {err:e}");
         // the end link alone misses the half link's weight in air, w_air l / 2
         assert!(err_link > 1e-3, "{name}: {err_link:e}");
+        // the stiff springs (k / l = 8e7 N/m) ring at the Newton residual's 1e-11 of a link
         let v_max = if name == "LMS" { 2e-6 } else { 1e-6 };
         assert!(speed < v_max, "{name}: an element moves at {speed} m/s");
     }

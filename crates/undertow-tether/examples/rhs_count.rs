@@ -1,8 +1,10 @@
 //! Calls the tether's right-hand side `iters` times for one model and N, for counting
 //! instructions per evaluation under callgrind (the difference between two iteration counts
 //! removes the setup): `valgrind --tool=callgrind --callgrind-out-file=/dev/null
-//! target/release/examples/rhs_count lms 1000 200`; with a fourth argument `time`, the
-//! fastest of 300 batches of `iters` evaluations, in ns. Models as in benches/rhs.rs.
+//! target/release/examples/rhs_count lms 1000 200`; with a further argument `time`, the
+//! fastest of 300 batches of `iters` evaluations, in ns; with `deep`, the same tether and
+//! mounts lowered by 200 m (both ends 200 and 250 m down, no element within 100 m of the
+//! surface). Models as in benches/rhs.rs.
 
 use std::hint::black_box;
 
@@ -11,6 +13,9 @@ use undertow_core::Component;
 #[path = "../benches/common/mod.rs"]
 mod common;
 use common::{models, paper_tether};
+
+/// How far `deep` lowers the tether and its mounts \[m\].
+const DEEP: f64 = 200.0;
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -21,7 +26,18 @@ fn main() {
         .1;
     let n: usize = args[2].parse().expect("N");
     let iters: usize = args[3].parse().expect("iterations");
-    let (mut tether, mut ports, env, y) = paper_tether(n, model);
+    let (mut tether, mut ports, env, mut y) = paper_tether(n, model);
+    let flag = |f: &str| args[4..].iter().any(|a| a == f);
+    if flag("deep") {
+        // every node 200 m lower: the elements' states are (position, velocity) in sixes
+        assert_eq!(y.len(), 6 * n, "one (position, velocity) per element");
+        for node in y.chunks_exact_mut(6) {
+            node[2] -= DEEP;
+        }
+        for k in &mut ports.kinematics {
+            k.p_w.z -= DEEP;
+        }
+    }
     let mut dydt = vec![0.0; y.len()];
     let mut eval = || {
         ports.clear_loads();
@@ -30,7 +46,7 @@ fn main() {
             .expect("the triangle is a valid state");
         black_box(&dydt);
     };
-    if args.get(4).map(String::as_str) == Some("time") {
+    if flag("time") {
         // the fastest of many short batches: the least disturbed by other load on the machine
         let best = (0..300)
             .map(|_| {

@@ -347,14 +347,17 @@ pub fn equilibrium_on(
     } else {
         first_guess(&pb)?
     };
-    if let Some(bed) = pb.contact.as_ref().and_then(|(t, _)| t.seabed.as_ref()) {
-        let r = 0.5 * params.diameter;
-        for p in &mut guess {
-            p.z = p.z.max(bed.height(p.x, p.y).0 + r);
-        }
-    }
     let m = pb.size();
     let mut x = vec![0.0; m];
+    let lift = |guess: &mut Vec<V3>| {
+        if let Some(bed) = contact.and_then(|(t, _)| t.seabed.as_ref()) {
+            let r = 0.5 * params.diameter;
+            for p in guess.iter_mut() {
+                p.z = p.z.max(bed.height(p.x, p.y).0 + r);
+            }
+        }
+    };
+    lift(&mut guess);
     for (i, p) in guess.iter().enumerate() {
         x[4 * i + 1..4 * i + 4].copy_from_slice(p.as_slice());
     }
@@ -373,34 +376,160 @@ pub fn equilibrium_on(
         .enumerate()
         .for_each(|(k, t)| x[4 * k] = t);
 
-    let mut jac = BandMatrix::zeros(m, BAND, BAND);
-    let mut lu = BandLu::new(m, BAND, BAND);
-    let (mut rp, mut rm, mut dx, mut trial) = (vec![0.0; m], vec![0.0; m], vec![0.0; m], x.clone());
-    pb.residual(&x, &mut r);
-    let mut res = max_abs(&r);
+    let mut work = Work::new(m);
+    let direct = newton(&mut pb, &mut x, &mut work);
+    let grounded = match &direct {
+        Err(EquilibriumError::Stalled { .. } | EquilibriumError::NotConverged { .. })
+        | Err(EquilibriumError::Singular { .. })
+            if params.initial_positions.len() != n && pb.contact.is_some() =>
+        {
+            grounded_guess(&pb)
+        }
+        _ => None,
+    };
+    match (direct, grounded) {
+        (Ok(()), _) => finish(&mut pb, &x, &mut r, links, rod),
+        (Err(e), Some(mut guess)) => {
+            // Newton from the sagging parabola lost its way on the seabed: again from the line
+            // laid along the seabed and rising to the upper mount, the first error if that
+            // fails too
+            lift(&mut guess);
+            for (i, p) in guess.iter().enumerate() {
+                x[4 * i + 1..4 * i + 4].copy_from_slice(p.as_slice());
+            }
+            least_squares_tensions(&pb, &x)
+                .into_iter()
+                .enumerate()
+                .for_each(|(k, t)| x[4 * k] = t);
+            newton(&mut pb, &mut x, &mut work).map_err(|_| e)?;
+            finish(&mut pb, &x, &mut r, links, rod)
+        }
+        (Err(e), None) => Err(e),
+    }
+}
+
+/// A first guess for a line resting on the seabed between two mounts: laid straight from the
+/// lower mount towards the upper one, then rising along a parabola, horizontal at the
+/// touchdown, to the upper mount, the touchdown placed (bisection) so that the two together
+/// are the tether's length. `None` where that shape does not exist: no `to` mount, mounts
+/// one above the other or level, or a line too short to reach the lower mount's level
+/// (it then hangs clear) or too long to lie in one straight stretch.
+fn grounded_guess(pb: &Problem) -> Option<Vec<V3>> {
+    let to = pb.to?;
+    let (n, l) = (pb.n, pb.l_link);
+    let length = l * pb.links as f64;
+    let (low, high) = if pb.from.z <= to.z {
+        (pb.from, to)
+    } else {
+        (to, pb.from)
+    };
+    let horizontal = V3::new(high.x - low.x, high.y - low.y, 0.0);
+    let (span, rise) = (horizontal.norm(), high.z - low.z);
+    if span == 0.0 || rise <= 0.0 {
+        return None;
+    }
+    let u = horizontal / span;
+    const SAMPLES: usize = 512;
+    // the parabola over a horizontal run x, from the touchdown
+    let curve = |x: f64| -> Vec<V3> {
+        (0..=SAMPLES)
+            .map(|j| {
+                let s = j as f64 / SAMPLES as f64;
+                V3::new(x * s, 0.0, rise * s * s)
+            })
+            .collect()
+    };
+    let arc = |x: f64| -> f64 { curve(x).windows(2).map(|w| (w[1] - w[0]).norm()).sum() };
+    let total = |x: f64| span - x + arc(x);
+    if total(span) >= length || span + rise <= length {
+        return None;
+    }
+    // total falls from span + rise (x = 0) to arc(span) (x = span)
+    let (mut lo, mut hi) = (0.0, span);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if total(mid) > length {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let run = lo;
+    let touchdown = low + u * (span - run);
+    let mut vertices = vec![low];
+    vertices.extend(
+        curve(run)
+            .into_iter()
+            .map(|c| touchdown + u * c.x + V3::z() * c.z),
+    );
+    if pb.from.z > to.z {
+        vertices.reverse();
+    }
+    crate::shape::lay_along_polyline(&vertices, l, n).ok()
+}
+
+/// The Newton solve's work space.
+struct Work {
+    jac: BandMatrix,
+    lu: BandLu,
+    r: Vec<f64>,
+    rp: Vec<f64>,
+    rm: Vec<f64>,
+    dx: Vec<f64>,
+    trial: Vec<f64>,
+}
+
+impl Work {
+    fn new(m: usize) -> Self {
+        Self {
+            jac: BandMatrix::zeros(m, BAND, BAND),
+            lu: BandLu::new(m, BAND, BAND),
+            r: vec![0.0; m],
+            rp: vec![0.0; m],
+            rm: vec![0.0; m],
+            dx: vec![0.0; m],
+            trial: vec![0.0; m],
+        }
+    }
+}
+
+/// Newton's iterations on the static equations from `x`, damped by backtracking on the squared
+/// residual; `x` is left at the converged shape.
+fn newton(pb: &mut Problem, x: &mut Vec<f64>, w: &mut Work) -> Result<(), EquilibriumError> {
+    let Work {
+        jac,
+        lu,
+        r,
+        rp,
+        rm,
+        dx,
+        trial,
+    } = w;
+    pb.residual(x, r);
+    let mut res = max_abs(r);
     let mut iterations = 0;
     while res > TOLERANCE {
         if iterations == MAX_ITERATIONS {
             return Err(EquilibriumError::NotConverged { residual: res });
         }
         iterations += 1;
-        pb.jacobian(&mut x, &mut jac, &mut rp, &mut rm);
-        lu.factor(&jac).map_err(|s| EquilibriumError::Singular {
+        pb.jacobian(x, jac, rp, rm);
+        lu.factor(jac).map_err(|s| EquilibriumError::Singular {
             iteration: iterations,
             unknown: s.column,
             residual: res,
         })?;
-        dx.iter_mut().zip(&r).for_each(|(d, ri)| *d = -ri);
-        lu.solve(&mut dx);
+        dx.iter_mut().zip(r.iter()).for_each(|(d, ri)| *d = -ri);
+        lu.solve(dx);
         // backtracking on the squared residual (Armijo, halving the step)
         let phi0: f64 = r.iter().map(|v| v * v).sum();
         let mut lambda = 1.0;
         loop {
             trial
                 .iter_mut()
-                .zip(x.iter().zip(&dx))
+                .zip(x.iter().zip(dx.iter()))
                 .for_each(|(t, (xi, d))| *t = xi + lambda * d);
-            pb.residual(&trial, &mut rp);
+            pb.residual(trial, rp);
             let phi: f64 = rp.iter().map(|v| v * v).sum();
             if phi.is_finite() && phi <= (1.0 - 1e-4 * lambda) * phi0 {
                 break;
@@ -409,7 +538,7 @@ pub fn equilibrium_on(
             if lambda < 1e-10 && res < STALL_TOLERANCE {
                 // round-off: the penalty contact's stiffness (k_b A, 1e4-1e5 times an element's
                 // weight per metre) limits what central differences can resolve
-                return finish(&mut pb, &x, &mut r, links, rod);
+                return Ok(());
             }
             if lambda < 1e-10 {
                 return Err(EquilibriumError::Stalled {
@@ -418,11 +547,11 @@ pub fn equilibrium_on(
                 });
             }
         }
-        std::mem::swap(&mut x, &mut trial);
-        std::mem::swap(&mut r, &mut rp);
-        res = max_abs(&r);
+        std::mem::swap(x, trial);
+        std::mem::swap(r, rp);
+        res = max_abs(r);
     }
-    finish(&mut pb, &x, &mut r, links, rod)
+    Ok(())
 }
 
 /// The converged shape, refused if a link that cannot push would have to.

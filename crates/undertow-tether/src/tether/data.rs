@@ -135,7 +135,10 @@ pub(super) struct Data {
     pub wa: Vec<f64>,
     pub first: usize,
     pub paid_out: f64,
+    /// the released links' total length \[m\] and the shortest of them but the one at the drum
+    /// (or root), of the last links pass
     pub length: f64,
+    pub least: f64,
     pub slack_links: usize,
     pub max_abs_length_error: f64,
     pub max_link_error: f64,
@@ -172,6 +175,7 @@ impl Data {
             first: 0,
             paid_out: 0.0,
             length: 0.0,
+            least: 0.0,
             slack_links: 0,
             max_abs_length_error: 0.0,
             max_link_error: 0.0,

@@ -4,7 +4,7 @@
 
 use undertow_core::RhsError;
 
-use super::data::{link, sum_and_min, Nodes};
+use super::data::{link, Nodes};
 use super::exact::exact_q;
 use super::{Tether, V3};
 use crate::winch::Coiling;
@@ -51,9 +51,8 @@ impl Tether {
             self.free_end(ext, nodes);
         }
         let d = &mut self.data;
-        let (rest, least) = sum_and_min(&d.len[first + 1..self.links]);
-        let total = d.len[first] + rest;
-        d.length = total;
+        // the links pass summed the lengths
+        let (total, least) = (d.length, d.least);
         if !(total.is_finite() && least > 0.0 && (first > 0 || d.len[first] > 0.0)) {
             return Err(self.bad_link(first, "its two nodes coincide or the state is not finite"));
         }

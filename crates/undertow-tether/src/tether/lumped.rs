@@ -4,7 +4,7 @@
 use undertow_core::RhsError;
 
 use super::data::{link, sum_and_min, Link, Nodes};
-use super::links::links_kernel;
+use super::links::links_split;
 use super::{Tether, STRIDE, V3};
 use crate::lms;
 use crate::winch::Coiling;
@@ -43,6 +43,7 @@ impl Tether {
         tension: T,
     ) -> Result<bool, RhsError> {
         let (n, links, first, l_link) = (self.n, self.links, c.first, self.l_link);
+        let split = self.deep_split(nodes, c);
         let d = &mut self.data;
         let s = &mut d.soa;
         let y = nodes.y;
@@ -66,9 +67,10 @@ impl Tether {
         let a = first + 1..n;
         let (yel, _) = y[STRIDE * first..STRIDE * n].as_chunks::<STRIDE>();
         let hydro = self.hydro;
-        let reaches = links_kernel(
+        let reaches = links_split(
             &|lk: &Link| tension(lk, l_link),
             &hydro,
+            split,
             yel,
             [
                 &mut s.ex[a.clone()],
@@ -89,10 +91,11 @@ impl Tether {
         }
         let (rest, least) = sum_and_min(&d.len[first + 1..links]);
         d.length = l0 + rest;
+        d.least = least;
         // the link at the drum may have no length; every other link must have one
         if !(rest.is_finite() && least > 0.0 && (first > 0 || (l0 > 0.0 && l0.is_finite()))) {
             return Err(self.bad_link(first, "its two nodes coincide"));
         }
-        Ok(reaches)
+        Ok(reaches || self.deep_reaches(nodes, first, split))
     }
 }
