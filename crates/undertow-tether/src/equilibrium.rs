@@ -20,7 +20,9 @@
 //! On a seabed or against obstacles the external force adds the contact law's normal reaction
 //! at rest, k_b A delta along the surface normal (the same law the run uses, at zero velocity:
 //! no damping and no friction, so the static shape is the frictionless one; friction at rest
-//! is indeterminate without the history of how the line was laid).
+//! is indeterminate without the history of how the line was laid). Where Newton from the
+//! sagging parabola stalls there, it starts once more from the line laid along the seabed and
+//! rising to the upper mount (`grounded_guess`).
 
 use nalgebra::Vector3;
 use undertow_core::{BandMatrix, Env};
