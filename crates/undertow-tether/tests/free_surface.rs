@@ -256,3 +256,92 @@ fn without_a_free_surface_the_line_above_z_zero_pulls_with_its_wet_weight_everyw
         );
     }
 }
+
+/// A taut LMS line of 400 elements, 20 m deep between two mounts, with element `lifted` raised
+/// 1 m above the water (its two links stretched to about 21 m): its derivative with the free
+/// surface, and with the water filling all space.
+fn deep_line_with_one_element_in_air(lifted: usize) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let (n, length, depth) = (400, 100.0, -20.0);
+    let l = length / (n + 1) as f64;
+    let params = TetherParams {
+        name: "deep".into(),
+        length,
+        elements: n,
+        diameter: D,
+        linear_density: DENSITY,
+        drag: DragCoefficients {
+            normal: 1.2,
+            tangential: 0.1,
+        },
+        added_mass: AddedMass::Isotropic(1.0),
+        model: InternalModel::LumpedMass {
+            stiffness: 1e6,
+            damping: 0.0,
+        },
+        from: PortId(0),
+        to: FarEnd::Port(PortId(1)),
+        initial_positions: (1..=n)
+            .map(|i| Vector3::new(i as f64 * l, 0.0, depth))
+            .collect(),
+        initial_velocities: Vec::new(),
+        winch: None,
+    };
+    let env = env();
+    let mut ports = Ports::new(2);
+    for (i, x) in [0.0, length].into_iter().enumerate() {
+        ports.kinematics[i] = PortKinematics {
+            p_w: Vector3::new(x, 0.0, depth),
+            ..PortKinematics::default()
+        };
+    }
+    let mut wet = Tether::new(params, &env).unwrap();
+    let mut y = vec![0.0; wet.state_len()];
+    wet.initial_state(&mut y);
+    y[6 * (lifted - 1) + 2] = 1.0;
+    let mut filled = wet.clone();
+    filled.without_free_surface();
+    let (mut d_wet, mut d_filled) = (vec![0.0; y.len()], vec![0.0; y.len()]);
+    wet.derivative(0.0, &env, &y, &mut ports, &mut d_wet)
+        .unwrap();
+    ports.clear_loads();
+    filled
+        .derivative(0.0, &env, &y, &mut ports, &mut d_filled)
+        .unwrap();
+    (y, d_wet, d_filled)
+}
+
+#[test]
+fn an_element_in_air_in_the_deep_run_the_links_loop_leaves_untested_is_still_found() {
+    // The links loop tests for the surface only the elements its bound from the two ends'
+    // heights cannot keep under water (docs/model.md, "The free surface": here both ends are
+    // 20 m deep, so the 76 elements at either end are left out, the run at the `to` end
+    // taken); element 380 (in that run) and element 20 (in the run at the root, tested
+    // there) are put 1 m above the water. The proof after the pass fails on the stretched
+    // links and the element is tested: it carries its weight in air and its own mass only,
+    // where with the water everywhere it carries its wet weight and added mass. The tensions
+    // are the same in both (LMS: the lengths), so the link force on it, a m - F_ext, agrees.
+    let area = PI * D * D / 4.0;
+    let m = DENSITY * 100.0 / 401.0;
+    let (b, ma) = (RHO * area * 100.0 / 401.0, RHO * area * 100.0 / 401.0);
+    for lifted in [380, 20] {
+        let (_, d_wet, d_filled) = deep_line_with_one_element_in_air(lifted);
+        let a = |d: &[f64]| d[6 * (lifted - 1) + 5];
+        let link_wet = a(&d_wet) * m + m * G;
+        let link_filled = a(&d_filled) * (m + ma) - (b - m) * G;
+        let err = (link_wet / link_filled - 1.0).abs();
+        println!(
+            "element {lifted} in air: vertical link force {link_wet:.9} N (surface) against \
+             {link_filled:.9} N (water everywhere): {err:.1e}; its acceleration {:.6} against \
+             {:.6} m/s^2",
+            a(&d_wet),
+            a(&d_filled)
+        );
+        assert!(err < 1e-9, "element {lifted}: {err:e}");
+        // the weight in air is felt: the accelerations differ by far more than round-off
+        assert!((a(&d_wet) - a(&d_filled)).abs() > 1.0);
+        // the elements under water are wholly submerged in both
+        let far = if lifted > 200 { 100 } else { 300 };
+        let i = 6 * (far - 1) + 5;
+        assert!((d_wet[i] - d_filled[i]).abs() <= 1e-12 * d_filled[i].abs().max(1.0));
+    }
+}
