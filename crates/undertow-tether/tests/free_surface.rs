@@ -313,17 +313,18 @@ fn deep_line_with_one_element_in_air(lifted: usize) -> (Vec<f64>, Vec<f64>, Vec<
 #[test]
 fn an_element_in_air_in_the_deep_run_the_links_loop_leaves_untested_is_still_found() {
     // The links loop tests for the surface only the elements its bound from the two ends'
-    // heights cannot keep under water (docs/model.md, "The free surface": here both ends are
-    // 20 m deep, so the 76 elements at either end are left out, the run at the `to` end
-    // taken); element 380 (in that run) and element 20 (in the run at the root, tested
-    // there) are put 1 m above the water. The proof after the pass fails on the stretched
-    // links and the element is tested: it carries its weight in air and its own mass only,
-    // where with the water everywhere it carries its wet weight and added mass. The tensions
-    // are the same in both (LMS: the lengths), so the link force on it, a m - F_ext, agrees.
+    // heights cannot keep under water (docs/model.md, "The free surface"): here both ends are
+    // 20 m deep, so the bound keeps 77 elements at the root and 76 at the `to` end under
+    // water, and the loop leaves the run at the root untested. Element 20 (in that run) and
+    // element 380 (tested in the loop) are put 1 m above the water in turn. For element 20
+    // the proof after the pass fails on the stretched links and the run is tested element by
+    // element: either way the element carries its weight in air and its own mass only, where
+    // with the water everywhere it carries its wet weight and added mass. The tensions are
+    // the same in both (LMS: the lengths), so the link force on it, a m - F_ext, agrees.
     let area = PI * D * D / 4.0;
     let m = DENSITY * 100.0 / 401.0;
     let (b, ma) = (RHO * area * 100.0 / 401.0, RHO * area * 100.0 / 401.0);
-    for lifted in [380, 20] {
+    for lifted in [20, 380] {
         let (_, d_wet, d_filled) = deep_line_with_one_element_in_air(lifted);
         let a = |d: &[f64]| d[6 * (lifted - 1) + 5];
         let link_wet = a(&d_wet) * m + m * G;
