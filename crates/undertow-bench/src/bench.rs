@@ -431,6 +431,9 @@ pub const CSV_COLUMNS: &[&str] = &[
     "on_front",
     "reference",
     "message",
+    "jacobians",
+    "factorizations",
+    "newton_failures",
 ];
 
 /// One number read off a case (an error, dimensionless).
@@ -505,6 +508,9 @@ pub fn write_outputs(report: &BenchReport, dir: &Path) -> Result<Vec<PathBuf>> {
             u8::from(front.contains(&i)).to_string(),
             csv_field(&report.reference.description),
             csv_field(&message),
+            c.stats.jacobian_evals.to_string(),
+            c.stats.factorizations.to_string(),
+            c.stats.newton_failures.to_string(),
         ];
         writeln!(w, "{}", fields.join(","))?;
     }

@@ -6,7 +6,7 @@ use undertow_graph::{Graph, Recorder};
 use undertow_ode::{Flow, Method, Stats};
 use undertow_scene::{SceneFile, TetherModelSpec};
 
-use crate::cputime::Stopwatch;
+use crate::cputime::{thread_cpu_seconds, Stopwatch};
 
 /// Largest |length error| (relative) a stability probe may reach before it counts as unstable
 /// (the issue's definition: 10 %).
@@ -102,6 +102,28 @@ pub struct RunOutcome {
     pub t_reached: f64,
     /// How the run ended.
     pub status: Status,
+    /// The budget that stopped it ([`Status::Budget`]), if any.
+    pub budget: Option<Budget>,
+    /// The counters at the first accepted step at or after each instant asked for
+    /// ([`run_case_with`]'s `marks`), in order, up to where the run stopped.
+    pub marks: Vec<Mark>,
+}
+
+/// The cost of a run up to an instant: taken at the first accepted step at or after it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mark {
+    /// The instant asked for \[s\].
+    pub at: f64,
+    /// The accepted step's time \[s\] (>= `at`).
+    pub t: f64,
+    /// CPU time of the run's thread since the integration started \[s\].
+    pub cpu_s: f64,
+    /// Wall time since the integration started \[s\].
+    pub wall_s: f64,
+    /// RHS evaluations so far (with the Jacobians' frozen-tension evaluations).
+    pub rhs_evals: u64,
+    /// Accepted steps so far.
+    pub steps: u64,
 }
 
 /// `scene` with every tether's model replaced by `model` and, if given, its element count set
@@ -125,19 +147,56 @@ pub struct Limits {
     /// Largest number of RHS evaluations; the run stops (not a failure) when it is spent.
     /// `None`: no limit.
     pub max_evals: Option<u64>,
+    /// Largest CPU time of the run's thread \[s\] (read at most every 0.25 s of wall time, after
+    /// an accepted step); the run stops (not a failure) when it is spent. `None`: no limit.
+    pub max_cpu_s: Option<f64>,
+    /// Largest wall time of the run \[s\], checked after every accepted step; the run stops (not
+    /// a failure) when it is spent. `None`: no limit.
+    pub max_wall_s: Option<f64>,
 }
 
 impl Limits {
-    /// The grid's limits: stop at [`DIVERGED_LENGTH_ERROR`], no evaluation budget.
+    /// The grid's limits: stop at [`DIVERGED_LENGTH_ERROR`], no budget.
     pub const GRID: Limits = Limits {
         length: DIVERGED_LENGTH_ERROR,
         max_evals: None,
+        max_cpu_s: None,
+        max_wall_s: None,
     };
-    /// The stability map's: stop at [`UNSTABLE_LENGTH_ERROR`], no evaluation budget.
+    /// The stability map's: stop at [`UNSTABLE_LENGTH_ERROR`], no budget.
     pub const STABILITY: Limits = Limits {
         length: UNSTABLE_LENGTH_ERROR,
         max_evals: None,
+        max_cpu_s: None,
+        max_wall_s: None,
     };
+
+    /// Whether any budget (evaluations, CPU or wall time) is set.
+    pub fn has_budget(&self) -> bool {
+        self.max_evals.is_some() || self.max_cpu_s.is_some() || self.max_wall_s.is_some()
+    }
+}
+
+/// Which budget of [`Limits`] stopped a run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Budget {
+    /// `max_evals` RHS evaluations.
+    Evaluations,
+    /// `max_cpu_s` seconds of CPU time.
+    Cpu,
+    /// `max_wall_s` seconds of wall time.
+    Wall,
+}
+
+impl Budget {
+    /// "evaluations", "cpu" or "wall".
+    pub fn name(&self) -> &'static str {
+        match self {
+            Budget::Evaluations => "evaluations",
+            Budget::Cpu => "cpu",
+            Budget::Wall => "wall",
+        }
+    }
 }
 
 /// Validates and builds `scene`, and runs it with `method` instead of its own solver.
@@ -155,7 +214,29 @@ pub fn run_case(
     probe: Probe,
     limits: Limits,
 ) -> Result<RunOutcome> {
-    let issues = undertow_scene::validate::validate(scene);
+    run_case_with(
+        scene,
+        method,
+        probe,
+        limits,
+        &undertow_scene::Limits::default(),
+        &[],
+    )
+}
+
+/// [`run_case`] with the scene's resource limits (`docs/limits.md`; `undertow run --max-*`)
+/// given: a scene over one of them is refused (`Err`) with the field, the count and the limit;
+/// and `marks`, increasing instants \[s\] at which the run's cost so far is kept
+/// ([`RunOutcome::marks`]).
+pub fn run_case_with(
+    scene: &SceneFile,
+    method: &Method,
+    probe: Probe,
+    limits: Limits,
+    scene_limits: &undertow_scene::Limits,
+    marks: &[f64],
+) -> Result<RunOutcome> {
+    let issues = undertow_scene::validate::validate_with(scene, scene_limits, false);
     if let Some(i) = issues.first() {
         bail!(
             "scene `{}`: {} = {}: expected {}",
@@ -165,8 +246,8 @@ pub fn run_case(
             i.expected
         );
     }
-    let mut sim =
-        undertow_scene::build(scene).map_err(|e| anyhow!("scene `{}`: {e}", scene.name))?;
+    let mut sim = undertow_scene::build::build_with(scene, scene_limits, false)
+        .map_err(|e| anyhow!("scene `{}`: {e}", scene.name))?;
     let tether = scene
         .tethers
         .first()
@@ -180,19 +261,21 @@ pub fn run_case(
     )?;
     let mut y = sim.graph.initial_state();
     let clock = Stopwatch::start();
-    let (result, budget_hit, t_accepted) = if limits.max_evals.is_some() {
+    let mut kept = Vec::with_capacity(marks.len());
+    let (result, budget_hit, t_accepted) = if limits.has_budget() || !marks.is_empty() {
         drive(
             &mut sim.graph,
             method,
             &sim.span,
             &mut y,
             &mut rec,
-            limits.max_evals,
+            &limits,
+            (marks, &mut kept),
         )
     } else {
         (
             undertow_sim::run(&mut sim.graph, method, &sim.span, &mut y, &mut rec),
-            false,
+            None,
             None,
         )
     };
@@ -225,9 +308,10 @@ pub fn run_case(
             percent(max_abs_length_error),
             limits.length * 100.0
         ));
-    } else if budget_hit && status.is_finished() {
+    } else if budget_hit.is_some() && status.is_finished() {
         status = Status::Budget;
     }
+    let budget = budget_hit.filter(|_| status == Status::Budget);
     Ok(RunOutcome {
         trace: rec.trace,
         stats,
@@ -236,6 +320,8 @@ pub fn run_case(
         max_abs_length_error,
         t_reached,
         status,
+        budget,
+        marks: kept,
     })
 }
 
@@ -256,32 +342,94 @@ pub fn percent(v: f64) -> String {
 
 /// The run loop's calls ([`undertow_sim::run`]: `rhs` for the integrator; `accepted_step` after
 /// each step; `output_row`, then the recorder, at each output instant, and the graph's
-/// Jacobian band for the integrator), with an evaluation budget. Returns the run's result, whether the budget
-/// stopped it, and the time of the last accepted step.
+/// Jacobian band for the integrator), with the budgets of `limits` (evaluations, CPU and wall
+/// time, checked after every accepted step), pushing onto `marks.1` the cost at the first
+/// accepted step at or after each instant of `marks.0` ([`Mark`]). Returns the run's result, the
+/// budget that stopped it, if one did, and the time of the last accepted step.
 pub fn drive<R: Recorder>(
     graph: &mut Graph,
     method: &Method,
     span: &undertow_ode::Span,
     y: &mut [f64],
     rec: &mut R,
-    max_evals: Option<u64>,
-) -> (Result<Stats, undertow_ode::Failure>, bool, Option<f64>) {
+    limits: &Limits,
+    marks: (&[f64], &mut Vec<Mark>),
+) -> (
+    Result<Stats, undertow_ode::Failure>,
+    Option<Budget>,
+    Option<f64>,
+) {
     use std::cell::{Cell, RefCell};
     use undertow_core::RhsError;
     use undertow_ode::{Failure, FailureReason, Observer, OdeSystem};
 
+    /// The time budgets, checked by every evaluation and after every accepted step (so that a
+    /// run stuck in rejected steps stops too).
+    struct Caps {
+        max_cpu_s: Option<f64>,
+        max_wall_s: Option<f64>,
+        wall: std::time::Instant,
+        cpu0: Option<f64>,
+        /// wall time of the last CPU-time read \[s\]
+        cpu_read_at: Cell<f64>,
+        hit: Cell<Option<Budget>>,
+    }
+    impl Caps {
+        fn check(&self) -> Option<Budget> {
+            if self.hit.get().is_some() {
+                return self.hit.get();
+            }
+            if self.max_wall_s.is_none() && self.max_cpu_s.is_none() {
+                return None;
+            }
+            let wall = self.wall.elapsed().as_secs_f64();
+            let hit = if self.max_wall_s.is_some_and(|w| wall >= w) {
+                Some(Budget::Wall)
+            } else if let (Some(cap), Some(c0)) = (self.max_cpu_s, self.cpu0) {
+                // the thread's CPU time costs a system call: read every 0.25 s of wall time
+                if wall - self.cpu_read_at.get() >= 0.25 {
+                    self.cpu_read_at.set(wall);
+                    thread_cpu_seconds()
+                        .is_some_and(|c| c - c0 >= cap)
+                        .then_some(Budget::Cpu)
+                } else {
+                    None
+                }
+            } else {
+                // no thread CPU clock here: the CPU budget is applied to the wall time
+                self.max_cpu_s
+                    .is_some_and(|cap| wall >= cap)
+                    .then_some(Budget::Cpu)
+            };
+            self.hit.set(hit);
+            hit
+        }
+    }
+
     struct Sys<'a, 'g> {
         g: &'a RefCell<&'g mut Graph>,
         evals: &'a Cell<u64>,
+        caps: &'a Caps,
         mask: Option<Vec<bool>>,
         dim: usize,
         band: Option<(usize, usize)>,
+    }
+    impl Sys<'_, '_> {
+        fn budget(&self) -> Result<(), RhsError> {
+            match self.caps.check() {
+                Some(b) => Err(RhsError {
+                    message: format!("stopped: the {} budget ran out", b.name()),
+                }),
+                None => Ok(()),
+            }
+        }
     }
     impl OdeSystem for Sys<'_, '_> {
         fn dim(&self) -> usize {
             self.dim
         }
         fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), RhsError> {
+            self.budget()?;
             self.evals.set(self.evals.get() + 1);
             self.g.borrow_mut().rhs(t, y, dydt)
         }
@@ -303,6 +451,7 @@ pub fn drive<R: Recorder>(
             y: &[f64],
             jac: &mut undertow_core::BandMatrix,
         ) -> Result<Option<u64>, RhsError> {
+            self.budget()?;
             let r = self.g.borrow_mut().augmented_jacobian(t, y, jac);
             if let Ok(Some(e)) = r {
                 self.evals.set(self.evals.get() + e);
@@ -313,19 +462,41 @@ pub fn drive<R: Recorder>(
     struct Obs<'a, 'g, R> {
         g: &'a RefCell<&'g mut Graph>,
         evals: &'a Cell<u64>,
+        caps: &'a Caps,
         max_evals: u64,
         rec: &'a mut R,
         row: Vec<f64>,
         error: Option<(f64, RhsError)>,
-        budget_hit: bool,
         t: Option<f64>,
+        steps: u64,
+        marks: &'a [f64],
+        kept: &'a mut Vec<Mark>,
+        clock: Stopwatch,
     }
     impl<R: Recorder> Observer for Obs<'_, '_, R> {
         fn accepted_step(&mut self, t: f64, y: &[f64]) -> Flow {
             self.g.borrow_mut().accepted_step(t, y);
             self.t = Some(t);
+            self.steps += 1;
+            while let Some(&at) = self.marks.get(self.kept.len()) {
+                if t < at {
+                    break;
+                }
+                let (cpu_s, wall_s) = self.clock.stop();
+                self.kept.push(Mark {
+                    at,
+                    t,
+                    cpu_s,
+                    wall_s,
+                    rhs_evals: self.evals.get(),
+                    steps: self.steps,
+                });
+            }
             if self.evals.get() >= self.max_evals {
-                self.budget_hit = true;
+                self.caps.hit.set(Some(Budget::Evaluations));
+                return Flow::Stop;
+            }
+            if self.caps.check().is_some() {
                 return Flow::Stop;
             }
             Flow::Continue
@@ -346,9 +517,18 @@ pub fn drive<R: Recorder>(
     let ncols = graph.columns().len();
     let cell = RefCell::new(graph);
     let evals = Cell::new(0);
+    let caps = Caps {
+        max_cpu_s: limits.max_cpu_s,
+        max_wall_s: limits.max_wall_s,
+        wall: std::time::Instant::now(),
+        cpu0: limits.max_cpu_s.and_then(|_| thread_cpu_seconds()),
+        cpu_read_at: Cell::new(0.0),
+        hit: Cell::new(None),
+    };
     let mut sys = Sys {
         g: &cell,
         evals: &evals,
+        caps: &caps,
         mask,
         dim,
         band,
@@ -356,15 +536,19 @@ pub fn drive<R: Recorder>(
     let mut obs = Obs {
         g: &cell,
         evals: &evals,
-        max_evals: max_evals.unwrap_or(u64::MAX),
+        caps: &caps,
+        max_evals: limits.max_evals.unwrap_or(u64::MAX),
         rec,
         row: vec![0.0; ncols],
         error: None,
-        budget_hit: false,
         t: None,
+        steps: 0,
+        marks: marks.0,
+        kept: marks.1,
+        clock: Stopwatch::start(),
     };
     let result = undertow_ode::integrate(&mut sys, method, span, y, &mut obs);
-    let (budget_hit, t_last) = (obs.budget_hit, obs.t);
+    let (budget_hit, t_last) = (caps.hit.get(), obs.t);
     if let Some((t, e)) = obs.error {
         let stats = match &result {
             Ok(s) => *s,
@@ -380,7 +564,14 @@ pub fn drive<R: Recorder>(
             t_last,
         );
     }
-    (result, budget_hit, t_last)
+    match result {
+        // a budget that ran out inside an evaluation fails the integration: a stop, not a
+        // failure of the case
+        Err(f) if budget_hit.is_some() && matches!(f.reason, FailureReason::Rhs(_)) => {
+            (Ok(f.stats), budget_hit, Some(t_last.unwrap_or(span.t0)))
+        }
+        r => (r, budget_hit, t_last),
+    }
 }
 
 /// The graph's shapes: (component index, points \[m\] world frame with an active flag).

@@ -38,6 +38,10 @@ pub struct BenchGrid {
     /// The stability map (`undertow bench --stability`); `None`: the built-in defaults.
     #[serde(default)]
     pub stability: Option<StabilityGrid>,
+    /// The scaling run (`undertow bench --scaling`); `None`: the built-in defaults
+    /// ([`crate::scaling::ScalingGrid::default`]).
+    #[serde(default)]
+    pub scaling: Option<crate::scaling::ScalingGrid>,
 }
 
 fn default_repeats() -> usize {
@@ -245,8 +249,8 @@ pub struct StabilityGrid {
     pub models: Vec<StabilityModel>,
     /// Fixed-step schemes to map: any of "rk4", "symplectic_euler".
     pub fixed: Vec<String>,
-    /// Adaptive schemes to follow as N grows: any of "dopri5", "implicit" (the implicit one only
-    /// for LMS models: ACEAM's regulators make its Jacobian dense).
+    /// Adaptive schemes to follow as N grows: any of "dopri5", "implicit" (for LMS and for ACEAM:
+    /// see [`crate::stability::implicit_applies`]).
     pub adaptive: Vec<String>,
     /// Relative tolerances for the adaptive part (atol = 1e-3 rtol).
     pub adaptive_rtol: Vec<f64>,
@@ -258,6 +262,11 @@ pub struct StabilityGrid {
     /// Largest number of RHS evaluations of one adaptive probe (the run stops there and the
     /// counts are reported per simulated second).
     pub max_evals: u64,
+    /// Largest CPU time of one adaptive probe \[s\] (the run stops there, status "cpu
+    /// budget", and the counts are reported per simulated second). Default `None`: no limit
+    /// beyond `max_evals`.
+    #[serde(default)]
+    pub adaptive_max_cpu_s: Option<f64>,
     /// Largest step tried \[s\]; a run stable at this step is reported as ">= h_max".
     pub h_max: f64,
     /// Smallest step tried \[s\]; a run unstable at this step is reported as "< h_min".
@@ -373,6 +382,7 @@ impl Default for StabilityGrid {
             duration: 12.0,
             max_steps: 3000,
             max_evals: 200_000,
+            adaptive_max_cpu_s: None,
             h_max: 0.05,
             h_min: 1e-7,
             ratio: 1.05,
@@ -439,6 +449,7 @@ pub fn default_grid(scene_model: &TetherModelSpec) -> BenchGrid {
         repeats: 3,
         verdict_levels: default_levels(),
         stability: None,
+        scaling: None,
     }
 }
 
@@ -534,6 +545,9 @@ impl BenchGrid {
         if let Some(s) = &self.stability {
             s.check()?;
         }
+        if let Some(s) = &self.scaling {
+            s.check()?;
+        }
         Ok(())
     }
 }
@@ -562,6 +576,9 @@ impl StabilityGrid {
         }
         if !(self.ratio.is_finite() && self.ratio > 1.0) {
             bail!("stability.ratio = {}: expected > 1 (e.g. 1.05)", self.ratio);
+        }
+        if let Some(c) = self.adaptive_max_cpu_s {
+            pos("adaptive_max_cpu_s", c)?;
         }
         if self.max_steps == 0 || self.max_evals == 0 {
             bail!("stability: max_steps and max_evals must be >= 1");

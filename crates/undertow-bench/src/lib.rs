@@ -25,6 +25,7 @@ pub mod errors;
 pub mod grid;
 pub mod pareto;
 pub mod plain;
+pub mod scaling;
 pub mod stability;
 
 pub use bench::{run_grid, BenchReport, CaseResult, CaseSpec, RunOptions};
@@ -52,9 +53,19 @@ pub struct BenchArgs {
     /// Timed repeats per case (the median is reported); default: the grid's (3).
     #[arg(long)]
     pub repeats: Option<usize>,
-    /// Worker threads running cases at the same time; default: every core.
+    /// Worker threads running cases at the same time; default: every core (with --scaling:
+    /// 1, cases in increasing N, so that the peak memory after a case is that case's).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Measure instead the cost per simulated second against the element count (settings: the
+    /// grid's `scaling`, default N = 101 .. 100,001, implicit and DOPRI5, the first 1 s, 600 s
+    /// CPU per case): scaling.csv, scaling.json (the log-log slopes), scaling.png.
+    #[arg(long, conflicts_with = "stability")]
+    pub scaling: bool,
+    /// Raise the scene's element limit (docs/limits.md; default 100,000, so N = 100,001 is
+    /// refused without it), as `undertow run --max-elements`.
+    #[arg(long)]
+    pub max_elements: Option<u64>,
 }
 
 /// Runs `undertow bench`: the grid (or, with `--stability`, the stability map) and its outputs;
@@ -69,13 +80,26 @@ pub fn bench_command(args: BenchArgs) -> Result<()> {
         Some(p) => load_grid(p)?,
         None => default_grid(&first.model),
     };
-    let threads = args
-        .threads
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let threads = args.threads.unwrap_or_else(|| {
+        if args.scaling {
+            1
+        } else {
+            std::thread::available_parallelism().map_or(1, |n| n.get())
+        }
+    });
     if args.repeats == Some(0) {
         return Err(anyhow!("--repeats 0: expected at least 1"));
     }
     let progress = std::io::IsTerminal::is_terminal(&std::io::stderr());
+    if args.scaling {
+        let sgrid = grid.scaling.clone().unwrap_or_default();
+        let report = scaling::run_scaling(&scene, &sgrid, threads, args.max_elements, progress)?;
+        for p in scaling::write_outputs(&report, &sgrid, &args.out)? {
+            println!("wrote {}", p.display());
+        }
+        print!("{}", scaling::markdown(&report));
+        return Ok(());
+    }
     if args.stability {
         let sgrid = grid.stability.clone().unwrap_or_default();
         let report = stability::run_map(&scene, &sgrid, threads, progress)?;

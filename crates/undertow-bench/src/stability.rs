@@ -69,8 +69,17 @@ pub struct AdaptiveRow {
     /// Simulated time reached \[s\] (less than the probe's duration when the evaluation budget
     /// ran out, or the run failed).
     pub simulated: f64,
-    /// How the probe ended ("finished", "budget", or the failure).
+    /// How the probe ended ("finished", "budget", "cpu budget", or the failure).
     pub status: String,
+    /// Jacobian evaluations (implicit scheme; 0 for DOPRI5).
+    pub jacobians: u64,
+    /// Matrix factorizations (implicit scheme; 0 for DOPRI5).
+    pub factorizations: u64,
+    /// Rejected steps whose Newton iterations did not converge (implicit scheme).
+    pub newton_failures: u64,
+    /// CPU time of the probe's thread \[s\] (the machine's load does not enter it; see
+    /// [`crate::cputime`]).
+    pub cpu_s: f64,
 }
 
 /// The whole map.
@@ -222,8 +231,9 @@ pub fn largest_stable_step(
 }
 
 /// Runs the adaptive `scheme` ("dopri5" or "implicit") at `rtol` (atol = 1e-3 rtol) over the
-/// probe until `max_evals` evaluations; returns its counters, the simulated time reached and
-/// how it ended ("finished", "budget", or the failure).
+/// probe until `max_evals` evaluations (or `adaptive_max_cpu_s` of CPU time); returns its
+/// counters, the simulated time reached, how it ended ("finished", "budget", "cpu budget", or
+/// the failure) and its CPU time \[s\].
 pub fn adaptive_probe(
     scene: &SceneFile,
     model: &TetherModelSpec,
@@ -231,7 +241,7 @@ pub fn adaptive_probe(
     scheme: &str,
     rtol: f64,
     grid: &StabilityGrid,
-) -> Result<(undertow_ode::Stats, f64, String)> {
+) -> Result<(undertow_ode::Stats, f64, String, f64)> {
     let s = probe_scene(scene, model, elements, grid.duration, grid.duration / 100.0);
     let method = match scheme {
         "dopri5" => Method::Dopri5(Dopri5Settings::new(rtol, rtol * 1e-3)),
@@ -241,14 +251,28 @@ pub fn adaptive_probe(
     let limits = Limits {
         length: UNSTABLE_LENGTH_ERROR,
         max_evals: Some(grid.max_evals),
+        max_cpu_s: grid.adaptive_max_cpu_s,
+        max_wall_s: None,
     };
     let out = run_case(&s, &method, Probe::last_element(&s)?, limits)?;
-    let status = match out.status {
-        Status::Finished => "finished".to_string(),
-        Status::Budget => "budget".to_string(),
-        Status::Unstable(m) => m,
+    let status = match (out.status, out.budget) {
+        (Status::Finished, _) => "finished".to_string(),
+        (Status::Budget, Some(crate::case::Budget::Cpu)) => "cpu budget".to_string(),
+        (Status::Budget, _) => "budget".to_string(),
+        (Status::Unstable(m), _) => m,
     };
-    Ok((out.stats, out.t_reached, status))
+    Ok((out.stats, out.t_reached, status, out.cpu_seconds))
+}
+
+/// Whether the implicit scheme is mapped for `model`: LMS (its Jacobian is banded) and ACEAM
+/// with either regulator (the exact regulator's rods through the tether's augmented Jacobian;
+/// the axial regulator, and the exact one with slack ropes, through a dense Jacobian of
+/// differences, which the integrator refuses above 8192 states: that row then says so).
+pub fn implicit_applies(model: &TetherModelSpec) -> bool {
+    matches!(
+        model,
+        TetherModelSpec::LumpedMass { .. } | TetherModelSpec::Aceam { .. }
+    )
 }
 
 /// Runs the whole map on `threads` threads.
@@ -281,9 +305,7 @@ pub fn run_map(
                 fixed_jobs.push((name.clone(), *spec, n, scheme.clone()));
             }
             for scheme in &grid.adaptive {
-                // ACEAM's regulators couple every element: its Jacobian is dense, and an implicit
-                // scheme would estimate it with 6 N evaluations per step: left out.
-                if scheme == "implicit" && !matches!(spec, TetherModelSpec::LumpedMass { .. }) {
+                if scheme == "implicit" && !implicit_applies(spec) {
                     continue;
                 }
                 for &rtol in &grid.adaptive_rtol {
@@ -343,8 +365,9 @@ pub fn run_map(
         adaptive_jobs
             .par_iter()
             .map(|(name, spec, n, scheme, rtol)| {
-                let (st, t, status) = adaptive_probe(scene, spec, *n, scheme, *rtol, grid)
-                    .with_context(|| format!("{name} N={n} {scheme} rtol={rtol:e}"))?;
+                let (st, t, status, cpu_s) =
+                    adaptive_probe(scene, spec, *n, scheme, *rtol, grid)
+                        .with_context(|| format!("{name} N={n} {scheme} rtol={rtol:e}"))?;
                 pb.inc(1);
                 Ok(AdaptiveRow {
                     model: name.clone(),
@@ -358,6 +381,10 @@ pub fn run_map(
                     rhs_evals: st.rhs_evals,
                     simulated: t,
                     status,
+                    jacobians: st.jacobian_evals,
+                    factorizations: st.factorizations,
+                    newton_failures: st.newton_failures,
+                    cpu_s,
                 })
             })
             .collect()
@@ -401,6 +428,10 @@ pub const CSV_COLUMNS: &[&str] = &[
     "rejected_per_s",
     "status",
     "message",
+    "jacobians",
+    "factorizations",
+    "newton_failures",
+    "cpu_s",
 ];
 
 fn label(model: &str, k: Option<f64>) -> String {
@@ -434,7 +465,7 @@ pub fn write_outputs(
         };
         writeln!(
             w,
-            "fixed,{},{},{},{},{},,{},{},{},{},,,,,,{},{}",
+            "fixed,{},{},{},{},{},,{},{},{},{},,,,,,{},{},,,,",
             q(&r.model),
             q(&describe_model(&r.spec)),
             opt(r.stiffness),
@@ -458,7 +489,7 @@ pub fn write_outputs(
         };
         writeln!(
             w,
-            "adaptive,{},{},{},{},{},{:e},,,,{},{},{},{},{},{},{},",
+            "adaptive,{},{},{},{},{},{:e},,,,{},{},{},{},{},{},{},,{},{},{},{:.6}",
             q(&r.model),
             q(&describe_model(&r.spec)),
             opt(r.stiffness),
@@ -471,7 +502,11 @@ pub fn write_outputs(
             r.rhs_evals,
             per(r.steps),
             per(r.rejected),
-            q(&r.status)
+            q(&r.status),
+            r.jacobians,
+            r.factorizations,
+            r.newton_failures,
+            r.cpu_s
         )?;
     }
     w.flush()?;
