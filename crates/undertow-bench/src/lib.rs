@@ -58,8 +58,8 @@ pub struct BenchArgs {
     #[arg(long)]
     pub threads: Option<usize>,
     /// Measure instead the cost per simulated second against the element count (settings: the
-    /// grid's `scaling`, default N = 101 .. 100,001, implicit and DOPRI5, the first 1 s, 600 s
-    /// CPU per case): scaling.csv, scaling.json (the log-log slopes), scaling.png.
+    /// grid's `scaling`, default N = 101 .. 100,001, implicit and DOPRI5, the first 1 s, 300 s
+    /// CPU and 600 s wall per case): scaling.csv, scaling.json (the log-log slopes), scaling.png.
     #[arg(long, conflicts_with = "stability")]
     pub scaling: bool,
     /// Raise the scene's element limit (docs/limits.md; default 100,000, so N = 100,001 is

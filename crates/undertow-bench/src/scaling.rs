@@ -80,13 +80,13 @@ fn default_duration() -> f64 {
     1.0
 }
 fn default_marks() -> Vec<f64> {
-    vec![0.05, 0.1, 0.2, 0.5, 1.0]
+    vec![0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0]
 }
 fn default_max_cpu_s() -> f64 {
-    600.0
+    300.0
 }
 fn default_max_wall_s() -> f64 {
-    1500.0
+    600.0
 }
 fn default_repeat_below_s() -> f64 {
     1.0
@@ -802,7 +802,7 @@ mod tests {
         let f = power_fit(&pts).unwrap();
         assert!((f.slope - 1.17).abs() < 1e-12, "{}", f.slope);
         assert!((f.prefactor / 3e-5 - 1.0).abs() < 1e-10, "{}", f.prefactor);
-        assert_eq!(f.points, 7);
+        assert_eq!(f.points, default_elements().len());
     }
 
     #[test]
