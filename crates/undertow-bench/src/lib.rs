@@ -66,6 +66,10 @@ pub struct BenchArgs {
     /// refused without it), as `undertow run --max-elements`.
     #[arg(long)]
     pub max_elements: Option<u64>,
+    /// With --scaling: run nothing; read the rows of a scaling.csv written before, refit and
+    /// redraw them into --out.
+    #[arg(long, requires = "scaling")]
+    pub from_csv: Option<PathBuf>,
 }
 
 /// Runs `undertow bench`: the grid (or, with `--stability`, the stability map) and its outputs;

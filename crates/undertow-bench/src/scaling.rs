@@ -259,8 +259,12 @@ pub struct SchemeFit {
     pub cpu_all: Option<PowerFit>,
     /// The same over the finished cases only.
     pub cpu_finished: Option<PowerFit>,
-    /// The largest mark every case of the scheme (that ran) reached \[s\]; `None`: none.
+    /// The largest mark every case of the scheme that reached a mark reached \[s\]; `None`:
+    /// no case reached one.
     pub common_mark: Option<f64>,
+    /// The element counts left out of the common-window fits: cases that ran but stopped
+    /// before the first mark.
+    pub short_of_marks: Vec<usize>,
     /// CPU per simulated second against N over [0, common_mark], every case that ran.
     pub cpu_common: Option<PowerFit>,
     /// Accepted steps per simulated second against N over [0, common_mark].
@@ -299,12 +303,17 @@ pub fn fit_scheme(rows: &[ScalingRow], scheme: &str) -> SchemeFit {
             .map(|r| (r.elements as f64, r.cpu_per_simulated_s()))
             .collect::<Vec<_>>(),
     );
-    // the largest mark that every case reached
+    // the largest mark that every case reached (of those that reached one)
     let common = ran
         .iter()
-        .map(|r| r.marks.last().map(|m| m.at))
-        .try_fold(f64::INFINITY, |acc, m| m.map(|m| acc.min(m)))
-        .filter(|m| m.is_finite());
+        .filter_map(|r| r.marks.last().map(|m| m.at))
+        .fold(f64::INFINITY, f64::min);
+    let common = common.is_finite().then_some(common);
+    let short_of_marks = ran
+        .iter()
+        .filter(|r| r.marks.is_empty())
+        .map(|r| r.elements)
+        .collect();
     let at = |r: &ScalingRow, m: f64| r.marks.iter().find(|k| k.at == m).copied();
     let (cpu_common, steps_common) = match common {
         Some(m) => {
@@ -337,6 +346,7 @@ pub fn fit_scheme(rows: &[ScalingRow], scheme: &str) -> SchemeFit {
         cpu_all,
         cpu_finished,
         common_mark: common,
+        short_of_marks,
         cpu_common,
         steps_common,
         span,
@@ -628,6 +638,7 @@ pub fn write_outputs(
                 "cpu_per_simulated_s_all": fit_json(&f.cpu_all),
                 "cpu_per_simulated_s_finished": fit_json(&f.cpu_finished),
                 "common_mark_s": f.common_mark,
+                "elements_short_of_the_first_mark": f.short_of_marks,
                 "cpu_per_simulated_s_common_window": fit_json(&f.cpu_common),
                 "steps_per_simulated_s_common_window": fit_json(&f.steps_common),
                 "elements_span": f.span,
@@ -687,16 +698,21 @@ pub fn write_outputs(
                 style: SeriesStyle::LinePoints,
             });
         }
-        let whole: Vec<(f64, f64)> = rows
+        let own: Vec<(f64, f64)> = rows
             .iter()
-            .filter(|r| r.status == "finished")
             .map(|r| (r.elements as f64, r.cpu_per_simulated_s()))
             .collect();
-        if !whole.is_empty() && f.common_mark != Some(grid.duration) {
+        if !own.is_empty() && f.common_mark != Some(grid.duration) {
             cpu_series.push(Series {
-                label: format!("{}, whole {} s (finished cases)", f.scheme, grid.duration),
-                points: whole,
-                style: SeriesStyle::Points,
+                label: format!(
+                    "{}, own window (up to {} s or the budget; slope {})",
+                    f.scheme,
+                    grid.duration,
+                    f.cpu_all
+                        .map_or("-".to_string(), |p| format!("{:.2}", p.slope))
+                ),
+                points: own,
+                style: SeriesStyle::Dashed,
             });
         }
     }
@@ -742,6 +758,124 @@ pub fn write_outputs(
     Ok(written)
 }
 
+/// Splits one CSV line into fields (double quotes around a field with commas or quotes, `""`
+/// inside for a quote), as [`write_outputs`] writes them.
+fn split_csv(line: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut cur = String::new();
+    let mut quoted = false;
+    let mut chars = line.chars().peekable();
+    while let Some(c) = chars.next() {
+        match (c, quoted) {
+            ('"', true) if chars.peek() == Some(&'"') => {
+                cur.push('"');
+                chars.next();
+            }
+            ('"', _) => quoted = !quoted,
+            (',', false) => out.push(std::mem::take(&mut cur)),
+            _ => cur.push(c),
+        }
+    }
+    out.push(cur);
+    out
+}
+
+/// Reads the rows of a `scaling.csv` back (to refit and redraw without running:
+/// `undertow bench --scaling --from-csv`); errors name the file, line and column.
+pub fn read_csv(path: &Path) -> Result<Vec<ScalingRow>> {
+    let text = fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let mut lines = text.lines();
+    let header = lines.next().unwrap_or_default();
+    if header != CSV_COLUMNS.join(",") {
+        bail!(
+            "{}:1: the header is not scaling.csv's: expected `{}`",
+            path.display(),
+            CSV_COLUMNS.join(",")
+        );
+    }
+    let mut rows = Vec::new();
+    for (i, line) in lines.enumerate() {
+        let f = split_csv(line);
+        let at = |c: usize| -> Result<&str> {
+            f.get(c).map(String::as_str).ok_or_else(|| {
+                anyhow!(
+                    "{}:{}: no column `{}`",
+                    path.display(),
+                    i + 2,
+                    CSV_COLUMNS[c]
+                )
+            })
+        };
+        let num = |c: usize| -> Result<f64> {
+            let v = at(c)?;
+            if v.is_empty() {
+                return Ok(f64::NAN);
+            }
+            v.parse::<f64>().map_err(|_| {
+                anyhow!(
+                    "{}:{}: {} = `{v}`: expected a number",
+                    path.display(),
+                    i + 2,
+                    CSV_COLUMNS[c]
+                )
+            })
+        };
+        let int = |c: usize| -> Result<u64> { Ok(num(c)?.max(0.0) as u64) };
+        let mut marks = Vec::new();
+        for m in at(17)?.split_whitespace() {
+            let p: Vec<&str> = m.split(':').collect();
+            let v = |k: usize| p.get(k).and_then(|x| x.parse::<f64>().ok());
+            match (v(0), v(1), v(2), v(3), v(4)) {
+                (Some(at), Some(t), Some(cpu_s), Some(steps), Some(evals)) => marks.push(Mark {
+                    at,
+                    t,
+                    cpu_s,
+                    wall_s: f64::NAN,
+                    rhs_evals: evals as u64,
+                    steps: steps as u64,
+                }),
+                _ => bail!(
+                    "{}:{}: marks: `{m}`: expected at:t:cpu_s:steps:rhs_evals",
+                    path.display(),
+                    i + 2
+                ),
+            }
+        }
+        rows.push(ScalingRow {
+            elements: int(0)? as usize,
+            scheme: at(1)?.to_string(),
+            status: at(2)?.to_string(),
+            simulated: num(3)?,
+            cpu_s: num(4)?,
+            wall_s: num(5)?,
+            runs: int(6)? as usize,
+            stats: undertow_ode::Stats {
+                accepted: int(8)?,
+                rejected: int(9)?,
+                newton_failures: int(10)?,
+                rhs_evals: int(11)?,
+                jacobian_evals: int(12)?,
+                factorizations: int(13)?,
+            },
+            max_abs_length_error: num(15)?,
+            peak_rss_bytes: (num(16)? * 1048576.0).max(0.0) as u64,
+            marks,
+        });
+    }
+    Ok(rows)
+}
+
+/// The report of rows read back with [`read_csv`]: the fits of each scheme in `grid`.
+pub fn report_from_rows(rows: Vec<ScalingRow>, grid: &ScalingGrid, model: String) -> ScalingReport {
+    let fits = grid.schemes.iter().map(|s| fit_scheme(&rows, s)).collect();
+    ScalingReport {
+        rows,
+        fits,
+        model,
+        threads: 0,
+    }
+}
+
 /// The table of docs/performance.md: one line per N and scheme (CPU and counts per simulated
 /// second), then the fits.
 pub fn markdown(report: &ScalingReport) -> String {
@@ -775,9 +909,14 @@ pub fn markdown(report: &ScalingReport) -> String {
             })
         };
         s.push_str(&format!(
-            "\n{}: slope of CPU per simulated second, first {} s (every case): {}; whole window, finished cases: {}; every case over its own window: {}; steps per simulated second, first {} s: {}\n",
+            "\n{}: slope of CPU per simulated second, first {} s (every case that got there{}): {}; whole window, finished cases: {}; every case over its own window: {}; steps per simulated second, first {} s: {}\n",
             f.scheme,
             f.common_mark.map_or("-".into(), |m| m.to_string()),
+            if f.short_of_marks.is_empty() {
+                String::new()
+            } else {
+                format!(", not N = {:?}", f.short_of_marks)
+            },
             show(&f.cpu_common),
             show(&f.cpu_finished),
             show(&f.cpu_all),
@@ -852,6 +991,35 @@ mod tests {
     }
 
     #[test]
+    fn scaling_csv_reads_back_the_rows_it_was_written_from() {
+        let dir = std::env::temp_dir().join(format!("undertow-scaling-{}", std::process::id()));
+        let mut a = row(101, "finished", 0.5, 1.0, &[(0.1, 0.05), (1.0, 0.5)]);
+        a.stats.accepted = 57;
+        a.stats.jacobian_evals = 9;
+        let mut b = row(
+            100001,
+            "refused: x = 1, \"y\": expected at most 2",
+            f64::NAN,
+            0.0,
+            &[],
+        );
+        b.scheme = "dopri5".into();
+        let grid = ScalingGrid::default();
+        let report = report_from_rows(vec![a, b], &grid, "m".into());
+        write_outputs(&report, &grid, &dir).unwrap();
+        let back = read_csv(&dir.join("scaling.csv")).unwrap();
+        std::fs::remove_dir_all(&dir).ok();
+        assert_eq!(back.len(), 2);
+        assert_eq!(back[0].elements, 101);
+        assert_eq!(back[0].stats.accepted, 57);
+        assert_eq!(back[0].stats.jacobian_evals, 9);
+        assert_eq!(back[0].marks.len(), 2);
+        assert!((back[0].marks[1].cpu_s - 0.5).abs() < 1e-12);
+        assert_eq!(back[1].status, report.rows[1].status);
+        assert!(back[1].cpu_s.is_nan() && back[1].marks.is_empty());
+    }
+
+    #[test]
     fn the_common_window_is_the_largest_mark_every_case_reached() {
         // cost exactly N^1.5 per simulated second at every mark; the largest N was stopped by
         // its budget after the 0.1 s mark: the common fit uses 0.1 s and is exact
@@ -888,5 +1056,14 @@ mod tests {
         // N steps by each mark: steps per simulated second N / 0.1, slope 1
         assert!((f.steps_common.unwrap().slope - 1.0).abs() < 1e-12);
         assert_eq!(f.span, Some((101, 10001)));
+        assert!(f.short_of_marks.is_empty());
+        // a case stopped before the first mark is left out of the common-window fits (listed)
+        let mut more = rows.clone();
+        more.push(row(100001, "wall budget", 60.0, 0.002, &[]));
+        let g = fit_scheme(&more, "implicit");
+        assert_eq!(g.common_mark, Some(0.1));
+        assert_eq!(g.short_of_marks, vec![100001]);
+        assert!((g.cpu_common.unwrap().slope - 1.5).abs() < 1e-12);
+        assert_eq!(g.cpu_all.unwrap().points, 4);
     }
 }
