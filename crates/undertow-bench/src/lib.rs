@@ -97,7 +97,15 @@ pub fn bench_command(args: BenchArgs) -> Result<()> {
     let progress = std::io::IsTerminal::is_terminal(&std::io::stderr());
     if args.scaling {
         let sgrid = grid.scaling.clone().unwrap_or_default();
-        let report = scaling::run_scaling(&scene, &sgrid, threads, args.max_elements, progress)?;
+        sgrid.check()?;
+        let report = match &args.from_csv {
+            Some(csv) => scaling::report_from_rows(
+                scaling::read_csv(csv)?,
+                &sgrid,
+                grid::describe_model(&sgrid.model.unwrap_or(first.model)),
+            ),
+            None => scaling::run_scaling(&scene, &sgrid, threads, args.max_elements, progress)?,
+        };
         for p in scaling::write_outputs(&report, &sgrid, &args.out)? {
             println!("wrote {}", p.display());
         }

@@ -728,13 +728,13 @@ pub fn write_outputs(
     for (file, title, y, series) in [
         (
             "scaling.png",
-            "CPU seconds per simulated second against the element count",
+            "CPU seconds per simulated second against N",
             "CPU s per simulated s",
             &cpu_series,
         ),
         (
             "scaling_steps.png",
-            "Accepted steps per simulated second against the element count",
+            "Accepted steps per simulated second against N",
             "accepted steps per simulated s",
             &step_series,
         ),
@@ -745,7 +745,7 @@ pub fn write_outputs(
         let path = dir.join(file);
         undertow_plot::xy_chart(
             &path,
-            &format!("{title} ({}; rtol {:e})", report.model, grid.rtol),
+            &format!("{title} (rtol {:e})", grid.rtol),
             "elements N",
             y,
             series,
