@@ -58,8 +58,7 @@ fn n_100001_is_refused_by_the_element_limit_and_accepted_when_it_is_raised() {
         &undertow_scene::Limits::default(),
         &[],
     )
-    .err()
-    .expect("100,001 elements exceed the default limit of 100,000");
+    .expect_err("100,001 elements exceed the default limit of 100,000");
     let msg = format!("{refused:#}");
     assert!(
         msg.contains("tethers[0].elements") && msg.contains("at most 100000"),
