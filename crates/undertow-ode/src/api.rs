@@ -2,6 +2,7 @@
 //! The right-hand side's error and the band storage of an augmented Jacobian are
 //! `undertow-core`'s ([`RhsError`], [`AugmentedLayout`], [`BandMatrix`]).
 
+use crate::block::{BlockJacobian, BlockLayout};
 use undertow_core::{AugmentedLayout, BandMatrix, RhsError};
 
 /// A first-order system dy/dt = f(t, y).
@@ -59,6 +60,31 @@ pub trait OdeSystem {
         _t: f64,
         _y: &[f64],
         _jac: &mut BandMatrix,
+    ) -> Result<Option<u64>, RhsError> {
+        Ok(None)
+    }
+
+    /// The block structure of the Jacobian ([`BlockLayout`]: band blocks with augmented
+    /// Jacobians of their own, touching only a few dense unknowns), or `None` (the default).
+    /// Used by the implicit scheme when there is no [`OdeSystem::augmented_jacobian_layout`];
+    /// called once, when it is set up.
+    fn block_jacobian_layout(&self) -> Option<BlockLayout> {
+        None
+    }
+
+    /// Writes the block-structured Jacobian at `(t, y)` into `jac` (zeroed), right after an
+    /// evaluation of [`OdeSystem::rhs`] there whose result is `f0`: each band block's augmented
+    /// Jacobian ([`BlockJacobian::band_mut`]), the whole Jacobian's dense columns
+    /// ([`BlockJacobian::set_dense_column`]) and the dense rows of the band blocks' columns
+    /// that reach them ([`BlockJacobian::set_coupling_column`]). `Ok(Some(e))`: written, `e`
+    /// RHS-sized evaluations spent; `Ok(None)` (the default): not available at this state (the
+    /// scheme falls back to finite differences for the rest of the run).
+    fn block_jacobian(
+        &mut self,
+        _t: f64,
+        _y: &[f64],
+        _f0: &[f64],
+        _jac: &mut BlockJacobian,
     ) -> Result<Option<u64>, RhsError> {
         Ok(None)
     }

@@ -486,12 +486,13 @@ impl Esdirk {
         bandwidth: Option<(usize, usize)>,
         mask: Option<&[bool]>,
         augmented: Option<undertow_core::AugmentedLayout>,
+        blocks: Option<crate::block::BlockLayout>,
     ) -> Result<Self, TooLarge> {
         let tab = scheme.tableau();
         Ok(Self {
             tab,
             st: Stages::new(n, tab),
-            newton: NewtonMatrix::new(n, bandwidth, mask, augmented)?,
+            newton: NewtonMatrix::with_blocks(n, bandwidth, mask, augmented, blocks)?,
             expo: -1.0 / (tab.embedded + 1) as f64,
             k1_evaluated: false,
             need_jacobian: true,

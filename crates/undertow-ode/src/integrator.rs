@@ -121,6 +121,7 @@ impl Integrator {
                     sys.jacobian_bandwidth(),
                     sys.kinematic_mask(),
                     sys.augmented_jacobian_layout(),
+                    sys.block_jacobian_layout(),
                 )
                 .map_err(|m| invalid(t0, m))?;
                 Engine::Implicit(AdaptiveDriver::new(scheme, tol, sched, t0, y0))

@@ -14,6 +14,7 @@
 
 use crate::api::{OdeSystem, Stats};
 use crate::band_lu::{BandLu, Singular};
+use crate::block::{BlockJacobian, BlockLayout};
 use crate::dense_lu::{DenseLu, DenseMatrix};
 use crate::second_order::Reduced;
 use undertow_core::{AugmentedLayout, BandMatrix, RhsError};
@@ -83,12 +84,14 @@ pub(crate) struct NewtonMatrix {
     reduced: Option<Reduced>,
     /// The system's augmented Jacobian (while the system provides it).
     augmented: Option<Augmented>,
+    /// The system's block-structured Jacobian (while the system provides it).
+    blocks: Option<BlockJacobian>,
 }
 
 /// An augmented Jacobian `K = [[A, B], [C, D]]` (see `OdeSystem::augmented_jacobian`) and the
 /// LU factors of `[[I − sA, −sB], [C, D]]`.
 #[derive(Clone)]
-struct Augmented {
+pub(crate) struct Augmented {
     states: Vec<usize>,
     is_state: Vec<bool>,
     jac: BandMatrix,
@@ -100,7 +103,11 @@ struct Augmented {
 }
 
 impl Augmented {
-    fn new(n: usize, layout: AugmentedLayout, mask: Option<&[bool]>) -> Result<Self, TooLarge> {
+    pub(crate) fn new(
+        n: usize,
+        layout: AugmentedLayout,
+        mask: Option<&[bool]>,
+    ) -> Result<Self, TooLarge> {
         let AugmentedLayout {
             size,
             band: (kl, ku),
@@ -137,8 +144,13 @@ impl Augmented {
         })
     }
 
+    /// The augmented Jacobian K, written by the system.
+    pub(crate) fn jac_mut(&mut self) -> &mut BandMatrix {
+        &mut self.jac
+    }
+
     /// After a new Jacobian: keeps the reduced form while its structure holds.
-    fn update(&mut self) {
+    pub(crate) fn update(&mut self) {
         if let Some(r) = &mut self.reduced {
             if !r.update(&self.jac) {
                 self.reduced = None;
@@ -146,7 +158,7 @@ impl Augmented {
         }
     }
 
-    fn factor(&mut self, scale: f64) -> Result<(), Singular> {
+    pub(crate) fn factor(&mut self, scale: f64) -> Result<(), Singular> {
         if let Some(r) = &mut self.reduced {
             return r.factor(&self.jac, scale);
         }
@@ -154,7 +166,7 @@ impl Augmented {
             .factor_rows_shifted(&self.jac, scale, &self.is_state)
     }
 
-    fn solve(&mut self, b: &mut [f64]) {
+    pub(crate) fn solve(&mut self, b: &mut [f64]) {
         self.work.fill(0.0);
         for (&s, v) in self.states.iter().zip(b.iter()) {
             self.work[s] = *v;
@@ -273,10 +285,27 @@ impl NewtonMatrix {
         mask: Option<&[bool]>,
         augmented: Option<AugmentedLayout>,
     ) -> Result<Self, TooLarge> {
+        Self::with_blocks(n, bandwidth, mask, augmented, None)
+    }
+
+    /// As [`NewtonMatrix::new`], with the system's block structure
+    /// ([`OdeSystem::block_jacobian_layout`], used when there is no augmented layout).
+    pub fn with_blocks(
+        n: usize,
+        bandwidth: Option<(usize, usize)>,
+        mask: Option<&[bool]>,
+        augmented: Option<AugmentedLayout>,
+        blocks: Option<BlockLayout>,
+    ) -> Result<Self, TooLarge> {
         let augmented = augmented.map(|l| Augmented::new(n, l, mask)).transpose()?;
-        // with an augmented Jacobian the system's own matrix is not needed: a diagonal band
-        // stands in (widened by the band check if the system ever stops providing it)
-        let bandwidth = if augmented.is_some() {
+        let blocks = match (&augmented, blocks) {
+            (None, Some(l)) => Some(BlockJacobian::new(n, l, mask)?),
+            _ => None,
+        };
+        // with an augmented or block Jacobian the system's own matrix is not needed: a
+        // diagonal band stands in (widened by the band check if the system ever stops
+        // providing it)
+        let bandwidth = if augmented.is_some() || blocks.is_some() {
             Some((0, 0))
         } else {
             bandwidth
@@ -302,6 +331,7 @@ impl NewtonMatrix {
             unchecked: true,
             reduced,
             augmented,
+            blocks,
         })
     }
 
@@ -339,6 +369,23 @@ impl NewtonMatrix {
         f0: &[f64],
         stats: &mut Stats,
     ) -> Result<(), RhsError> {
+        if let Some(b) = &mut self.blocks {
+            stats.rhs_evals += 1;
+            sys.rhs(t, y, &mut self.f1)?;
+            b.clear();
+            match sys.block_jacobian(t, y, &self.f1, b)? {
+                Some(evals) => {
+                    b.update();
+                    stats.rhs_evals += evals;
+                    stats.jacobian_evals += 1;
+                    return Ok(());
+                }
+                None => {
+                    stats.rhs_evals -= 1;
+                    self.blocks = None;
+                }
+            }
+        }
         if let Some(a) = &mut self.augmented {
             stats.rhs_evals += 1;
             sys.rhs(t, y, &mut self.f1)?;
@@ -472,6 +519,9 @@ impl NewtonMatrix {
     /// Factorizes `I - scale J` with the current Jacobian.
     pub fn factor(&mut self, scale: f64, stats: &mut Stats) -> Result<(), Singular> {
         stats.factorizations += 1;
+        if let Some(b) = &mut self.blocks {
+            return b.factor(scale);
+        }
         if let Some(a) = &mut self.augmented {
             return a.factor(scale);
         }
@@ -484,6 +534,9 @@ impl NewtonMatrix {
 
     /// Solves `(I - scale J) x = b` in place with the last factorization.
     pub fn solve(&mut self, b: &mut [f64]) {
+        if let Some(m) = &mut self.blocks {
+            return m.solve(b);
+        }
         if let Some(a) = &mut self.augmented {
             return a.solve(b);
         }

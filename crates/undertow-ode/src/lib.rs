@@ -117,6 +117,7 @@
 mod adaptive;
 mod api;
 mod band_lu;
+mod block;
 mod dense_lu;
 mod dopri5;
 mod driver;
@@ -132,6 +133,7 @@ mod second_order;
 
 pub use api::*;
 pub use band_lu::{BandLu, Singular};
+pub use block::{BandBlock, BlockJacobian, BlockLayout};
 pub use dense_lu::{DenseLu, DenseMatrix};
 pub use driver::Landing;
 pub use integrator::Integrator;

@@ -1,0 +1,427 @@
+//! The Newton matrix of a system made of several components in one implicit solve (issue 15):
+//! band blocks (tethers, each with its own augmented Jacobian), a few dense unknowns (the
+//! bodies' states) and the coupling between them, an arrow ("bordered band") structure solved
+//! by block elimination in O(N).
+//!
+//! With the states ordered as the band blocks y_1 .. y_m and the dense unknowns y_d, the
+//! Newton matrix `I − s J` (s = hγ) is
+//!
+//! ```text
+//! [ M_1           M_1d ]      M_i  = block i's augmented Newton matrix ([[I − sA, −sB], [C, D]])
+//! [      ...      ...  ]      M_id = −s ∂f_i/∂y_d       (block i's rows, the dense columns)
+//! [          M_m  M_md ]      M_di = −s ∂f_d/∂y_i       (the dense rows, block i's columns)
+//! [ M_d1 ... M_dm M_dd ]      M_dd = I − s ∂f_d/∂y_d
+//! ```
+//!
+//! (blocks do not touch each other: two tethers meet only through a body). Factorization: each
+//! M_i by its band LU (reduced to velocities and tensions where second order,
+//! [`crate::second_order`]), `Z_i = M_i⁻¹ M_id` (one band solve per non-zero dense column), and
+//! the Schur complement `S = M_dd − Σ M_di Z_i` (dense, the dense unknowns' size) by a dense
+//! LU. Solve: `w_i = M_i⁻¹ b_i`, `x_d = S⁻¹ (b_d − Σ M_di w_i)`, `x_i = w_i − Z_i x_d`. Exact
+//! algebra: the eliminated matrix is `I − s J` with J the system's whole Jacobian.
+//!
+//! The columns of ∂f_i/∂y_d are those of the whole right-hand side (every block's tensions
+//! solved again): taken so, the auxiliary rows of a block need no dense column (their effect
+//! is already in ∂f_i/∂y_d), and the dense rows need ∂f_d/∂y_i only for the few states of a
+//! block that the dense rows see (a tether's end elements, through its end springs).
+
+use crate::band_lu::Singular;
+use crate::dense_lu::{DenseLu, DenseMatrix};
+use crate::jacobian::{Augmented, TooLarge, MAX_NEWTON_MATRIX_BYTES};
+use undertow_core::{AugmentedLayout, BandMatrix};
+
+/// One band block of a [`BlockLayout`]: the states `start..start + layout.states.len()` of
+/// the system, with an augmented Jacobian of their own (`layout`, in the block's own state
+/// order; see [`crate::OdeSystem::augmented_jacobian`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct BandBlock {
+    /// The block's first state in the system's state vector.
+    pub start: usize,
+    /// Its augmented layout (states numbered from 0 within the block).
+    pub layout: AugmentedLayout,
+}
+
+/// The block structure of a system's Jacobian ([`crate::OdeSystem::block_jacobian_layout`]):
+/// band blocks that touch only the dense unknowns, and the dense unknowns. Together they
+/// cover every state once.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct BlockLayout {
+    /// The band blocks.
+    pub bands: Vec<BandBlock>,
+    /// The states of the dense unknowns (indices into the system's state vector).
+    pub dense: Vec<usize>,
+}
+
+/// One band block's Jacobian pieces, factors and work space.
+#[derive(Clone)]
+struct Block {
+    start: usize,
+    n: usize,
+    aug: Augmented,
+    /// ∂f_block/∂y_dense, `n x nd`, column-major (dense column c at `c n..(c + 1) n`).
+    cols: Vec<f64>,
+    /// `Z = M⁻¹ M_id` after a factorization, laid out as `cols`.
+    z: Vec<f64>,
+    /// Dense columns with a non-zero `cols` column.
+    active: Vec<bool>,
+    /// ∂f_dense/∂y_block: (dense row, block state, value), the non-zero entries.
+    rows: Vec<(usize, usize, f64)>,
+    work: Vec<f64>,
+}
+
+/// The block-structured Jacobian of a system and the factors of its Newton matrix: what
+/// [`crate::OdeSystem::block_jacobian`] writes (cleared before each call).
+#[derive(Clone)]
+pub struct BlockJacobian {
+    blocks: Vec<Block>,
+    /// State index of each dense unknown.
+    dense: Vec<usize>,
+    /// Where each state sits: `(block, index within it)`, block `usize::MAX` for a dense one
+    /// (index: its dense index).
+    place: Vec<(usize, usize)>,
+    /// ∂f_d/∂y_d, `nd x nd`, column-major.
+    jdd: Vec<f64>,
+    /// `I − S`, S the Schur complement, and S's factors.
+    schur: DenseMatrix,
+    lu: DenseLu,
+    xd: Vec<f64>,
+    scale: f64,
+}
+
+const DENSE: usize = usize::MAX;
+
+impl BlockJacobian {
+    /// Storage for a system of `n` states with this layout; `mask` as
+    /// [`crate::OdeSystem::kinematic_mask`] (each block reduced to its dynamic and auxiliary
+    /// unknowns where its Jacobian is second order). `Err` for a layout that does not cover the
+    /// states once, or storage above [`MAX_NEWTON_MATRIX_BYTES`].
+    pub(crate) fn new(
+        n: usize,
+        layout: BlockLayout,
+        mask: Option<&[bool]>,
+    ) -> Result<Self, TooLarge> {
+        let BlockLayout { bands, dense } = layout;
+        let nd = dense.len();
+        let mut place = vec![(DENSE, usize::MAX); n];
+        let bad = |states| TooLarge::Layout { states, size: n, n };
+        let mut covered = 0usize;
+        for (d, &s) in dense.iter().enumerate() {
+            if s >= n || place[s].1 != usize::MAX {
+                return Err(bad(nd));
+            }
+            place[s] = (DENSE, d);
+            covered += 1;
+        }
+        let mut bytes = 2 * nd * nd * 8;
+        let mut blocks = Vec::with_capacity(bands.len());
+        for (b, band) in bands.into_iter().enumerate() {
+            let m = band.layout.states.len();
+            if band.start + m > n {
+                return Err(bad(m));
+            }
+            for (k, p) in place[band.start..band.start + m].iter_mut().enumerate() {
+                if p.1 != usize::MAX {
+                    return Err(bad(m));
+                }
+                *p = (b, k);
+            }
+            covered += m;
+            bytes += 2 * m * nd * 8;
+            let sub = mask
+                .filter(|k| k.len() == n)
+                .map(|k| &k[band.start..band.start + m]);
+            blocks.push(Block {
+                start: band.start,
+                n: m,
+                aug: Augmented::new(m, band.layout, sub)?,
+                cols: vec![0.0; m * nd],
+                z: vec![0.0; m * nd],
+                active: vec![false; nd],
+                rows: Vec::new(),
+                work: vec![0.0; m],
+            });
+        }
+        if covered != n {
+            return Err(bad(covered));
+        }
+        if bytes > MAX_NEWTON_MATRIX_BYTES {
+            return Err(TooLarge::Dense {
+                n: nd,
+                need: format!("{:.2} GB", bytes as f64 / 1e9),
+                limit: format!("{:.2} GB", MAX_NEWTON_MATRIX_BYTES as f64 / 1e9),
+            });
+        }
+        Ok(Self {
+            blocks,
+            dense,
+            place,
+            jdd: vec![0.0; nd * nd],
+            schur: DenseMatrix::zeros(nd),
+            lu: DenseLu::new(nd),
+            xd: vec![0.0; nd],
+            scale: 0.0,
+        })
+    }
+
+    /// The number of band blocks.
+    pub fn blocks(&self) -> usize {
+        self.blocks.len()
+    }
+
+    /// The number of dense unknowns.
+    pub fn dense_len(&self) -> usize {
+        self.dense.len()
+    }
+
+    /// Band block `i`'s augmented Jacobian (its layout's size and band), to be written as
+    /// [`crate::OdeSystem::augmented_jacobian`] writes one.
+    pub fn band_mut(&mut self, i: usize) -> &mut BandMatrix {
+        self.blocks[i].aug.jac_mut()
+    }
+
+    /// Column `c` of the dense unknowns (the state `layout.dense[c]`) of the whole Jacobian:
+    /// `column[r] = ∂f_r/∂y_dense[c]` for every state r (the length of the system).
+    pub fn set_dense_column(&mut self, c: usize, column: &[f64]) {
+        let nd = self.dense.len();
+        for (r, &v) in column.iter().enumerate() {
+            match self.place[r] {
+                (DENSE, d) => self.jdd[d + nd * c] = v,
+                (b, k) => {
+                    let blk = &mut self.blocks[b];
+                    blk.cols[k + blk.n * c] = v;
+                }
+            }
+        }
+    }
+
+    /// Column `j` of band block `i` (its state `start + j`) in the dense rows:
+    /// `column[r] = ∂f_r/∂y_(start + j)`, read at the dense unknowns' states only (the band's
+    /// own rows are in [`BlockJacobian::band_mut`]). Entries that are zero are not kept.
+    pub fn set_coupling_column(&mut self, i: usize, j: usize, column: &[f64]) {
+        let blk = &mut self.blocks[i];
+        for (d, &s) in self.dense.iter().enumerate() {
+            let v = column[s];
+            if v != 0.0 {
+                blk.rows.push((d, j, v));
+            }
+        }
+    }
+
+    /// Zeroes every piece (before a new Jacobian).
+    pub(crate) fn clear(&mut self) {
+        for b in &mut self.blocks {
+            b.aug.jac_mut().data_mut().fill(0.0);
+            b.cols.fill(0.0);
+            b.rows.clear();
+        }
+        self.jdd.fill(0.0);
+    }
+
+    /// After a new Jacobian: each block keeps its reduced form while its structure holds.
+    pub(crate) fn update(&mut self) {
+        for b in &mut self.blocks {
+            b.aug.update();
+        }
+    }
+
+    /// Factorizes `I − s J` (module documentation).
+    pub fn factor(&mut self, s: f64) -> Result<(), Singular> {
+        self.scale = s;
+        let nd = self.dense.len();
+        // I − S = s J_dd − s Σ ∂f_d/∂y_i Z_i
+        for c in 0..nd {
+            for r in 0..nd {
+                self.schur.set(r, c, s * self.jdd[r + nd * c]);
+            }
+        }
+        for b in &mut self.blocks {
+            b.aug.factor(s)?;
+            let n = b.n;
+            for c in 0..nd {
+                let col = &b.cols[c * n..(c + 1) * n];
+                b.active[c] = col.iter().any(|&v| v != 0.0);
+                let z = &mut b.z[c * n..(c + 1) * n];
+                if !b.active[c] {
+                    z.fill(0.0);
+                    continue;
+                }
+                for (zi, &v) in z.iter_mut().zip(col) {
+                    *zi = -s * v;
+                }
+                b.aug.solve(z);
+            }
+            for &(r, j, v) in &b.rows {
+                for c in 0..nd {
+                    if b.active[c] {
+                        let e = self.schur.get(r, c) - s * v * b.z[j + n * c];
+                        self.schur.set(r, c, e);
+                    }
+                }
+            }
+        }
+        self.lu.factor_shifted(&self.schur, 1.0)
+    }
+
+    /// Solves `(I − s J) x = b` in place with the last factorization.
+    pub fn solve(&mut self, b: &mut [f64]) {
+        let s = self.scale;
+        for (d, &st) in self.dense.iter().enumerate() {
+            self.xd[d] = b[st];
+        }
+        for blk in &mut self.blocks {
+            blk.work.copy_from_slice(&b[blk.start..blk.start + blk.n]);
+            blk.aug.solve(&mut blk.work);
+            for &(r, j, v) in &blk.rows {
+                self.xd[r] += s * v * blk.work[j];
+            }
+        }
+        self.lu.solve(&mut self.xd);
+        for blk in &mut self.blocks {
+            let n = blk.n;
+            for (c, &x) in self.xd.iter().enumerate() {
+                if blk.active[c] && x != 0.0 {
+                    let z = &blk.z[c * n..(c + 1) * n];
+                    for (w, &zi) in blk.work.iter_mut().zip(z) {
+                        *w -= zi * x;
+                    }
+                }
+            }
+            b[blk.start..blk.start + n].copy_from_slice(&blk.work);
+        }
+        for (d, &st) in self.dense.iter().enumerate() {
+            b[st] = self.xd[d];
+        }
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::needless_range_loop)] // index notation mirrors the matrix algebra
+mod tests {
+    use super::*;
+
+    /// A deterministic generator of numbers in [-1, 1).
+    struct Lcg(u64);
+
+    impl Lcg {
+        fn next(&mut self) -> f64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        }
+    }
+
+    /// Two tridiagonal band blocks of 5 and 4 states (no auxiliary unknowns) around 3 dense
+    /// ones (states 5..8), coupled at the blocks' ends: the block solve against a dense solve
+    /// of the same `I − s J`.
+    #[test]
+    fn block_elimination_solves_the_whole_newton_system() {
+        let n = 12;
+        let mut rng = Lcg(7);
+        let (b0, b1) = (0..5usize, 8..12usize);
+        let dense: Vec<usize> = (5..8).collect();
+        let layout = |m: usize| AugmentedLayout {
+            size: m,
+            band: (1, 1),
+            states: (0..m).collect(),
+        };
+        let mut bj = BlockJacobian::new(
+            n,
+            BlockLayout {
+                bands: vec![
+                    BandBlock {
+                        start: 0,
+                        layout: layout(5),
+                    },
+                    BandBlock {
+                        start: 8,
+                        layout: layout(4),
+                    },
+                ],
+                dense: dense.clone(),
+            },
+            None,
+        )
+        .unwrap();
+        let mut j = vec![[0.0; 12]; 12];
+        for (blk, r) in [b0.clone(), b1.clone()].into_iter().enumerate() {
+            let start = r.start;
+            for i in r.clone() {
+                for k in r.clone() {
+                    if i.abs_diff(k) <= 1 {
+                        j[i][k] = 10.0 * rng.next();
+                        bj.band_mut(blk).set(i - start, k - start, j[i][k]);
+                    }
+                }
+                // every state of the block sees the dense unknowns (dense columns)
+                for &d in &dense {
+                    j[i][d] = rng.next();
+                }
+            }
+            // the dense rows see the block's last two states only
+            for &d in &dense {
+                for k in [r.end - 2, r.end - 1] {
+                    j[d][k] = rng.next();
+                }
+            }
+        }
+        for &d in &dense {
+            for &e in &dense {
+                j[d][e] = 3.0 * rng.next();
+            }
+        }
+        for (c, &d) in dense.iter().enumerate() {
+            let col: Vec<f64> = (0..n).map(|r| j[r][d]).collect();
+            bj.set_dense_column(c, &col);
+        }
+        for (blk, r) in [b0, b1].into_iter().enumerate() {
+            for k in r.clone() {
+                let col: Vec<f64> = (0..n).map(|i| j[i][k]).collect();
+                bj.set_coupling_column(blk, k - r.start, &col);
+            }
+        }
+        bj.update();
+        for s in [1e-3, 0.1, 2.0] {
+            bj.factor(s).unwrap();
+            let mut m = DenseMatrix::zeros(n);
+            for i in 0..n {
+                for k in 0..n {
+                    m.set(i, k, j[i][k]);
+                }
+            }
+            let mut lu = DenseLu::new(n);
+            lu.factor_shifted(&m, s).unwrap();
+            let b: Vec<f64> = (0..n).map(|_| rng.next()).collect();
+            let (mut x1, mut x2) = (b.clone(), b);
+            bj.solve(&mut x1);
+            lu.solve(&mut x2);
+            for i in 0..n {
+                assert!(
+                    (x1[i] - x2[i]).abs() < 1e-12 * x2[i].abs().max(1.0),
+                    "s {s}, entry {i}: {} vs {}",
+                    x1[i],
+                    x2[i]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_layout_that_misses_or_repeats_a_state_is_refused() {
+        let band = |start| BandBlock {
+            start,
+            layout: AugmentedLayout {
+                size: 3,
+                band: (1, 1),
+                states: vec![0, 1, 2],
+            },
+        };
+        let make = |bands, dense| BlockJacobian::new(6, BlockLayout { bands, dense }, None);
+        assert!(make(vec![band(0)], vec![3, 4, 5]).is_ok());
+        assert!(make(vec![band(0)], vec![3, 4]).is_err());
+        assert!(make(vec![band(0)], vec![2, 3, 4, 5]).is_err());
+        assert!(make(vec![band(0), band(2)], vec![5]).is_err());
+        assert!(make(vec![band(4)], vec![0, 1, 2, 3]).is_err());
+    }
+}
