@@ -309,6 +309,22 @@ pub fn drive<R: Recorder>(
             }
             r
         }
+        fn block_jacobian_layout(&self) -> Option<undertow_ode::BlockLayout> {
+            self.g.borrow().block_jacobian_layout()
+        }
+        fn block_jacobian(
+            &mut self,
+            t: f64,
+            y: &[f64],
+            f0: &[f64],
+            jac: &mut undertow_ode::BlockJacobian,
+        ) -> Result<Option<u64>, RhsError> {
+            let r = self.g.borrow_mut().block_jacobian(t, y, f0, jac);
+            if let Ok(Some(e)) = r {
+                self.evals.set(self.evals.get() + e);
+            }
+            r
+        }
     }
     struct Obs<'a, 'g, R> {
         g: &'a RefCell<&'g mut Graph>,

@@ -288,6 +288,16 @@ pub trait Component: Send + Sync {
         false
     }
 
+    /// For an edge: the entries of its state block (a range within it) that the force it puts
+    /// on `port` depends on, besides the port's own kinematics and the time (a tether's end
+    /// spring: the end element's position and velocity), after an evaluation; `None` (the
+    /// default) when that force depends on more (a regulated end link's tension, solved with
+    /// the whole tether) or the edge does not say. The scene's block-structured implicit
+    /// Jacobian needs it to couple the edge with the body at `port` (`undertow_ode::BlockLayout`).
+    fn port_force_entries(&self, _port: PortId) -> Option<std::ops::Range<usize>> {
+        None
+    }
+
     /// For a node owning both ports: the world-frame 3x3 map [m/(N s^2)] from a force \[N\] at
     /// port `q` to the acceleration it gives port `p` (`p == q`: the port's own
     /// [`PortKinematics::inv_mass_w`]) at the state block `y` in `env`; `None` when this

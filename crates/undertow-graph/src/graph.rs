@@ -3,8 +3,8 @@
 use nalgebra::Vector3;
 
 use crate::coupling::Coupling;
-use undertow_core::{Component, Env, InputError, Ports, RhsError, Role};
-use undertow_ode::OdeSystem;
+use undertow_core::{Component, Env, InputError, PortId, Ports, RhsError, Role};
+use undertow_ode::{BandBlock, BlockJacobian, BlockLayout, OdeSystem};
 
 /// The shape of one component: its index and its points \[m\], world frame, each with a flag
 /// that is false for an inactive point (an element coiled on a winch).
@@ -32,7 +32,36 @@ pub struct Graph {
     /// where each component's per-source force columns start in a row, when the run writes
     /// them (none: rows end with the components' own columns and cost nothing more)
     forces: Option<Vec<std::ops::Range<usize>>>,
+    /// whether the implicit scheme may use the block-structured Jacobian (the default)
+    blocks_on: bool,
+    /// the block Jacobian's plan and buffers, made at its first evaluation
+    plan: Option<BlockPlan>,
 }
+
+/// What [`Graph`]'s block Jacobian evaluates (made once, at its first call).
+#[derive(Clone)]
+struct BlockPlan {
+    /// each band block's component and its ports at nodes with a state (bodies)
+    bands: Vec<(usize, Vec<PortId>)>,
+    /// the dense unknowns' states
+    dense: Vec<usize>,
+    yp: Vec<f64>,
+    f1: Vec<f64>,
+    /// whether the declared port entries have been checked against the right-hand side
+    checked: bool,
+}
+
+/// The perturbation of entry `y`, as the integrator's (Hairer's `sqrt(uround max(1e-5, |y|))`),
+/// rounded so that `y + δ` is exact.
+#[inline]
+fn perturbation(y: f64) -> f64 {
+    let d = (f64::EPSILON * y.abs().max(1e-5)).sqrt();
+    (y + d) - y
+}
+
+/// The most dense unknowns (body states) of a block Jacobian: each costs one evaluation per
+/// Jacobian and a band solve per factorization.
+const MAX_DENSE_UNKNOWNS: usize = 256;
 
 impl Clone for Graph {
     /// Another run of the same scene: every component copied as it is now (its parameters and
@@ -53,6 +82,8 @@ impl Clone for Graph {
             coupling: self.coupling.clone(),
             coupling_on: self.coupling_on,
             forces: self.forces.clone(),
+            blocks_on: self.blocks_on,
+            plan: self.plan.clone(),
         }
     }
 }
@@ -86,6 +117,8 @@ impl Graph {
             coupling,
             coupling_on: true,
             forces: None,
+            blocks_on: true,
+            plan: None,
             env,
             components,
             offsets,
@@ -111,6 +144,14 @@ impl Graph {
     /// measuring what the coupling changes and costs.
     pub fn set_body_coupling(&mut self, on: bool) {
         self.coupling_on = on;
+    }
+
+    /// Lets the implicit scheme use the block-structured Jacobian (`true`, the default, where
+    /// the scene has one: [`OdeSystem::block_jacobian_layout`]) or not (`false`: the dense
+    /// finite-difference Jacobian of the whole state), for measuring what it changes. Set
+    /// before an integrator is made.
+    pub fn set_block_jacobian(&mut self, on: bool) {
+        self.blocks_on = on;
     }
 
     /// Sets the inputs of the component named `name` ([`Component::set_inputs`]: a body's
@@ -481,6 +522,29 @@ impl OdeSystem for Graph {
         self.components[i].augmented_jacobian(t, &self.env, y, &mut self.ports, jac)
     }
 
+    fn block_jacobian_layout(&self) -> Option<BlockLayout> {
+        self.block_layout()
+    }
+
+    fn block_jacobian(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        f0: &[f64],
+        jac: &mut BlockJacobian,
+    ) -> Result<Option<u64>, RhsError> {
+        if self.plan.is_none() {
+            let Some(plan) = self.block_plan() else {
+                return Ok(None);
+            };
+            self.plan = Some(plan);
+        }
+        let mut plan = self.plan.take().expect("made above");
+        let r = self.block_columns(&mut plan, t, y, f0, jac);
+        self.plan = Some(plan);
+        r
+    }
+
     fn describe(&self, index: usize) -> String {
         for (i, c) in self.components.iter().enumerate() {
             let r = self.block(i);
@@ -489,5 +553,190 @@ impl OdeSystem for Graph {
             }
         }
         format!("state[{index}]")
+    }
+}
+
+/// The block-structured Jacobian (docs/model.md, "Several components in one implicit solve").
+impl Graph {
+    /// The component owning port `p` if it has a state (a body), else `None`.
+    fn state_owner(&self, p: PortId) -> Option<usize> {
+        self.nodes
+            .iter()
+            .copied()
+            .find(|&i| self.components[i].state_len() > 0 && self.components[i].ports().contains(&p))
+    }
+
+    /// The block layout: every tether with an augmented Jacobian a band block, every body's
+    /// state dense; `None` unless the scene has at least two components with a state, no
+    /// coupled acceleration-dependent ends, every state-owning edge an augmented Jacobian, and
+    /// every edge end at a body one whose force depends on a few of the edge's entries
+    /// ([`Component::port_force_entries`]).
+    fn block_layout(&self) -> Option<BlockLayout> {
+        if !self.blocks_on || (self.coupling_on && self.coupling.is_some()) {
+            return None;
+        }
+        let with_state: Vec<usize> = (0..self.components.len())
+            .filter(|&i| self.components[i].state_len() > 0)
+            .collect();
+        if with_state.len() < 2 {
+            return None;
+        }
+        let (mut bands, mut dense) = (Vec::new(), Vec::new());
+        for i in with_state {
+            let c = &self.components[i];
+            match c.role() {
+                Role::Edge => {
+                    let layout = c.augmented_jacobian_layout()?;
+                    for p in c.ports() {
+                        if self.state_owner(p).is_some()
+                            && (c.force_depends_on_acceleration(p)
+                                || c.port_force_entries(p).is_none())
+                        {
+                            return None;
+                        }
+                    }
+                    bands.push(BandBlock {
+                        start: self.offsets[i],
+                        layout,
+                    });
+                }
+                Role::Node => dense.extend(self.block(i)),
+            }
+        }
+        (!bands.is_empty() && dense.len() <= MAX_DENSE_UNKNOWNS)
+            .then_some(BlockLayout { bands, dense })
+    }
+
+    /// The plan of [`Graph::block_layout`] with its buffers.
+    fn block_plan(&self) -> Option<BlockPlan> {
+        let layout = self.block_layout()?;
+        let bands = layout
+            .bands
+            .iter()
+            .map(|b| {
+                let i = self.offsets.iter().position(|&o| o == b.start).expect("a block");
+                let i = (i..self.components.len())
+                    .find(|&k| self.components[k].state_len() > 0)
+                    .expect("a block");
+                let ports = self.components[i]
+                    .ports()
+                    .into_iter()
+                    .filter(|&p| self.state_owner(p).is_some())
+                    .collect();
+                (i, ports)
+            })
+            .collect();
+        Some(BlockPlan {
+            bands,
+            dense: layout.dense,
+            yp: vec![0.0; self.dim],
+            f1: vec![0.0; self.dim],
+            checked: false,
+        })
+    }
+
+    /// One forward-difference column of the whole right-hand side along the entries `cols`
+    /// of `y` perturbed together, into `plan.f1` (as differences divided by each entry's
+    /// perturbation when `cols` is one entry). `plan.yp` holds `y` on return.
+    fn difference(
+        &mut self,
+        plan: &mut BlockPlan,
+        t: f64,
+        y: &[f64],
+        f0: &[f64],
+        cols: std::ops::Range<usize>,
+    ) -> Result<(), RhsError> {
+        for j in cols.clone() {
+            plan.yp[j] = y[j] + perturbation(y[j]);
+        }
+        let inv = if cols.len() == 1 {
+            1.0 / (plan.yp[cols.start] - y[cols.start])
+        } else {
+            1.0
+        };
+        let mut f1 = std::mem::take(&mut plan.f1);
+        let r = self.rhs(t, &plan.yp, &mut f1);
+        plan.yp[cols.clone()].copy_from_slice(&y[cols]);
+        for (a, b) in f1.iter_mut().zip(f0) {
+            *a = (*a - b) * inv;
+        }
+        plan.f1 = f1;
+        r
+    }
+
+    /// Writes the block Jacobian at (t, y), f0 = f(t, y) just evaluated: each tether's
+    /// augmented block (its own, ports fixed), then the whole right-hand side's columns of
+    /// the bodies' states, then the bodies' rows of the tether entries their ports see.
+    fn block_columns(
+        &mut self,
+        plan: &mut BlockPlan,
+        t: f64,
+        y: &[f64],
+        f0: &[f64],
+        jac: &mut BlockJacobian,
+    ) -> Result<Option<u64>, RhsError> {
+        let mut evals = 0;
+        // the tethers' own blocks first: they read the caches of the evaluation at (t, y)
+        for (k, (i, _)) in plan.bands.iter().enumerate() {
+            let r = self.block(*i);
+            match self.components[*i].augmented_jacobian(
+                t,
+                &self.env,
+                &y[r],
+                &mut self.ports,
+                jac.band_mut(k),
+            )? {
+                Some(e) => evals += e,
+                None => return Ok(None),
+            }
+        }
+        plan.yp.copy_from_slice(y);
+        for c in 0..plan.dense.len() {
+            let j = plan.dense[c];
+            self.difference(plan, t, y, f0, j..j + 1)?;
+            evals += 1;
+            jac.set_dense_column(c, &plan.f1);
+        }
+        for k in 0..plan.bands.len() {
+            let i = plan.bands[k].0;
+            let o = self.offsets[i];
+            let n = self.components[i].state_len();
+            for q in 0..plan.bands[k].1.len() {
+                let p = plan.bands[k].1[q];
+                let Some(e) = self.components[i].port_force_entries(p) else {
+                    return Ok(None);
+                };
+                for j in e {
+                    self.difference(plan, t, y, f0, o + j..o + j + 1)?;
+                    evals += 1;
+                    jac.set_coupling_column(k, j, &plan.f1);
+                }
+            }
+            if !plan.checked {
+                // every other entry of the tether moved at once must leave the bodies' rows
+                // as they were: else the port entries are not all the bodies see
+                let mut seen = vec![false; n];
+                for &p in &plan.bands[k].1 {
+                    if let Some(e) = self.components[i].port_force_entries(p) {
+                        seen[e].iter_mut().for_each(|s| *s = true);
+                    }
+                }
+                for j in (0..n).filter(|&j| !seen[j]) {
+                    plan.yp[o + j] = y[o + j] + perturbation(y[o + j]);
+                }
+                let mut f1 = std::mem::take(&mut plan.f1);
+                let r = self.rhs(t, &plan.yp, &mut f1);
+                plan.yp[o..o + n].copy_from_slice(&y[o..o + n]);
+                evals += 1;
+                let moved = plan.dense.iter().any(|&d| f1[d] != f0[d]);
+                plan.f1 = f1;
+                r?;
+                if moved {
+                    return Ok(None);
+                }
+            }
+        }
+        plan.checked = true;
+        Ok(Some(evals))
     }
 }

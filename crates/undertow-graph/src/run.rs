@@ -95,6 +95,18 @@ impl OdeSystem for Sys<'_, '_> {
     ) -> Result<Option<u64>, undertow_core::RhsError> {
         self.g.borrow_mut().augmented_jacobian(t, y, jac)
     }
+    fn block_jacobian_layout(&self) -> Option<undertow_ode::BlockLayout> {
+        self.g.borrow().block_jacobian_layout()
+    }
+    fn block_jacobian(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        f0: &[f64],
+        jac: &mut undertow_ode::BlockJacobian,
+    ) -> Result<Option<u64>, undertow_core::RhsError> {
+        self.g.borrow_mut().block_jacobian(t, y, f0, jac)
+    }
 }
 
 struct Obs<'a, 'g, R> {

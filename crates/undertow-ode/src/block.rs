@@ -163,6 +163,17 @@ impl BlockJacobian {
         })
     }
 
+    /// Storage for a system of `n` states with this layout (as the implicit scheme makes it),
+    /// for tests and tools that evaluate a system's block Jacobian themselves; the error says
+    /// why the layout does not fit.
+    pub fn for_layout(
+        n: usize,
+        layout: BlockLayout,
+        mask: Option<&[bool]>,
+    ) -> Result<Self, String> {
+        Self::new(n, layout, mask).map_err(|e| e.to_string())
+    }
+
     /// The number of band blocks.
     pub fn blocks(&self) -> usize {
         self.blocks.len()
@@ -217,8 +228,9 @@ impl BlockJacobian {
         self.jdd.fill(0.0);
     }
 
-    /// After a new Jacobian: each block keeps its reduced form while its structure holds.
-    pub(crate) fn update(&mut self) {
+    /// After the system wrote a new Jacobian (the implicit scheme calls it): each block
+    /// keeps its reduced form while its structure holds.
+    pub fn update(&mut self) {
         for b in &mut self.blocks {
             b.aug.update();
         }

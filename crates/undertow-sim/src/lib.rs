@@ -191,6 +191,18 @@ impl OdeSystem for AsSystem<'_> {
     ) -> Result<Option<u64>, RhsError> {
         self.sys.borrow_mut().graph.augmented_jacobian(t, y, jac)
     }
+    fn block_jacobian_layout(&self) -> Option<undertow_ode::BlockLayout> {
+        self.sys.borrow().graph.block_jacobian_layout()
+    }
+    fn block_jacobian(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        f0: &[f64],
+        jac: &mut undertow_ode::BlockJacobian,
+    ) -> Result<Option<u64>, undertow_core::RhsError> {
+        self.sys.borrow_mut().graph.block_jacobian(t, y, f0, jac)
+    }
 }
 
 /// Lets every component update its running statistics after each accepted step.

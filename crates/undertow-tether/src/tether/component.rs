@@ -133,6 +133,27 @@ impl Component for Tether {
         }
     }
 
+    fn port_force_entries(&self, port: PortId) -> Option<std::ops::Range<usize>> {
+        // an end spring's force follows from its link: the port and the end element
+        if !matches!(
+            self.params.model,
+            InternalModel::Aceam {
+                ends: Ends::Spring { .. },
+                ..
+            }
+        ) {
+            return None;
+        }
+        let (n, first) = (self.n, self.data.first);
+        if port == self.from && first < n {
+            Some(STRIDE * first..STRIDE * (first + 1))
+        } else if Some(port) == self.to && n > 0 {
+            Some(STRIDE * (n - 1)..STRIDE * n)
+        } else {
+            None
+        }
+    }
+
     fn augmented_jacobian_layout(&self) -> Option<undertow_core::AugmentedLayout> {
         self.augmented_layout()
     }

@@ -1,0 +1,166 @@
+//! The block-structured Newton matrix of a scene of bodies and tethers (issue 15: one state,
+//! one integrator, bodies and several tethers in the same implicit solve): each tether's
+//! augmented band, the bodies' states dense, the tether ends' springs coupling them; solved by
+//! block elimination. It is the scene's whole Jacobian: `(I − sJ)` solved by blocks, applied
+//! back, equals a dense central-difference Jacobian of the whole right-hand side; an implicit
+//! run with it agrees with DOPRI5; and a Jacobian costs as many evaluations whatever the
+//! tether's element count.
+
+use std::path::Path;
+
+use undertow_graph::{Graph, Recorder};
+use undertow_ode::{BlockJacobian, Dopri5Settings, Flow, ImplicitSettings, Method, OdeSystem};
+
+struct Nothing;
+impl Recorder for Nothing {
+    fn row(&mut self, _g: &mut Graph, _t: f64, _y: &[f64], _row: &[f64]) -> Flow {
+        Flow::Continue
+    }
+}
+
+/// A shipped scene with `edits` applied (text replacements), run for `t_end` by `method`:
+/// the graph, the stats and the state.
+fn run(
+    scene: &str,
+    edits: &[(&str, &str)],
+    t_end: f64,
+    method: Option<Method>,
+    blocks: bool,
+) -> (Graph, undertow_ode::Stats, Vec<f64>) {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../assets/scenes/{scene}.ron"));
+    let mut text = std::fs::read_to_string(&src).unwrap();
+    for (a, b) in edits {
+        assert!(text.contains(a), "{scene}: {a}");
+        text = text.replace(a, b);
+    }
+    let path = std::env::temp_dir().join(format!(
+        "block_jacobian_{scene}_{}_{}.ron",
+        std::process::id(),
+        text.len()
+    ));
+    std::fs::write(&path, text).unwrap();
+    let mut sim = undertow_scene::load_simulation(&path, &undertow_scene::Limits::default(), false)
+        .expect("scene");
+    std::fs::remove_file(&path).ok();
+    sim.graph.set_block_jacobian(blocks);
+    let mut y = sim.graph.initial_state();
+    let mut span = sim.span.clone();
+    span.t_end = t_end;
+    span.outputs.retain(|&t| t <= t_end);
+    let method = method.unwrap_or(Method::Dopri5(Dopri5Settings::new(1e-8, 1e-10)));
+    let stats = undertow_graph::run(&mut sim.graph, &method, &span, &mut y, &mut Nothing)
+        .expect("run");
+    (sim.graph, stats, y)
+}
+
+/// The block Jacobian at (t, y), with the evaluations it took.
+fn block_jacobian(graph: &mut Graph, t: f64, y: &[f64]) -> (BlockJacobian, u64) {
+    let layout = graph.block_jacobian_layout().expect("a block layout");
+    let mask = graph.kinematic_mask().map(<[bool]>::to_vec);
+    let mut jac = BlockJacobian::for_layout(graph.dim(), layout, mask.as_deref()).unwrap();
+    let mut f0 = vec![0.0; graph.dim()];
+    graph.rhs(t, y, &mut f0).unwrap();
+    let evals = graph
+        .block_jacobian(t, y, &f0, &mut jac)
+        .unwrap()
+        .expect("written");
+    jac.update();
+    (jac, evals)
+}
+
+/// The largest relative mismatch, over test vectors b, between the Jacobian the block solve
+/// applies, J x = (x − b) / s for x = (I − sJ)⁻¹ b, and the central difference of the whole
+/// right-hand side along x.
+fn mismatch(graph: &mut Graph, t: f64, y: &[f64], s: f64) -> f64 {
+    let n = graph.dim();
+    let (mut jac, _) = block_jacobian(graph, t, y);
+    jac.factor(s).unwrap();
+    let mut worst = 0.0f64;
+    // unit vectors at every 7th state (bodies and tether ends among them) and a mixed one
+    let mut tests: Vec<Vec<f64>> = (0..n)
+        .step_by(7)
+        .map(|k| (0..n).map(|i| f64::from(u8::from(i == k))).collect())
+        .collect();
+    tests.push((0..n).map(|i| ((i * 37 % 11) as f64 - 5.0) / 5.0).collect());
+    for b in tests {
+        let mut x = b.clone();
+        jac.solve(&mut x);
+        let jx: Vec<f64> = x.iter().zip(&b).map(|(x, b)| (x - b) / s).collect();
+        let xn = x.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let eps = 1e-6 / xn;
+        let yp: Vec<f64> = y.iter().zip(&x).map(|(y, x)| y + eps * x).collect();
+        let ym: Vec<f64> = y.iter().zip(&x).map(|(y, x)| y - eps * x).collect();
+        let (mut fp, mut fm) = (vec![0.0; n], vec![0.0; n]);
+        graph.rhs(t, &yp, &mut fp).unwrap();
+        graph.rhs(t, &ym, &mut fm).unwrap();
+        let fd: Vec<f64> = fp.iter().zip(&fm).map(|(p, m)| (p - m) / (2.0 * eps)).collect();
+        let scale = fd.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let d = jx
+            .iter()
+            .zip(&fd)
+            .fold(0.0f64, |a, (j, f)| a.max((j - f).abs()))
+            / scale;
+        worst = worst.max(d);
+    }
+    worst
+}
+
+#[test]
+fn block_newton_matrix_is_the_whole_scenes_difference_jacobian() {
+    for (scene, bound) in [("tethered_rov", 1e-4), ("vessel_cage_rov", 1e-4)] {
+        let (mut g, _, y) = run(scene, &[], 0.5, None, true);
+        for s in [1e-3, 1e-2] {
+            let d = mismatch(&mut g, 0.5, &y, s);
+            eprintln!("{scene}: s = {s}: relative mismatch of J x {d:.2e}");
+            assert!(d < bound, "{scene}, s = {s}: {d:e}");
+        }
+    }
+}
+
+#[test]
+fn block_jacobian_costs_as_many_evaluations_whatever_the_element_count() {
+    let mut counts = Vec::new();
+    for n in [29, 290] {
+        let e = format!("elements: {n},");
+        let (mut g, _, y) = run("tethered_rov", &[("elements: 29,", &e)], 0.05, None, true);
+        let (_, evals) = block_jacobian(&mut g, 0.05, &y);
+        eprintln!("tethered_rov, N = {n}: {evals} evaluations per block Jacobian (state {})", g.dim());
+        counts.push(evals);
+    }
+    assert_eq!(counts[0], counts[1]);
+}
+
+#[test]
+fn implicit_run_with_the_block_jacobian_agrees_with_dopri5() {
+    let t_end = 5.0;
+    let (g, _, reference) = run("tethered_rov", &[], t_end, None, true);
+    let implicit = Method::Implicit(ImplicitSettings::new(1e-4, 1e-6));
+    let dopri = Method::Dopri5(Dopri5Settings::new(1e-4, 1e-6));
+    let (_, sb, yb) = run("tethered_rov", &[], t_end, Some(implicit.clone()), true);
+    let (_, sd, yd) = run("tethered_rov", &[], t_end, Some(implicit), false);
+    let (_, s5, y5) = run("tethered_rov", &[], t_end, Some(dopri), true);
+    let n = g.dim();
+    // the ROV's position: the first three entries of its block
+    let rov: usize = g
+        .components()
+        .iter()
+        .take_while(|c| c.name() != "rov")
+        .map(|c| c.state_len())
+        .sum();
+    let err = |y: &[f64]| {
+        (0..3)
+            .map(|k| (y[rov + k] - reference[rov + k]).abs())
+            .fold(0.0f64, f64::max)
+    };
+    eprintln!("state {n}; ROV position error vs DOPRI5 at rtol 1e-8, after {t_end} s:");
+    for (name, s, y) in [("implicit, block Jacobian", sb, &yb), ("implicit, dense differences", sd, &yd), ("DOPRI5 rtol 1e-4", s5, &y5)] {
+        eprintln!(
+            "  {name}: {:.2e} m; {} steps ({} rejected), {} Jacobians, {} factorizations, {} RHS",
+            err(y), s.accepted, s.rejected, s.jacobian_evals, s.factorizations, s.rhs_evals
+        );
+    }
+    assert!(err(&yb) < 1e-3, "{}", err(&yb));
+    // the block Jacobian, not the dense one: far fewer evaluations per Jacobian than states
+    assert!(sb.jacobian_evals > 0);
+    assert!(sb.rhs_evals < sd.rhs_evals);
+}
