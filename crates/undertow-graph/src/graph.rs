@@ -51,11 +51,15 @@ struct BlockPlan {
     checked: bool,
 }
 
-/// The perturbation of entry `y`, as the integrator's (Hairer's `sqrt(uround max(1e-5, |y|))`),
-/// rounded so that `y + δ` is exact.
+/// The perturbation of entry `y` for the block Jacobian's differences of the whole right-hand
+/// side, `sqrt(uround) max(1, |y|)`, rounded so that `y + δ` is exact. Larger than the
+/// integrator's (`sqrt(uround max(1e-5, |y|))`, 5e-11 for a velocity at rest): a body's
+/// velocity moves tether accelerations built from tensions of kN, whose rounding that
+/// perturbation amplifies to a few % of the entry (vessel_cage_rov: 1.4e-2 of J x, against
+/// 2e-5 with this one; tests/block_jacobian.rs).
 #[inline]
 fn perturbation(y: f64) -> f64 {
-    let d = (f64::EPSILON * y.abs().max(1e-5)).sqrt();
+    let d = f64::EPSILON.sqrt() * y.abs().max(1.0);
     (y + d) - y
 }
 
@@ -560,10 +564,9 @@ impl OdeSystem for Graph {
 impl Graph {
     /// The component owning port `p` if it has a state (a body), else `None`.
     fn state_owner(&self, p: PortId) -> Option<usize> {
-        self.nodes
-            .iter()
-            .copied()
-            .find(|&i| self.components[i].state_len() > 0 && self.components[i].ports().contains(&p))
+        self.nodes.iter().copied().find(|&i| {
+            self.components[i].state_len() > 0 && self.components[i].ports().contains(&p)
+        })
     }
 
     /// The block layout: every tether with an augmented Jacobian a band block, every body's
@@ -614,7 +617,11 @@ impl Graph {
             .bands
             .iter()
             .map(|b| {
-                let i = self.offsets.iter().position(|&o| o == b.start).expect("a block");
+                let i = self
+                    .offsets
+                    .iter()
+                    .position(|&o| o == b.start)
+                    .expect("a block");
                 let i = (i..self.components.len())
                     .find(|&k| self.components[k].state_len() > 0)
                     .expect("a block");
