@@ -125,7 +125,8 @@ fn block_newton_matrix_is_the_whole_scenes_difference_jacobian() {
     // measured 1.5e-5 (tethered_rov) at the ROV's tether end; vessel_cage_rov: 3.9e-2 at the
     // lift's second element, along the direction the vessel's sway velocity solves to (the
     // product of the bodies' position columns, differences of 1.5e-8 m here and of 1e-13 m in
-    // the test, with stiffness of some 1e9 s^-2): not explained, hence its own, looser bound,
+    // the test, with stiffness of some 1e9 s^-2; with the vessel's wave amplitude 0 it is
+    // 5.1e-5, so the vessel's wave motion is involved): not explained, hence its own bound,
     // and its implicit run checked against the dense difference Jacobian's below
     for (scene, bound) in [("tethered_rov", 1e-4), ("vessel_cage_rov", 8e-2)] {
         let (mut g, _, y) = run(scene, &[], 0.5, None, true);
