@@ -139,8 +139,11 @@ impl ImplicitScheme {
 }
 
 /// Newton tolerance on the estimated remaining error of a stage, in the weighted norm where 1
-/// is the local error tolerance.
-pub const NEWTON_KAPPA: f64 = 0.03;
+/// is the local error tolerance (Hairer and Wanner's κ, 0.01-0.1; 0.03 before issue 15's
+/// session 7: with 0.1 paper 5.1 at N = 101 takes 3152 evaluations and 52 Jacobians instead
+/// of 3960 and 74, its end tensions as close to the reference; docs/performance.md
+/// "Implicit ACEAM").
+pub const NEWTON_KAPPA: f64 = 0.1;
 /// Newton iterations per stage before the step is retried.
 pub const NEWTON_MAX_ITERS: usize = 7;
 /// The Jacobian is re-estimated before the next step when a stage converged slower than this
@@ -153,8 +156,9 @@ pub const FAC_MIN: f64 = 0.2;
 /// Largest ratio new step / old step.
 pub const FAC_MAX: f64 = 5.0;
 /// The step is kept (no refactorization) when the controller proposes a growth by less than
-/// this factor.
-pub const KEEP_STEP_BELOW: f64 = 1.2;
+/// this factor (1.2 before issue 15's session 7; 1.5: paper 5.1 at N = 101 refactorizes 219
+/// times instead of 286, N = 10 001's first second 180 instead of 243).
+pub const KEEP_STEP_BELOW: f64 = 1.5;
 /// The step after a Newton failure with a fresh Jacobian, as a fraction of the failed one.
 pub const NEWTON_FAILURE_SHRINK: f64 = 0.5;
 /// After a Newton failure with a fresh Jacobian the steps are held below this fraction of the
@@ -166,6 +170,13 @@ pub const NEWTON_FAILURE_SHRINK: f64 = 0.5;
 pub const NEWTON_FAILURE_CAP: f64 = 0.7;
 /// Growth per accepted step of the bound of [`NEWTON_FAILURE_CAP`].
 pub const NEWTON_CAP_RELAX: f64 = 1.05;
+
+/// The first implicit stage's predictor extrapolates the last accepted step's interpolant at
+/// most this many of its lengths beyond its end; farther, the explicit part of the stage plus
+/// h γ k_1 serves. With the predictors of [`Stages::compute`] paper 5.1 at N = 101 takes 3986
+/// evaluations and 76 Jacobians instead of 8289 and 206 (Newton tolerance 0.03;
+/// docs/performance.md "Implicit ACEAM").
+pub const EXTRAPOLATE_MAX: f64 = 3.0;
 
 /// Why the implicit stages of a step could not be completed.
 enum StageFailure {
@@ -197,6 +208,11 @@ pub(crate) struct Stages {
     theta_max: f64,
     /// Newton iterations (one RHS evaluation each) in the last step.
     iterations: u64,
+    /// State and derivative at the start of the last accepted step, for the predictor.
+    prev_y: Vec<f64>,
+    prev_f: Vec<f64>,
+    /// Length of the last accepted step; NaN when there is none to extrapolate from.
+    prev_h: f64,
 }
 
 impl Stages {
@@ -212,6 +228,9 @@ impl Stages {
             eta: 1.0,
             theta_max: 0.0,
             iterations: 0,
+            prev_y: z(),
+            prev_f: z(),
+            prev_h: f64::NAN,
         }
     }
 
@@ -317,7 +336,9 @@ impl Stages {
             eta,
             theta_max,
             iterations,
-            ..
+            prev_y,
+            prev_f,
+            prev_h,
         } = self;
         let (r, z) = (&mut r[..n], &mut z[..n]);
         for i in 1..tab.stages {
@@ -332,10 +353,27 @@ impl Stages {
                     }
                 }
             }
-            // Predictor: the explicit part plus the last stage derivative.
-            let last = &done[i - 1][..n];
-            for m in 0..n {
-                z[m] = r[m] + hg * last[m];
+            // Predictor. The first implicit stage: the previous step's interpolant extrapolated
+            // to the stage's time, as RADAU5 extrapolates its collocation polynomial (without a
+            // previous step, or far beyond it, the explicit part plus k_1). A later stage: the
+            // cubic through (t, y0, k_1) and the last stage (its value and derivative), at
+            // this stage's time: the stage itself where both share an abscissa.
+            if i == 1 {
+                let ahead = tab.c[1] * h / *prev_h;
+                if ahead <= EXTRAPOLATE_MAX {
+                    hermite(1.0 + ahead, *prev_h, prev_y, prev_f, y0, &done[0], z);
+                } else {
+                    let k1 = &done[0][..n];
+                    for m in 0..n {
+                        z[m] = r[m] + hg * k1[m];
+                    }
+                }
+            } else if tab.c[i] != tab.c[i - 1] {
+                // z holds the last stage; fz is free until the stage's first evaluation
+                let c = tab.c[i - 1];
+                let last = &mut fz[..n];
+                last.copy_from_slice(z);
+                hermite(tab.c[i] / c, c * h, y0, &done[0], last, &done[i - 1], z);
             }
             let ti = if tab.c[i] == 1.0 {
                 t_last
@@ -519,6 +557,7 @@ impl AdaptiveScheme for Esdirk {
         stats.rhs_evals += 1;
         sys.rhs(t, y0, &mut self.st.k[0])?;
         self.k1_evaluated = true;
+        self.st.prev_h = f64::NAN;
         match tol.h_init {
             Some(h) => Ok(h.min(tol.h_max)),
             None => {
@@ -636,12 +675,16 @@ impl AdaptiveScheme for Esdirk {
         Ok(Attempt::Accepted(h_next))
     }
 
-    fn accept(&mut self, y0: &mut Vec<f64>, _h: f64, _dense: bool) {
+    fn accept(&mut self, y0: &mut Vec<f64>, h: f64, _dense: bool) {
         // FSAL: the last stage derivative is f at the new state (up to the Newton tolerance).
         // After the swaps `st.z` and `st.k[last]` hold the state and derivative at the start
         // of the step, for the interpolant.
         std::mem::swap(y0, &mut self.st.z);
         self.st.k.swap(0, self.tab.stages - 1);
+        let last = self.tab.stages - 1;
+        self.st.prev_y.copy_from_slice(&self.st.z);
+        self.st.prev_f.copy_from_slice(&self.st.k[last]);
+        self.st.prev_h = h;
         self.accepted_last = true;
         self.k1_evaluated = false;
         self.after_breakpoint = false;
@@ -667,6 +710,7 @@ impl AdaptiveScheme for Esdirk {
         sys.rhs(t.next_up(), y0, &mut self.st.k[0])?;
         self.k1_evaluated = true;
         self.after_breakpoint = true;
+        self.st.prev_h = f64::NAN;
         if jacobian_jumps {
             self.need_jacobian = true;
         }
