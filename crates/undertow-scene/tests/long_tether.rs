@@ -119,7 +119,7 @@ fn check(elements: usize, bound: f64) {
 
 #[test]
 fn hundred_one_elements_hang_are_pulled_and_paid_out_with_the_length_held() {
-    // measured 0.0217 %: the end spring's stretch under the line's wet weight and the pull
+    // measured 0.0216 %: the end spring's stretch under the line's wet weight and the pull
     check(101, 5e-4);
 }
 
