@@ -7,7 +7,9 @@
 //! the solution (stiffly accurate); the embedded solution gives the error estimate
 //! `h Σ (b_j − b̂_j) k_j`, filtered by `(I − hγJ)⁻¹`. Each implicit stage is solved by
 //! simplified Newton iterations with Hairer's convergence control (rate θ, stop when
-//! `θ/(1-θ) ||Δz|| <= κ`); the finite-difference Jacobian (banded by column grouping when the
+//! `θ/(1-θ) ||Δz|| <= κ`), started from a predictor: the first implicit stage from the last
+//! step's interpolant extrapolated, a later one from the cubic through the step's start and
+//! the last stage; the finite-difference Jacobian (banded by column grouping when the
 //! system declares a band) is kept across steps while Newton converges fast, and refactorized
 //! only when `h γ` changes.
 
@@ -173,8 +175,8 @@ pub const NEWTON_CAP_RELAX: f64 = 1.05;
 
 /// The first implicit stage's predictor extrapolates the last accepted step's interpolant at
 /// most this many of its lengths beyond its end; farther, the explicit part of the stage plus
-/// h γ k_1 serves. With the predictors of [`Stages::compute`] paper 5.1 at N = 101 takes 3986
-/// evaluations and 76 Jacobians instead of 8289 and 206 (Newton tolerance 0.03;
+/// h γ k_1 serves. With the stage predictors (module documentation) paper 5.1 at N = 101
+/// takes 3986 evaluations and 76 Jacobians instead of 8289 and 206 (Newton tolerance 0.03;
 /// docs/performance.md "Implicit ACEAM").
 pub const EXTRAPOLATE_MAX: f64 = 3.0;
 

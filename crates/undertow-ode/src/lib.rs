@@ -145,7 +145,7 @@ pub mod controller {
 /// The constants of the implicit (ESDIRK) scheme's Newton iterations and step controller.
 pub mod implicit {
     pub use crate::esdirk::{
-        FAC_MAX, FAC_MIN, JACOBIAN_REUSE_RATE, KEEP_STEP_BELOW, NEWTON_CAP_RELAX,
+        EXTRAPOLATE_MAX, FAC_MAX, FAC_MIN, JACOBIAN_REUSE_RATE, KEEP_STEP_BELOW, NEWTON_CAP_RELAX,
         NEWTON_FAILURE_CAP, NEWTON_FAILURE_SHRINK, NEWTON_KAPPA, NEWTON_MAX_ITERS, SAFETY,
     };
     pub use crate::jacobian::{newton_matrix_bytes, MAX_NEWTON_MATRIX_BYTES};
