@@ -7,6 +7,7 @@
 //! tether's element count.
 
 use std::path::Path;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use undertow_graph::{Graph, Recorder};
 use undertow_ode::{BlockJacobian, Dopri5Settings, Flow, ImplicitSettings, Method, OdeSystem};
@@ -34,10 +35,13 @@ fn run(
         assert!(text.contains(a), "{scene}: {a}");
         text = text.replace(a, b);
     }
+    // one file per call: the tests run in parallel threads of one process, and two of them
+    // may write the same scene text (one removing it while the other still reads it)
+    static CALLS: AtomicUsize = AtomicUsize::new(0);
     let path = std::env::temp_dir().join(format!(
         "block_jacobian_{scene}_{}_{}.ron",
         std::process::id(),
-        text.len()
+        CALLS.fetch_add(1, Ordering::Relaxed)
     ));
     std::fs::write(&path, text).unwrap();
     let mut sim = undertow_scene::load_simulation(&path, &undertow_scene::Limits::default(), false)
