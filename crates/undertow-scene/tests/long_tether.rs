@@ -3,7 +3,10 @@
 //! divergence and with a bounded length error; and what `solver: Auto` picks.
 //!
 //! The 10 001-element run takes minutes: `cargo test -p undertow-scene --test long_tether --
-//! --include-ignored --nocapture` (docs/performance.md "Implicit ACEAM").
+//! --include-ignored --nocapture` (docs/performance.md "Implicit ACEAM"). It fails today (issue
+//! 15 open): the step size underflows at t = 0.380 s (element 52, the winch hauling in) with
+//! ESDIRK's Newton tolerance 0.1 and step keeping below 1.5x growth; with 0.03 and 1.5, or 0.1
+//! and 1.2, it passes, but every other implicit number in the docs was measured with 0.1 and 1.5.
 
 use undertow_graph::{Graph, Recorder};
 use undertow_ode::{Flow, Method, Stats};
@@ -124,7 +127,7 @@ fn hundred_one_elements_hang_are_pulled_and_paid_out_with_the_length_held() {
 }
 
 #[test]
-#[ignore = "minutes: 10 001 elements; run with --include-ignored"]
+#[ignore = "minutes: 10 001 elements; known to fail (issue 15): step size underflow at 0.380 s, element 52, with the Newton tolerance 0.1 and step keeping 1.5 of ESDIRK"]
 fn ten_thousand_one_elements_hang_are_pulled_and_paid_out_with_the_length_held() {
     check(10_001, 1e-3);
 }
