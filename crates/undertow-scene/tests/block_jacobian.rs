@@ -209,7 +209,7 @@ fn compare(scene: &str, body: &str, t_end: f64, bound: f64) {
 
 #[test]
 fn implicit_run_with_the_block_jacobian_agrees_with_dopri5() {
-    // measured: 3.5e-6 m after 5 s, the same 557 steps as the dense differences
+    // measured: 2.99e-6 m after 5 s, the same 589 steps as the dense differences
     compare("tethered_rov", "rov", 5.0, 1e-4);
 }
 
