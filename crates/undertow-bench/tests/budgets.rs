@@ -14,7 +14,11 @@ fn paper() -> undertow_scene::SceneFile {
 
 #[test]
 fn a_case_past_its_wall_budget_stops_with_the_time_and_marks_it_reached() {
-    let scene = paper();
+    // 1,001 elements: the 70 s take several CPU seconds in any build (the paper's 101 took
+    // under 50 ms in CI's build and finished inside the budget), the first millisecond a few
+    let paper = paper();
+    let model = paper.tethers[0].model;
+    let scene = variant(&paper, &model, Some(1001));
     let limits = Limits {
         max_wall_s: Some(0.05),
         ..Limits::GRID
@@ -30,8 +34,8 @@ fn a_case_past_its_wall_budget_stops_with_the_time_and_marks_it_reached() {
         &marks,
     )
     .unwrap();
-    // the whole 70 s take about 12,000 evaluations (docs/performance.md): far more than 50 ms
-    // even on an idle machine's budget, so the run must stop early, as a budget, not a failure
+    // the whole 70 s at N = 1001 take 5-6 CPU seconds with DOPRI5 (docs/performance.md, "against
+    // N"): 100x the budget, so the run must stop early, as a budget, not a failure
     assert_eq!(o.status, Status::Budget, "{:?}", o.status);
     assert_eq!(o.budget, Some(Budget::Wall));
     assert!(o.t_reached > 0.0 && o.t_reached < 69.0, "{}", o.t_reached);
