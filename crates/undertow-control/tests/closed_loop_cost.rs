@@ -6,7 +6,10 @@
 //! open loop (40 N forward, the ROV staying near its start) it costs 1.92x, because the closed
 //! loop's ROV crosses 8 m downstream at 0.9 m/s with its tether's end slack, which costs about
 //! three times the steps per second with no controller at all (docs/control.md "Where the cost
-//! goes").
+//! goes"). The transit's steps are DOPRI5's stability limit on one mode: the tether's last
+//! element ringing on its end spring across the kinked end (|lambda| = sqrt(k / (l_link mu)),
+//! 314 rad/s, nearly undamped), whose bound alone over the closed loop exceeds the 1.15x; the
+//! implicit scheme does not meet it either (docs/control.md "The stiff mode of the transit").
 
 use std::sync::{Arc, Mutex};
 use undertow_control::{ControlLoop, Controller, StationKeeping, StationKeepingGains};
@@ -54,6 +57,20 @@ fn scene(name: &str) -> Simulator {
         env!("CARGO_MANIFEST_DIR")
     );
     let file = undertow_scene::load(std::path::Path::new(&path)).unwrap();
+    let sim = undertow_scene::build(&file).unwrap();
+    Simulator::new(sim.graph, sim.method).unwrap()
+}
+
+/// `tethered_rov` with its `solver` line replaced (parsed from memory, no file written).
+fn scene_with_solver(solver: &str) -> Simulator {
+    let path = format!(
+        "{}/../../assets/scenes/tethered_rov.ron",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let text = std::fs::read_to_string(&path).unwrap();
+    let pinned = "solver: Dopri5(rtol: 1e-4, atol: 1e-6)";
+    assert!(text.contains(pinned), "the scene's solver line changed");
+    let file = undertow_scene::parse(&text.replace(pinned, solver), &path).unwrap();
     let sim = undertow_scene::build(&file).unwrap();
     Simulator::new(sim.graph, sim.method).unwrap()
 }
@@ -256,4 +273,223 @@ fn closed_loop_costs_what_the_open_loop_from_the_same_state_costs_the_transit_co
         astern.stats().rhs_evals
     );
     assert!(moving > 2.5, "{moving}");
+}
+
+/// DOPRI5's stability function, the polynomial of its fifth-order solution:
+/// R(z) = 1 + z + z^2/2 + z^3/6 + z^4/24 + z^5/120 + z^6/600; |R(h lambda)|.
+fn dopri5_amplification(h: f64, re: f64, im: f64) -> f64 {
+    let c = [
+        1.0,
+        1.0,
+        0.5,
+        1.0 / 6.0,
+        1.0 / 24.0,
+        1.0 / 120.0,
+        1.0 / 600.0,
+    ];
+    let (zr, zi) = (h * re, h * im);
+    let (mut pr, mut pi) = (0.0, 0.0);
+    for ck in c.iter().rev() {
+        (pr, pi) = (pr * zr - pi * zi + ck, pr * zi + pi * zr);
+    }
+    pr.hypot(pi)
+}
+
+/// The largest step h with |R(h lambda)| <= 1 on all of (0, h] (a scan in steps of 0.01 / |lambda|,
+/// then bisection). An eigenvalue with a positive real part (a slow physical growth) is judged
+/// by its mirror image -|Re| + i Im.
+fn dopri5_step_limit(re: f64, im: f64) -> f64 {
+    let re = -re.abs();
+    let mag = re.hypot(im);
+    let unstable = |h: f64| dopri5_amplification(h, re, im) > 1.0 + 1e-12;
+    let mut h = 0.0;
+    while h * mag < 10.0 {
+        let next = h + 0.01 / mag;
+        if unstable(next) {
+            let (mut lo, mut hi) = (h, next);
+            for _ in 0..60 {
+                let mid = 0.5 * (lo + hi);
+                if unstable(mid) {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            return lo;
+        }
+        h = next;
+    }
+    f64::INFINITY
+}
+
+/// DOPRI5's step limit at the simulator's state: the smallest over the eigenvalues of the
+/// scene's Jacobian (central differences, `Simulator::linearize`), with that eigenvalue.
+fn step_limit(sim: &mut Simulator) -> Option<(f64, f64, f64)> {
+    let lin = sim.linearize().unwrap();
+    let eigenvalues = lin.eigenvalues().ok()?;
+    eigenvalues
+        .iter()
+        .filter(|l| l.norm() > 1e-6)
+        .map(|l| (dopri5_step_limit(l.re, l.im), l.re, l.im))
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+}
+
+/// The end spring's own frequency on the last element: sqrt(k / (l_link mu)), k = 1e4 N,
+/// l_link = 30 m / 30 links, mu the element's mass plus its added mass (C = 1) [rad/s].
+fn end_spring_frequency() -> f64 {
+    let (k, l_link, density, d, rho) = (1e4, 1.0, 0.0515, 0.008, 1000.0);
+    let mu = density * l_link + rho * std::f64::consts::PI * d * d / 4.0 * l_link;
+    (k / (l_link * mu)).sqrt()
+}
+
+/// During the transit (t = 3 s) DOPRI5's step is bounded by one mode: the tether's last
+/// element ringing on its end spring (|lambda| = sqrt(k / (l_link mu)) = 313.5 rad/s within
+/// 2 %, damping ratio below 1 %, the eigenvector led by element 29's velocity), free to move
+/// along the spring because the last regulated link is at 81 degrees to it (the ROV pushed into
+/// its tether's end); its step limit is 4-5 ms, the steps the run takes. At station (40 s) the
+/// end is straight, that mode is gone into the regulated chain and the limit is about 22 ms.
+#[test]
+fn the_transit_steps_are_the_stability_limit_of_the_end_element_ringing_on_its_spring() {
+    let w0 = end_spring_frequency();
+    let mut sim = scene("tethered_rov");
+    let sk = station_keeping(&sim);
+    let mut ctl = ControlLoop::new(vec![Box::new(sk)], 0.0).unwrap();
+    ctl.run_until(&mut sim, 3.0).unwrap();
+    let lin = sim.linearize().unwrap();
+    let modes = lin.modes(2).unwrap();
+    let (h, m) = modes
+        .iter()
+        .map(|m| (dopri5_step_limit(m.real, m.imag), m))
+        .filter(|(_, m)| m.omega_n > 1e-6)
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .unwrap();
+    println!(
+        "t = 3 s: the limiting mode {:.2} {:+.2}i (|lambda| {:.1} rad/s, damping {:.4}; \
+         sqrt(k / (l mu)) = {w0:.1}), step limit {:.2} ms, led by {:?}",
+        m.real,
+        m.imag,
+        m.omega_n,
+        m.damping,
+        h * 1e3,
+        m.dominant
+    );
+    assert!((m.omega_n / w0 - 1.0).abs() < 0.02, "{} vs {w0}", m.omega_n);
+    assert!(m.damping < 0.01, "{}", m.damping);
+    assert!(
+        m.dominant[0]
+            .0
+            .starts_with("tether umbilical, element 29, v"),
+        "{:?}",
+        m.dominant
+    );
+    assert!(h > 4e-3 && h < 5.5e-3, "{h}");
+    ctl.run_until(&mut sim, 40.0).unwrap();
+    let (h, re, im) = step_limit(&mut sim).unwrap();
+    println!(
+        "t = 40 s: the limiting eigenvalue {re:.2} {im:+.2}i (|lambda| {:.1}), step limit {:.2} ms",
+        re.hypot(im),
+        h * 1e3
+    );
+    assert!(h > 20e-3, "{h}");
+    assert!(re.hypot(im) < 0.4 * w0, "{re} {im}");
+}
+
+/// DOPRI5's stability limit sampled every 0.5 s (the Jacobian's eigenvalues), summed as
+/// 6 evaluations per step of that limit: a lower bound of the evaluations of any run that
+/// stays stable (no rejections, no accuracy limit). Over the closed loop it exceeds 1.15 times
+/// the scene's open-loop evaluations: the target cannot be met by DOPRI5 on this scene's end
+/// springs. The open loop's own bound is below its evaluations (the bound is a bound).
+#[test]
+fn dopri5s_stability_bound_over_the_closed_loop_exceeds_the_target() {
+    let mut open = scene("tethered_rov");
+    open.advance_to(60.0).unwrap();
+    let opened = open.stats().rhs_evals as f64;
+    let dt = 0.5;
+    let mut bounds = Vec::new();
+    for closed in [true, false] {
+        let mut sim = scene("tethered_rov");
+        let sk = station_keeping(&sim);
+        let mut ctl = ControlLoop::new(vec![Box::new(sk)], 0.0).unwrap();
+        if !closed {
+            // linearize holds inputs: hold the scene's own command
+            let force = sim.input("rov.force").unwrap();
+            sim.set_input(force, &[40.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+                .unwrap();
+        }
+        let (mut bound, mut first_20, mut h_last) = (0.0, 0.0, f64::NAN);
+        let mut t = 0.5 * dt;
+        while t < 60.0 {
+            if closed {
+                ctl.run_until(&mut sim, t).unwrap();
+            } else {
+                sim.advance_to(t).unwrap();
+            }
+            // (a Schur iteration that does not converge keeps the last limit)
+            if let Some((h, _, _)) = step_limit(&mut sim) {
+                h_last = h;
+            }
+            bound += 6.0 * dt / h_last;
+            if t < 20.0 {
+                first_20 += 6.0 * dt / h_last;
+            }
+            t += dt;
+        }
+        println!(
+            "closed loop {closed}: DOPRI5's stability bound {bound:.0} evaluations ({:.2}x the \
+             open loop's {opened}), first 20 s {first_20:.0}",
+            bound / opened
+        );
+        bounds.push(bound);
+    }
+    assert!(bounds[0] > 1.15 * opened, "{bounds:?} vs {opened}");
+    assert!(bounds[1] < opened, "{bounds:?} vs {opened}");
+}
+
+/// The implicit scheme (ESDIRK 3(2), the block Jacobian) on the same scene and tolerance: the
+/// open loop takes a quarter of DOPRI5's evaluations, but the closed loop costs more than 3
+/// times its open loop (the transit's Newton failures and Jacobians, then the 0.1 s landings at
+/// station where the open loop steps 0.5 s), so it does not meet the 1.15x either (and costs
+/// 3.4x DOPRI5's closed loop in instructions, docs/control.md).
+#[test]
+fn the_implicit_scheme_does_not_meet_the_target_either() {
+    let solver = "solver: Implicit(rtol: 1e-4, atol: 1e-6)";
+    let mut open = scene_with_solver(solver);
+    open.advance_to(60.0).unwrap();
+    let mut sim = scene_with_solver(solver);
+    let sk = station_keeping(&sim);
+    let pose = sim.sensor_id("rov.pose").unwrap();
+    let mut ctl = ControlLoop::new(vec![Box::new(sk)], 0.0).unwrap();
+    ctl.run_until(&mut sim, 20.0).unwrap();
+    let transit = sim.stats();
+    ctl.run_until(&mut sim, 60.0).unwrap();
+    let p = sim.sensor(pose).unwrap().to_vec();
+    let (o, c) = (open.stats(), sim.stats());
+    let closed = c.rhs_evals + sim.sensor_evals();
+    let ratio = closed as f64 / o.rhs_evals as f64;
+    println!(
+        "implicit: open loop {} evaluations, {} steps ({} rejected), {} Jacobians, {} \
+         factorizations; closed loop {closed} ({} for sensors), {} steps ({} rejected, {} Newton \
+         failures), {} Jacobians, {} factorizations: {ratio:.2}x; the first 20 s {} evaluations, \
+         {} Jacobians, {} Newton failures",
+        o.rhs_evals,
+        o.accepted,
+        o.rejected,
+        o.jacobian_evals,
+        o.factorizations,
+        sim.sensor_evals(),
+        c.accepted,
+        c.rejected,
+        c.newton_failures,
+        c.jacobian_evals,
+        c.factorizations,
+        transit.rhs_evals,
+        transit.jacobian_evals,
+        transit.newton_failures
+    );
+    let err = ((p[0] + 7.8).powi(2) + p[1].powi(2) + (p[2] + 20.2).powi(2)).sqrt();
+    assert!(err < 0.1, "station not held: {err} m");
+    assert!(ratio > 3.0, "{ratio}");
+    // the transit costs the Newton failures and most of the Jacobians
+    assert!(transit.jacobian_evals > 5 * o.jacobian_evals);
+    assert!(2 * transit.newton_failures > c.newton_failures);
 }
