@@ -493,3 +493,63 @@ fn the_implicit_scheme_does_not_meet_the_target_either() {
     assert!(transit.jacobian_evals > 5 * o.jacobian_evals);
     assert!(2 * transit.newton_failures > c.newton_failures);
 }
+
+/// `tethered_rov` with its end law replaced (parsed from memory, no file written).
+fn scene_with_ends(ends: &str) -> Simulator {
+    let path = format!(
+        "{}/../../assets/scenes/tethered_rov.ron",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let text = std::fs::read_to_string(&path).unwrap();
+    let pinned = "ends: Spring(k: 10000.0)";
+    assert!(text.contains(pinned), "the scene's end law changed");
+    let file = undertow_scene::parse(&text.replace(pinned, ends), &path).unwrap();
+    let sim = undertow_scene::build(&file).unwrap();
+    Simulator::new(sim.graph, sim.method).unwrap()
+}
+
+/// Constraint ends (the tether's ends held on the ROV's mount exactly, no end spring) remove
+/// the transit's stiff mode: the same closed loop holds the same point (to 1e-6 m) for about a
+/// fifth of the evaluations, and its open loop costs a quarter of the spring ends'. What is left
+/// of the ratio is the 10 Hz grid itself, not a stiff mode: no step is rejected, the open loop's
+/// steps (about 80 ms) are near the 0.1 s period, so most intervals take two steps, and each
+/// command jump costs one evaluation of the new derivative (DOPRI5's first stage is no longer
+/// the last one's). Measured: 6806 against 4370 evaluations, 1.56x (docs/control.md).
+#[test]
+fn constraint_ends_remove_the_stiff_mode_and_leave_the_cost_of_the_sample_grid() {
+    let t_end = 60.0;
+    let mut runs = Vec::new();
+    for ends in ["ends: Spring(k: 10000.0)", "ends: Constraint"] {
+        let mut open = scene_with_ends(ends);
+        open.advance_to(t_end).unwrap();
+        let mut sim = scene_with_ends(ends);
+        let sk = station_keeping(&sim);
+        let pose = sim.sensor_id("rov.pose").unwrap();
+        let mut ctl = ControlLoop::new(vec![Box::new(sk)], 0.0).unwrap();
+        ctl.run_until(&mut sim, t_end).unwrap();
+        let p = sim.sensor(pose).unwrap()[..3].to_vec();
+        let closed = sim.stats().rhs_evals + sim.sensor_evals();
+        let opened = open.stats().rhs_evals;
+        println!(
+            "{ends}: closed loop {closed} evaluations ({} steps, {} rejected), open loop \
+             {opened} ({} steps): {:.3}x; end position {p:?}",
+            sim.stats().accepted,
+            sim.stats().rejected,
+            open.stats().accepted,
+            closed as f64 / opened as f64
+        );
+        runs.push((closed as f64, opened as f64, p, sim.stats().rejected));
+    }
+    let (spring, constraint) = (&runs[0], &runs[1]);
+    // the same station held
+    for k in 0..3 {
+        assert!((spring.2[k] - constraint.2[k]).abs() < 1e-6, "{runs:?}");
+    }
+    // the stiff mode gone: about a fifth of the cost, no rejected step
+    assert!(constraint.0 < 0.25 * spring.0, "{runs:?}");
+    assert!(constraint.1 < 0.3 * spring.1, "{runs:?}");
+    assert_eq!(constraint.3, 0, "{runs:?}");
+    // what is left is the sample grid's cost (1.56x measured)
+    let ratio = constraint.0 / constraint.1;
+    assert!(ratio > 1.4 && ratio < 1.7, "{ratio}");
+}
