@@ -512,7 +512,8 @@ fn scene_with_ends(ends: &str) -> Simulator {
 /// the transit's stiff mode: the same closed loop holds the same point (to 1e-6 m) for about a
 /// fifth of the evaluations, and its open loop costs a quarter of the spring ends'. What is left
 /// of the ratio is the 10 Hz grid itself, not a stiff mode: no step is rejected, the open loop's
-/// steps (about 80 ms) are near the 0.1 s period, so steps are cut at the sample instants (562 for 400 intervals over 20-60 s), and each
+/// steps (about 80 ms) are near the 0.1 s period, so steps are cut at the sample instants
+/// (562 for 400 intervals over 20-60 s), and each
 /// command jump costs one evaluation of the new derivative (DOPRI5's first stage is no longer
 /// the last one's). Measured: 6806 against 4370 evaluations, 1.56x (docs/control.md).
 #[test]
