@@ -74,39 +74,47 @@ fn block_jacobian(graph: &mut Graph, t: f64, y: &[f64]) -> (BlockJacobian, u64) 
 }
 
 /// The largest relative mismatch, over test vectors b, between the Jacobian the block solve
-/// applies, J x = (x − b) / s for x = (I − sJ)⁻¹ b, and the forward difference of the whole
-/// right-hand side along x (step 1e-7 / max |x|).
-fn mismatch(graph: &mut Graph, t: f64, y: &[f64], s: f64) -> f64 {
+/// applies, J x = (x − b) / s for x = (I − sJ)⁻¹ b, and the difference of the whole
+/// right-hand side along x (step 1e-7 / max |x|; `central`: central, else forward as the
+/// Jacobian's own columns): every unit vector, and a mixed one with `mixed`. Relative to the
+/// largest |difference| along that vector, at least 1 (a column of a quaternion's kinematics
+/// has entries of 1e-7 s^-1 whose differences' rounding is of their size).
+fn mismatch(graph: &mut Graph, t: f64, y: &[f64], s: f64, central: bool, mixed: bool) -> f64 {
     let n = graph.dim();
     let (mut jac, _) = block_jacobian(graph, t, y);
     jac.factor(s).unwrap();
     let mut worst = 0.0f64;
-    // unit vectors at every 7th state (bodies and tether ends among them) and a mixed one
     let mut tests: Vec<Vec<f64>> = (0..n)
-        .step_by(7)
         .map(|k| (0..n).map(|i| f64::from(u8::from(i == k))).collect())
         .collect();
-    tests.push((0..n).map(|i| ((i * 37 % 11) as f64 - 5.0) / 5.0).collect());
-    for b in tests {
+    if mixed {
+        tests.push((0..n).map(|i| ((i * 37 % 11) as f64 - 5.0) / 5.0).collect());
+    }
+    let (mut fp, mut fm) = (vec![0.0; n], vec![0.0; n]);
+    for (k, b) in tests.iter().enumerate() {
         let mut x = b.clone();
         jac.solve(&mut x);
-        let jx: Vec<f64> = x.iter().zip(&b).map(|(x, b)| (x - b) / s).collect();
+        let jx: Vec<f64> = x.iter().zip(b).map(|(x, b)| (x - b) / s).collect();
         let xn = x.iter().fold(0.0f64, |a, v| a.max(v.abs()));
         let eps = 1e-7 / xn;
         let yp: Vec<f64> = y.iter().zip(&x).map(|(y, x)| y + eps * x).collect();
-        let (mut fp, mut f0) = (vec![0.0; n], vec![0.0; n]);
         graph.rhs(t, &yp, &mut fp).unwrap();
-        graph.rhs(t, y, &mut f0).unwrap();
-        let fd: Vec<f64> = fp.iter().zip(&f0).map(|(p, m)| (p - m) / eps).collect();
-        let scale = fd.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let ym: Vec<f64> = if central {
+            y.iter().zip(&x).map(|(y, x)| y - eps * x).collect()
+        } else {
+            y.to_vec()
+        };
+        graph.rhs(t, &ym, &mut fm).unwrap();
+        let h = if central { 2.0 * eps } else { eps };
+        let fd: Vec<f64> = fp.iter().zip(&fm).map(|(p, m)| (p - m) / h).collect();
+        let scale = fd.iter().fold(1.0f64, |a, v| a.max(v.abs()));
         let (mut d, mut at) = (0.0f64, 0);
         for (i, (j, f)) in jx.iter().zip(&fd).enumerate() {
             if (j - f).abs() / scale > d {
                 (d, at) = ((j - f).abs() / scale, i);
             }
         }
-        if d > worst && d > 1e-3 {
-            let k = b.iter().position(|&v| v == 1.0).unwrap_or(n);
+        if d > worst && d > 1e-4 {
             eprintln!(
                 "  worst so far {d:.2e}: row {at} ({}), vector {k} ({}), J x {} vs {}",
                 graph.describe(at),
@@ -124,21 +132,60 @@ fn mismatch(graph: &mut Graph, t: f64, y: &[f64], s: f64) -> f64 {
     worst
 }
 
+/// Turns body `body`'s attitude (quaternion [w, x, y, z] at its states 3..7) by `angle` \[rad\]
+/// about the world z axis.
+fn yaw_body(graph: &Graph, y: &mut [f64], body: &str, angle: f64) {
+    let at: usize = graph
+        .components()
+        .iter()
+        .take_while(|c| c.name() != body)
+        .map(|c| c.state_len())
+        .sum();
+    let (sn, c) = (0.5 * angle).sin_cos();
+    let [w, x, yq, z] = [y[at + 3], y[at + 4], y[at + 5], y[at + 6]];
+    y[at + 3] = c * w - sn * z;
+    y[at + 4] = c * x - sn * yq;
+    y[at + 5] = c * yq + sn * x;
+    y[at + 6] = c * z + sn * w;
+}
+
 #[test]
 fn block_newton_matrix_is_the_whole_scenes_difference_jacobian() {
-    // measured 1.5e-5 (tethered_rov) at the ROV's tether end; vessel_cage_rov: 3.9e-2 at the
-    // lift's second element, along the direction the vessel's sway velocity solves to (the
-    // product of the bodies' position columns, differences of 1.5e-8 m here and of 1e-13 m in
-    // the test, with stiffness of some 1e9 s^-2; with the vessel's wave amplitude 0 it is
-    // 5.1e-5, so the vessel's wave motion is involved): not explained, hence its own bound,
-    // and its implicit run checked against the dense difference Jacobian's below
-    for (scene, bound) in [("tethered_rov", 1e-4), ("vessel_cage_rov", 8e-2)] {
-        let (mut g, _, y) = run(scene, &[], 0.5, None, true);
+    // measured (central differences, every unit vector and a mixed one): tethered_rov
+    // 4.7e-5 (linear in the graph's difference step from 1.5e-8 up: 3.0e-4 at 1e-7, the
+    // forward differences' truncation); vessel_cage_rov, its vessel turned 1e-3 rad off the
+    // head sea (the kink, next test), 4.0e-4 whatever the graph's step (3e-9 to 1e-7): the
+    // scene is symmetric about the plane y = 0, where its vertical rows are even in the
+    // out-of-plane positions, so their derivative is 0 while one-sided differences give
+    // h f''/2 (1.0e-4 per unit of the cage's y at the excursion tether's first element, the
+    // tether's own band differences among them)
+    for (scene, yaw, bound) in [("tethered_rov", 0.0, 1e-4), ("vessel_cage_rov", 1e-3, 1e-3)] {
+        let (mut g, _, mut y) = run(scene, &[], 0.5, None, true);
+        if yaw != 0.0 {
+            yaw_body(&g, &mut y, "vessel", yaw);
+        }
         for s in [1e-5, 1e-3, 1e-2] {
-            let d = mismatch(&mut g, 0.5, &y, s);
+            let d = mismatch(&mut g, 0.5, &y, s, true, true);
             eprintln!("{scene}: s = {s}: relative mismatch of J x {d:.2e}");
             assert!(d < bound, "{scene}, s = {s}: {d:e}");
         }
+    }
+}
+
+#[test]
+fn at_the_head_seas_kink_the_block_jacobian_is_the_forward_difference_one() {
+    // In a head sea the vessel's heading sits on a node of its RAO table's heading grid
+    // (180 degrees), where the linear interpolation in heading has a kink: the lift's rows have
+    // one-sided derivatives of +-78.6 per unit of the vessel's qz (element 2's vz) and a
+    // central difference their mean. The block Jacobian, like the dense fallback, takes the
+    // forward (+h) side, as the dense fallback does; measured 3.9e-4 against forward
+    // differences along the unit vectors (the symmetry residual of the test above), 3.9e-2
+    // along a direction whose qz is negative (the mixed vector: the other side)
+    let (mut g, _, y) = run("vessel_cage_rov", &[], 0.5, None, true);
+    for s in [1e-5, 1e-3, 1e-2] {
+        let d = mismatch(&mut g, 0.5, &y, s, false, false);
+        eprintln!("vessel_cage_rov at the kink: s = {s}: relative mismatch of J x {d:.2e}");
+        assert!(d < 1e-3, "s = {s}: {d:e}");
     }
 }
 
