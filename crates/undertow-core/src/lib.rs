@@ -26,6 +26,8 @@
 mod band;
 mod env;
 mod error;
+#[cfg(any(test, feature = "test-support"))]
+pub mod test_rng;
 
 pub use band::{AugmentedLayout, BandMatrix};
 pub use env::{Current, Env, Water};

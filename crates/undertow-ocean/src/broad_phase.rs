@@ -284,20 +284,11 @@ impl Grid {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use undertow_core::test_rng::Lcg;
 
-    /// A small deterministic generator (no dependency): uniform in [0, 1).
-    struct Lcg(u64);
-    impl Lcg {
-        fn next(&mut self) -> f64 {
-            self.0 = self
-                .0
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (self.0 >> 11) as f64 / (1u64 << 53) as f64
-        }
-        fn v(&mut self, s: f64) -> V3 {
-            V3::new(self.next() * s, self.next() * s, self.next() * s)
-        }
+    /// A point with coordinates uniform in [0, s).
+    fn v(r: &mut Lcg, s: f64) -> V3 {
+        V3::new(r.unit() * s, r.unit() * s, r.unit() * s)
     }
 
     fn overlap(a: &V3, b: &V3, (lo, hi): &(V3, V3)) -> bool {
@@ -312,13 +303,13 @@ mod tests {
         for (n, size) in [(1, 1.0), (7, 5.0), (300, 3.0), (1000, 0.5), (200, 50.0)] {
             let boxes: Vec<(V3, V3)> = (0..n)
                 .map(|_| {
-                    let a = r.v(100.0);
-                    (a, a + r.v(size) + V3::repeat(0.01))
+                    let a = v(&mut r, 100.0);
+                    (a, a + v(&mut r, size) + V3::repeat(0.01))
                 })
                 .collect();
             let g = Grid::new(&boxes);
             for q in 0..2000 {
-                let p = r.v(110.0) - V3::repeat(5.0);
+                let p = v(&mut r, 110.0) - V3::repeat(5.0);
                 // from a point to a query spanning many cells
                 let h = [0.0, 0.01, 0.1, 1.0, 20.0][q % 5];
                 let (a, b) = (p - V3::repeat(h), p + V3::repeat(h));
@@ -378,7 +369,7 @@ mod tests {
         let mut boxes = vec![(V3::repeat(-5000.0), V3::repeat(5000.0))];
         let mut r = Lcg(3);
         boxes.extend((0..1000).map(|_| {
-            let a = r.v(10_000.0) - V3::repeat(5000.0);
+            let a = v(&mut r, 10_000.0) - V3::repeat(5000.0);
             (a, a + V3::repeat(0.01))
         }));
         let n = boxes.len();
