@@ -15,8 +15,10 @@
 //!
 //! (blocks do not touch each other: two tethers meet only through a body). Factorization: each
 //! M_i by its band LU (reduced to velocities and tensions where second order,
-//! [`crate::second_order`]), `Z_i = M_i⁻¹ M_id` (one band solve per non-zero dense column), and
-//! the Schur complement `S = M_dd − Σ M_di Z_i` (dense, the dense unknowns' size) by a dense
+//! [`crate::second_order`]), `Z_i = M_i⁻¹ M_id` (one band solve per non-zero dense column
+//! that is not a combination of the columns solved before it in block i's rows: then its Z is
+//! the same combination of theirs; a tether sees a body only through its port's position, so
+//! a body's 4 attitude columns combine its 3 position columns), and the Schur complement `S = M_dd − Σ M_di Z_i` (dense, the dense unknowns' size) by a dense
 //! LU. Solve: `w_i = M_i⁻¹ b_i`, `x_d = S⁻¹ (b_d − Σ M_di w_i)`, `x_i = w_i − Z_i x_d`. Exact
 //! algebra: the eliminated matrix is `I − s J` with J the system's whole Jacobian.
 //!
@@ -64,6 +66,14 @@ struct Block {
     z: Vec<f64>,
     /// Dense columns with a non-zero `cols` column.
     active: Vec<bool>,
+    /// The dense columns whose Z is solved ([`BlockJacobian::factor`]: the others are
+    /// combinations of these), in order; their columns orthonormalized (`n` each, laid out as
+    /// `cols`) and the triangular factor R (`nd x nd`, column-major) with cols_basis = Q R.
+    basis: Vec<usize>,
+    q: Vec<f64>,
+    r: Vec<f64>,
+    /// The coefficients of one column on Q, then on the basis columns.
+    g: Vec<f64>,
     /// ∂f_dense/∂y_block: (dense row, block state, value), the non-zero entries.
     rows: Vec<(usize, usize, f64)>,
     work: Vec<f64>,
@@ -86,9 +96,78 @@ pub struct BlockJacobian {
     lu: DenseLu,
     xd: Vec<f64>,
     scale: f64,
+    /// Band solves for Z in the last factorization, and dense columns taken as combinations.
+    solves: usize,
+    combined: usize,
 }
 
+/// The largest residual, relative to the column's 2-norm, of a dense column fitted by the
+/// columns already solved for ([`Block::combine`]). Measured: a body's attitude columns in a
+/// tether's rows fit its position columns to 1e-13-4e-7 (the differences' errors), while a
+/// position column of the ROV's tether lies 2.8e-4 off the other two (independent, nearly
+/// parallel directions of a taut tether) and the vessel's qw column 4.4e-5 off (the heading
+/// kink of its wave motion): those are solved.
+const COMBINE_TOL: f64 = 1e-6;
+
 const DENSE: usize = usize::MAX;
+
+impl Block {
+    /// Dense column `c` in this block's rows against the columns already solved for
+    /// (`basis`, orthonormalized in `q`, modified Gram-Schmidt): where its residual is within
+    /// [`COMBINE_TOL`], Z's column is the same combination of theirs (`true`); else `c` joins
+    /// the basis (`false`, its Z to be solved). A tether sees a body only through its port's
+    /// position (3 numbers), so its rows of the body's 7 position and attitude columns are
+    /// `∂f/∂p ∂p/∂y`: three solves per port instead of seven.
+    fn combine(&mut self, c: usize) -> bool {
+        let (n, nd, k) = (self.n, self.g.len(), self.basis.len());
+        let col = &self.cols[c * n..(c + 1) * n];
+        let norm = col.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let w = &mut self.work;
+        w.copy_from_slice(col);
+        for j in 0..k {
+            let qj = &self.q[j * n..(j + 1) * n];
+            let gj: f64 = qj.iter().zip(w.iter()).map(|(a, b)| a * b).sum();
+            for (wi, &qi) in w.iter_mut().zip(qj) {
+                *wi -= gj * qi;
+            }
+            self.g[j] = gj;
+        }
+        let res = w.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if k > 0 && res <= COMBINE_TOL * norm {
+            // coefficients on the basis columns: R a = g (R upper triangular, k x k)
+            for j in (0..k).rev() {
+                let mut v = self.g[j];
+                for i in j + 1..k {
+                    v -= self.r[j + nd * i] * self.g[i];
+                }
+                self.g[j] = v / self.r[j + nd * j];
+            }
+            let (head, tail) = self.z.split_at_mut(c * n);
+            let z = &mut tail[..n];
+            z.fill(0.0);
+            for (j, &b) in self.basis.iter().enumerate() {
+                let a = self.g[j];
+                for (zi, &zb) in z.iter_mut().zip(&head[b * n..(b + 1) * n]) {
+                    *zi += a * zb;
+                }
+            }
+            return true;
+        }
+        if k == nd || res == 0.0 {
+            return false;
+        }
+        for j in 0..k {
+            self.r[j + nd * k] = self.g[j];
+        }
+        self.r[k + nd * k] = res;
+        let qk = &mut self.q[k * n..(k + 1) * n];
+        for (qi, &wi) in qk.iter_mut().zip(w.iter()) {
+            *qi = wi / res;
+        }
+        self.basis.push(c);
+        false
+    }
+}
 
 impl BlockJacobian {
     /// Storage for a system of `n` states with this layout; `mask` as
@@ -126,7 +205,7 @@ impl BlockJacobian {
                 *p = (b, k);
             }
             covered += m;
-            bytes += 2 * m * nd * 8;
+            bytes += 3 * m * nd * 8;
             let sub = mask
                 .filter(|k| k.len() == n)
                 .map(|k| &k[band.start..band.start + m]);
@@ -137,6 +216,10 @@ impl BlockJacobian {
                 cols: vec![0.0; m * nd],
                 z: vec![0.0; m * nd],
                 active: vec![false; nd],
+                basis: Vec::with_capacity(nd),
+                q: vec![0.0; m * nd],
+                r: vec![0.0; nd * nd],
+                g: vec![0.0; nd],
                 rows: Vec::new(),
                 work: vec![0.0; m],
             });
@@ -160,6 +243,8 @@ impl BlockJacobian {
             lu: DenseLu::new(nd),
             xd: vec![0.0; nd],
             scale: 0.0,
+            solves: 0,
+            combined: 0,
         })
     }
 
@@ -182,6 +267,12 @@ impl BlockJacobian {
     /// The number of dense unknowns.
     pub fn dense_len(&self) -> usize {
         self.dense.len()
+    }
+
+    /// The last factorization's band solves for Z (`Z_i = M_i⁻¹ M_id`) and the dense
+    /// columns whose Z was a combination of solved ones instead (module documentation).
+    pub fn z_counts(&self) -> (usize, usize) {
+        (self.solves, self.combined)
     }
 
     /// Band block `i`'s augmented Jacobian (its layout's size and band), to be written as
@@ -246,21 +337,29 @@ impl BlockJacobian {
                 self.schur.set(r, c, s * self.jdd[r + nd * c]);
             }
         }
+        self.solves = 0;
+        self.combined = 0;
         for b in &mut self.blocks {
             b.aug.factor(s)?;
             let n = b.n;
+            b.basis.clear();
             for c in 0..nd {
-                let col = &b.cols[c * n..(c + 1) * n];
-                b.active[c] = col.iter().any(|&v| v != 0.0);
-                let z = &mut b.z[c * n..(c + 1) * n];
+                b.active[c] = b.cols[c * n..(c + 1) * n].iter().any(|&v| v != 0.0);
                 if !b.active[c] {
-                    z.fill(0.0);
+                    b.z[c * n..(c + 1) * n].fill(0.0);
                     continue;
                 }
+                if b.combine(c) {
+                    self.combined += 1;
+                    continue;
+                }
+                let col = &b.cols[c * n..(c + 1) * n];
+                let z = &mut b.z[c * n..(c + 1) * n];
                 for (zi, &v) in z.iter_mut().zip(col) {
                     *zi = -s * v;
                 }
                 b.aug.solve(z);
+                self.solves += 1;
             }
             for &(r, j, v) in &b.rows {
                 for c in 0..nd {
@@ -310,25 +409,27 @@ impl BlockJacobian {
 #[allow(clippy::needless_range_loop)] // index notation mirrors the matrix algebra
 mod tests {
     use super::*;
-
-    /// A deterministic generator of numbers in [-1, 1).
-    struct Lcg(u64);
-
-    impl Lcg {
-        fn next(&mut self) -> f64 {
-            self.0 = self
-                .0
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        }
-    }
+    use undertow_core::test_rng::Lcg;
 
     /// Two tridiagonal band blocks of 5 and 4 states (no auxiliary unknowns) around 3 dense
     /// ones (states 5..8), coupled at the blocks' ends: the block solve against a dense solve
     /// of the same `I − s J`.
     #[test]
     fn block_elimination_solves_the_whole_newton_system() {
+        assert_eq!(block_elimination_against_dense_lu(false), (6, 0));
+    }
+
+    /// The same with dense column 7 a combination of columns 5 and 6 in the blocks' rows (as
+    /// a body's attitude columns are of its position columns in a tether's rows): its Z is
+    /// combined, not solved, and the solve is as exact.
+    #[test]
+    fn a_dense_column_that_combines_others_needs_no_band_solve() {
+        assert_eq!(block_elimination_against_dense_lu(true), (4, 2));
+    }
+
+    /// The block solve against a dense LU of the same `I − s J` for three scales, to 1e-12;
+    /// the last factorization's Z counts.
+    fn block_elimination_against_dense_lu(combo: bool) -> (usize, usize) {
         let n = 12;
         let mut rng = Lcg(7);
         let (b0, b1) = (0..5usize, 8..12usize);
@@ -362,25 +463,28 @@ mod tests {
             for i in r.clone() {
                 for k in r.clone() {
                     if i.abs_diff(k) <= 1 {
-                        j[i][k] = 10.0 * rng.next();
+                        j[i][k] = 10.0 * rng.signed();
                         bj.band_mut(blk).set(i - start, k - start, j[i][k]);
                     }
                 }
                 // every state of the block sees the dense unknowns (dense columns)
                 for &d in &dense {
-                    j[i][d] = rng.next();
+                    j[i][d] = rng.signed();
+                }
+                if combo {
+                    j[i][7] = 0.3 * j[i][5] - 2.0 * j[i][6];
                 }
             }
             // the dense rows see the block's last two states only
             for &d in &dense {
                 for k in [r.end - 2, r.end - 1] {
-                    j[d][k] = rng.next();
+                    j[d][k] = rng.signed();
                 }
             }
         }
         for &d in &dense {
             for &e in &dense {
-                j[d][e] = 3.0 * rng.next();
+                j[d][e] = 3.0 * rng.signed();
             }
         }
         for (c, &d) in dense.iter().enumerate() {
@@ -404,7 +508,7 @@ mod tests {
             }
             let mut lu = DenseLu::new(n);
             lu.factor_shifted(&m, s).unwrap();
-            let b: Vec<f64> = (0..n).map(|_| rng.next()).collect();
+            let b: Vec<f64> = (0..n).map(|_| rng.signed()).collect();
             let (mut x1, mut x2) = (b.clone(), b);
             bj.solve(&mut x1);
             lu.solve(&mut x2);
@@ -417,6 +521,7 @@ mod tests {
                 );
             }
         }
+        bj.z_counts()
     }
 
     #[test]

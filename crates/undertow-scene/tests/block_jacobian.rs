@@ -83,6 +83,8 @@ fn mismatch(graph: &mut Graph, t: f64, y: &[f64], s: f64, central: bool, mixed: 
     let n = graph.dim();
     let (mut jac, _) = block_jacobian(graph, t, y);
     jac.factor(s).unwrap();
+    let (solves, combined) = jac.z_counts();
+    eprintln!("  Z: {solves} band solves, {combined} columns combined");
     let mut worst = 0.0f64;
     let mut tests: Vec<Vec<f64>> = (0..n)
         .map(|k| (0..n).map(|i| f64::from(u8::from(i == k))).collect())
