@@ -134,15 +134,20 @@ fn mismatch(graph: &mut Graph, t: f64, y: &[f64], s: f64, central: bool, mixed: 
     worst
 }
 
+/// The first state of component `name` in the scene's state vector.
+fn state_of(graph: &Graph, name: &str) -> usize {
+    graph
+        .components()
+        .iter()
+        .take_while(|c| c.name() != name)
+        .map(|c| c.state_len())
+        .sum()
+}
+
 /// Turns body `body`'s attitude (quaternion [w, x, y, z] at its states 3..7) by `angle` \[rad\]
 /// about the world z axis.
 fn yaw_body(graph: &Graph, y: &mut [f64], body: &str, angle: f64) {
-    let at: usize = graph
-        .components()
-        .iter()
-        .take_while(|c| c.name() != body)
-        .map(|c| c.state_len())
-        .sum();
+    let at = state_of(graph, body);
     let (sn, c) = (0.5 * angle).sin_cos();
     let [w, x, yq, z] = [y[at + 3], y[at + 4], y[at + 5], y[at + 6]];
     y[at + 3] = c * w - sn * z;
@@ -218,12 +223,7 @@ fn compare(scene: &str, body: &str, t_end: f64, bound: f64) {
     let (_, sd, yd) = run(scene, &[], t_end, Some(implicit), false);
     let (_, s5, y5) = run(scene, &[], t_end, Some(dopri), true);
     // the body's position: the first three entries of its block
-    let at: usize = g
-        .components()
-        .iter()
-        .take_while(|c| c.name() != body)
-        .map(|c| c.state_len())
-        .sum();
+    let at = state_of(&g, body);
     let err = |y: &[f64]| {
         (0..3)
             .map(|k| (y[at + k] - reference[at + k]).abs())

@@ -188,12 +188,10 @@ impl Tether {
         let links = params.links();
         let l_link = params.link_length();
         let rho = env.density();
-        let area = std::f64::consts::PI * params.diameter * params.diameter / 4.0;
-        let volume = area * l_link;
-        let mass = params.linear_density * l_link;
-        let (ca_n, ca_a) = (params.added_mass.normal(), params.added_mass.axial());
-        let mu = mass + ca_n * rho * volume;
-        let mu_axial = mass + ca_a * rho * volume;
+        // the element's mass, added mass and displacement: one definition (surface.rs)
+        let hydro = Hydro::new(&params, env);
+        let mu = hydro.mass + hydro.added.0;
+        let mu_axial = hydro.mass + hydro.added.1;
         let aniso = (mu_axial != mu).then(|| Aniso {
             wn: 1.0 / mu,
             wa: 1.0 / mu_axial,
@@ -214,7 +212,7 @@ impl Tether {
                     .into(),
             ));
         }
-        let net_weight = Vector3::new(0.0, 0.0, -(mass - rho * volume) * env.gravity);
+        let net_weight = Vector3::new(0.0, 0.0, -(hydro.mass - hydro.displaced) * env.gravity);
         let drag = DragConstants {
             tangential: 0.5
                 * rho
@@ -239,7 +237,7 @@ impl Tether {
             to,
             layout,
             contact: None,
-            hydro: Hydro::new(&params, env),
+            hydro,
             sea: None,
             work: augmented::AugmentedWork::new(n, links),
             data: Data::new(n, links, l_link),

@@ -22,6 +22,8 @@ pub(crate) struct Hydro {
     /// weight in air m g \[N\] and full buoyancy rho V g \[N\]
     pub weight: f64,
     pub buoyancy: f64,
+    /// the mass of the water the element displaces, rho V \[kg\]
+    pub displaced: f64,
     /// mass m \[kg\] and full added mass C_a rho V across and along \[kg\]
     pub mass: f64,
     pub added: (f64, f64),
@@ -50,6 +52,7 @@ impl Hydro {
         Self {
             weight: mass * env.gravity,
             buoyancy: rho * volume * env.gravity,
+            displaced: rho * volume,
             mass,
             added: (ca_n * rho * volume, ca_a * rho * volume),
             inertia: ((1.0 + ca_n) * rho * volume, (1.0 + ca_a) * rho * volume),
