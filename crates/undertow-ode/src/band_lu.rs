@@ -226,25 +226,15 @@ mod tests {
         }
     }
 
-    /// A deterministic generator of numbers in [-1, 1).
-    struct Lcg(u64);
-
-    impl Lcg {
-        fn next(&mut self) -> f64 {
-            self.0 = self
-                .0
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        }
-    }
+    // a deterministic generator (numbers in [-1, 1) by `signed`)
+    use undertow_core::test_rng::Lcg;
 
     fn random_band(n: usize, kl: usize, ku: usize, rng: &mut Lcg, diag: f64) -> BandMatrix {
         let mut a = BandMatrix::zeros(n, kl, ku);
         for j in 0..n {
             let (r0, r1) = a.rows(j);
             for i in r0..=r1 {
-                a.set(i, j, rng.next() + if i == j { diag } else { 0.0 });
+                a.set(i, j, rng.signed() + if i == j { diag } else { 0.0 });
             }
         }
         a
@@ -262,7 +252,7 @@ mod tests {
             .enumerate()
             .filter(|(j, p)| *j != **p)
             .count();
-        let b: Vec<f64> = (0..n).map(|_| rng.next()).collect();
+        let b: Vec<f64> = (0..n).map(|_| rng.signed()).collect();
         let mut x = b.clone();
         lu.solve(&mut x);
         let mut ax = vec![0.0; n];

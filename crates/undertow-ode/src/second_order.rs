@@ -296,18 +296,8 @@ impl Reduced {
 mod tests {
     use super::*;
 
-    /// A deterministic generator of numbers in [-1, 1).
-    struct Lcg(u64);
-
-    impl Lcg {
-        fn next(&mut self) -> f64 {
-            self.0 = self
-                .0
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        }
-    }
+    // a deterministic generator (numbers in [-1, 1) by `signed`)
+    use undertow_core::test_rng::Lcg;
 
     /// A chain of `m` point masses in 2-D, interleaved (x, y, vx, vy) per mass: kinematic rows
     /// `c v` (c = 1, or 2 for the y rows), dynamic rows random over the masses i − 1..=i + 1.
@@ -323,7 +313,7 @@ mod tests {
             let e = i / 4;
             for j in (4 * e).saturating_sub(4)..(4 * e + 8).min(n) {
                 if jac.rows(j).0 <= i && i <= jac.rows(j).1 {
-                    jac.set(i, j, 1e3 * rng.next());
+                    jac.set(i, j, 1e3 * rng.signed());
                 }
             }
         }
@@ -345,7 +335,7 @@ mod tests {
             r.factor(&jac, s).unwrap();
             let mut full = BandLu::new(n, jac.kl(), jac.ku());
             full.factor_shifted(&jac, s).unwrap();
-            let b: Vec<f64> = (0..n).map(|_| rng.next()).collect();
+            let b: Vec<f64> = (0..n).map(|_| rng.signed()).collect();
             let (mut x_red, mut x_full) = (b.clone(), b.clone());
             r.solve(&jac, &mut x_red);
             full.solve(&mut x_full);
@@ -379,7 +369,7 @@ mod tests {
             let e = i / w;
             for j in (w * e).saturating_sub(w)..(w * e + 2 * w).min(n) {
                 if jac.rows(j).0 <= i && i <= jac.rows(j).1 {
-                    jac.set(i, j, 1e3 * rng.next());
+                    jac.set(i, j, 1e3 * rng.signed());
                 }
             }
         }
@@ -391,7 +381,7 @@ mod tests {
             r.factor(&jac, s).unwrap();
             let mut full = BandLu::new(n, jac.kl(), jac.ku());
             full.factor_rows_shifted(&jac, s, &shifted).unwrap();
-            let b: Vec<f64> = (0..n).map(|_| rng.next()).collect();
+            let b: Vec<f64> = (0..n).map(|_| rng.signed()).collect();
             let (mut x_red, mut x_full) = (b.clone(), b.clone());
             r.solve(&jac, &mut x_red);
             full.solve(&mut x_full);
