@@ -29,6 +29,26 @@ pub struct BandLu {
     /// Reciprocals of U's diagonal: the back substitution is a chain of dependent operations,
     /// and a multiply is several times shorter than a divide.
     inv_diag: Vec<f64>,
+    /// Super-diagonals U actually has after the last factorization: `ku` without row
+    /// interchanges, at most `kl + ku` with them (entries above are zero and not visited).
+    uw: usize,
+}
+
+/// Calls `$f::<W>($args)` for the `W` equal to `$w` if 1 <= `$w` <= 24, `$general` otherwise:
+/// the widths (`kl`, and U's super-diagonals) with kernels of their own, inner loops of a
+/// length known at compile time, unrolled and without bounds checks. Wider bands take the
+/// general loops (the same arithmetic in the same order).
+macro_rules! with_width {
+    ($w:expr, $f:ident, $args:tt, $general:expr) => {
+        with_width!(@arms $w, $f, $args, $general;
+            1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24)
+    };
+    (@arms $w:expr, $f:ident, $args:tt, $general:expr; $($k:literal)*) => {
+        match $w {
+            $($k => $f::<$k> $args,)*
+            _ => $general,
+        }
+    };
 }
 
 impl BandLu {
@@ -41,12 +61,46 @@ impl BandLu {
             ab: vec![0.0; (2 * kl + ku + 1) * n],
             ipiv: vec![0; n],
             inv_diag: vec![0.0; n],
+            uw: ku,
         }
+    }
+
+    /// Order of the matrix.
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    /// Sub-diagonals of the matrix.
+    pub fn kl(&self) -> usize {
+        self.kl
+    }
+
+    /// Super-diagonals of the matrix (before the fill-in of the row interchanges).
+    pub fn ku(&self) -> usize {
+        self.ku
     }
 
     #[inline]
     fn ld(&self) -> usize {
         2 * self.kl + self.ku + 1
+    }
+
+    /// Position of entry (i, j), inside the band, in [`BandLu::storage_mut`].
+    pub(crate) fn storage_index(&self, i: usize, j: usize) -> usize {
+        debug_assert!(i + self.ku >= j && j + self.kl >= i);
+        j * self.ld() + self.kl + self.ku + i - j
+    }
+
+    /// The factor storage, to be loaded with a matrix (entry (i, j) at
+    /// [`BandLu::storage_index`], every other entry zero) and factorized by
+    /// [`BandLu::factor_loaded`].
+    pub(crate) fn storage_mut(&mut self) -> &mut [f64] {
+        &mut self.ab
+    }
+
+    /// Factorizes the matrix loaded into [`BandLu::storage_mut`].
+    pub(crate) fn factor_loaded(&mut self) -> Result<(), Singular> {
+        self.factor_in_place()
     }
 
     /// Factorizes `a` itself (a static Newton solve's Jacobian).
@@ -74,9 +128,10 @@ impl BandLu {
         debug_assert_eq!(shifted.len(), self.n);
         let (n, kl, ku, ld) = (self.n, self.kl, self.ku, self.ld());
         let (kv, la) = (kl + ku, kl + ku + 1);
+        // The top kl rows of every column receive fill-in during the factorization.
+        self.ab.fill(0.0);
         for j in 0..n {
             let col = &mut self.ab[j * ld..(j + 1) * ld];
-            col.fill(0.0);
             let (r0, r1) = a.rows(j);
             let src = &a.data()[j * la + ku + r0 - j..=j * la + ku + r1 - j];
             let dst = &mut col[kv + r0 - j..=kv + r1 - j];
@@ -95,10 +150,10 @@ impl BandLu {
         debug_assert!(a.n() == self.n && a.kl() == self.kl && a.ku() == self.ku);
         let (n, kl, ku, ld) = (self.n, self.kl, self.ku, self.ld());
         let kv = kl + ku;
+        // The top kl rows of every column receive fill-in during the factorization.
+        self.ab.fill(0.0);
         for j in 0..n {
             let col = &mut self.ab[j * ld..(j + 1) * ld];
-            // The top kl rows receive fill-in during the factorization: start from zero.
-            col.fill(0.0);
             let (r0, r1) = a.rows(j);
             for i in r0..=r1 {
                 let d = if i == j { diag } else { 0.0 };
@@ -107,104 +162,179 @@ impl BandLu {
         }
     }
 
-    /// Factorizes the matrix held in `ab` (LAPACK `dgbtf2`: column-wise, unblocked).
+    /// Factorizes the matrix held in `ab` (LAPACK `dgbtf2`: column-wise, unblocked), with the
+    /// kernel of its `kl`.
     fn factor_in_place(&mut self) -> Result<(), Singular> {
-        let (n, kl, ku, ld) = (self.n, self.kl, self.ku, self.ld());
-        let kv = kl + ku;
-        let ab = &mut self.ab;
-        // Last column reached by the U factor so far (grows with the pivots chosen).
-        let mut ju = 0usize;
-        for j in 0..n {
-            let km = kl.min(n - 1 - j);
-            // Pivot: largest magnitude among rows j..=j+km of column j.
-            let base = j * ld + kv;
-            let mut jp = 0;
-            let mut best = ab[base].abs();
-            for p in 1..=km {
-                let v = ab[base + p].abs();
-                if v > best {
-                    best = v;
-                    jp = p;
-                }
-            }
-            self.ipiv[j] = j + jp;
-            // A NaN pivot is as useless as a zero one.
-            if best == 0.0 || best.is_nan() {
-                return Err(Singular { column: j });
-            }
-            ju = ju.max((j + ku + jp).min(n - 1));
-            if jp != 0 {
-                // Swap rows j and j + jp over columns j..=ju. Row i of column c sits at
-                // c * ld + kv + i - c.
-                for c in j..=ju {
-                    let a = c * ld + kv + j - c;
-                    ab.swap(a, a + jp);
-                }
-            }
-            let inv = 1.0 / ab[base];
-            self.inv_diag[j] = inv;
-            if km > 0 {
-                // Slices rather than indices: no bounds checks in the inner loops, which then
-                // vectorize.
-                let (left, right) = ab.split_at_mut((j + 1) * ld);
-                let mult = &mut left[base + 1..=base + km];
-                for m in mult.iter_mut() {
-                    *m *= inv;
-                }
-                let mult: &[f64] = mult;
-                // Rank-one update of rows j+1..=j+km, columns j+1..=ju. Row j of column c sits
-                // at offset kv + j - c of that column, which starts at (c - j - 1) ld in
-                // `right`.
-                for c in j + 1..=ju {
-                    let top = (c - j - 1) * ld + kv + j - c;
-                    let u = right[top];
-                    if u != 0.0 {
-                        let col = &mut right[top + 1..=top + km];
-                        for (x, m) in col.iter_mut().zip(mult) {
-                            *x -= m * u;
-                        }
-                    }
-                }
-            }
-        }
-        Ok(())
+        with_width!(self.kl, factor_fixed, (self), factor_fixed::<0>(self))
     }
 
     /// Solves `A x = b` in place with the factors (LAPACK `dgbtrs`, no transpose).
     pub fn solve(&self, b: &mut [f64]) {
-        let (n, kl, ld) = (self.n, self.kl, self.ld());
-        let kv = kl + self.ku;
-        let ab = &self.ab;
+        debug_assert_eq!(b.len(), self.n);
+        let b = &mut b[..self.n];
         // L: the interchanges are applied in the order they were made, interleaved with the
         // elimination, as the factorization stored them.
-        if kl > 0 {
-            for j in 0..n.saturating_sub(1) {
-                let km = kl.min(n - 1 - j);
-                let l = self.ipiv[j];
-                if l != j {
-                    b.swap(l, j);
+        if self.kl > 0 {
+            with_width!(
+                self.kl,
+                forward_fixed,
+                (self, b),
+                forward_fixed::<0>(self, b)
+            );
+        }
+        // U: upper triangular with `uw` super-diagonals, column-oriented back substitution.
+        with_width!(self.uw, back_fixed, (self, b), back_fixed::<0>(self, b));
+    }
+}
+
+/// [`BandLu::factor_in_place`] for `kl = KL` (`KL = 0`: any `kl`, the general loops). The
+/// columns with `KL` rows below the diagonal run the fixed-length kernel, the last `kl` ones
+/// the general loops; both do the same operations in the same order.
+fn factor_fixed<const KL: usize>(lu: &mut BandLu) -> Result<(), Singular> {
+    let (n, kl, ku, ld) = (lu.n, lu.kl, lu.ku, lu.ld());
+    debug_assert!(KL == 0 || KL == kl);
+    let kv = kl + ku;
+    let ab = &mut lu.ab;
+    // Last column reached by the U factor so far (grows with the pivots chosen).
+    let mut ju = 0usize;
+    let mut uw = ku.min(n.saturating_sub(1));
+    for j in 0..n {
+        let km = kl.min(n - 1 - j);
+        // Pivot: largest magnitude among rows j..=j+km of column j.
+        let base = j * ld + kv;
+        let mut jp = 0;
+        let mut best = ab[base].abs();
+        for (p, v) in ab[base + 1..=base + km].iter().enumerate() {
+            if v.abs() > best {
+                best = v.abs();
+                jp = p + 1;
+            }
+        }
+        lu.ipiv[j] = j + jp;
+        // A NaN pivot is as useless as a zero one.
+        if best == 0.0 || best.is_nan() {
+            return Err(Singular { column: j });
+        }
+        ju = ju.max((j + ku + jp).min(n - 1));
+        uw = uw.max(ju - j);
+        if jp != 0 {
+            // Swap rows j and j + jp over columns j..=ju. Row i of column c sits at
+            // c * ld + kv + i - c.
+            for c in j..=ju {
+                let a = c * ld + kv + j - c;
+                ab.swap(a, a + jp);
+            }
+        }
+        let inv = 1.0 / ab[base];
+        lu.inv_diag[j] = inv;
+        if km == 0 {
+            continue;
+        }
+        let (left, right) = ab.split_at_mut((j + 1) * ld);
+        let mult = &mut left[base + 1..=base + km];
+        for m in mult.iter_mut() {
+            *m *= inv;
+        }
+        // Rank-one update of rows j+1..=j+km, columns j+1..=ju. Row j of column c sits at
+        // offset kv + j - c of that column, which starts at (c - j - 1) ld in `right`.
+        if KL > 0 && km == KL {
+            let mult: [f64; KL] = std::array::from_fn(|p| mult[p]);
+            for c in j + 1..=ju {
+                let top = (c - j - 1) * ld + kv + j - c;
+                let u = right[top];
+                if u != 0.0 {
+                    let col: &mut [f64; KL] = (&mut right[top + 1..top + 1 + KL])
+                        .try_into()
+                        .expect("KL entries");
+                    for (x, m) in col.iter_mut().zip(&mult) {
+                        *x -= m * u;
+                    }
                 }
-                let bj = b[j];
-                if bj != 0.0 {
-                    let base = j * ld + kv;
-                    let mult = &ab[base + 1..=base + km];
-                    for (x, m) in b[j + 1..=j + km].iter_mut().zip(mult) {
-                        *x -= m * bj;
+            }
+        } else {
+            let mult: &[f64] = mult;
+            for c in j + 1..=ju {
+                let top = (c - j - 1) * ld + kv + j - c;
+                let u = right[top];
+                if u != 0.0 {
+                    let col = &mut right[top + 1..=top + km];
+                    for (x, m) in col.iter_mut().zip(mult) {
+                        *x -= m * u;
                     }
                 }
             }
         }
-        // U: upper triangular with kl + ku super-diagonals, column-oriented back substitution.
-        for j in (0..n).rev() {
+    }
+    lu.uw = uw;
+    Ok(())
+}
+
+/// L's substitution (with the interchanges) for `kl = KL` (`KL = 0`: any `kl`).
+fn forward_fixed<const KL: usize>(lu: &BandLu, b: &mut [f64]) {
+    let (n, kl, ld) = (lu.n, lu.kl, lu.ld());
+    debug_assert!(KL == 0 || KL == kl);
+    let kv = kl + lu.ku;
+    let ab = &lu.ab;
+    // columns with the full kl multipliers
+    let full = if KL > 0 { n.saturating_sub(KL) } else { 0 };
+    for j in 0..full {
+        let l = lu.ipiv[j];
+        if l != j {
+            b.swap(l, j);
+        }
+        let bj = b[j];
+        let base = j * ld + kv + 1;
+        let mult: &[f64; KL] = ab[base..base + KL].try_into().expect("KL entries");
+        let x: &mut [f64; KL] = (&mut b[j + 1..j + 1 + KL]).try_into().expect("KL entries");
+        for (x, m) in x.iter_mut().zip(mult) {
+            *x -= m * bj;
+        }
+    }
+    for j in full..n.saturating_sub(1) {
+        let km = kl.min(n - 1 - j);
+        let l = lu.ipiv[j];
+        if l != j {
+            b.swap(l, j);
+        }
+        let bj = b[j];
+        if bj != 0.0 {
             let base = j * ld + kv;
-            b[j] *= self.inv_diag[j];
-            let bj = b[j];
-            if bj != 0.0 {
-                let top = j.saturating_sub(kv);
-                let col = &ab[base - (j - top)..base];
-                for (x, u) in b[top..j].iter_mut().zip(col) {
-                    *x -= u * bj;
-                }
+            let mult = &ab[base + 1..=base + km];
+            for (x, m) in b[j + 1..=j + km].iter_mut().zip(mult) {
+                *x -= m * bj;
+            }
+        }
+    }
+}
+
+/// U's substitution for `uw = UW` (`UW = 0`: any `uw`): columns j >= UW have all UW entries
+/// above the diagonal, the first ones fewer.
+fn back_fixed<const UW: usize>(lu: &BandLu, b: &mut [f64]) {
+    let (n, ld) = (lu.n, lu.ld());
+    let uw = lu.uw;
+    debug_assert!(UW == 0 || UW == uw);
+    let kv = lu.kl + lu.ku;
+    let ab = &lu.ab;
+    let first = if UW > 0 { UW.min(n) } else { n };
+    for j in (first..n).rev() {
+        let base = j * ld + kv;
+        let bj = b[j] * lu.inv_diag[j];
+        b[j] = bj;
+        let u: &[f64; UW] = ab[base - UW..base].try_into().expect("UW entries");
+        let x: &mut [f64; UW] = (&mut b[j - UW..j]).try_into().expect("UW entries");
+        for (x, u) in x.iter_mut().zip(u) {
+            *x -= u * bj;
+        }
+    }
+    for j in (0..first).rev() {
+        let base = j * ld + kv;
+        b[j] *= lu.inv_diag[j];
+        let bj = b[j];
+        if bj != 0.0 {
+            let top = j.saturating_sub(uw);
+            let col = &ab[base - (j - top)..base];
+            for (x, u) in b[top..j].iter_mut().zip(col) {
+                *x -= u * bj;
             }
         }
     }

@@ -132,7 +132,13 @@ impl Augmented {
             for (&s, &k) in states.iter().zip(m) {
                 kinematic[s] = k;
             }
+            let mut outer = vec![None; size];
+            for (i, &s) in states.iter().enumerate() {
+                outer[s] = Some(i);
+            }
+            // solved on the state vector itself, the tensions inside
             Reduced::with_rows(&kinematic, &is_state)
+                .and_then(|mut r| r.set_outer(&outer).then_some(r))
         });
         Ok(Self {
             states,
@@ -167,14 +173,14 @@ impl Augmented {
     }
 
     pub(crate) fn solve(&mut self, b: &mut [f64]) {
+        if let Some(r) = &mut self.reduced {
+            return r.solve(b);
+        }
         self.work.fill(0.0);
         for (&s, v) in self.states.iter().zip(b.iter()) {
             self.work[s] = *v;
         }
-        match &mut self.reduced {
-            Some(r) => r.solve(&self.jac, &mut self.work),
-            None => self.lu.solve(&mut self.work),
-        }
+        self.lu.solve(&mut self.work);
         for (&s, v) in self.states.iter().zip(b.iter_mut()) {
             *v = self.work[s];
         }
@@ -541,7 +547,7 @@ impl NewtonMatrix {
             return a.solve(b);
         }
         match (&self.storage, &mut self.reduced) {
-            (Storage::Band { jac, .. }, Some(r)) => r.solve(jac, b),
+            (Storage::Band { .. }, Some(r)) => r.solve(b),
             (Storage::Band { lu, .. }, None) => lu.solve(b),
             (Storage::Dense { lu, .. }, _) => lu.solve(b),
         }

@@ -37,33 +37,51 @@ pub(crate) struct Reduced {
     shifted: Vec<bool>,
     /// `shifted` of each reduced row.
     shifted_reduced: Vec<bool>,
-    /// Every row is shifted (the plain second-order case).
-    all_shifted: bool,
     /// Reduced index of each dynamic entry (`NONE` for kinematic ones).
     rank: Vec<usize>,
     /// Original index of each reduced entry.
     dynamic: Vec<usize>,
+    /// Where each entry is in the caller's vectors ([`Reduced::set_outer`]; `NONE`: not there,
+    /// taken as zero and not written back).
+    outer: Vec<usize>,
     /// For each kinematic entry k: the dynamic entry p(k) its derivative follows (`NONE` if
     /// the derivative does not depend on the state) and the factor `c_k = ∂x_k'/∂v_p(k)`.
     vel: Vec<usize>,
     coef: Vec<f64>,
     /// Whether `vel` was taken from a Jacobian (and the reduced band sized for it).
     structured: bool,
-    /// Every entry of J in a dynamic row inside the band that lands in the reduced matrix, as
-    /// (position in J's storage, position in `m`'s storage, column of J).
-    entries: Vec<(usize, usize, usize)>,
-    /// The entries of reduced row r are `entries[entry_start[r]..entry_start[r + 1]]`.
-    entry_start: Vec<usize>,
-    /// The entries of `J_DK` (dynamic row, kinematic column) row by row, as (position in J's
-    /// storage, column of J), for the reduced right-hand side; those of reduced row r are
-    /// `coupling[coupling_start[r]..coupling_start[r + 1]]`.
-    coupling: Vec<(usize, usize)>,
-    coupling_start: Vec<usize>,
-    /// The kinematic entries with a velocity: (k, p(k)).
-    follows: Vec<(usize, usize)>,
-    /// `s J_DD + s² J_DK C P`, so that the reduced matrix is `I − m`.
-    m: BandMatrix,
+    /// The entries of J in dynamic rows that land in the reduced matrix, as (position in J's
+    /// storage, position in the factor storage[, column of J]), by kind: column dynamic or
+    /// kinematic, row shifted or algebraic. Each kind enters with its own factor (no branch
+    /// per entry); an entry of the reduced matrix receives at most one of each column kind
+    /// per row for a chain of point masses (J_DD's and the J_DK C P of the same mass), in any
+    /// order the same sum.
+    plain_shifted: Vec<(usize, usize)>,
+    plain_algebraic: Vec<(usize, usize)>,
+    kinematic_shifted: Vec<(usize, usize, usize)>,
+    kinematic_algebraic: Vec<(usize, usize, usize)>,
+    /// Factor-storage positions of the shifted rows' diagonal entries (the `I` of `I − m`).
+    diagonal_shifted: Vec<usize>,
+    /// Position of each kinematic entry in the caller's vectors, in the order of the entries
+    /// (their ranks).
+    kinematic_outer: Vec<usize>,
+    /// Position of each reduced entry in the caller's vectors (`NONE`: not there).
+    dynamic_outer: Vec<usize>,
+    /// The coupling `J_DK` of reduced row r: the kinematic entries of ranks `first..first +
+    /// len` (the kinematic columns inside J's band of that row, consecutive), their values at
+    /// `coupling_value[start..start + len]`, as `(first, start, len)`.
+    coupling_row: Vec<(usize, usize, usize)>,
+    /// Positions in J's storage of the coupling values, and the values, copied there at each
+    /// factorization (contiguous for the solves).
+    coupling_source: Vec<usize>,
+    coupling_value: Vec<f64>,
+    /// The kinematic entries with a velocity: (k, rank of k among the kinematic entries,
+    /// reduced index of p(k)), and `s c_k` of the last factorization.
+    follows: Vec<(usize, usize, usize)>,
+    follow_factor: Vec<f64>,
     lu: BandLu,
+    /// The kinematic entries of the right-hand side being solved for.
+    kinematic_rhs: Vec<f64>,
     /// Right-hand side of the reduced system.
     rhs: Vec<f64>,
     /// `s = hγ` of the last factorization.
@@ -99,22 +117,48 @@ impl Reduced {
             kinematic: mask.to_vec(),
             shifted: shifted.to_vec(),
             shifted_reduced: dynamic.iter().map(|&a| shifted[a]).collect(),
-            all_shifted: shifted.iter().all(|&s| s),
             rank,
             dynamic,
+            outer: (0..n).collect(),
             vel: vec![NONE; n],
             coef: vec![0.0; n],
             structured: false,
-            entries: Vec::new(),
-            entry_start: Vec::new(),
-            coupling: Vec::new(),
-            coupling_start: Vec::new(),
+            plain_shifted: Vec::new(),
+            plain_algebraic: Vec::new(),
+            kinematic_shifted: Vec::new(),
+            kinematic_algebraic: Vec::new(),
+            diagonal_shifted: Vec::new(),
+            kinematic_outer: Vec::new(),
+            dynamic_outer: Vec::new(),
+            coupling_row: Vec::new(),
+            coupling_source: Vec::new(),
+            coupling_value: Vec::new(),
             follows: Vec::new(),
-            m: BandMatrix::zeros(nd, 0, 0),
+            follow_factor: Vec::new(),
             lu: BandLu::new(nd, 0, 0),
+            kinematic_rhs: Vec::new(),
             rhs: vec![0.0; nd],
             scale: 0.0,
         })
+    }
+
+    /// Solve for vectors laid out otherwise: entry i of the matrix is entry `outer[i]` of the
+    /// vectors given to [`Reduced::solve`], or (`None`) none of them (an algebraic unknown
+    /// of an augmented matrix: right-hand side zero, solution not returned). Kinematic
+    /// entries must be there. Before the first [`Reduced::update`]; `false` (and unchanged)
+    /// if the map does not fit.
+    pub fn set_outer(&mut self, outer: &[Option<usize>]) -> bool {
+        if self.structured
+            || outer.len() != self.kinematic.len()
+            || outer
+                .iter()
+                .zip(&self.kinematic)
+                .any(|(o, &k)| k && o.is_none())
+        {
+            return false;
+        }
+        self.outer = outer.iter().map(|o| o.unwrap_or(NONE)).collect();
+        true
     }
 
     /// Reads the kinematic rows of a fresh Jacobian `jac` (band). The first time, takes their
@@ -162,29 +206,55 @@ impl Reduced {
     fn lay_out(&mut self, jac: &BandMatrix) {
         let (kl, ku) = self.reduced_band(jac);
         let nd = self.dynamic.len();
-        self.m = BandMatrix::zeros(nd, kl, ku);
         self.lu = BandLu::new(nd, kl, ku);
+        let mut kinematic_rank = vec![NONE; self.kinematic.len()];
+        for (k, _) in self.kinematic.iter().enumerate().filter(|(_, &m)| m) {
+            kinematic_rank[k] = self.kinematic_outer.len();
+            self.kinematic_outer.push(self.outer[k]);
+        }
+        self.kinematic_rhs = vec![0.0; self.kinematic_outer.len()];
         for (ra, &a) in self.dynamic.iter().enumerate() {
-            self.coupling_start.push(self.coupling.len());
-            self.entry_start.push(self.entries.len());
+            self.dynamic_outer.push(self.outer[a]);
+            let start = self.coupling_source.len();
+            let mut first = NONE;
             for j in self.row_columns(jac, a) {
                 let rb = self.target(j);
+                let (src, kinematic) = (jac.index(a, j), self.kinematic[j]);
                 if rb != NONE {
-                    self.entries
-                        .push((jac.index(a, j), self.m.index(ra, rb), j));
+                    let dst = self.lu.storage_index(ra, rb);
+                    match (kinematic, self.shifted[a]) {
+                        (false, true) => self.plain_shifted.push((src, dst)),
+                        (false, false) => self.plain_algebraic.push((src, dst)),
+                        (true, true) => self.kinematic_shifted.push((src, dst, j)),
+                        (true, false) => self.kinematic_algebraic.push((src, dst, j)),
+                    }
                 }
-                if self.kinematic[j] {
-                    self.coupling.push((jac.index(a, j), j));
+                if kinematic {
+                    if first == NONE {
+                        first = kinematic_rank[j];
+                    }
+                    // the kinematic columns of a run of columns have consecutive ranks
+                    debug_assert_eq!(
+                        kinematic_rank[j],
+                        first + self.coupling_source.len() - start
+                    );
+                    self.coupling_source.push(src);
                 }
             }
+            let len = self.coupling_source.len() - start;
+            self.coupling_row
+                .push((if len == 0 { 0 } else { first }, start, len));
+            if self.shifted[a] {
+                self.diagonal_shifted.push(self.lu.storage_index(ra, ra));
+            }
         }
-        self.coupling_start.push(self.coupling.len());
-        self.entry_start.push(self.entries.len());
+        self.coupling_value = vec![0.0; self.coupling_source.len()];
         for (k, &p) in self.vel.iter().enumerate() {
             if self.kinematic[k] && p != NONE {
-                self.follows.push((k, p));
+                self.follows.push((k, kinematic_rank[k], self.rank[p]));
             }
         }
+        self.follow_factor = vec![0.0; self.follows.len()];
     }
 
     /// The band of the reduced matrix: every place an entry of `J_DD` or `J_DK C P` can land
@@ -225,68 +295,79 @@ impl Reduced {
         }
     }
 
-    /// Factorizes `I − s J_DD − s² J_DK C P`.
+    /// Factorizes `I − s J_DD − s² J_DK C P` (shifted rows; algebraic ones
+    /// `K_DD + s K_DK C P`), written straight into the factor storage, and keeps what the
+    /// solves need of J (`solve` does not read J).
     pub fn factor(&mut self, jac: &BandMatrix, s: f64) -> Result<(), Singular> {
         self.scale = s;
-        let (jd, md) = (jac.data(), self.m.data_mut());
-        md.fill(0.0);
-        if self.all_shifted {
-            for &(src, dst, j) in &self.entries {
-                let v = jd[src];
-                md[dst] += if self.kinematic[j] {
-                    s * s * v * self.coef[j]
-                } else {
-                    s * v
-                };
-            }
-            return self.lu.factor_shifted(&self.m, 1.0);
+        let jd = jac.data();
+        for (v, &src) in self.coupling_value.iter_mut().zip(&self.coupling_source) {
+            *v = jd[src];
         }
-        for (ra, &a) in self.dynamic.iter().enumerate() {
-            // a shifted row's m is s J_DD + s² J_DK C P (the matrix is I − m), an algebraic
-            // row's is K_DD + s K_DK C P (the matrix is m)
-            let f = if self.shifted[a] { s } else { 1.0 };
-            let row = self.entry_start[ra]..self.entry_start[ra + 1];
-            for &(src, dst, j) in &self.entries[row] {
-                let v = jd[src];
-                md[dst] += if self.kinematic[j] {
-                    f * s * v * self.coef[j]
-                } else {
-                    f * v
-                };
-            }
+        for (f, &(k, _, _)) in self.follow_factor.iter_mut().zip(&self.follows) {
+            *f = s * self.coef[k];
         }
-        self.lu
-            .factor_rows_shifted(&self.m, 1.0, &self.shifted_reduced)
+        let coef = &self.coef;
+        // the shifted rows enter as −m (the matrix is I − m), the algebraic ones as m
+        let (minus_s, minus_s2) = (-s, -(s * s));
+        let ab = self.lu.storage_mut();
+        // the rows above the band receive fill-in during the factorization: start from zero
+        ab.fill(0.0);
+        for &(src, dst) in &self.plain_shifted {
+            ab[dst] += minus_s * jd[src];
+        }
+        for &(src, dst, j) in &self.kinematic_shifted {
+            ab[dst] += minus_s2 * jd[src] * coef[j];
+        }
+        for &(src, dst) in &self.plain_algebraic {
+            ab[dst] += jd[src];
+        }
+        for &(src, dst, j) in &self.kinematic_algebraic {
+            ab[dst] += s * jd[src] * coef[j];
+        }
+        for &d in &self.diagonal_shifted {
+            ab[d] += 1.0;
+        }
+        self.lu.factor_loaded()
     }
 
-    /// Solves `(I − sJ) x = b` in place with the last factorization.
-    pub fn solve(&mut self, jac: &BandMatrix, b: &mut [f64]) {
+    /// Solves `(I − sJ) x = b` in place with the last factorization (`b` laid out as
+    /// [`Reduced::set_outer`] says).
+    pub fn solve(&mut self, b: &mut [f64]) {
         let s = self.scale;
-        let jd = jac.data();
-        for (ra, (r, &a)) in self.rhs.iter_mut().zip(&self.dynamic).enumerate() {
-            let row = &self.coupling[self.coupling_start[ra]..self.coupling_start[ra + 1]];
+        for (x, &o) in self.kinematic_rhs.iter_mut().zip(&self.kinematic_outer) {
+            *x = b[o];
+        }
+        let (bk, values) = (&self.kinematic_rhs, &self.coupling_value);
+        for (ra, r) in self.rhs.iter_mut().enumerate() {
+            let (first, start, len) = self.coupling_row[ra];
+            let (v, x) = (&values[start..start + len], &bk[first..first + len]);
             // Two accumulators: the sum is a chain of dependent additions otherwise.
             let (mut acc0, mut acc1) = (0.0, 0.0);
-            let (pairs, rest) = row.as_chunks::<2>();
-            for [(s0, k0), (s1, k1)] in pairs {
-                acc0 += jd[*s0] * b[*k0];
-                acc1 += jd[*s1] * b[*k1];
+            let ((vp, vr), (xp, xr)) = (v.as_chunks::<2>(), x.as_chunks::<2>());
+            for ([v0, v1], [x0, x1]) in vp.iter().zip(xp) {
+                acc0 += v0 * x0;
+                acc1 += v1 * x1;
             }
-            for (s0, k0) in rest {
-                acc0 += jd[*s0] * b[*k0];
+            if let (Some(v0), Some(x0)) = (vr.first(), xr.first()) {
+                acc0 += v0 * x0;
             }
-            *r = if self.shifted[a] {
-                b[a] + s * (acc0 + acc1)
+            let o = self.dynamic_outer[ra];
+            let own = if o == NONE { 0.0 } else { b[o] };
+            *r = if self.shifted_reduced[ra] {
+                own + s * (acc0 + acc1)
             } else {
-                b[a] - (acc0 + acc1)
+                own - (acc0 + acc1)
             };
         }
         self.lu.solve(&mut self.rhs);
-        for (r, &a) in self.rhs.iter().zip(&self.dynamic) {
-            b[a] = *r;
+        for (r, &o) in self.rhs.iter().zip(&self.dynamic_outer) {
+            if o != NONE {
+                b[o] = *r;
+            }
         }
-        for &(k, p) in &self.follows {
-            b[k] += s * self.coef[k] * b[p];
+        for (&(k, tk, rp), &f) in self.follows.iter().zip(&self.follow_factor) {
+            b[self.outer[k]] = self.kinematic_rhs[tk] + f * self.rhs[rp];
         }
     }
 }
@@ -340,14 +421,14 @@ mod tests {
         // Where an entry of J's (7, 7) band can land: for the vx row of mass e, J's band
         // reaches the y of mass e + 2, hence its vy (reduced index 2e + 5); for the vy row,
         // the x of mass e − 1. Half the rows, and less than (7, 14), J's band after pivoting.
-        assert_eq!((r.m.kl(), r.m.ku()), (3, 5));
+        assert_eq!((r.lu.kl(), r.lu.ku()), (3, 5));
         for s in [1e-4, 1e-2, 0.3] {
             r.factor(&jac, s).unwrap();
             let mut full = BandLu::new(n, jac.kl(), jac.ku());
             full.factor_shifted(&jac, s).unwrap();
             let b: Vec<f64> = (0..n).map(|_| rng.next()).collect();
             let (mut x_red, mut x_full) = (b.clone(), b.clone());
-            r.solve(&jac, &mut x_red);
+            r.solve(&mut x_red);
             full.solve(&mut x_full);
             let scale = x_full.iter().fold(0.0f64, |a, x| a.max(x.abs()));
             for i in 0..n {
@@ -386,14 +467,14 @@ mod tests {
         assert!(Reduced::with_rows(&mask, &vec![false; n]).is_none());
         let mut r = Reduced::with_rows(&mask, &shifted).unwrap();
         assert!(r.update(&jac));
-        assert_eq!(r.m.n(), 3 * m);
+        assert_eq!(r.lu.n(), 3 * m);
         for s in [1e-4, 1e-2, 0.3] {
             r.factor(&jac, s).unwrap();
             let mut full = BandLu::new(n, jac.kl(), jac.ku());
             full.factor_rows_shifted(&jac, s, &shifted).unwrap();
             let b: Vec<f64> = (0..n).map(|_| rng.next()).collect();
             let (mut x_red, mut x_full) = (b.clone(), b.clone());
-            r.solve(&jac, &mut x_red);
+            r.solve(&mut x_red);
             full.solve(&mut x_full);
             let scale = x_full.iter().fold(0.0f64, |a, x| a.max(x.abs()));
             for i in 0..n {
