@@ -175,15 +175,24 @@ impl BandLu {
         // L: the interchanges are applied in the order they were made, interleaved with the
         // elimination, as the factorization stored them.
         if self.kl > 0 {
-            with_width!(
+            let l = (
+                &self.ab[..],
+                &self.ipiv[..],
                 self.kl,
-                forward_fixed,
-                (self, b),
-                forward_fixed::<0>(self, b)
+                self.ld(),
+                self.kl + self.ku,
             );
+            with_width!(self.kl, forward_fixed, (l, b), forward_fixed::<0>(l, b));
         }
         // U: upper triangular with `uw` super-diagonals, column-oriented back substitution.
-        with_width!(self.uw, back_fixed, (self, b), back_fixed::<0>(self, b));
+        let u = (
+            &self.ab[..],
+            &self.inv_diag[..],
+            self.uw,
+            self.ld(),
+            self.kl + self.ku,
+        );
+        with_width!(self.uw, back_fixed, (u, b), back_fixed::<0>(u, b));
     }
 }
 
@@ -191,10 +200,25 @@ impl BandLu {
 /// columns with `KL` rows below the diagonal run the fixed-length kernel, the last `kl` ones
 /// the general loops; both do the same operations in the same order.
 fn factor_fixed<const KL: usize>(lu: &mut BandLu) -> Result<(), Singular> {
-    let (n, kl, ku, ld) = (lu.n, lu.kl, lu.ku, lu.ld());
+    let (kl, ku) = (lu.kl, lu.ku);
+    let (ab, ipiv, inv_diag) = (&mut lu.ab[..], &mut lu.ipiv[..], &mut lu.inv_diag[..]);
+    lu.uw = factor_slices::<KL>(ab, ipiv, inv_diag, kl, ku)?;
+    Ok(())
+}
+
+/// [`factor_fixed`] on the storage, the pivots and U's inverse diagonal as slices (known not
+/// to overlap); returns U's super-diagonals.
+#[inline(never)]
+fn factor_slices<const KL: usize>(
+    ab: &mut [f64],
+    ipiv: &mut [usize],
+    inv_diag: &mut [f64],
+    kl: usize,
+    ku: usize,
+) -> Result<usize, Singular> {
+    let (n, ld) = (ipiv.len(), 2 * kl + ku + 1);
     debug_assert!(KL == 0 || KL == kl);
     let kv = kl + ku;
-    let ab = &mut lu.ab;
     // Last column reached by the U factor so far (grows with the pivots chosen).
     let mut ju = 0usize;
     let mut uw = ku.min(n.saturating_sub(1));
@@ -210,7 +234,7 @@ fn factor_fixed<const KL: usize>(lu: &mut BandLu) -> Result<(), Singular> {
                 jp = p + 1;
             }
         }
-        lu.ipiv[j] = j + jp;
+        ipiv[j] = j + jp;
         // A NaN pivot is as useless as a zero one.
         if best == 0.0 || best.is_nan() {
             return Err(Singular { column: j });
@@ -226,7 +250,7 @@ fn factor_fixed<const KL: usize>(lu: &mut BandLu) -> Result<(), Singular> {
             }
         }
         let inv = 1.0 / ab[base];
-        lu.inv_diag[j] = inv;
+        inv_diag[j] = inv;
         if km == 0 {
             continue;
         }
@@ -265,20 +289,23 @@ fn factor_fixed<const KL: usize>(lu: &mut BandLu) -> Result<(), Singular> {
             }
         }
     }
-    lu.uw = uw;
-    Ok(())
+    Ok(uw)
 }
 
+/// The factors as slices (the factor storage, the pivots or U's inverse diagonal, the width
+/// of L or U, the storage's rows per column and `kl + ku`): slices passed to a function
+/// are known not to overlap `b`, so that its fixed-length loops vectorize.
+type Factors<'a, T> = (&'a [f64], &'a [T], usize, usize, usize);
+
 /// L's substitution (with the interchanges) for `kl = KL` (`KL = 0`: any `kl`).
-fn forward_fixed<const KL: usize>(lu: &BandLu, b: &mut [f64]) {
-    let (n, kl, ld) = (lu.n, lu.kl, lu.ld());
+#[inline(never)]
+fn forward_fixed<const KL: usize>((ab, ipiv, kl, ld, kv): Factors<usize>, b: &mut [f64]) {
+    let n = b.len();
     debug_assert!(KL == 0 || KL == kl);
-    let kv = kl + lu.ku;
-    let ab = &lu.ab;
     // columns with the full kl multipliers
     let full = if KL > 0 { n.saturating_sub(KL) } else { 0 };
     for j in 0..full {
-        let l = lu.ipiv[j];
+        let l = ipiv[j];
         if l != j {
             b.swap(l, j);
         }
@@ -292,7 +319,7 @@ fn forward_fixed<const KL: usize>(lu: &BandLu, b: &mut [f64]) {
     }
     for j in full..n.saturating_sub(1) {
         let km = kl.min(n - 1 - j);
-        let l = lu.ipiv[j];
+        let l = ipiv[j];
         if l != j {
             b.swap(l, j);
         }
@@ -309,16 +336,14 @@ fn forward_fixed<const KL: usize>(lu: &BandLu, b: &mut [f64]) {
 
 /// U's substitution for `uw = UW` (`UW = 0`: any `uw`): columns j >= UW have all UW entries
 /// above the diagonal, the first ones fewer.
-fn back_fixed<const UW: usize>(lu: &BandLu, b: &mut [f64]) {
-    let (n, ld) = (lu.n, lu.ld());
-    let uw = lu.uw;
+#[inline(never)]
+fn back_fixed<const UW: usize>((ab, inv_diag, uw, ld, kv): Factors<f64>, b: &mut [f64]) {
+    let n = b.len();
     debug_assert!(UW == 0 || UW == uw);
-    let kv = lu.kl + lu.ku;
-    let ab = &lu.ab;
     let first = if UW > 0 { UW.min(n) } else { n };
     for j in (first..n).rev() {
         let base = j * ld + kv;
-        let bj = b[j] * lu.inv_diag[j];
+        let bj = b[j] * inv_diag[j];
         b[j] = bj;
         let u: &[f64; UW] = ab[base - UW..base].try_into().expect("UW entries");
         let x: &mut [f64; UW] = (&mut b[j - UW..j]).try_into().expect("UW entries");
@@ -328,7 +353,7 @@ fn back_fixed<const UW: usize>(lu: &BandLu, b: &mut [f64]) {
     }
     for j in (0..first).rev() {
         let base = j * ld + kv;
-        b[j] *= lu.inv_diag[j];
+        b[j] *= inv_diag[j];
         let bj = b[j];
         if bj != 0.0 {
             let top = j.saturating_sub(uw);
