@@ -51,6 +51,8 @@ macro_rules! with_width {
     };
 }
 
+pub(crate) use with_width;
+
 impl BandLu {
     /// Storage for the factors of an `n x n` matrix with the given band.
     pub fn new(n: usize, kl: usize, ku: usize) -> Self {
@@ -263,14 +265,13 @@ fn factor_slices<const KL: usize>(
         // offset kv + j - c of that column, which starts at (c - j - 1) ld in `right`.
         if KL > 0 && km == KL {
             let mult: [f64; KL] = std::array::from_fn(|p| mult[p]);
-            for c in j + 1..=ju {
-                let top = (c - j - 1) * ld + kv + j - c;
-                let u = right[top];
+            // column j + 1 + t holds row j at kv - 1 - t
+            for (t, col) in right.chunks_exact_mut(ld).take(ju - j).enumerate() {
+                let (above, below) = col.split_at_mut(kv - t);
+                let u = above[kv - 1 - t];
                 if u != 0.0 {
-                    let col: &mut [f64; KL] = (&mut right[top + 1..top + 1 + KL])
-                        .try_into()
-                        .expect("KL entries");
-                    for (x, m) in col.iter_mut().zip(&mult) {
+                    let x: &mut [f64; KL] = (&mut below[..KL]).try_into().expect("KL entries");
+                    for (x, m) in x.iter_mut().zip(&mult) {
                         *x -= m * u;
                     }
                 }
@@ -307,7 +308,9 @@ fn forward_fixed<const KL: usize>((ab, ipiv, kl, ld, kv): Factors<usize>, b: &mu
     for j in 0..full {
         let l = ipiv[j];
         if l != j {
-            b.swap(l, j);
+            let t = b[l];
+            b[l] = b[j];
+            b[j] = t;
         }
         let bj = b[j];
         let base = j * ld + kv + 1;
@@ -321,7 +324,9 @@ fn forward_fixed<const KL: usize>((ab, ipiv, kl, ld, kv): Factors<usize>, b: &mu
         let km = kl.min(n - 1 - j);
         let l = ipiv[j];
         if l != j {
-            b.swap(l, j);
+            let t = b[l];
+            b[l] = b[j];
+            b[j] = t;
         }
         let bj = b[j];
         if bj != 0.0 {

@@ -22,7 +22,7 @@
 //! in a dynamic column) and checked on every later one; a Jacobian that breaks it switches the
 //! Newton matrix back to the full band for the rest of the run.
 
-use crate::band_lu::{BandLu, Singular};
+use crate::band_lu::{with_width, BandLu, Singular};
 use undertow_core::BandMatrix;
 
 /// "No entry".
@@ -67,13 +67,16 @@ pub(crate) struct Reduced {
     kinematic_outer: Vec<usize>,
     /// Position of each reduced entry in the caller's vectors (`NONE`: not there).
     dynamic_outer: Vec<usize>,
-    /// The coupling `J_DK` of reduced row r: the kinematic entries of ranks `first..first +
-    /// len` (the kinematic columns inside J's band of that row, consecutive), their values at
-    /// `coupling_value[start..start + len]`, as `(first, start, len)`.
-    coupling_row: Vec<(usize, usize, usize)>,
-    /// Positions in J's storage of the coupling values, and the values, copied there at each
-    /// factorization (contiguous for the solves).
-    coupling_source: Vec<usize>,
+    /// The coupling `J_DK` of reduced row r: the kinematic entries of ranks
+    /// `coupling_first[r]..` (the kinematic columns inside J's band of that row, consecutive),
+    /// their values at `coupling_value[r w..(r + 1) w]` with `w = coupling_width`, the widest
+    /// row's count: the shorter rows padded with zeros at their end (and `kinematic_rhs` with
+    /// `w` zeros past its end), so that every row's sum runs the same fixed-length loop.
+    coupling_first: Vec<usize>,
+    coupling_width: usize,
+    /// (position in `coupling_value`, position in J's storage) of each coupling entry: the
+    /// values are copied at each factorization (contiguous for the solves).
+    coupling_source: Vec<(usize, usize)>,
     coupling_value: Vec<f64>,
     /// The kinematic entries with a velocity: (k, rank of k among the kinematic entries,
     /// reduced index of p(k)), and `s c_k` of the last factorization.
@@ -130,7 +133,8 @@ impl Reduced {
             diagonal_shifted: Vec::new(),
             kinematic_outer: Vec::new(),
             dynamic_outer: Vec::new(),
-            coupling_row: Vec::new(),
+            coupling_first: Vec::new(),
+            coupling_width: 0,
             coupling_source: Vec::new(),
             coupling_value: Vec::new(),
             follows: Vec::new(),
@@ -212,7 +216,7 @@ impl Reduced {
             kinematic_rank[k] = self.kinematic_outer.len();
             self.kinematic_outer.push(self.outer[k]);
         }
-        self.kinematic_rhs = vec![0.0; self.kinematic_outer.len()];
+        let mut rows = Vec::with_capacity(nd);
         for (ra, &a) in self.dynamic.iter().enumerate() {
             self.dynamic_outer.push(self.outer[a]);
             let start = self.coupling_source.len();
@@ -238,17 +242,28 @@ impl Reduced {
                         kinematic_rank[j],
                         first + self.coupling_source.len() - start
                     );
-                    self.coupling_source.push(src);
+                    self.coupling_source.push((0, src));
                 }
             }
             let len = self.coupling_source.len() - start;
-            self.coupling_row
-                .push((if len == 0 { 0 } else { first }, start, len));
+            self.coupling_first.push(if len == 0 { 0 } else { first });
+            rows.push((start, len));
             if self.shifted[a] {
                 self.diagonal_shifted.push(self.lu.storage_index(ra, ra));
             }
         }
-        self.coupling_value = vec![0.0; self.coupling_source.len()];
+        let w = rows.iter().map(|r| r.1).max().unwrap_or(0);
+        for (ra, &(start, len)) in rows.iter().enumerate() {
+            for (t, e) in self.coupling_source[start..start + len]
+                .iter_mut()
+                .enumerate()
+            {
+                e.0 = ra * w + t;
+            }
+        }
+        self.coupling_width = w;
+        self.coupling_value = vec![0.0; nd * w];
+        self.kinematic_rhs = vec![0.0; self.kinematic_outer.len() + w];
         for (k, &p) in self.vel.iter().enumerate() {
             if self.kinematic[k] && p != NONE {
                 self.follows.push((k, kinematic_rank[k], self.rank[p]));
@@ -301,8 +316,8 @@ impl Reduced {
     pub fn factor(&mut self, jac: &BandMatrix, s: f64) -> Result<(), Singular> {
         self.scale = s;
         let jd = jac.data();
-        for (v, &src) in self.coupling_value.iter_mut().zip(&self.coupling_source) {
-            *v = jd[src];
+        for &(dst, src) in &self.coupling_source {
+            self.coupling_value[dst] = jd[src];
         }
         for (f, &(k, _, _)) in self.follow_factor.iter_mut().zip(&self.follows) {
             *f = s * self.coef[k];
@@ -338,27 +353,23 @@ impl Reduced {
         for (x, &o) in self.kinematic_rhs.iter_mut().zip(&self.kinematic_outer) {
             *x = b[o];
         }
-        let (bk, values) = (&self.kinematic_rhs, &self.coupling_value);
-        for (ra, r) in self.rhs.iter_mut().enumerate() {
-            let (first, start, len) = self.coupling_row[ra];
-            let (v, x) = (&values[start..start + len], &bk[first..first + len]);
-            // Two accumulators: the sum is a chain of dependent additions otherwise.
-            let (mut acc0, mut acc1) = (0.0, 0.0);
-            let ((vp, vr), (xp, xr)) = (v.as_chunks::<2>(), x.as_chunks::<2>());
-            for ([v0, v1], [x0, x1]) in vp.iter().zip(xp) {
-                acc0 += v0 * x0;
-                acc1 += v1 * x1;
-            }
-            if let (Some(v0), Some(x0)) = (vr.first(), xr.first()) {
-                acc0 += v0 * x0;
-            }
-            let o = self.dynamic_outer[ra];
+        let (values, first, bk) = (
+            &self.coupling_value[..],
+            &self.coupling_first[..],
+            &self.kinematic_rhs[..],
+        );
+        let sums = (values, first, bk, self.coupling_width);
+        let rhs = &mut self.rhs[..];
+        with_width!(
+            self.coupling_width,
+            coupling_sums,
+            (sums, rhs),
+            coupling_sums::<0>(sums, rhs)
+        );
+        let rows = self.rhs.iter_mut().zip(&self.dynamic_outer);
+        for ((r, &o), &shifted) in rows.zip(&self.shifted_reduced) {
             let own = if o == NONE { 0.0 } else { b[o] };
-            *r = if self.shifted_reduced[ra] {
-                own + s * (acc0 + acc1)
-            } else {
-                own - (acc0 + acc1)
-            };
+            *r = if shifted { own + s * *r } else { own - *r };
         }
         self.lu.solve(&mut self.rhs);
         for (r, &o) in self.rhs.iter().zip(&self.dynamic_outer) {
@@ -369,6 +380,45 @@ impl Reduced {
         for (&(k, tk, rp), &f) in self.follows.iter().zip(&self.follow_factor) {
             b[self.outer[k]] = self.kinematic_rhs[tk] + f * self.rhs[rp];
         }
+    }
+}
+
+/// `out[r] = Σ_t values[r w + t] bk[first[r] + t]` over t < w (`W = 0`: any `w`, else
+/// `W = w`), summed in two accumulators (even and odd t: the sum is a chain of dependent
+/// additions otherwise).
+#[inline(never)]
+fn coupling_sums<const W: usize>(
+    (values, first, bk, w): (&[f64], &[usize], &[f64], usize),
+    out: &mut [f64],
+) {
+    debug_assert!(W == 0 || W == w);
+    if w == 0 {
+        out.fill(0.0);
+        return;
+    }
+    for ((v, &f), o) in values.chunks_exact(w).zip(first).zip(out) {
+        let x = &bk[f..f + w];
+        let (mut acc0, mut acc1) = (0.0, 0.0);
+        if W > 0 {
+            let v: &[f64; W] = v.try_into().expect("W values");
+            let x: &[f64; W] = x.try_into().expect("W values");
+            for t in (0..W).step_by(2) {
+                acc0 += v[t] * x[t];
+                if t + 1 < W {
+                    acc1 += v[t + 1] * x[t + 1];
+                }
+            }
+        } else {
+            let ((vp, vr), (xp, xr)) = (v.as_chunks::<2>(), x.as_chunks::<2>());
+            for ([v0, v1], [x0, x1]) in vp.iter().zip(xp) {
+                acc0 += v0 * x0;
+                acc1 += v1 * x1;
+            }
+            if let (Some(v0), Some(x0)) = (vr.first(), xr.first()) {
+                acc0 += v0 * x0;
+            }
+        }
+        *o = acc0 + acc1;
     }
 }
 
