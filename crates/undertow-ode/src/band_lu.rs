@@ -444,15 +444,39 @@ mod tests {
             (40, 3, 0),
             (40, 0, 2),
             (7, 6, 6),
+            // wider than the fixed-width kernels (24): the general loops; random O(1) bands
+            // of 30 diagonals are worse conditioned (residuals 7e-12 and 4.5e-11, the same
+            // to the last bit before the kernels)
+            (70, 26, 3),
+            (70, 3, 26),
         ] {
             // s = -1: the matrix is I + A with A random and O(1): pivoting is needed often.
             let a = random_band(n, kl, ku, &mut rng, 0.0);
             let (r, sw) = residual(&a, -1.0, &mut rng);
-            assert!(r < 1e-11, "n {n} kl {kl} ku {ku}: residual {r}");
+            let bound = if kl + ku > 24 { 1e-10 } else { 1e-11 };
+            assert!(r < bound, "n {n} kl {kl} ku {ku}: residual {r}");
             swaps += sw;
         }
         // The cases exercised the row interchanges (and the fill-in they cause).
         assert!(swaps > 20, "{swaps} interchanges");
+    }
+
+    #[test]
+    fn u_keeps_ku_super_diagonals_without_interchanges_and_at_most_kl_plus_ku_with() {
+        let mut rng = Lcg(19);
+        let (n, kl, ku) = (50, 4, 3);
+        // diagonally dominant: no interchange, U keeps A's band
+        let a = random_band(n, kl, ku, &mut rng, 20.0);
+        let mut lu = BandLu::new(n, kl, ku);
+        lu.factor(&a).unwrap();
+        assert!(lu.ipiv.iter().enumerate().all(|(j, &p)| j == p));
+        assert_eq!(lu.uw, ku);
+        // O(1) entries: interchanges widen U, the solve still exact
+        let a = random_band(n, kl, ku, &mut rng, 0.0);
+        let (r, swaps) = residual(&a, -1.0, &mut rng);
+        lu.factor_shifted(&a, -1.0).unwrap();
+        assert!(swaps > 0 && lu.uw > ku && lu.uw <= kl + ku, "{swaps} {}", lu.uw);
+        assert!(r < 1e-11, "residual {r}");
     }
 
     #[test]

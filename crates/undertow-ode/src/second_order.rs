@@ -539,6 +539,55 @@ mod tests {
     }
 
     #[test]
+    fn reduced_solve_on_an_outer_layout_equals_the_solve_on_the_full_vector() {
+        // the augmented case: the caller's vector holds the states only, in its own order
+        // (here reversed), the algebraic unknowns (every fifth) are not in it
+        let (m, w) = (8, 5);
+        let n = w * m;
+        let mut rng = Lcg(23);
+        let mut jac = BandMatrix::zeros(n, 9, 9);
+        let mask: Vec<bool> = (0..n).map(|i| i % w < 2).collect();
+        let shifted: Vec<bool> = (0..n).map(|i| i % w != 4).collect();
+        for i in 0..n {
+            if mask[i] {
+                jac.set(i, i + 2, 1.0);
+                continue;
+            }
+            let e = i / w;
+            for j in (w * e).saturating_sub(w)..(w * e + 2 * w).min(n) {
+                if jac.rows(j).0 <= i && i <= jac.rows(j).1 {
+                    jac.set(i, j, 1e2 * rng.next());
+                }
+            }
+        }
+        let states: Vec<usize> = (0..n).filter(|&i| shifted[i]).collect();
+        let ns = states.len();
+        let mut outer = vec![None; n];
+        for (q, &i) in states.iter().enumerate() {
+            outer[i] = Some(ns - 1 - q);
+        }
+        let mut full = Reduced::with_rows(&mask, &shifted).unwrap();
+        let mut mapped = full.clone();
+        assert!(!mapped.set_outer(&vec![None; n]), "kinematic entries must be there");
+        assert!(mapped.set_outer(&outer));
+        assert!(full.update(&jac) && mapped.update(&jac));
+        assert!(!mapped.set_outer(&outer), "only before the first Jacobian");
+        full.factor(&jac, 0.05).unwrap();
+        mapped.factor(&jac, 0.05).unwrap();
+        let mut x_full = vec![0.0; n];
+        let mut x_mapped = vec![0.0; ns];
+        for (q, &i) in states.iter().enumerate() {
+            x_full[i] = rng.next();
+            x_mapped[ns - 1 - q] = x_full[i];
+        }
+        full.solve(&mut x_full);
+        mapped.solve(&mut x_mapped);
+        for (q, &i) in states.iter().enumerate() {
+            assert_eq!(x_mapped[ns - 1 - q], x_full[i], "state {i}");
+        }
+    }
+
+    #[test]
     fn structure_is_refused_or_dropped_when_a_kinematic_row_is_not_a_velocity() {
         let mut rng = Lcg(3);
         let (mut jac, mask) = chain_jacobian(4, &mut rng);
