@@ -298,8 +298,11 @@ fn factor_slices<const KL: usize>(
 /// are known not to overlap `b`, so that its fixed-length loops vectorize.
 type Factors<'a, T> = (&'a [f64], &'a [T], usize, usize, usize);
 
-/// L's substitution (with the interchanges) for `kl = KL` (`KL = 0`: any `kl`).
+/// L's substitution (with the interchanges) for `kl = KL` (`KL = 0`: any `kl`). Rows are
+/// swapped by hand: `slice::swap`'s debug precondition checks (on in the test profile) keep
+/// the loop from vectorizing.
 #[inline(never)]
+#[allow(clippy::manual_swap)]
 fn forward_fixed<const KL: usize>((ab, ipiv, kl, ld, kv): Factors<usize>, b: &mut [f64]) {
     let n = b.len();
     debug_assert!(KL == 0 || KL == kl);
@@ -324,9 +327,7 @@ fn forward_fixed<const KL: usize>((ab, ipiv, kl, ld, kv): Factors<usize>, b: &mu
         let km = kl.min(n - 1 - j);
         let l = ipiv[j];
         if l != j {
-            let t = b[l];
-            b[l] = b[j];
-            b[j] = t;
+            b.swap(l, j);
         }
         let bj = b[j];
         if bj != 0.0 {
@@ -475,7 +476,11 @@ mod tests {
         let a = random_band(n, kl, ku, &mut rng, 0.0);
         let (r, swaps) = residual(&a, -1.0, &mut rng);
         lu.factor_shifted(&a, -1.0).unwrap();
-        assert!(swaps > 0 && lu.uw > ku && lu.uw <= kl + ku, "{swaps} {}", lu.uw);
+        assert!(
+            swaps > 0 && lu.uw > ku && lu.uw <= kl + ku,
+            "{swaps} {}",
+            lu.uw
+        );
         assert!(r < 1e-11, "residual {r}");
     }
 

@@ -568,7 +568,10 @@ mod tests {
         }
         let mut full = Reduced::with_rows(&mask, &shifted).unwrap();
         let mut mapped = full.clone();
-        assert!(!mapped.set_outer(&vec![None; n]), "kinematic entries must be there");
+        assert!(
+            !mapped.set_outer(&vec![None; n]),
+            "kinematic entries must be there"
+        );
         assert!(mapped.set_outer(&outer));
         assert!(full.update(&jac) && mapped.update(&jac));
         assert!(!mapped.set_outer(&outer), "only before the first Jacobian");
