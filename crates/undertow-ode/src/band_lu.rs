@@ -299,8 +299,9 @@ fn factor_slices<const KL: usize>(
 type Factors<'a, T> = (&'a [f64], &'a [T], usize, usize, usize);
 
 /// L's substitution (with the interchanges) for `kl = KL` (`KL = 0`: any `kl`). Rows are
-/// swapped by hand: `slice::swap`'s debug precondition checks (on in the test profile) keep
-/// the loop from vectorizing.
+/// swapped by hand: with `slice::swap` anywhere in the function (its debug precondition
+/// checks are on in the test profile) the fixed-width loop does not vectorize (measured:
+/// 53.0 against 41.6 M instructions over paper 5.1's 2176 solves).
 #[inline(never)]
 #[allow(clippy::manual_swap)]
 fn forward_fixed<const KL: usize>((ab, ipiv, kl, ld, kv): Factors<usize>, b: &mut [f64]) {
@@ -327,7 +328,9 @@ fn forward_fixed<const KL: usize>((ab, ipiv, kl, ld, kv): Factors<usize>, b: &mu
         let km = kl.min(n - 1 - j);
         let l = ipiv[j];
         if l != j {
-            b.swap(l, j);
+            let t = b[l];
+            b[l] = b[j];
+            b[j] = t;
         }
         let bj = b[j];
         if bj != 0.0 {
