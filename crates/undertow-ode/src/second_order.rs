@@ -546,7 +546,7 @@ mod tests {
             let e = i / w;
             for j in (w * e).saturating_sub(w)..(w * e + 2 * w).min(n) {
                 if jac.rows(j).0 <= i && i <= jac.rows(j).1 {
-                    jac.set(i, j, 1e2 * rng.next());
+                    jac.set(i, j, 1e2 * rng.signed());
                 }
             }
         }
@@ -570,7 +570,7 @@ mod tests {
         let mut x_full = vec![0.0; n];
         let mut x_mapped = vec![0.0; ns];
         for (q, &i) in states.iter().enumerate() {
-            x_full[i] = rng.next();
+            x_full[i] = rng.signed();
             x_mapped[ns - 1 - q] = x_full[i];
         }
         full.solve(&mut x_full);
