@@ -42,7 +42,7 @@ fn scene(elements: usize, solver: &str) -> String {
             added_mass: 1.0,
             model: Aceam(regulator: Exact, t0: 0.1, t1: 0.025, ends: Spring(k: 10000.0)),
             initial_shape: Straight,
-            winch: Some(Winch(at: From, segments: [
+            winch: Some(Winch(at: From, max_accel: Some(5.0), segments: [
                 (from: 0.2, until: 0.6, rate: -0.5),
                 (from: 0.7, until: 1.1, rate: 0.5),
             ])),
@@ -112,7 +112,7 @@ fn check(elements: usize, bound: f64) {
     // the run reached its end, hauled in 0.2 m and paid it out again
     let at = |t: f64| rows.iter().find(|r| (r.0 - t).abs() < 1e-9).expect("row").1;
     assert!((at(0.0) - 100.0).abs() < 1e-12);
-    assert!((at(0.6) - 99.8).abs() < 1e-9, "{}", at(0.6));
+    assert!((at(0.7) - 99.8).abs() < 1e-9, "{}", at(0.7));
     assert!((at(1.2) - 100.0).abs() < 1e-9, "{}", at(1.2));
     assert!(
         err < bound,
