@@ -7,6 +7,15 @@
 //! 15 open): the step size underflows at t = 0.380 s (element 52, the winch hauling in) with
 //! ESDIRK's Newton tolerance 0.1 and step keeping below 1.5x growth; with 0.03 and 1.5, or 0.1
 //! and 1.2, it passes, but every other implicit number in the docs was measured with 0.1 and 1.5.
+//! Traced (session 9): the haul's instantaneous rate step sets the line, held rigid by the
+//! regulator, ringing axially on the root's end spring (1e6 N/m at 1 cm links, period 27 ms,
+//! about ±2400 N, up to 2.4 mm of compression), and in the last milliseconds before each coiling
+//! (every 20 ms) the drum link is shorter than that: the elements at the drum are thrown about
+//! (up to 236 m/s) and the steps shrink to nothing after the coiling at 0.380 s. A cause in the
+//! scene and the drum model, not in the integrator: a ramped haul (`max_accel: Some(5.0)`) got
+//! through the haul and underflowed at 0.816 s instead (element 47, v_x, just after the root's
+//! sideways stop); a drum spring carrying no compression below `DRUM_LINK_FLOOR` moved the
+//! 0.380 s underflow to 0.411 s.
 
 use undertow_graph::{Graph, Recorder};
 use undertow_ode::{Flow, Method, Stats};
@@ -42,7 +51,7 @@ fn scene(elements: usize, solver: &str) -> String {
             added_mass: 1.0,
             model: Aceam(regulator: Exact, t0: 0.1, t1: 0.025, ends: Spring(k: 10000.0)),
             initial_shape: Straight,
-            winch: Some(Winch(at: From, max_accel: Some(5.0), segments: [
+            winch: Some(Winch(at: From, segments: [
                 (from: 0.2, until: 0.6, rate: -0.5),
                 (from: 0.7, until: 1.1, rate: 0.5),
             ])),
@@ -112,7 +121,7 @@ fn check(elements: usize, bound: f64) {
     // the run reached its end, hauled in 0.2 m and paid it out again
     let at = |t: f64| rows.iter().find(|r| (r.0 - t).abs() < 1e-9).expect("row").1;
     assert!((at(0.0) - 100.0).abs() < 1e-12);
-    assert!((at(0.7) - 99.8).abs() < 1e-9, "{}", at(0.7));
+    assert!((at(0.6) - 99.8).abs() < 1e-9, "{}", at(0.6));
     assert!((at(1.2) - 100.0).abs() < 1e-9, "{}", at(1.2));
     assert!(
         err < bound,
@@ -127,7 +136,7 @@ fn hundred_one_elements_hang_are_pulled_and_paid_out_with_the_length_held() {
 }
 
 #[test]
-#[ignore = "minutes: 10 001 elements; known to fail (issue 15): step size underflow at 0.380 s, element 52, with the Newton tolerance 0.1 and step keeping 1.5 of ESDIRK"]
+#[ignore = "minutes: 10 001 elements; known to fail (issue 15): step size underflow at 0.380 s, element 52, the line's axial ring on the root spring against the vanishing drum link (module doc)"]
 fn ten_thousand_one_elements_hang_are_pulled_and_paid_out_with_the_length_held() {
     check(10_001, 1e-3);
 }
