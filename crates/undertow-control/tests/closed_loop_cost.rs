@@ -61,18 +61,27 @@ fn scene(name: &str) -> Simulator {
     Simulator::new(sim.graph, sim.method).unwrap()
 }
 
-/// `tethered_rov` with its `solver` line replaced (parsed from memory, no file written).
-fn scene_with_solver(solver: &str) -> Simulator {
+/// `tethered_rov` with one pinned line replaced (parsed from memory, no file written).
+fn tethered_rov_with(pinned: &str, replacement: &str) -> Simulator {
     let path = format!(
         "{}/../../assets/scenes/tethered_rov.ron",
         env!("CARGO_MANIFEST_DIR")
     );
     let text = std::fs::read_to_string(&path).unwrap();
-    let pinned = "solver: Dopri5(rtol: 1e-4, atol: 1e-6)";
-    assert!(text.contains(pinned), "the scene's solver line changed");
-    let file = undertow_scene::parse(&text.replace(pinned, solver), &path).unwrap();
+    assert!(text.contains(pinned), "the scene's line {pinned:?} changed");
+    let file = undertow_scene::parse(&text.replace(pinned, replacement), &path).unwrap();
     let sim = undertow_scene::build(&file).unwrap();
     Simulator::new(sim.graph, sim.method).unwrap()
+}
+
+/// `tethered_rov` with its `solver` line replaced.
+fn scene_with_solver(solver: &str) -> Simulator {
+    tethered_rov_with("solver: Dopri5(rtol: 1e-4, atol: 1e-6)", solver)
+}
+
+/// `tethered_rov` with its end law replaced.
+fn scene_with_ends(ends: &str) -> Simulator {
+    tethered_rov_with("ends: Spring(k: 10000.0)", ends)
 }
 
 #[test]
@@ -492,20 +501,6 @@ fn the_implicit_scheme_does_not_meet_the_target_either() {
     // the transit costs the Newton failures and most of the Jacobians
     assert!(transit.jacobian_evals > 5 * o.jacobian_evals);
     assert!(2 * transit.newton_failures > c.newton_failures);
-}
-
-/// `tethered_rov` with its end law replaced (parsed from memory, no file written).
-fn scene_with_ends(ends: &str) -> Simulator {
-    let path = format!(
-        "{}/../../assets/scenes/tethered_rov.ron",
-        env!("CARGO_MANIFEST_DIR")
-    );
-    let text = std::fs::read_to_string(&path).unwrap();
-    let pinned = "ends: Spring(k: 10000.0)";
-    assert!(text.contains(pinned), "the scene's end law changed");
-    let file = undertow_scene::parse(&text.replace(pinned, ends), &path).unwrap();
-    let sim = undertow_scene::build(&file).unwrap();
-    Simulator::new(sim.graph, sim.method).unwrap()
 }
 
 /// Constraint ends (the tether's ends held on the ROV's mount exactly, no end spring) remove
