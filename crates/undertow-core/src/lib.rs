@@ -35,6 +35,21 @@ pub use error::{InputError, RhsError};
 
 use nalgebra::{Matrix3, Vector3};
 
+/// The force an edge puts on a port as `tension direction`, the tension one of the edge's
+/// augmented unknowns ([`Component::port_tension`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PortTension {
+    /// The tension's index among the unknowns of the edge's augmented layout.
+    pub unknown: usize,
+    /// Its value \[N\] at the last evaluation.
+    pub tension: f64,
+    /// The force at the port per unit tension \[N/N\], world frame (unit length).
+    pub direction: Vector3<f64>,
+    /// The entries of the edge's state block the direction depends on (besides the port's
+    /// kinematics).
+    pub entries: std::ops::Range<usize>,
+}
+
 /// Index of a port in the scene's port table.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct PortId(pub u32);
@@ -297,6 +312,17 @@ pub trait Component: Send + Sync {
     /// the whole tether) or the edge does not say. The scene's block-structured implicit
     /// Jacobian needs it to couple the edge with the body at `port` (`undertow_ode::BlockLayout`).
     fn port_force_entries(&self, _port: PortId) -> Option<std::ops::Range<usize>> {
+        None
+    }
+
+    /// For an edge whose force at `port` is one of its augmented unknowns times a direction
+    /// (a regulated end link: its tension, solved with the whole edge, along the link), after
+    /// an evaluation: that unknown's index in [`Component::augmented_jacobian_layout`], its
+    /// value and the direction, and the state entries the direction depends on besides the
+    /// port's own kinematics ([`PortTension`]); `None` (the default) otherwise. The scene's
+    /// block-structured implicit Jacobian needs it to couple such an edge with the body at
+    /// `port`: the body's rows then see the edge through that unknown and those entries only.
+    fn port_tension(&self, _port: PortId) -> Option<PortTension> {
         None
     }
 

@@ -3,7 +3,7 @@
 use nalgebra::Vector3;
 
 use crate::coupling::Coupling;
-use undertow_core::{Component, Env, InputError, PortId, Ports, RhsError, Role};
+use undertow_core::{Component, Env, InputError, PortId, PortTension, Ports, RhsError, Role};
 use undertow_ode::{BandBlock, BlockJacobian, BlockLayout, OdeSystem};
 
 /// The shape of one component: its index and its points \[m\], world frame, each with a flag
@@ -47,6 +47,13 @@ struct BlockPlan {
     dense: Vec<usize>,
     yp: Vec<f64>,
     f1: Vec<f64>,
+    /// the right-hand side at (t, y) re-evaluated (the base of the bodies' probes)
+    f2: Vec<f64>,
+    /// per regulated end at a body of the band being written: the end's port and its
+    /// tension at (t, y), and (`kc`, the scene's length each, read at the bodies' rows) the
+    /// bodies' response to that tension ∂f/∂T
+    ends: Vec<(PortId, PortTension)>,
+    kc: Vec<f64>,
     /// whether the declared port entries have been checked against the right-hand side
     checked: bool,
 }
@@ -591,10 +598,9 @@ impl Graph {
                 Role::Edge => {
                     let layout = c.augmented_jacobian_layout()?;
                     for p in c.ports() {
-                        if self.state_owner(p).is_some()
-                            && (c.force_depends_on_acceleration(p)
-                                || c.port_force_entries(p).is_none())
-                        {
+                        let spring = !c.force_depends_on_acceleration(p)
+                            && c.port_force_entries(p).is_some();
+                        if self.state_owner(p).is_some() && !spring && c.port_tension(p).is_none() {
                             return None;
                         }
                     }
@@ -638,6 +644,9 @@ impl Graph {
             dense: layout.dense,
             yp: vec![0.0; self.dim],
             f1: vec![0.0; self.dim],
+            f2: vec![0.0; self.dim],
+            ends: Vec::new(),
+            kc: Vec::new(),
             checked: false,
         })
     }
@@ -706,6 +715,17 @@ impl Graph {
         }
         for k in 0..plan.bands.len() {
             let i = plan.bands[k].0;
+            if plan.bands[k]
+                .1
+                .iter()
+                .any(|&p| self.components[i].port_tension(p).is_some())
+            {
+                match self.regulated_ends(plan, k, t, y, f0, jac)? {
+                    Some(e) => evals += e,
+                    None => return Ok(None),
+                }
+                continue;
+            }
             let o = self.offsets[i];
             let n = self.components[i].state_len();
             for q in 0..plan.bands[k].1.len() {
@@ -744,6 +764,116 @@ impl Graph {
             }
         }
         plan.checked = true;
+        Ok(Some(evals))
+    }
+
+    /// The bodies' rows of band `k`, a tether whose ends at bodies are regulated end links
+    /// (docs/model.md, "Several components in one implicit solve"): the force at such a port
+    /// is `T_c e_c`, T_c one of the tether's augmented unknowns, solved with all its links,
+    /// e_c the end link's direction. The bodies' rows see the tether through T_c (its column
+    /// ∂f_d/∂T_c = ∂f_d/∂F_c e_c: the bodies evaluated again with the port's load moved along
+    /// e_c, exact, for the force enters linearly) and through e_c (the end elements' entries
+    /// at fixed T_c: their whole differences less ∂f_d/∂T_c dT_c/dy_j, the tension's change
+    /// read from the tether). Returns the evaluations spent, `None` where the tether does not
+    /// fit (the dense fallback).
+    fn regulated_ends(
+        &mut self,
+        plan: &mut BlockPlan,
+        k: usize,
+        t: f64,
+        y: &[f64],
+        f0: &[f64],
+        jac: &mut BlockJacobian,
+    ) -> Result<Option<u64>, RhsError> {
+        let i = plan.bands[k].0;
+        let (o, n, dim) = (self.offsets[i], self.components[i].state_len(), self.dim);
+        // the scene at (t, y) again: the tether's tensions and the ports' loads there
+        let mut f2 = std::mem::take(&mut plan.f2);
+        let r = self.rhs(t, y, &mut f2);
+        plan.f2 = f2;
+        r?;
+        let mut evals = 1;
+        plan.ends.clear();
+        for q in 0..plan.bands[k].1.len() {
+            let p = plan.bands[k].1[q];
+            let Some(pt) = self.components[i].port_tension(p) else {
+                return Ok(None);
+            };
+            plan.ends.push((p, pt));
+        }
+        let ne = plan.ends.len();
+        if plan.kc.len() < ne * dim {
+            plan.kc.resize(ne * dim, 0.0);
+        }
+        for e in 0..ne {
+            // the bodies' response to the end's tension: its load moved by h e_c
+            let (p, pt) = (plan.ends[e].0, plan.ends[e].1.clone());
+            let h = pt.tension.abs().max(1.0) * 1e-3;
+            let q = p.0 as usize;
+            let saved = self.ports.force_w[q];
+            self.ports.force_w[q] += pt.direction * h;
+            let mut kc = std::mem::take(&mut plan.kc);
+            let col = &mut kc[e * dim..(e + 1) * dim];
+            col.fill(0.0);
+            let mut r = Ok(());
+            for m in 0..self.nodes.len() {
+                let b = self.nodes[m];
+                if r.is_ok() && self.components[b].state_len() > 0 {
+                    r = self.eval(b, t, y, col);
+                }
+            }
+            self.ports.force_w[q] = saved;
+            for &d in &plan.dense {
+                col[d] = (col[d] - plan.f2[d]) / h;
+            }
+            jac.set_tension_column(k, pt.unknown, col);
+            plan.kc = kc;
+            r?;
+        }
+        // the end elements' entries: whole differences less the tensions' share
+        for j in 0..n {
+            if !plan.ends.iter().any(|(_, pt)| pt.entries.contains(&j)) {
+                continue;
+            }
+            self.difference(plan, t, y, f0, o + j..o + j + 1)?;
+            evals += 1;
+            let inv = 1.0 / perturbation(y[o + j]);
+            for e in 0..ne {
+                let (p, t0) = (plan.ends[e].0, plan.ends[e].1.tension);
+                let Some(now) = self.components[i].port_tension(p) else {
+                    return Ok(None);
+                };
+                let dt = (now.tension - t0) * inv;
+                let col = &plan.kc[e * dim..(e + 1) * dim];
+                for &d in &plan.dense {
+                    plan.f1[d] -= col[d] * dt;
+                }
+            }
+            jac.set_coupling_column(k, j, &plan.f1);
+        }
+        if !plan.checked {
+            // every other entry of the tether moved at once must leave the ends' directions
+            // as they were: else the bodies see more of the tether than T_c and those entries
+            let ends = std::mem::take(&mut plan.ends);
+            for j in (0..n).filter(|j| !ends.iter().any(|(_, pt)| pt.entries.contains(j))) {
+                plan.yp[o + j] = y[o + j] + perturbation(y[o + j]);
+            }
+            let mut f1 = std::mem::take(&mut plan.f1);
+            let r = self.rhs(t, &plan.yp, &mut f1);
+            plan.yp[o..o + n].copy_from_slice(&y[o..o + n]);
+            plan.f1 = f1;
+            evals += 1;
+            let same = ends.iter().all(|(p, pt)| {
+                self.components[i]
+                    .port_tension(*p)
+                    .is_some_and(|now| now.direction == pt.direction && now.unknown == pt.unknown)
+            });
+            plan.ends = ends;
+            r?;
+            if !same {
+                return Ok(None);
+            }
+        }
         Ok(Some(evals))
     }
 }

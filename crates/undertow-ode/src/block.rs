@@ -76,6 +76,12 @@ struct Block {
     g: Vec<f64>,
     /// ∂f_dense/∂y_block: (dense row, block state, value), the non-zero entries.
     rows: Vec<(usize, usize, f64)>,
+    /// The block's augmented unknowns the dense rows see (a regulated end link's tension at a
+    /// body's port), their entries ∂f_dense/∂T at fixed states (dense row, index into
+    /// `aux`, value), and their values in Z's columns (`zt[c na + k]`, na = `aux.len()`).
+    aux: Vec<usize>,
+    aux_rows: Vec<(usize, usize, f64)>,
+    zt: Vec<f64>,
     work: Vec<f64>,
 }
 
@@ -151,6 +157,17 @@ impl Block {
                     *zi += a * zb;
                 }
             }
+            // the augmented unknowns of Z's column: the same combination (Z is linear in
+            // the column, whose auxiliary rows are zero)
+            let na = self.aux.len();
+            for k in 0..na {
+                self.zt[c * na + k] = self
+                    .basis
+                    .iter()
+                    .enumerate()
+                    .map(|(j, &b)| self.g[j] * self.zt[b * na + k])
+                    .sum();
+            }
             return true;
         }
         if k == nd || res == 0.0 {
@@ -221,6 +238,9 @@ impl BlockJacobian {
                 r: vec![0.0; nd * nd],
                 g: vec![0.0; nd],
                 rows: Vec::new(),
+                aux: Vec::new(),
+                aux_rows: Vec::new(),
+                zt: Vec::new(),
                 work: vec![0.0; m],
             });
         }
@@ -309,12 +329,41 @@ impl BlockJacobian {
         }
     }
 
+    /// Column `a` of band block `i`'s augmented unknowns (not a state: a regulated end link's
+    /// tension, index `a` of its augmented layout) in the dense rows, at fixed states:
+    /// `column[r] = ∂f_r/∂T_a`, read at the dense unknowns' states only. The dense rows'
+    /// entries of the block's states ([`BlockJacobian::set_coupling_column`]) are then those
+    /// at fixed T_a: the whole derivative of a dense row along a block state is its entry
+    /// there plus `column[r] dT_a/dy`, and the elimination supplies `dT_a/dy` (the
+    /// augmented solve's value of T_a), dense in the block's states, at no cost.
+    pub fn set_tension_column(&mut self, i: usize, a: usize, column: &[f64]) {
+        let nd = self.dense.len();
+        let blk = &mut self.blocks[i];
+        let k = match blk.aux.iter().position(|&u| u == a) {
+            Some(k) => k,
+            None => {
+                blk.aux.push(a);
+                blk.zt.resize(blk.aux.len() * nd, 0.0);
+                blk.aux.len() - 1
+            }
+        };
+        for (d, &s) in self.dense.iter().enumerate() {
+            let v = column[s];
+            if v != 0.0 {
+                blk.aux_rows.push((d, k, v));
+            }
+        }
+    }
+
     /// Zeroes every piece (before a new Jacobian).
     pub(crate) fn clear(&mut self) {
         for b in &mut self.blocks {
             b.aug.jac_mut().data_mut().fill(0.0);
             b.cols.fill(0.0);
             b.rows.clear();
+            b.aux.clear();
+            b.aux_rows.clear();
+            b.zt.clear();
         }
         self.jdd.fill(0.0);
     }
@@ -341,12 +390,13 @@ impl BlockJacobian {
         self.combined = 0;
         for b in &mut self.blocks {
             b.aug.factor(s)?;
-            let n = b.n;
+            let (n, na) = (b.n, b.aux.len());
             b.basis.clear();
             for c in 0..nd {
                 b.active[c] = b.cols[c * n..(c + 1) * n].iter().any(|&v| v != 0.0);
                 if !b.active[c] {
                     b.z[c * n..(c + 1) * n].fill(0.0);
+                    b.zt[c * na..(c + 1) * na].fill(0.0);
                     continue;
                 }
                 if b.combine(c) {
@@ -359,12 +409,23 @@ impl BlockJacobian {
                     *zi = -s * v;
                 }
                 b.aug.solve(z);
+                for (k, &a) in b.aux.iter().enumerate() {
+                    b.zt[c * na + k] = b.aug.unknown(a);
+                }
                 self.solves += 1;
             }
             for &(r, j, v) in &b.rows {
                 for c in 0..nd {
                     if b.active[c] {
                         let e = self.schur.get(r, c) - s * v * b.z[j + n * c];
+                        self.schur.set(r, c, e);
+                    }
+                }
+            }
+            for &(r, k, v) in &b.aux_rows {
+                for c in 0..nd {
+                    if b.active[c] {
+                        let e = self.schur.get(r, c) - s * v * b.zt[c * na + k];
                         self.schur.set(r, c, e);
                     }
                 }
@@ -384,6 +445,9 @@ impl BlockJacobian {
             blk.aug.solve(&mut blk.work);
             for &(r, j, v) in &blk.rows {
                 self.xd[r] += s * v * blk.work[j];
+            }
+            for &(r, k, v) in &blk.aux_rows {
+                self.xd[r] += s * v * blk.aug.unknown(blk.aux[k]);
             }
         }
         self.lu.solve(&mut self.xd);

@@ -172,6 +172,15 @@ impl Augmented {
             .factor_rows_shifted(&self.jac, scale, &self.is_state)
     }
 
+    /// Augmented unknown `a` (not a state: a tension) of the last [`Augmented::solve`]'s
+    /// solution.
+    pub(crate) fn unknown(&self, a: usize) -> f64 {
+        match &self.reduced {
+            Some(r) => r.solved(a),
+            None => self.work[a],
+        }
+    }
+
     pub(crate) fn solve(&mut self, b: &mut [f64]) {
         if let Some(r) = &mut self.reduced {
             return r.solve(b);

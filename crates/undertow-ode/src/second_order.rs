@@ -383,6 +383,16 @@ impl Reduced {
     }
 }
 
+impl Reduced {
+    /// Entry `i` (a dynamic or algebraic one, not kinematic) of the last [`Reduced::solve`]'s
+    /// solution, also where it is not in the caller's vectors (an augmented matrix's
+    /// algebraic unknown).
+    pub fn solved(&self, i: usize) -> f64 {
+        debug_assert!(!self.kinematic[i]);
+        self.rhs[self.rank[i]]
+    }
+}
+
 /// `out[r] = Σ_t values[r w + t] bk[first[r] + t]` over t < w (`W = 0`: any `w`, else
 /// `W = w`), summed in two accumulators (even and odd t: the sum is a chain of dependent
 /// additions otherwise).

@@ -180,6 +180,22 @@ fn block_newton_matrix_is_the_whole_scenes_difference_jacobian() {
 }
 
 #[test]
+fn block_newton_matrix_with_a_regulated_end_at_a_body_is_the_difference_jacobian() {
+    // tethered_rov_constraint: the umbilical's end link at the ROV regulated with the whole
+    // tether (ends: Constraint), so the ROV's rows see every element through the end link's
+    // tension, the tether's augmented unknown T_c: J x from the block solve against central
+    // differences of the whole right-hand side, every unit vector and a mixed one
+    let (mut g, _, y) = run("tethered_rov_constraint", &[], 0.5, None, true);
+    let layout = g.block_jacobian_layout().expect("a block layout");
+    assert_eq!(layout.bands.len(), 1);
+    for s in [1e-5, 1e-3, 1e-2] {
+        let d = mismatch(&mut g, 0.5, &y, s, true, true);
+        eprintln!("tethered_rov_constraint: s = {s}: relative mismatch of J x {d:.2e}");
+        assert!(d < 1e-4, "s = {s}: {d:e}");
+    }
+}
+
+#[test]
 fn at_the_head_seas_kink_the_block_jacobian_is_the_forward_difference_one() {
     // In a head sea the vessel's heading sits on a node of its RAO table's heading grid
     // (180 degrees), where the linear interpolation in heading has a kink: the lift's rows have
@@ -260,6 +276,11 @@ fn compare(scene: &str, body: &str, t_end: f64, bound: f64) {
 fn implicit_run_with_the_block_jacobian_agrees_with_dopri5() {
     // measured: 2.99e-6 m after 5 s, the same 589 steps as the dense differences
     compare("tethered_rov", "rov", 5.0, 1e-4);
+}
+
+#[test]
+fn implicit_run_with_a_regulated_end_at_a_body_agrees_with_dopri5() {
+    compare("tethered_rov_constraint", "rov", 5.0, 1e-4);
 }
 
 #[test]

@@ -15,7 +15,7 @@
 //! links) get the row T_k = 0 (their forces are functions of y, seen by the differences).
 
 use undertow_core::{AugmentedLayout, BandMatrix};
-use undertow_core::{Env, Ports, RhsError};
+use undertow_core::{Env, PortId, PortTension, Ports, RhsError};
 
 use super::{Tether, STRIDE};
 use crate::params::{Ends, InternalModel, Regulator, Slack};
@@ -53,6 +53,42 @@ impl Tether {
             band: BAND,
             states: (0..STRIDE * self.n).map(state_slot).collect(),
         })
+    }
+
+    /// The force at `port` as its end link's tension times a direction, with constraint ends
+    /// ([`undertow_core::Component::port_tension`]): link `first` at the `from` port (force
+    /// `e_first T_first`), link `n` at the `to` port (`-e_n T_n`), the direction a function of
+    /// the port's and the end element's positions.
+    pub(super) fn port_tension(&self, port: PortId) -> Option<PortTension> {
+        let constraint = matches!(
+            self.params.model,
+            InternalModel::Aceam {
+                ends: Ends::Constraint,
+                ..
+            }
+        );
+        let (n, first) = (self.n, self.data.first);
+        if !self.has_augmented() || !constraint || first >= n {
+            return None;
+        }
+        let d = &self.data;
+        if port == self.from {
+            Some(PortTension {
+                unknown: SLOT * first,
+                tension: d.tension[first],
+                direction: d.soa.e(first),
+                entries: STRIDE * first..STRIDE * (first + 1),
+            })
+        } else if Some(port) == self.to {
+            Some(PortTension {
+                unknown: SLOT * n,
+                tension: d.tension[n],
+                direction: -d.soa.e(n),
+                entries: STRIDE * (n - 1)..STRIDE * n,
+            })
+        } else {
+            None
+        }
     }
 
     /// The regulated links `lo..=hi` of the last evaluation (empty when lo > hi).

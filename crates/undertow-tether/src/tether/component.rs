@@ -154,6 +154,10 @@ impl Component for Tether {
         }
     }
 
+    fn port_tension(&self, port: PortId) -> Option<undertow_core::PortTension> {
+        Tether::port_tension(self, port)
+    }
+
     fn augmented_jacobian_layout(&self) -> Option<undertow_core::AugmentedLayout> {
         self.augmented_layout()
     }
