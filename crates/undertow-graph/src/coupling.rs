@@ -244,4 +244,53 @@ impl Coupling {
             (self.ends[r].port, da)
         })
     }
+
+    /// The ends: (port, edge component, whether acceleration-dependent).
+    pub(crate) fn ends(&self) -> impl Iterator<Item = (PortId, usize, bool)> + '_ {
+        self.ends.iter().map(|e| (e.port, e.edge, e.responsive))
+    }
+
+    /// The number of acceleration-dependent ends (three unknowns each in the block
+    /// Jacobian: the da published at their ports).
+    pub(crate) fn responsive_len(&self) -> usize {
+        self.ends.iter().filter(|e| e.responsive).count()
+    }
+
+    /// The da of the last [`Coupling::solve`] at each acceleration-dependent end, three
+    /// entries each, in the order of [`Coupling::accelerations`], into `out`.
+    pub(crate) fn solved_accelerations(&self, out: &mut [f64]) {
+        for (k, (_, da)) in self.accelerations().enumerate() {
+            out[3 * k..3 * k + 3].copy_from_slice(da.as_slice());
+        }
+    }
+
+    /// Adds `da` (three entries per acceleration-dependent end, that order) to the published
+    /// accelerations of their ports.
+    pub(crate) fn publish_accelerations(
+        &self,
+        da: &[f64],
+        kinematics: &mut [undertow_core::PortKinematics],
+    ) {
+        let ends = self.ends.iter().filter(|e| e.responsive);
+        for (k, e) in ends.enumerate() {
+            kinematics[e.port.0 as usize].a_w +=
+                Vector3::new(da[3 * k], da[3 * k + 1], da[3 * k + 2]);
+        }
+    }
+
+    /// The map whose fixed point the coupling solves, at the port loads `force_w` (each end's
+    /// force: its port's load less `before`): `g_r = sum_q W_rq f_q`, the da that end r's port
+    /// must be given, three entries per acceleration-dependent end, into `out`. Uses the
+    /// inverse masses of the last [`Coupling::update_masses`].
+    pub(crate) fn fixed_point(&self, force_w: &[Vector3<f64>], out: &mut [f64]) {
+        let n = self.ends.len();
+        for (k, r) in (0..n).filter(|&r| self.ends[r].responsive).enumerate() {
+            let mut da = Vector3::zeros();
+            for q in 0..n {
+                let p = self.ends[q].port.0 as usize;
+                da += self.w[r * n + q] * (force_w[p] - self.before[p]);
+            }
+            out[3 * k..3 * k + 3].copy_from_slice(da.as_slice());
+        }
+    }
 }

@@ -45,6 +45,16 @@ struct BlockPlan {
     bands: Vec<(usize, Vec<PortId>)>,
     /// the dense unknowns' states
     dense: Vec<usize>,
+    /// the rows the bodies' entries are read at: the dense states, then the algebraic rows
+    rows: Vec<usize>,
+    /// the algebraic unknowns (three per acceleration-dependent coupled end: the da published
+    /// at its port), their values at (t, y) and a perturbed copy
+    algebraic: usize,
+    da0: Vec<f64>,
+    da: Vec<f64>,
+    /// the extended right-hand side (the scene's, then the coupling's fixed-point map g) at
+    /// (t, y) and da0, the base of every difference
+    base: Vec<f64>,
     yp: Vec<f64>,
     f1: Vec<f64>,
     /// the right-hand side at (t, y) re-evaluated (the base of the bodies' probes)
@@ -155,6 +165,8 @@ impl Graph {
     /// measuring what the coupling changes and costs.
     pub fn set_body_coupling(&mut self, on: bool) {
         self.coupling_on = on;
+        // the block Jacobian's plan has the coupling's unknowns or not
+        self.plan = None;
     }
 
     /// Lets the implicit scheme use the block-structured Jacobian (`true`, the default, where
@@ -582,9 +594,23 @@ impl Graph {
     /// every edge end at a body one whose force depends on a few of the edge's entries
     /// ([`Component::port_force_entries`]).
     fn block_layout(&self) -> Option<BlockLayout> {
-        if !self.blocks_on || (self.coupling_on && self.coupling.is_some()) {
+        if !self.blocks_on {
             return None;
         }
+        // coupled ends: every one a regulated end link (its force T_c e_c), each
+        // acceleration-dependent end's da an algebraic unknown of the block Jacobian
+        let algebraic = match (&self.coupling, self.coupling_on) {
+            (Some(cp), true) => {
+                let tension = cp.ends().all(|(p, e, responsive)| {
+                    responsive && self.components[e].port_tension(p).is_some()
+                });
+                if !tension {
+                    return None;
+                }
+                3 * cp.responsive_len()
+            }
+            _ => 0,
+        };
         let with_state: Vec<usize> = (0..self.components.len())
             .filter(|&i| self.components[i].state_len() > 0)
             .collect();
@@ -612,8 +638,11 @@ impl Graph {
                 Role::Node => dense.extend(self.block(i)),
             }
         }
-        (!bands.is_empty() && dense.len() <= MAX_DENSE_UNKNOWNS)
-            .then_some(BlockLayout { bands, dense })
+        (!bands.is_empty() && dense.len() <= MAX_DENSE_UNKNOWNS).then_some(BlockLayout {
+            bands,
+            dense,
+            algebraic,
+        })
     }
 
     /// The plan of [`Graph::block_layout`] with its buffers.
@@ -639,27 +668,89 @@ impl Graph {
                 (i, ports)
             })
             .collect();
+        let ext = self.dim + layout.algebraic;
+        let rows = layout.dense.iter().copied().chain(self.dim..ext).collect();
         Some(BlockPlan {
             bands,
             dense: layout.dense,
+            rows,
+            algebraic: layout.algebraic,
+            da0: vec![0.0; layout.algebraic],
+            da: vec![0.0; layout.algebraic],
+            base: vec![0.0; ext],
             yp: vec![0.0; self.dim],
-            f1: vec![0.0; self.dim],
-            f2: vec![0.0; self.dim],
+            f1: vec![0.0; ext],
+            f2: vec![0.0; ext],
             ends: Vec::new(),
             kc: Vec::new(),
             checked: false,
         })
     }
 
-    /// One forward-difference column of the whole right-hand side along the entries `cols`
-    /// of `y` perturbed together, into `plan.f1` (as differences divided by each entry's
-    /// perturbation when `cols` is one entry). `plan.yp` holds `y` on return.
+    /// The extended right-hand side at (t, `y`) into `out` (the scene's length plus the
+    /// algebraic unknowns'): without coupled ends the scene's right-hand side; with them, the
+    /// scene's with the coupled ends' da held at `da` (no coupling solve: the other edges, the
+    /// coupled edges with `da` published at their ports, the nodes), then the coupling's
+    /// fixed-point map g (docs/model.md, "Several components in one implicit solve"). At the
+    /// da the coupling solves for, the scene's part is its right-hand side.
+    fn extended_rhs(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        da: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), RhsError> {
+        if da.is_empty() {
+            return self.rhs(t, y, &mut out[..self.dim]);
+        }
+        let mut cp = self.coupling.take().expect("coupled ends");
+        let r = self.fixed_rhs(&mut cp, t, y, da, out);
+        self.coupling = Some(cp);
+        r
+    }
+
+    /// [`Graph::extended_rhs`] with the coupling `cp`.
+    fn fixed_rhs(
+        &mut self,
+        cp: &mut Coupling,
+        t: f64,
+        y: &[f64],
+        da: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), RhsError> {
+        let dim = self.dim;
+        let (dydt, g) = out.split_at_mut(dim);
+        self.publish(t, y);
+        self.ports.clear_loads();
+        for k in 0..self.edges.len() {
+            let i = self.edges[k];
+            if !cp.edges.contains(&i) {
+                self.eval(i, t, y, dydt)?;
+            }
+        }
+        cp.before.copy_from_slice(&self.ports.force_w);
+        cp.update_masses(&self.components, &self.offsets, &self.env, y);
+        cp.publish_accelerations(da, &mut self.ports.kinematics);
+        for k in 0..cp.edges.len() {
+            self.eval(cp.edges[k], t, y, dydt)?;
+        }
+        for k in 0..self.nodes.len() {
+            let i = self.nodes[k];
+            self.eval(i, t, y, dydt)?;
+        }
+        cp.fixed_point(&self.ports.force_w, g);
+        Ok(())
+    }
+
+    /// One forward-difference column of the extended right-hand side along the entries
+    /// `cols` of `y` perturbed together (da held at `plan.da0`), into `plan.f1`, against
+    /// `plan.base` (as differences divided by each entry's perturbation when `cols` is one
+    /// entry). `plan.yp` holds `y` on return.
     fn difference(
         &mut self,
         plan: &mut BlockPlan,
         t: f64,
         y: &[f64],
-        f0: &[f64],
         cols: std::ops::Range<usize>,
     ) -> Result<(), RhsError> {
         for j in cols.clone() {
@@ -670,10 +761,15 @@ impl Graph {
         } else {
             1.0
         };
-        let mut f1 = std::mem::take(&mut plan.f1);
-        let r = self.rhs(t, &plan.yp, &mut f1);
+        let (mut f1, da0, yp) = (
+            std::mem::take(&mut plan.f1),
+            std::mem::take(&mut plan.da0),
+            std::mem::take(&mut plan.yp),
+        );
+        let r = self.extended_rhs(t, &yp, &da0, &mut f1);
+        (plan.da0, plan.yp) = (da0, yp);
         plan.yp[cols.clone()].copy_from_slice(&y[cols]);
-        for (a, b) in f1.iter_mut().zip(f0) {
+        for (a, b) in f1.iter_mut().zip(&plan.base) {
             *a = (*a - b) * inv;
         }
         plan.f1 = f1;
@@ -682,7 +778,8 @@ impl Graph {
 
     /// Writes the block Jacobian at (t, y), f0 = f(t, y) just evaluated: each tether's
     /// augmented block (its own, ports fixed), then the whole right-hand side's columns of
-    /// the bodies' states, then the bodies' rows of the tether entries their ports see.
+    /// the bodies' states (and of the coupled ends' da, held fixed elsewhere), then the
+    /// bodies' rows of the tether entries and tensions their ports see.
     fn block_columns(
         &mut self,
         plan: &mut BlockPlan,
@@ -707,11 +804,43 @@ impl Graph {
             }
         }
         plan.yp.copy_from_slice(y);
+        if plan.algebraic > 0 {
+            // the da the coupling solved for at (t, y) (the evaluation of f0 the last), and
+            // the extended right-hand side there
+            let cp = self.coupling.as_ref().expect("coupled ends");
+            cp.solved_accelerations(&mut plan.da0);
+            let (mut base, da0) = (
+                std::mem::take(&mut plan.base),
+                std::mem::take(&mut plan.da0),
+            );
+            let r = self.extended_rhs(t, y, &da0, &mut base);
+            (plan.base, plan.da0) = (base, da0);
+            r?;
+            evals += 1;
+        } else {
+            plan.base.copy_from_slice(f0);
+        }
         for c in 0..plan.dense.len() {
             let j = plan.dense[c];
-            self.difference(plan, t, y, f0, j..j + 1)?;
+            self.difference(plan, t, y, j..j + 1)?;
             evals += 1;
             jac.set_dense_column(c, &plan.f1);
+        }
+        for c in 0..plan.algebraic {
+            // the coupled ends' da: the scene with one of them moved, y held
+            plan.da.copy_from_slice(&plan.da0);
+            let h = perturbation(plan.da0[c]);
+            plan.da[c] += h;
+            let (mut f1, da) = (std::mem::take(&mut plan.f1), std::mem::take(&mut plan.da));
+            let r = self.extended_rhs(t, y, &da, &mut f1);
+            let inv = 1.0 / (da[c] - plan.da0[c]);
+            (plan.f1, plan.da) = (f1, da);
+            r?;
+            evals += 1;
+            for (a, b) in plan.f1.iter_mut().zip(&plan.base) {
+                *a = (*a - b) * inv;
+            }
+            jac.set_dense_column(plan.dense.len() + c, &plan.f1);
         }
         for k in 0..plan.bands.len() {
             let i = plan.bands[k].0;
@@ -720,7 +849,7 @@ impl Graph {
                 .iter()
                 .any(|&p| self.components[i].port_tension(p).is_some())
             {
-                match self.regulated_ends(plan, k, t, y, f0, jac)? {
+                match self.regulated_ends(plan, k, t, y, jac)? {
                     Some(e) => evals += e,
                     None => return Ok(None),
                 }
@@ -734,7 +863,7 @@ impl Graph {
                     return Ok(None);
                 };
                 for j in e {
-                    self.difference(plan, t, y, f0, o + j..o + j + 1)?;
+                    self.difference(plan, t, y, o + j..o + j + 1)?;
                     evals += 1;
                     jac.set_coupling_column(k, j, &plan.f1);
                 }
@@ -751,11 +880,16 @@ impl Graph {
                 for j in (0..n).filter(|&j| !seen[j]) {
                     plan.yp[o + j] = y[o + j] + perturbation(y[o + j]);
                 }
-                let mut f1 = std::mem::take(&mut plan.f1);
-                let r = self.rhs(t, &plan.yp, &mut f1);
+                let (mut f1, da0, yp) = (
+                    std::mem::take(&mut plan.f1),
+                    std::mem::take(&mut plan.da0),
+                    std::mem::take(&mut plan.yp),
+                );
+                let r = self.extended_rhs(t, &yp, &da0, &mut f1);
+                (plan.da0, plan.yp) = (da0, yp);
                 plan.yp[o..o + n].copy_from_slice(&y[o..o + n]);
                 evals += 1;
-                let moved = plan.dense.iter().any(|&d| f1[d] != f0[d]);
+                let moved = plan.rows.iter().any(|&d| f1[d] != plan.base[d]);
                 plan.f1 = f1;
                 r?;
                 if moved {
@@ -770,27 +904,27 @@ impl Graph {
     /// The bodies' rows of band `k`, a tether whose ends at bodies are regulated end links
     /// (docs/model.md, "Several components in one implicit solve"): the force at such a port
     /// is `T_c e_c`, T_c one of the tether's augmented unknowns, solved with all its links,
-    /// e_c the end link's direction. The bodies' rows see the tether through T_c (its column
-    /// ∂f_d/∂T_c = ∂f_d/∂F_c e_c: the bodies evaluated again with the port's load moved along
-    /// e_c, exact, for the force enters linearly) and through e_c (the end elements' entries
-    /// at fixed T_c: their whole differences less ∂f_d/∂T_c dT_c/dy_j, the tension's change
-    /// read from the tether). Returns the evaluations spent, `None` where the tether does not
-    /// fit (the dense fallback).
+    /// e_c the end link's direction. The bodies' rows (and the coupling's, g = W f) see the
+    /// tether through T_c (its column ∂f_d/∂T_c = ∂f_d/∂F_c e_c: the bodies evaluated again
+    /// with the port's load moved along e_c, exact, for the force enters linearly) and
+    /// through e_c (the end elements' entries at fixed T_c: their whole differences less
+    /// ∂f_d/∂T_c dT_c/dy_j, the tension's change read from the tether). Returns the
+    /// evaluations spent, `None` where the tether does not fit (the dense fallback).
     fn regulated_ends(
         &mut self,
         plan: &mut BlockPlan,
         k: usize,
         t: f64,
         y: &[f64],
-        f0: &[f64],
         jac: &mut BlockJacobian,
     ) -> Result<Option<u64>, RhsError> {
         let i = plan.bands[k].0;
-        let (o, n, dim) = (self.offsets[i], self.components[i].state_len(), self.dim);
+        let (o, n) = (self.offsets[i], self.components[i].state_len());
+        let ext = plan.base.len();
         // the scene at (t, y) again: the tether's tensions and the ports' loads there
-        let mut f2 = std::mem::take(&mut plan.f2);
-        let r = self.rhs(t, y, &mut f2);
-        plan.f2 = f2;
+        let (mut f2, da0) = (std::mem::take(&mut plan.f2), std::mem::take(&mut plan.da0));
+        let r = self.extended_rhs(t, y, &da0, &mut f2);
+        (plan.f2, plan.da0) = (f2, da0);
         r?;
         let mut evals = 1;
         plan.ends.clear();
@@ -802,8 +936,8 @@ impl Graph {
             plan.ends.push((p, pt));
         }
         let ne = plan.ends.len();
-        if plan.kc.len() < ne * dim {
-            plan.kc.resize(ne * dim, 0.0);
+        if plan.kc.len() < ne * ext {
+            plan.kc.resize(ne * ext, 0.0);
         }
         for e in 0..ne {
             // the bodies' response to the end's tension: its load moved by h e_c
@@ -813,17 +947,22 @@ impl Graph {
             let saved = self.ports.force_w[q];
             self.ports.force_w[q] += pt.direction * h;
             let mut kc = std::mem::take(&mut plan.kc);
-            let col = &mut kc[e * dim..(e + 1) * dim];
+            let col = &mut kc[e * ext..(e + 1) * ext];
             col.fill(0.0);
             let mut r = Ok(());
             for m in 0..self.nodes.len() {
                 let b = self.nodes[m];
                 if r.is_ok() && self.components[b].state_len() > 0 {
-                    r = self.eval(b, t, y, col);
+                    r = self.eval(b, t, y, &mut col[..self.dim]);
+                }
+            }
+            if let Some(cp) = &self.coupling {
+                if plan.algebraic > 0 {
+                    cp.fixed_point(&self.ports.force_w, &mut col[self.dim..]);
                 }
             }
             self.ports.force_w[q] = saved;
-            for &d in &plan.dense {
+            for &d in &plan.rows {
                 col[d] = (col[d] - plan.f2[d]) / h;
             }
             jac.set_tension_column(k, pt.unknown, col);
@@ -835,7 +974,7 @@ impl Graph {
             if !plan.ends.iter().any(|(_, pt)| pt.entries.contains(&j)) {
                 continue;
             }
-            self.difference(plan, t, y, f0, o + j..o + j + 1)?;
+            self.difference(plan, t, y, o + j..o + j + 1)?;
             evals += 1;
             let inv = 1.0 / perturbation(y[o + j]);
             for e in 0..ne {
@@ -844,8 +983,8 @@ impl Graph {
                     return Ok(None);
                 };
                 let dt = (now.tension - t0) * inv;
-                let col = &plan.kc[e * dim..(e + 1) * dim];
-                for &d in &plan.dense {
+                let col = &plan.kc[e * ext..(e + 1) * ext];
+                for &d in &plan.rows {
                     plan.f1[d] -= col[d] * dt;
                 }
             }
@@ -858,10 +997,14 @@ impl Graph {
             for j in (0..n).filter(|j| !ends.iter().any(|(_, pt)| pt.entries.contains(j))) {
                 plan.yp[o + j] = y[o + j] + perturbation(y[o + j]);
             }
-            let mut f1 = std::mem::take(&mut plan.f1);
-            let r = self.rhs(t, &plan.yp, &mut f1);
+            let (mut f1, da0, yp) = (
+                std::mem::take(&mut plan.f1),
+                std::mem::take(&mut plan.da0),
+                std::mem::take(&mut plan.yp),
+            );
+            let r = self.extended_rhs(t, &yp, &da0, &mut f1);
+            (plan.da0, plan.yp, plan.f1) = (da0, yp, f1);
             plan.yp[o..o + n].copy_from_slice(&y[o..o + n]);
-            plan.f1 = f1;
             evals += 1;
             let same = ends.iter().all(|(p, pt)| {
                 self.components[i]

@@ -52,6 +52,13 @@ pub struct BlockLayout {
     pub bands: Vec<BandBlock>,
     /// The states of the dense unknowns (indices into the system's state vector).
     pub dense: Vec<usize>,
+    /// Algebraic dense unknowns that are not states, after them (a system's internal
+    /// unknowns solved with the Newton step: tether end accelerations coupled through a body).
+    /// Their rows are not shifted: the Newton matrix's row is `e_r − ∂g_r/∂(y, u)` for an
+    /// unknown u = g(y, u) defined as a fixed point, and the system writes ∂g_r (columns of
+    /// length `n + algebraic`, their entries `n..` the algebraic rows). Their right-hand side is
+    /// zero and their solution is not returned.
+    pub algebraic: usize,
 }
 
 /// One band block's Jacobian pieces, factors and work space.
@@ -90,8 +97,11 @@ struct Block {
 #[derive(Clone)]
 pub struct BlockJacobian {
     blocks: Vec<Block>,
-    /// State index of each dense unknown.
+    /// State index of each dense unknown that is a state.
     dense: Vec<usize>,
+    /// Where each dense unknown's row is in a column the system writes (the states, then
+    /// `n + k` for algebraic unknown k).
+    rows_at: Vec<usize>,
     /// Where each state sits: `(block, index within it)`, block `usize::MAX` for a dense one
     /// (index: its dense index).
     place: Vec<(usize, usize)>,
@@ -196,9 +206,17 @@ impl BlockJacobian {
         layout: BlockLayout,
         mask: Option<&[bool]>,
     ) -> Result<Self, TooLarge> {
-        let BlockLayout { bands, dense } = layout;
-        let nd = dense.len();
-        let mut place = vec![(DENSE, usize::MAX); n];
+        let BlockLayout {
+            bands,
+            dense,
+            algebraic,
+        } = layout;
+        let nd = dense.len() + algebraic;
+        let mut place = vec![(DENSE, usize::MAX); n + algebraic];
+        for (k, p) in place[n..].iter_mut().enumerate() {
+            *p = (DENSE, dense.len() + k);
+        }
+        let rows_at: Vec<usize> = dense.iter().copied().chain(n..n + algebraic).collect();
         let bad = |states| TooLarge::Layout { states, size: n, n };
         let mut covered = 0usize;
         for (d, &s) in dense.iter().enumerate() {
@@ -257,6 +275,7 @@ impl BlockJacobian {
         Ok(Self {
             blocks,
             dense,
+            rows_at,
             place,
             jdd: vec![0.0; nd * nd],
             schur: DenseMatrix::zeros(nd),
@@ -284,9 +303,9 @@ impl BlockJacobian {
         self.blocks.len()
     }
 
-    /// The number of dense unknowns.
+    /// The number of dense unknowns (states and algebraic ones).
     pub fn dense_len(&self) -> usize {
-        self.dense.len()
+        self.rows_at.len()
     }
 
     /// The last factorization's band solves for Z (`Z_i = M_i⁻¹ M_id`) and the dense
@@ -301,10 +320,11 @@ impl BlockJacobian {
         self.blocks[i].aug.jac_mut()
     }
 
-    /// Column `c` of the dense unknowns (the state `layout.dense[c]`) of the whole Jacobian:
-    /// `column[r] = ∂f_r/∂y_dense[c]` for every state r (the length of the system).
+    /// Column `c` of the dense unknowns (the state `layout.dense[c]`, or algebraic unknown
+    /// `c − layout.dense.len()`) of the whole Jacobian: `column[r] = ∂f_r/∂y_dense[c]` for
+    /// every state r (the length of the system), then the algebraic rows' `∂g/∂y_dense[c]`.
     pub fn set_dense_column(&mut self, c: usize, column: &[f64]) {
-        let nd = self.dense.len();
+        let nd = self.rows_at.len();
         for (r, &v) in column.iter().enumerate() {
             match self.place[r] {
                 (DENSE, d) => self.jdd[d + nd * c] = v,
@@ -321,8 +341,8 @@ impl BlockJacobian {
     /// own rows are in [`BlockJacobian::band_mut`]). Entries that are zero are not kept.
     pub fn set_coupling_column(&mut self, i: usize, j: usize, column: &[f64]) {
         let blk = &mut self.blocks[i];
-        for (d, &s) in self.dense.iter().enumerate() {
-            let v = column[s];
+        for (d, &s) in self.rows_at.iter().enumerate() {
+            let v = column.get(s).copied().unwrap_or(0.0);
             if v != 0.0 {
                 blk.rows.push((d, j, v));
             }
@@ -337,7 +357,7 @@ impl BlockJacobian {
     /// there plus `column[r] dT_a/dy`, and the elimination supplies `dT_a/dy` (the
     /// augmented solve's value of T_a), dense in the block's states, at no cost.
     pub fn set_tension_column(&mut self, i: usize, a: usize, column: &[f64]) {
-        let nd = self.dense.len();
+        let nd = self.rows_at.len();
         let blk = &mut self.blocks[i];
         let k = match blk.aux.iter().position(|&u| u == a) {
             Some(k) => k,
@@ -347,8 +367,8 @@ impl BlockJacobian {
                 blk.aux.len() - 1
             }
         };
-        for (d, &s) in self.dense.iter().enumerate() {
-            let v = column[s];
+        for (d, &s) in self.rows_at.iter().enumerate() {
+            let v = column.get(s).copied().unwrap_or(0.0);
             if v != 0.0 {
                 blk.aux_rows.push((d, k, v));
             }
@@ -379,11 +399,13 @@ impl BlockJacobian {
     /// Factorizes `I − s J` (module documentation).
     pub fn factor(&mut self, s: f64) -> Result<(), Singular> {
         self.scale = s;
-        let nd = self.dense.len();
-        // I − S = s J_dd − s Σ ∂f_d/∂y_i Z_i
+        let (nd, ns) = (self.rows_at.len(), self.dense.len());
+        // the dense rows' factor: s for a state's (shifted) row, 1 for an algebraic one
+        let sigma = |r: usize| if r < ns { s } else { 1.0 };
+        // I − S = s J_dd − s Σ ∂f_d/∂y_i Z_i (σ = 1 instead of s in an algebraic row)
         for c in 0..nd {
             for r in 0..nd {
-                self.schur.set(r, c, s * self.jdd[r + nd * c]);
+                self.schur.set(r, c, sigma(r) * self.jdd[r + nd * c]);
             }
         }
         self.solves = 0;
@@ -417,7 +439,7 @@ impl BlockJacobian {
             for &(r, j, v) in &b.rows {
                 for c in 0..nd {
                     if b.active[c] {
-                        let e = self.schur.get(r, c) - s * v * b.z[j + n * c];
+                        let e = self.schur.get(r, c) - sigma(r) * v * b.z[j + n * c];
                         self.schur.set(r, c, e);
                     }
                 }
@@ -425,7 +447,7 @@ impl BlockJacobian {
             for &(r, k, v) in &b.aux_rows {
                 for c in 0..nd {
                     if b.active[c] {
-                        let e = self.schur.get(r, c) - s * v * b.zt[c * na + k];
+                        let e = self.schur.get(r, c) - sigma(r) * v * b.zt[c * na + k];
                         self.schur.set(r, c, e);
                     }
                 }
@@ -436,7 +458,9 @@ impl BlockJacobian {
 
     /// Solves `(I − s J) x = b` in place with the last factorization.
     pub fn solve(&mut self, b: &mut [f64]) {
-        let s = self.scale;
+        let (s, ns) = (self.scale, self.dense.len());
+        let sigma = |r: usize| if r < ns { s } else { 1.0 };
+        self.xd.fill(0.0);
         for (d, &st) in self.dense.iter().enumerate() {
             self.xd[d] = b[st];
         }
@@ -444,10 +468,10 @@ impl BlockJacobian {
             blk.work.copy_from_slice(&b[blk.start..blk.start + blk.n]);
             blk.aug.solve(&mut blk.work);
             for &(r, j, v) in &blk.rows {
-                self.xd[r] += s * v * blk.work[j];
+                self.xd[r] += sigma(r) * v * blk.work[j];
             }
             for &(r, k, v) in &blk.aux_rows {
-                self.xd[r] += s * v * blk.aug.unknown(blk.aux[k]);
+                self.xd[r] += sigma(r) * v * blk.aug.unknown(blk.aux[k]);
             }
         }
         self.lu.solve(&mut self.xd);
@@ -517,6 +541,7 @@ mod tests {
                     },
                 ],
                 dense: dense.clone(),
+                algebraic: 0,
             },
             None,
         )
@@ -588,6 +613,124 @@ mod tests {
         bj.z_counts()
     }
 
+    /// A band block of 4 states and one augmented unknown T (a regulated end link's tension),
+    /// 2 dense states that see the block through T and its last state, and one algebraic
+    /// dense unknown u (a fixed point u = g(y, T, u), its row not shifted): the block solve
+    /// of the states against a dense LU of the whole augmented system (states, T, u), to 1e-12.
+    #[test]
+    fn dense_rows_that_see_an_augmented_unknown_and_an_algebraic_unknown_solve_exactly() {
+        let mut rng = Lcg(11);
+        let (nb, n) = (4usize, 6usize);
+        let mut bj = BlockJacobian::new(
+            n,
+            BlockLayout {
+                bands: vec![BandBlock {
+                    start: 0,
+                    layout: AugmentedLayout {
+                        size: nb + 1,
+                        band: (4, 4),
+                        states: (0..nb).collect(),
+                    },
+                }],
+                dense: vec![4, 5],
+                algebraic: 1,
+            },
+            None,
+        )
+        .unwrap();
+        // the whole augmented matrix's pieces: K = [[A, B], [C, D]] of the block, its dense
+        // columns (tether rows: y_d0, y_d1, u), the dense rows (y_d0, y_d1, then g's row)
+        let mut k = [[0.0; 5]; 5];
+        for row in k.iter_mut() {
+            for v in row.iter_mut() {
+                *v = 3.0 * rng.signed();
+            }
+        }
+        k[4][4] = 4.0 + rng.signed();
+        let cols: Vec<[f64; 3]> = (0..nb)
+            .map(|_| [rng.signed(), rng.signed(), rng.signed()])
+            .collect();
+        let mut dd = [[0.0; 3]; 3];
+        for row in dd.iter_mut() {
+            for v in row.iter_mut() {
+                *v = rng.signed();
+            }
+        }
+        // the dense rows' entries in the block's last state and in T
+        let (last, tcol): ([f64; 3], [f64; 3]) = (
+            [rng.signed(), rng.signed(), rng.signed()],
+            [rng.signed(), rng.signed(), 0.5 * rng.signed()],
+        );
+        for i in 0..5 {
+            for j in 0..5 {
+                bj.band_mut(0).set(i, j, k[i][j]);
+            }
+        }
+        for c in 0..3 {
+            let mut col = vec![0.0; n + 1];
+            for i in 0..nb {
+                col[i] = cols[i][c];
+            }
+            col[4] = dd[0][c];
+            col[5] = dd[1][c];
+            col[6] = dd[2][c];
+            bj.set_dense_column(c, &col);
+        }
+        let mut col = vec![0.0; n + 1];
+        (col[4], col[5], col[6]) = (last[0], last[1], last[2]);
+        bj.set_coupling_column(0, nb - 1, &col);
+        (col[4], col[5], col[6]) = (tcol[0], tcol[1], tcol[2]);
+        bj.set_tension_column(0, nb, &col);
+        bj.update();
+        for s in [1e-3, 0.1, 2.0] {
+            bj.factor(s).unwrap();
+            // unknowns [y_b (0..4), T (4), y_d (5, 6), u (7)]
+            let mut m = DenseMatrix::zeros(8);
+            let sig = |r: usize| if r < 2 { s } else { 1.0 };
+            for i in 0..nb {
+                for j in 0..nb {
+                    m.set(i, j, f64::from(u8::from(i == j)) - s * k[i][j]);
+                }
+                m.set(i, 4, -s * k[i][4]);
+                for c in 0..3 {
+                    m.set(i, 5 + c, -s * cols[i][c]);
+                }
+            }
+            for j in 0..5 {
+                m.set(4, j, k[4][j]);
+            }
+            for r in 0..3 {
+                for c in 0..3 {
+                    m.set(
+                        5 + r,
+                        5 + c,
+                        f64::from(u8::from(r == c)) - sig(r) * dd[r][c],
+                    );
+                }
+                m.set(5 + r, nb - 1, -sig(r) * last[r]);
+                m.set(5 + r, 4, -sig(r) * tcol[r]);
+            }
+            let mut lu = DenseLu::new(8);
+            lu.factor(&m).unwrap();
+            let b: Vec<f64> = (0..n).map(|_| rng.signed()).collect();
+            let mut x1 = b.clone();
+            bj.solve(&mut x1);
+            let mut x2 = vec![0.0; 8];
+            x2[..nb].copy_from_slice(&b[..nb]);
+            (x2[5], x2[6]) = (b[4], b[5]);
+            lu.solve(&mut x2);
+            let want = [x2[0], x2[1], x2[2], x2[3], x2[5], x2[6]];
+            for i in 0..n {
+                assert!(
+                    (x1[i] - want[i]).abs() < 1e-12 * want[i].abs().max(1.0),
+                    "s {s}, entry {i}: {} vs {}",
+                    x1[i],
+                    want[i]
+                );
+            }
+        }
+    }
+
     #[test]
     fn a_layout_that_misses_or_repeats_a_state_is_refused() {
         let band = |start| BandBlock {
@@ -598,7 +741,17 @@ mod tests {
                 states: vec![0, 1, 2],
             },
         };
-        let make = |bands, dense| BlockJacobian::new(6, BlockLayout { bands, dense }, None);
+        let make = |bands, dense| {
+            BlockJacobian::new(
+                6,
+                BlockLayout {
+                    bands,
+                    dense,
+                    algebraic: 0,
+                },
+                None,
+            )
+        };
         assert!(make(vec![band(0)], vec![3, 4, 5]).is_ok());
         assert!(make(vec![band(0)], vec![3, 4]).is_err());
         assert!(make(vec![band(0)], vec![2, 3, 4, 5]).is_err());

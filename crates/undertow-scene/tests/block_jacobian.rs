@@ -187,11 +187,44 @@ fn block_newton_matrix_with_a_regulated_end_at_a_body_is_the_difference_jacobian
     // differences of the whole right-hand side, every unit vector and a mixed one
     let (mut g, _, y) = run("tethered_rov_constraint", &[], 0.5, None, true);
     let layout = g.block_jacobian_layout().expect("a block layout");
-    assert_eq!(layout.bands.len(), 1);
+    assert_eq!((layout.bands.len(), layout.algebraic), (1, 0));
     for s in [1e-5, 1e-3, 1e-2] {
         let d = mismatch(&mut g, 0.5, &y, s, true, true);
         eprintln!("tethered_rov_constraint: s = {s}: relative mismatch of J x {d:.2e}");
         assert!(d < 1e-4, "s = {s}: {d:e}");
+    }
+}
+
+#[test]
+fn block_newton_matrix_with_two_regulated_ends_at_one_body_is_the_difference_jacobian() {
+    // vessel_cage_rov_constraint: both tethers' end links regulated, the two at the cage
+    // solved together through its mass (the graph's coupling solve), so each tether's rows
+    // reach the other's states; the da published at the two cage ports are the block
+    // Jacobian's algebraic unknowns (6). In the head sea (the vessel's heading on its RAO
+    // table's kink, so forward differences as the Jacobian's own, every unit vector):
+    // measured 3.9e-5. With the lift hung from a fixed point instead of the vessel (no kink;
+    // central differences, every unit vector and a mixed one): 8.4e-5
+    let (mut g, _, y) = run("vessel_cage_rov_constraint", &[], 0.5, None, true);
+    assert!(g.has_body_coupling());
+    let layout = g.block_jacobian_layout().expect("a block layout");
+    assert_eq!((layout.bands.len(), layout.algebraic), (2, 6));
+    for s in [1e-5, 1e-3, 1e-2] {
+        let d = mismatch(&mut g, 0.5, &y, s, false, false);
+        eprintln!("vessel_cage_rov_constraint: s = {s}: relative mismatch of J x {d:.2e}");
+        assert!(d < 2e-4, "s = {s}: {d:e}");
+    }
+    let deck = [
+        (
+            "points: [],",
+            "points: [Point(name: \"deck\", motion: Fixed((0.0, 0.0, 0.0)))],",
+        ),
+        ("from: Mount(at: \"vessel\"),", "from: Mount(at: \"deck\"),"),
+    ];
+    let (mut g, _, y) = run("vessel_cage_rov_constraint", &deck, 0.5, None, true);
+    for s in [1e-5, 1e-2] {
+        let d = mismatch(&mut g, 0.5, &y, s, true, true);
+        eprintln!("the lift from a fixed point: s = {s}: relative mismatch of J x {d:.2e}");
+        assert!(d < 2e-4, "s = {s}: {d:e}");
     }
 }
 
@@ -281,6 +314,11 @@ fn implicit_run_with_the_block_jacobian_agrees_with_dopri5() {
 #[test]
 fn implicit_run_with_a_regulated_end_at_a_body_agrees_with_dopri5() {
     compare("tethered_rov_constraint", "rov", 5.0, 1e-4);
+}
+
+#[test]
+fn implicit_run_with_two_regulated_ends_at_one_body_agrees_with_dopri5() {
+    compare("vessel_cage_rov_constraint", "rov", 2.0, 1e-3);
 }
 
 #[test]
