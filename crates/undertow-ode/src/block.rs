@@ -26,6 +26,18 @@
 //! solved again): taken so, the auxiliary rows of a block need no dense column (their effect
 //! is already in ∂f_i/∂y_d), and the dense rows need ∂f_d/∂y_i only for the few states of a
 //! block that the dense rows see (a tether's end elements, through its end springs).
+//!
+//! The dense rows may also see a block's augmented unknowns
+//! ([`BlockJacobian::set_tension_column`]: a regulated end link's tension T_c, solved with
+//! the whole tether, whose force is all a body sees of the tether besides its end element):
+//! the row `−s K_c` in T_c's column stands for the dense rank-one part `−s K_c r_cᵀ`,
+//! r_c = dT_c/dy_i, whose product with a block vector is T_c's entry of that vector's
+//! augmented solve. The Schur complement takes T_c's entry of each Z column, the solve that of
+//! w_i. And the layout may add algebraic dense unknowns ([`BlockLayout::algebraic`]: a fixed
+//! point u = g(y, u) solved inside the right-hand side, as the da of tether ends coupled
+//! through a body), whose rows are `e_r − ∂g_r` rather than `e_r − s ∂f_r` (σ = 1 for s in
+//! every product with their rows); eliminating them too gives `I − s J` of the right-hand
+//! side with u solved.
 
 use crate::band_lu::Singular;
 use crate::dense_lu::{DenseLu, DenseMatrix};
