@@ -259,6 +259,22 @@ fn block_jacobian_costs_as_many_evaluations_whatever_the_element_count() {
         counts.push(evals);
     }
     assert_eq!(counts[0], counts[1]);
+    // regulated ends, two of them coupled at the cage: 25 per tether band, 53 body states,
+    // 6 algebraic unknowns, 24 end entries, 1 + 1 per band re-evaluated at y, and (the first
+    // Jacobian) 1 check per band
+    let mut counts = Vec::new();
+    for n in [49, 201] {
+        let e = format!("elements: {n},");
+        let edit = [("elements: 49,", e.as_str())];
+        let (mut g, _, y) = run("vessel_cage_rov_constraint", &edit, 0.05, None, true);
+        let (_, evals) = block_jacobian(&mut g, 0.05, &y);
+        eprintln!(
+            "vessel_cage_rov_constraint, lift N = {n}: {evals} evaluations per block Jacobian (state {})",
+            g.dim()
+        );
+        counts.push(evals);
+    }
+    assert_eq!(counts, [138, 138]);
 }
 
 /// An implicit run of `scene` over `t_end` with the block Jacobian, one with the dense
