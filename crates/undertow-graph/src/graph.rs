@@ -413,14 +413,7 @@ impl Graph {
         y: &[f64],
         dydt: &mut [f64],
     ) -> Result<(), RhsError> {
-        for k in 0..self.edges.len() {
-            let i = self.edges[k];
-            if !cp.edges.contains(&i) {
-                self.eval(i, t, y, dydt)?;
-            }
-        }
-        cp.before.copy_from_slice(&self.ports.force_w);
-        cp.update_masses(&self.components, &self.offsets, &self.env, y);
+        self.uncoupled_edges(cp, t, y, dydt)?;
         for k in 0..cp.edges.len() {
             self.eval(cp.edges[k], t, y, dydt)?;
         }
@@ -461,6 +454,31 @@ impl Graph {
         for k in 0..cp.edges.len() {
             self.eval(cp.edges[k], t, y, dydt)?;
         }
+        self.eval_nodes(t, y, dydt)
+    }
+
+    /// The start of an evaluation with the coupling `cp`: the edges it does not couple, the
+    /// port loads they leave (`cp.before`), the coupled bodies' cross inverse masses.
+    fn uncoupled_edges(
+        &mut self,
+        cp: &mut Coupling,
+        t: f64,
+        y: &[f64],
+        dydt: &mut [f64],
+    ) -> Result<(), RhsError> {
+        for k in 0..self.edges.len() {
+            let i = self.edges[k];
+            if !cp.edges.contains(&i) {
+                self.eval(i, t, y, dydt)?;
+            }
+        }
+        cp.before.copy_from_slice(&self.ports.force_w);
+        cp.update_masses(&self.components, &self.offsets, &self.env, y);
+        Ok(())
+    }
+
+    /// Stage 3: every node's derivative from the loads at its ports.
+    fn eval_nodes(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), RhsError> {
         for k in 0..self.nodes.len() {
             let i = self.nodes[k];
             self.eval(i, t, y, dydt)?;
@@ -722,22 +740,12 @@ impl Graph {
         let (dydt, g) = out.split_at_mut(dim);
         self.publish(t, y);
         self.ports.clear_loads();
-        for k in 0..self.edges.len() {
-            let i = self.edges[k];
-            if !cp.edges.contains(&i) {
-                self.eval(i, t, y, dydt)?;
-            }
-        }
-        cp.before.copy_from_slice(&self.ports.force_w);
-        cp.update_masses(&self.components, &self.offsets, &self.env, y);
+        self.uncoupled_edges(cp, t, y, dydt)?;
         cp.publish_accelerations(da, &mut self.ports.kinematics);
         for k in 0..cp.edges.len() {
             self.eval(cp.edges[k], t, y, dydt)?;
         }
-        for k in 0..self.nodes.len() {
-            let i = self.nodes[k];
-            self.eval(i, t, y, dydt)?;
-        }
+        self.eval_nodes(t, y, dydt)?;
         cp.fixed_point(&self.ports.force_w, g);
         Ok(())
     }
@@ -761,18 +769,24 @@ impl Graph {
         } else {
             1.0
         };
+        let r = self.extended_at(plan, t);
+        plan.yp[cols.clone()].copy_from_slice(&y[cols]);
+        for (a, b) in plan.f1.iter_mut().zip(&plan.base) {
+            *a = (*a - b) * inv;
+        }
+        r
+    }
+
+    /// The extended right-hand side at `plan.yp` with the da held at `plan.da0`, into
+    /// `plan.f1`.
+    fn extended_at(&mut self, plan: &mut BlockPlan, t: f64) -> Result<(), RhsError> {
         let (mut f1, da0, yp) = (
             std::mem::take(&mut plan.f1),
             std::mem::take(&mut plan.da0),
             std::mem::take(&mut plan.yp),
         );
         let r = self.extended_rhs(t, &yp, &da0, &mut f1);
-        (plan.da0, plan.yp) = (da0, yp);
-        plan.yp[cols.clone()].copy_from_slice(&y[cols]);
-        for (a, b) in f1.iter_mut().zip(&plan.base) {
-            *a = (*a - b) * inv;
-        }
-        plan.f1 = f1;
+        (plan.f1, plan.da0, plan.yp) = (f1, da0, yp);
         r
     }
 
@@ -880,17 +894,10 @@ impl Graph {
                 for j in (0..n).filter(|&j| !seen[j]) {
                     plan.yp[o + j] = y[o + j] + perturbation(y[o + j]);
                 }
-                let (mut f1, da0, yp) = (
-                    std::mem::take(&mut plan.f1),
-                    std::mem::take(&mut plan.da0),
-                    std::mem::take(&mut plan.yp),
-                );
-                let r = self.extended_rhs(t, &yp, &da0, &mut f1);
-                (plan.da0, plan.yp) = (da0, yp);
+                let r = self.extended_at(plan, t);
                 plan.yp[o..o + n].copy_from_slice(&y[o..o + n]);
                 evals += 1;
-                let moved = plan.rows.iter().any(|&d| f1[d] != plan.base[d]);
-                plan.f1 = f1;
+                let moved = plan.rows.iter().any(|&d| plan.f1[d] != plan.base[d]);
                 r?;
                 if moved {
                     return Ok(None);
@@ -949,13 +956,7 @@ impl Graph {
             let mut kc = std::mem::take(&mut plan.kc);
             let col = &mut kc[e * ext..(e + 1) * ext];
             col.fill(0.0);
-            let mut r = Ok(());
-            for m in 0..self.nodes.len() {
-                let b = self.nodes[m];
-                if r.is_ok() && self.components[b].state_len() > 0 {
-                    r = self.eval(b, t, y, &mut col[..self.dim]);
-                }
-            }
+            let r = self.eval_nodes(t, y, &mut col[..self.dim]);
             if let Some(cp) = &self.coupling {
                 if plan.algebraic > 0 {
                     cp.fixed_point(&self.ports.force_w, &mut col[self.dim..]);
@@ -997,13 +998,7 @@ impl Graph {
             for j in (0..n).filter(|j| !ends.iter().any(|(_, pt)| pt.entries.contains(j))) {
                 plan.yp[o + j] = y[o + j] + perturbation(y[o + j]);
             }
-            let (mut f1, da0, yp) = (
-                std::mem::take(&mut plan.f1),
-                std::mem::take(&mut plan.da0),
-                std::mem::take(&mut plan.yp),
-            );
-            let r = self.extended_rhs(t, &yp, &da0, &mut f1);
-            (plan.da0, plan.yp, plan.f1) = (da0, yp, f1);
+            let r = self.extended_at(plan, t);
             plan.yp[o..o + n].copy_from_slice(&y[o..o + n]);
             evals += 1;
             let same = ends.iter().all(|(p, pt)| {
