@@ -347,17 +347,38 @@ impl Component for Tether {
         d.max_tension_from = d.max_tension_from.max(d.force_from.norm());
         d.max_tension_to = d.max_tension_to.max(d.force_to.norm());
         d.max_slack_links = d.max_slack_links.max(d.slack_links);
+        // the released links only: a coiled link reads 0
+        if let Some((k, &tk)) = d.tension[c.first..self.links]
+            .iter()
+            .enumerate()
+            .min_by(|a, b| a.1.total_cmp(b.1))
+        {
+            if tk < d.min_tension {
+                d.min_tension = tk;
+                d.min_tension_link = c.first + k;
+                d.min_tension_t = t;
+            }
+        }
     }
 
     fn summary(&self) -> Vec<(String, f64)> {
         let d = &self.data;
         let (tf, tt) = self.layout.ends(d.max_tension_from, d.max_tension_to);
+        // no accepted step yet: no tension seen
+        let min_tension = if d.min_tension.is_finite() {
+            d.min_tension
+        } else {
+            0.0
+        };
         vec![
             ("max_abs_length_error".into(), d.max_abs_length_error),
             ("max_tension_from".into(), tf),
             ("max_tension_to".into(), tt),
             ("max_link_error".into(), d.max_link_error),
             ("max_slack_links".into(), d.max_slack_links as f64),
+            ("min_tension".into(), min_tension),
+            ("min_tension_link".into(), d.min_tension_link as f64),
+            ("min_tension_t".into(), d.min_tension_t),
         ]
     }
 

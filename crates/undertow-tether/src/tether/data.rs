@@ -145,6 +145,11 @@ pub(super) struct Data {
     pub max_tension_from: f64,
     pub max_tension_to: f64,
     pub max_slack_links: usize,
+    /// the smallest link tension over accepted steps \[N\] (negative: a rod pushing), the link
+    /// and the time \[s\] where it was
+    pub min_tension: f64,
+    pub min_tension_link: usize,
+    pub min_tension_t: f64,
     /// the regulated tensions are kept as they are, not solved (the augmented Jacobian's
     /// evaluations at frozen tensions)
     pub frozen: bool,
@@ -182,6 +187,9 @@ impl Data {
             max_tension_from: 0.0,
             max_tension_to: 0.0,
             max_slack_links: 0,
+            min_tension: f64::INFINITY,
+            min_tension_link: 0,
+            min_tension_t: 0.0,
             frozen: false,
         }
     }
