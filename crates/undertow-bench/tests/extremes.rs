@@ -452,6 +452,7 @@ fn a_fast_winch_hauls_in_and_pays_out_with_bounded_length_error() {
         max_rate: None,
         max_accel: None,
         initial_length: None,
+        coil_floor: None,
     });
     let hauling = |t: f64| (2.5..=8.0).contains(&t);
     let paying = |t: f64| (9.5..=15.0).contains(&t);

@@ -691,6 +691,13 @@ impl Checker {
                 "largest winch acceleration, m/s^2",
             );
         }
+        if let Some(c) = w.coil_floor {
+            let field = format!("{f}.coil_floor");
+            let what = "the drum link's shortest given length, a fraction of a link";
+            if self.non_negative(&field, c, what) && c >= 1.0 {
+                self.bad(&field, num(c), format!("a number < 1 ({what})"));
+            }
+        }
         let mut prev_until = 0.0_f64;
         let mut ok = true;
         for (i, s) in w.segments.iter().enumerate() {

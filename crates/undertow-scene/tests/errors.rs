@@ -115,6 +115,32 @@ fn winch_paying_out_more_than_the_tether_has_is_rejected() {
 }
 
 #[test]
+fn a_coil_floor_of_a_whole_link_or_below_zero_is_rejected_at_the_field() {
+    for bad in ["1.0", "-0.1"] {
+        let e = error_after(
+            "winch: None,",
+            &format!(
+                "winch: Some(Winch(at: From, segments: [(from: 45.0, until: 46.0, rate: -0.5)], \
+                 coil_floor: Some({bad}))),"
+            ),
+        );
+        assert_eq!(e.field, "tethers[0].winch.coil_floor", "{e}");
+        assert!(e.expected.contains("fraction of a link"), "{e}");
+    }
+    let source = SPEC.replacen(
+        "winch: None,",
+        "winch: Some(Winch(at: From, segments: [(from: 45.0, until: 46.0, rate: -0.5)], \
+         coil_floor: Some(0.5))),",
+        1,
+    );
+    let scene = parse(&source, "case.ron").expect("a floor of half a link");
+    assert_eq!(
+        scene.tethers[0].winch.as_ref().unwrap().coil_floor,
+        Some(0.5)
+    );
+}
+
+#[test]
 fn winch_drum_limits_are_checked_on_the_rate_limited_schedule() {
     // hauling in at 8 m/s for 1 s would take 8 m, below the 95 m minimum...
     let fast = "winch: Some(Winch(at: From, segments: [(from: 45.0, until: 46.0, rate: -8.0)], \

@@ -3,26 +3,28 @@
 //! divergence and with a bounded length error; and what `solver: Auto` picks.
 //!
 //! The 10 001-element run takes minutes: `cargo test -p undertow-scene --test long_tether --
-//! --include-ignored --nocapture` (docs/performance.md "Implicit ACEAM"). It fails today (issue
-//! 15 open): the step size underflows at t = 0.380 s (element 52, the winch hauling in) with
-//! ESDIRK's Newton tolerance 0.1 and step keeping below 1.5x growth; with 0.03 and 1.5, or 0.1
-//! and 1.2, it passes, but every other implicit number in the docs was measured with 0.1 and 1.5.
-//! Traced (session 9): the haul's instantaneous rate step sets the line, held rigid by the
-//! regulator, ringing axially on the root's end spring (1e6 N/m at 1 cm links, period 27 ms,
-//! about ±2400 N, up to 2.4 mm of compression), and in the last milliseconds before each coiling
-//! (every 20 ms) the drum link is shorter than that: the elements at the drum are thrown about
-//! (up to 236 m/s) and the steps shrink to nothing after the coiling at 0.380 s. A cause in the
-//! scene and the drum model, not in the integrator: a ramped haul (`max_accel: Some(5.0)`) got
-//! through the haul and underflowed at 0.816 s instead (element 47, v_x, just after the root's
-//! sideways stop); a drum spring carrying no compression below `DRUM_LINK_FLOOR` moved the
-//! 0.380 s underflow to 0.411 s.
+//! --include-ignored --nocapture` (docs/performance.md, "The long_tether test passes").
+//!
+//! The drum is a real one in two ways that the paper's scenario 5.2 does not need (traced in
+//! sessions 9 and 10, docs/performance.md):
+//! - Its rate is ramped (`max_accel: Some(5.0)`, 0.1 s to reach 0.5 m/s). An instantaneous
+//!   rate step sets the line, held rigid by the exact regulator (about 18 kg with the added
+//!   mass), ringing axially on the root's end spring (1e6 N/m at 1 cm links, period 27 ms,
+//!   about ±2400 N): in the compression half-periods the spring pushes the line, and a pushing
+//!   1 cm link throws its element sideways once the root moves sideways (step size underflow
+//!   at 0.380 s without a floor, 0.493 s with `coil_floor` 0.5, 0.402 s with 0.9).
+//! - An element is coiled while its drum link is still half a link long (`coil_floor:
+//!   Some(0.5)`), so that link never shrinks to nothing. With the ramp alone the run
+//!   underflowed at 0.816 s (element 47, v_x), 16 ms after the root's sideways stop, while
+//!   paying out: an element released onto a drum link of nearly zero length.
 
 use undertow_graph::{Graph, Recorder};
 use undertow_ode::{Flow, Method, Stats};
 
 /// A free-hanging 100 m tether (straight down, at rest, still water: its equilibrium) whose
 /// root moves 0.5 m sideways at 1 m/s during 0.3-0.8 s while the winch at the root hauls in
-/// 0.2 m (0.2-0.6 s) and pays it out again (0.7-1.1 s).
+/// 0.2 m (0.2-0.6 s, ramped: all in by 0.7 s) and pays it out again (0.7-1.1 s, all out by
+/// 1.2 s).
 fn scene(elements: usize, solver: &str) -> String {
     format!(
         r#"Scene(
@@ -51,7 +53,7 @@ fn scene(elements: usize, solver: &str) -> String {
             added_mass: 1.0,
             model: Aceam(regulator: Exact, t0: 0.1, t1: 0.025, ends: Spring(k: 10000.0)),
             initial_shape: Straight,
-            winch: Some(Winch(at: From, segments: [
+            winch: Some(Winch(at: From, max_accel: Some(5.0), coil_floor: Some(0.5), segments: [
                 (from: 0.2, until: 0.6, rate: -0.5),
                 (from: 0.7, until: 1.1, rate: 0.5),
             ])),
@@ -118,10 +120,12 @@ fn check(elements: usize, bound: f64) {
         stats.factorizations,
         100.0 * err
     );
-    // the run reached its end, hauled in 0.2 m and paid it out again
+    // the run reached its end, hauled in 0.2 m and paid it out again (the ramps lag the
+    // schedule by 0.5^2 / (2 x 5) = 0.025 m until each segment's ramp-down)
     let at = |t: f64| rows.iter().find(|r| (r.0 - t).abs() < 1e-9).expect("row").1;
     assert!((at(0.0) - 100.0).abs() < 1e-12);
-    assert!((at(0.6) - 99.8).abs() < 1e-9, "{}", at(0.6));
+    assert!((at(0.6) - 99.825).abs() < 1e-9, "{}", at(0.6));
+    assert!((at(0.7) - 99.8).abs() < 1e-9, "{}", at(0.7));
     assert!((at(1.2) - 100.0).abs() < 1e-9, "{}", at(1.2));
     assert!(
         err < bound,
@@ -131,12 +135,12 @@ fn check(elements: usize, bound: f64) {
 
 #[test]
 fn hundred_one_elements_hang_are_pulled_and_paid_out_with_the_length_held() {
-    // measured 0.0216 %: the end spring's stretch under the line's wet weight and the pull
+    // measured 0.0190 %: the end spring's stretch under the line's wet weight and the pull
     check(101, 5e-4);
 }
 
 #[test]
-#[ignore = "minutes: 10 001 elements; known to fail (issue 15): step size underflow at 0.380 s, element 52, the line's axial ring on the root spring against the vanishing drum link (module doc)"]
+#[ignore = "minutes: 10 001 elements (module doc)"]
 fn ten_thousand_one_elements_hang_are_pulled_and_paid_out_with_the_length_held() {
     check(10_001, 1e-3);
 }

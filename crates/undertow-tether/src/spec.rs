@@ -139,6 +139,11 @@ pub struct WinchSpec {
     /// `initial_shape` lays out the released part only; default `None`: fully released.
     #[serde(default)]
     pub initial_length: Option<f64>,
+    /// Given length of the link at the drum, as a fraction of l_link in [0, 1), at which its
+    /// element is coiled (hauling in) or released (paying out); default `None`: 0, eq. 7
+    /// (docs/model.md, "Winch").
+    #[serde(default)]
+    pub coil_floor: Option<f64>,
 }
 
 impl WinchSpec {
@@ -155,7 +160,8 @@ impl WinchSpec {
                 ..*s
             })
             .collect();
-        let drum = Winch::new(self.at, segments, self.max_accel);
+        let drum = Winch::new(self.at, segments, self.max_accel)
+            .with_coil_floor(self.coil_floor.unwrap_or(0.0));
         match self.initial_length {
             Some(l0) => drum.with_initial_length(l0),
             None => drum,

@@ -66,6 +66,9 @@ pub struct Winch {
     segments: Vec<WinchSegment>,
     max_accel: Option<f64>,
     initial: Option<f64>,
+    /// Given length of the drum link \[fraction of l_link\] at which its element is coiled
+    /// (hauling in) or released (paying out); 0: eq. 7.
+    coil_floor: f64,
     phases: Vec<Phase>,
     /// The phases of the segments alone (before any command).
     scheduled: Vec<Phase>,
@@ -92,6 +95,7 @@ impl Winch {
             segments,
             max_accel,
             initial: None,
+            coil_floor: 0.0,
             scheduled: phases.clone(),
             phases,
             commands: Vec::new(),
@@ -172,6 +176,19 @@ impl Winch {
         self
     }
 
+    /// The same winch coiling each element when its drum link's given length falls to
+    /// `floor` l_link (`floor` in [0, 1); hauling in) and releasing it at that length (paying
+    /// out), instead of at zero (eq. 7, `floor` = 0): see [`Coiling::with_floor`].
+    pub fn with_coil_floor(mut self, floor: f64) -> Self {
+        self.coil_floor = floor;
+        self
+    }
+
+    /// The drum link's shortest given length \[fraction of l_link\] (0: eq. 7).
+    pub fn coil_floor(&self) -> f64 {
+        self.coil_floor
+    }
+
     /// The released length \[m\] at the start, if not the whole tether.
     pub fn initial_length(&self) -> Option<f64> {
         self.initial
@@ -238,12 +255,16 @@ impl Winch {
     }
 
     /// The instants where the drum's acceleration jumps, and those where a link is wholly
-    /// coiled or starts to be released (the coiled length crosses a multiple of `link` \[m\]),
+    /// coiled or starts to be released (the coiled length, plus the coil floor's
+    /// `coil_floor` `link`, crosses a multiple of `link` \[m\]),
     /// with `coiled0` \[m\] coiled at the start of the schedule, on a tether `full` \[m\]
     /// long. A commanded rate held for ever (the last phase after [`Winch::command`]) gives
     /// its crossings until the tether is wholly released (paying out) or wholly coiled
     /// (hauling in): at most one per link.
     pub fn breakpoints(&self, link: f64, coiled0: f64, full: f64) -> Vec<f64> {
+        // with a coil floor the crossings are those of the coiled length plus the floor
+        let floor = self.coil_floor * link;
+        let (coiled0, full) = (coiled0 + floor, full + floor);
         let mut out = Vec::new();
         for (j, p) in self.phases.iter().enumerate() {
             // the first phase starts the schedule (the run's start or the first segment's)
@@ -396,12 +417,20 @@ impl Coiling {
     /// Eq. (7): from the full length, the released length and the link length \[m\]. `max_first`
     /// keeps at least one element released.
     pub fn at(full: f64, released: f64, link: f64, max_first: usize) -> Self {
+        Self::with_floor(full, released, link, max_first, 0.0)
+    }
+
+    /// As [`Coiling::at`], but element q_r is coiled when the given length of its link falls
+    /// to `floor` \[m\] (in [0, `link`)) instead of to nothing, and released again at that
+    /// length: q_r = floor((L_coiled + floor) / l_link), so that the drum link's given length
+    /// lies in (floor, link + floor] (floor = 0: eq. 7, bit for bit).
+    pub fn with_floor(full: f64, released: f64, link: f64, max_first: usize, floor: f64) -> Self {
         let coiled = (full - released).max(0.0);
-        let mut first = (coiled / link).floor() as usize;
+        let mut first = ((coiled + floor) / link).floor() as usize;
         if first > max_first {
             first = max_first;
         }
-        let partial = (link * (first as f64 + 1.0) - coiled).clamp(0.0, link);
+        let partial = (link * (first as f64 + 1.0) - coiled).clamp(0.0, link + floor);
         Self { first, partial }
     }
 }
@@ -471,6 +500,64 @@ mod tests {
         let c = Coiling::at(100.0, 100.0 - 1.5 * link, link, 100);
         assert_eq!(c.first, 1);
         assert!((c.partial - 0.5 * link).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_coil_floor_keeps_the_drum_link_above_it_and_zero_is_eq_7() {
+        let link = 0.01;
+        let floor = 0.5 * link;
+        for j in 0..=4000 {
+            let coiled = j as f64 * 2.5e-5 + 1e-7;
+            let released = 100.0 - coiled;
+            let eq7 = Coiling::at(100.0, released, link, 10_000);
+            assert_eq!(
+                eq7,
+                Coiling::with_floor(100.0, released, link, 10_000, 0.0),
+                "floor 0 is eq. 7 bit for bit"
+            );
+            let c = Coiling::with_floor(100.0, released, link, 10_000, floor);
+            assert!(
+                c.partial > floor - 1e-12 && c.partial <= link + floor + 1e-12,
+                "coiled {coiled}: drum link {} outside ({floor}, {}]",
+                c.partial,
+                link + floor
+            );
+            // the same released length: the drum link and the whole links after it
+            let whole = |c: Coiling| (10_000 - c.first) as f64 * link;
+            assert!((c.partial + whole(c) - (eq7.partial + whole(eq7))).abs() < 1e-9);
+            // one element more coiled exactly while eq. 7's link is shorter than the floor
+            let early = u64::from(eq7.partial < floor);
+            assert_eq!(c.first as u64, eq7.first as u64 + early, "coiled {coiled}");
+        }
+    }
+
+    #[test]
+    fn breakpoints_with_a_coil_floor_fall_where_the_drum_link_reaches_it() {
+        let link = 100.0 / 102.0;
+        let floor = 0.5 * link;
+        let w = paper_winch().with_coil_floor(0.5);
+        assert_eq!(w.coil_floor(), 0.5);
+        let b = w.breakpoints(link, 0.0, 100.0);
+        let mut crossings = 0;
+        for &t in &b {
+            let coiled = 100.0 - w.paid_out(100.0, t);
+            let k = (coiled + floor) / link;
+            if (k - k.round()).abs() < 1e-9 {
+                crossings += 1;
+                // the drum link is at its floor there, on one side, and a whole link longer on
+                // the other
+                let c = Coiling::with_floor(100.0, 100.0 - coiled, link, 100, floor);
+                assert!(
+                    (c.partial - floor).abs() < 1e-9 || (c.partial - link - floor).abs() < 1e-9,
+                    "t = {t}: {}",
+                    c.partial
+                );
+            }
+        }
+        // 12.5 m hauled in is 12.75 links, 13.25 with the floor: 13 crossings each way, one
+        // more than eq. 7's 12
+        assert_eq!(b.len(), 4 + crossings);
+        assert_eq!(crossings, 2 * 13, "{b:?}");
     }
 
     #[test]

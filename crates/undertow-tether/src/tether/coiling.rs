@@ -20,17 +20,26 @@ impl Tether {
 
     pub(super) fn coiling(&self, t: f64) -> Coiling {
         match &self.winch {
-            Some(_) => Coiling::at(
+            Some(_) => Coiling::with_floor(
                 self.params.length,
                 self.paid_out(t),
                 self.l_link,
                 self.n - 1,
+                self.drum_floor(),
             ),
             None => Coiling {
                 first: 0,
                 partial: self.l_link,
             },
         }
+    }
+
+    /// The drum link's shortest given length \[m\]: the winch's `coil_floor` l_link (0
+    /// without a winch).
+    pub(super) fn drum_floor(&self) -> f64 {
+        self.winch
+            .as_ref()
+            .map_or(0.0, |w| w.coil_floor() * self.l_link)
     }
 
     /// The exact regulator's feed-forward l_g' / T1 + l_g'' [m/s^2] for the partly coiled link
@@ -43,7 +52,8 @@ impl Tether {
             return 0.0;
         };
         let coiled = self.params.length - released;
-        let tracking = coiled >= 0.0 && (coiled / self.l_link).floor() as usize == first;
+        let tracking =
+            coiled >= 0.0 && ((coiled + self.drum_floor()) / self.l_link).floor() as usize == first;
         if ends == Ends::Constraint && tracking {
             w.rate(t) / t1 + w.accel(t)
         } else {
