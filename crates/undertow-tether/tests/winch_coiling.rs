@@ -45,6 +45,11 @@ fn paper_winch() -> Winch {
 /// The paper's tether (Table 1) on the triangle of docs/spec/paper_scenarios.md, with the
 /// scenario 5.2 winch, ports 0 (root, fixed at the origin) and 1 (fast end, fixed at z = -50).
 fn paper_tether(e: &Env) -> (Tether, Ports) {
+    paper_tether_with(e, paper_winch())
+}
+
+/// [`paper_tether`] on the drum `winch`.
+fn paper_tether_with(e: &Env, winch: Winch) -> (Tether, Ports) {
     let l_link = L / (N + 1) as f64;
     let triangle = [
         Vector3::new(0.0, 0.0, 0.0),
@@ -73,7 +78,7 @@ fn paper_tether(e: &Env) -> (Tether, Ports) {
         to: FarEnd::Port(PortId(1)),
         initial_positions: lay_along_polyline(&triangle, l_link, N).unwrap(),
         initial_velocities: Vec::new(),
-        winch: Some(paper_winch()),
+        winch: Some(winch),
     };
     let mut ports = Ports::new(2);
     ports.kinematics[0] = PortKinematics {
@@ -193,6 +198,46 @@ fn coiled_element_count_follows_eq_7_over_the_haul() {
         let q_r = ((L - paid).max(0.0) / l_link).floor() as usize;
         assert_eq!(out[idx], (N - q_r) as f64, "t = {t}");
         assert!((out[i_paid] - paid).abs() < 1e-12, "t = {t}");
+    }
+}
+
+#[test]
+fn with_a_coil_floor_an_element_is_coiled_while_its_drum_link_is_still_that_long() {
+    // half a link: q_r = floor((L_coiled + l_link / 2) / l_link), and the breakpoints are where
+    // L_coiled + l_link / 2 crosses a multiple of l_link
+    let e = env(Vector3::zeros());
+    let (mut tether, mut ports) = paper_tether_with(&e, paper_winch().with_coil_floor(0.5));
+    let y = moving_state(&tether);
+    let l_link = tether.link_length();
+    let cols = tether.columns();
+    let idx = cols.iter().position(|c| c == "released_elements").unwrap();
+    let mut dydt = vec![0.0; tether.state_len()];
+    let mut out = vec![0.0; cols.len()];
+    let mut earlier = 0;
+    for k in 0..=700 {
+        let t = 0.1 * k as f64;
+        tether.derivative(t, &e, &y, &mut ports, &mut dydt).unwrap();
+        tether.outputs(t, &y, &mut out);
+        let coiled = L - tether.paid_out(t);
+        let q_r = ((coiled + 0.5 * l_link) / l_link).floor() as usize;
+        assert_eq!(out[idx], (N - q_r) as f64, "t = {t}");
+        // the drum link's given length l_link (q_r + 1) - L_coiled stays in (l/2, 3l/2]
+        let given = l_link * (q_r as f64 + 1.0) - coiled;
+        assert!(given > 0.5 * l_link - 1e-9 && given <= 1.5 * l_link + 1e-9, "t = {t}");
+        earlier += usize::from(q_r > (coiled / l_link).floor() as usize);
+    }
+    assert!(earlier > 100, "coiled earlier than eq. 7 at {earlier} instants");
+    let bps = tether.breakpoints();
+    let crossings: Vec<f64> = bps
+        .iter()
+        .copied()
+        .filter(|t| ![10.0, 35.0, 45.0, 70.0].contains(t))
+        .collect();
+    // 12.5 m = 12.75 links hauled in, 13.25 with the floor: 13 crossings each way
+    assert_eq!(crossings.len(), 2 * 13, "{bps:?}");
+    for t in crossings {
+        let k = (L - tether.paid_out(t) + 0.5 * l_link) / l_link;
+        assert!((k - k.round()).abs() < 1e-9, "t = {t}: {k}");
     }
 }
 
