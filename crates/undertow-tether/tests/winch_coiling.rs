@@ -223,10 +223,16 @@ fn with_a_coil_floor_an_element_is_coiled_while_its_drum_link_is_still_that_long
         assert_eq!(out[idx], (N - q_r) as f64, "t = {t}");
         // the drum link's given length l_link (q_r + 1) - L_coiled stays in (l/2, 3l/2]
         let given = l_link * (q_r as f64 + 1.0) - coiled;
-        assert!(given > 0.5 * l_link - 1e-9 && given <= 1.5 * l_link + 1e-9, "t = {t}");
+        assert!(
+            given > 0.5 * l_link - 1e-9 && given <= 1.5 * l_link + 1e-9,
+            "t = {t}"
+        );
         earlier += usize::from(q_r > (coiled / l_link).floor() as usize);
     }
-    assert!(earlier > 100, "coiled earlier than eq. 7 at {earlier} instants");
+    assert!(
+        earlier > 100,
+        "coiled earlier than eq. 7 at {earlier} instants"
+    );
     let bps = tether.breakpoints();
     let crossings: Vec<f64> = bps
         .iter()
