@@ -4,6 +4,10 @@
 //!
 //! The 10 001-element run takes minutes: `cargo test -p undertow-scene --test long_tether --
 //! --include-ignored --nocapture` (docs/performance.md, "The long_tether test passes").
+//! Measured (session 10, test profile): N = 10 001 takes 2921 accepted steps (719 rejected,
+//! 190 Newton failures), 27 132 RHS evaluations, 506 Jacobians and 1876 factorizations, max
+//! |length error| 0.0123 %, 95 s user CPU (loaded); N = 101 162 steps (41 rejected), 1216
+//! evaluations, 0.0190 %.
 //!
 //! The drum is a real one in two ways that the paper's scenario 5.2 does not need (traced in
 //! sessions 9 and 10, docs/performance.md):
