@@ -20,8 +20,8 @@
 //! - An element is coiled while its drum link is still half a link long (`coil_floor:
 //!   Some(0.5)`), so that link never shrinks to nothing. With the ramp alone the run
 //!   underflowed at 0.816 s (element 47, v_x), 16 ms after the root's sideways stop, while
-//!   paying out: an element released onto a drum link of nearly zero length. Floors of 0.4
-//!   and 0.5 pass; 0.25 (0.866 s) and 0.75 (0.650 s) underflow: a narrow window (docs).
+//!   paying out: an element released onto a drum link of nearly zero length. Floors of 0.35
+//!   to 0.5 pass; 0.25 (0.866 s) and 0.75 (0.650 s) underflow: a window (docs).
 
 use undertow_graph::{Graph, Recorder};
 use undertow_ode::{Flow, Method, Stats};
