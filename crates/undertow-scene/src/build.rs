@@ -84,6 +84,71 @@ pub fn build_with(
             expected: e.expected(),
         });
     }
+    let (graph, terrain) = assemble(scene)?;
+    crate::controllers::check_ids(scene, &graph)?;
+    let mut solver_choice = None;
+    let method = match scene.solver {
+        schema::Solver::Auto { rtol, atol, h_max } => {
+            // a second build for the stiffness probe: the run's graph sees no evaluation
+            let (mut probe, _) = assemble(scene)?;
+            let (implicit, why) = crate::auto::choose(scene, &graph, &mut probe);
+            solver_choice = Some(why);
+            let h_max = h_max.unwrap_or(f64::INFINITY);
+            if implicit {
+                Method::Implicit(ImplicitSettings {
+                    h_max,
+                    ..ImplicitSettings::new(rtol, atol)
+                })
+            } else {
+                Method::Dopri5(Dopri5Settings {
+                    h_max,
+                    ..Dopri5Settings::new(rtol, atol)
+                })
+            }
+        }
+        schema::Solver::Dopri5 { rtol, atol, h_max } => Method::Dopri5(Dopri5Settings {
+            h_max: h_max.unwrap_or(f64::INFINITY),
+            ..Dopri5Settings::new(rtol, atol)
+        }),
+        schema::Solver::Implicit {
+            rtol,
+            atol,
+            h_max,
+            scheme,
+        } => Method::Implicit(ImplicitSettings {
+            h_max: h_max.unwrap_or(f64::INFINITY),
+            scheme,
+            ..ImplicitSettings::new(rtol, atol)
+        }),
+        schema::Solver::Rk4 { h } => Method::Rk4 { h },
+        schema::Solver::SymplecticEuler { h } => Method::SymplecticEuler { h },
+    };
+    let mut graph = graph;
+    graph.set_force_outputs(scene.output.forces);
+    let span = Span {
+        t0: 0.0,
+        t_end: scene.duration,
+        breakpoints: graph.breakpoints(),
+        outputs: output_instants(scene.duration, scene.output.dt),
+    };
+    Ok(Simulation {
+        name: scene.name.clone(),
+        graph,
+        method,
+        solver_choice,
+        span,
+        nodes: scene.output.nodes,
+        figures: scene.output.figures,
+        terrain,
+        controllers: crate::controllers::setups(scene),
+    })
+}
+
+/// The terrain a scene's tethers and bodies touch, if any.
+type SharedTerrain = Option<std::sync::Arc<undertow_ocean::Terrain>>;
+
+/// The scene's graph (points, bodies, tethers) and its terrain.
+fn assemble(scene: &SceneFile) -> Result<(Graph, SharedTerrain), BuildFailure> {
     let water = scene.water.as_ref().map(schema::Water::medium);
     let env = Env {
         gravity: scene.gravity,
@@ -180,101 +245,7 @@ pub fn build_with(
         b.add(Box::new(t))
             .map_err(added(format!("tethers[{i}].name")))?;
     }
-    let graph = b.finish();
-    crate::controllers::check_ids(scene, &graph)?;
-    let mut solver_choice = None;
-    let method = match scene.solver {
-        schema::Solver::Auto { rtol, atol, h_max } => {
-            let (implicit, why) = auto_choice(scene, &graph);
-            solver_choice = Some(why);
-            let h_max = h_max.unwrap_or(f64::INFINITY);
-            if implicit {
-                Method::Implicit(ImplicitSettings {
-                    h_max,
-                    ..ImplicitSettings::new(rtol, atol)
-                })
-            } else {
-                Method::Dopri5(Dopri5Settings {
-                    h_max,
-                    ..Dopri5Settings::new(rtol, atol)
-                })
-            }
-        }
-        schema::Solver::Dopri5 { rtol, atol, h_max } => Method::Dopri5(Dopri5Settings {
-            h_max: h_max.unwrap_or(f64::INFINITY),
-            ..Dopri5Settings::new(rtol, atol)
-        }),
-        schema::Solver::Implicit {
-            rtol,
-            atol,
-            h_max,
-            scheme,
-        } => Method::Implicit(ImplicitSettings {
-            h_max: h_max.unwrap_or(f64::INFINITY),
-            scheme,
-            ..ImplicitSettings::new(rtol, atol)
-        }),
-        schema::Solver::Rk4 { h } => Method::Rk4 { h },
-        schema::Solver::SymplecticEuler { h } => Method::SymplecticEuler { h },
-    };
-    let mut graph = graph;
-    graph.set_force_outputs(scene.output.forces);
-    let span = Span {
-        t0: 0.0,
-        t_end: scene.duration,
-        breakpoints: graph.breakpoints(),
-        outputs: output_instants(scene.duration, scene.output.dt),
-    };
-    Ok(Simulation {
-        name: scene.name.clone(),
-        graph,
-        method,
-        solver_choice,
-        span,
-        nodes: scene.output.nodes,
-        figures: scene.output.figures,
-        terrain,
-        controllers: crate::controllers::setups(scene),
-    })
-}
-
-/// The fewest tether elements for which `solver: Auto` takes the implicit scheme (where it
-/// applies): measured on paper scene 5.1, docs/performance.md "Implicit ACEAM".
-pub const AUTO_IMPLICIT_ELEMENTS: usize = 1000;
-
-/// `solver: Auto`'s choice for a built graph: (implicit, the reason in words). The implicit
-/// scheme pays where the explicit step is bound by stability, not accuracy: many short links
-/// held by the exact regulator, whose Newton systems the augmented Jacobian keeps O(N)
-/// (docs/model.md, "The implicit scheme's Jacobian"). Elsewhere its Jacobians would be dense
-/// or banded finite differences (N + 1 or band-many evaluations each) and DOPRI5 is taken.
-fn auto_choice(scene: &SceneFile, graph: &Graph) -> (bool, String) {
-    use undertow_ode::OdeSystem;
-    let elements: usize = scene.tethers.iter().map(|t| t.elements).sum();
-    if graph.augmented_jacobian_layout().is_none() {
-        return (
-            false,
-            format!(
-                "dopri5: no augmented Jacobian (it needs one tether between points with \
-                 the exact regulator, rods); {elements} elements"
-            ),
-        );
-    }
-    if elements < AUTO_IMPLICIT_ELEMENTS {
-        return (
-            false,
-            format!(
-                "dopri5: {elements} elements < {AUTO_IMPLICIT_ELEMENTS}, where the explicit \
-                 scheme costs less"
-            ),
-        );
-    }
-    (
-        true,
-        format!(
-            "esdirk32: {elements} elements >= {AUTO_IMPLICIT_ELEMENTS} with the exact \
-             regulator's augmented Jacobian: the explicit step is bound by stability"
-        ),
-    )
+    Ok((b.finish(), terrain))
 }
 
 /// Where a body's port is at t = 0 \[m\], world frame: the body publishes it from its initial

@@ -5,6 +5,7 @@
 //! contract it must keep loading.
 #![warn(missing_docs)]
 
+pub mod auto;
 pub mod build;
 pub mod controllers;
 pub mod error;
@@ -16,7 +17,8 @@ pub mod sea;
 pub mod terrain;
 pub mod validate;
 
-pub use build::{build, output_instants, BuildFailure, Simulation, AUTO_IMPLICIT_ELEMENTS};
+pub use auto::{fastest_rate, AUTO_IMPLICIT_ELEMENTS, AUTO_STIFFNESS_RATIO};
+pub use build::{build, output_instants, BuildFailure, Simulation};
 pub use controllers::{ControllerSpec, SensorModel};
 pub use error::SceneError;
 pub use limits::Limits;

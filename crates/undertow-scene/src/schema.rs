@@ -248,10 +248,12 @@ impl Default for Solver {
 #[serde(deny_unknown_fields)]
 pub enum Solver {
     /// Chooses `Dopri5` or `Implicit` (the ESDIRK 3(2)) with these settings from the scene when
-    /// it is built (docs/scene.md, "Solver"): the implicit scheme where the scene's tether has
-    /// the exact regulator's augmented Jacobian and at least
-    /// [`crate::AUTO_IMPLICIT_ELEMENTS`] elements, the explicit one otherwise. `summary.json`
-    /// says which and why.
+    /// it is built (docs/scene.md, "Solver"; [`crate::auto`]): the implicit scheme for one
+    /// exact-regulator tether between points with at least [`crate::AUTO_IMPLICIT_ELEMENTS`]
+    /// elements, and for bodies with exact-regulator tethers whose ends at the bodies are
+    /// regulated links where the Jacobian's fastest rate at t = 0 asks DOPRI5 for at least
+    /// [`crate::AUTO_STIFFNESS_RATIO`] steps per output step; the explicit one otherwise.
+    /// `summary.json` says which and why.
     Auto {
         /// Relative tolerance, in (0, 1); default 1e-3.
         #[serde(default = "auto_rtol")]

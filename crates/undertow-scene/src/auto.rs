@@ -1,0 +1,179 @@
+//! `solver: Auto`: the explicit or the implicit scheme, from the scene's Jacobian structure
+//! and its stiffness at t = 0 (docs/scene.md, "Solver"; the measurements behind the rule in
+//! docs/performance.md, "solver: Auto").
+
+use undertow_core::RhsError;
+use undertow_graph::Graph;
+use undertow_ode::OdeSystem;
+
+use crate::schema::{self, SceneFile};
+
+/// The fewest tether elements for which `solver: Auto` takes the implicit scheme on one
+/// tether between points (the augmented Jacobian's layout): measured on paper scene 5.1,
+/// docs/performance.md "Implicit ACEAM".
+pub const AUTO_IMPLICIT_ELEMENTS: usize = 1000;
+
+/// DOPRI5's stability bound on the imaginary axis, |h λ| (about 3.3): the explicit step is at
+/// most this over the fastest rate ρ of the Jacobian.
+pub const DOPRI5_STABILITY_BOUND: f64 = 3.3;
+
+/// For a scene of bodies and tethers (the block Jacobian's layout, every tether end at a body
+/// a regulated end link): the implicit scheme is taken where the explicit stability limit
+/// 3.3 / ρ is at most this fraction of the output step (DOPRI5 would need at least this many
+/// steps per output interval for stability alone). Measured on vessel_cage_rov_constraint
+/// (docs/performance.md, "solver: Auto").
+pub const AUTO_STIFFNESS_RATIO: f64 = 10.0;
+
+/// Power iterations of the t = 0 Jacobian for its fastest rate.
+const POWER_ITERATIONS: usize = 40;
+
+/// The Jacobian's spectral radius ρ \[1/s\] at (t, y), estimated by `iterations` power
+/// iterations of J v, each J v one forward difference of the right-hand side: for a pair of
+/// eigenvalues ±iω (an undamped oscillation) the norm grows by ω per iteration but the
+/// direction turns, so the estimate is the geometric mean of the last two growth factors
+/// (the growth of J² over two iterations). Costs `iterations + 1` evaluations and allocates
+/// its vectors (called once, at build time).
+pub fn fastest_rate<S: OdeSystem + ?Sized>(
+    sys: &mut S,
+    t: f64,
+    y: &[f64],
+    iterations: usize,
+) -> Result<f64, RhsError> {
+    let n = y.len();
+    let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let mut f0 = vec![0.0; n];
+    sys.rhs(t, y, &mut f0)?;
+    // a start with a component along every mode: a fixed, irregular vector
+    let mut v: Vec<f64> = (0..n)
+        .map(|i| 1.0 + ((i * 7919 + 13) % 101) as f64 / 101.0)
+        .collect();
+    let delta = f64::EPSILON.sqrt() * norm(y).max(1.0);
+    let (mut yp, mut fp) = (vec![0.0; n], vec![0.0; n]);
+    let (mut last, mut rho) = (0.0_f64, 0.0_f64);
+    for _ in 0..iterations {
+        let nv = norm(&v);
+        if nv == 0.0 || !nv.is_finite() {
+            break;
+        }
+        for ((p, &yi), &vi) in yp.iter_mut().zip(y).zip(&v) {
+            *p = yi + delta * vi / nv;
+        }
+        sys.rhs(t, &yp, &mut fp)?;
+        for ((vi, &a), &b) in v.iter_mut().zip(&fp).zip(&f0) {
+            *vi = (a - b) / delta;
+        }
+        let growth = norm(&v);
+        rho = if last > 0.0 {
+            (last * growth).sqrt()
+        } else {
+            growth
+        };
+        last = growth;
+    }
+    Ok(rho)
+}
+
+/// `solver: Auto`'s choice: (implicit, the reason in words, with the numbers). `graph` is the
+/// built scene; `probe` a second build of it, which the estimate of ρ evaluates (so that the
+/// run's own graph sees no evaluation before the integrator's).
+pub(crate) fn choose(scene: &SceneFile, graph: &Graph, probe: &mut Graph) -> (bool, String) {
+    let elements: usize = scene.tethers.iter().map(|t| t.elements).sum();
+    let augmented = graph.augmented_jacobian_layout().is_some();
+    if !augmented && graph.block_jacobian_layout().is_none() {
+        return (
+            false,
+            format!(
+                "dopri5: no O(N) Newton matrix (neither one exact-regulator tether between \
+                 points nor the block Jacobian of bodies and such tethers); {elements} elements"
+            ),
+        );
+    }
+    let y0 = probe.initial_state();
+    let rho = match fastest_rate(probe, 0.0, &y0, POWER_ITERATIONS) {
+        Ok(r) if r.is_finite() && r > 0.0 => r,
+        Ok(_) | Err(_) => {
+            return (
+                false,
+                "dopri5: the Jacobian's fastest rate at t = 0 could not be estimated".into(),
+            )
+        }
+    };
+    let h_stab = DOPRI5_STABILITY_BOUND / rho;
+    let dt = scene.output.dt;
+    let ratio = dt / h_stab;
+    let numbers = format!(
+        "fastest rate at t = 0 rho = {rho:.4e} 1/s ({POWER_ITERATIONS} power iterations), \
+         DOPRI5's stability limit {DOPRI5_STABILITY_BOUND}/rho = {h_stab:.3e} s, output step \
+         {dt} s: {ratio:.1} stability-bound steps per output step; {elements} elements"
+    );
+    if augmented {
+        // one tether between points: the measured threshold in elements
+        return if elements < AUTO_IMPLICIT_ELEMENTS {
+            (
+                false,
+                format!(
+                    "dopri5: one tether between points, fewer than {AUTO_IMPLICIT_ELEMENTS} \
+                     elements, where the explicit scheme costs less ({numbers})"
+                ),
+            )
+        } else {
+            (
+                true,
+                format!(
+                    "esdirk32: one tether between points with the exact regulator's augmented \
+                     Jacobian and at least {AUTO_IMPLICIT_ELEMENTS} elements: the explicit step \
+                     is bound by stability ({numbers})"
+                ),
+            )
+        };
+    }
+    if let Some(name) = spring_end_at_body(scene) {
+        return (
+            false,
+            format!(
+                "dopri5: tether {name} has a spring end at a body, whose ring the implicit \
+                 scheme's error control resolves (measured on tethered_rov and vessel_cage_rov: \
+                 the implicit scheme costs more at every element count) ({numbers})"
+            ),
+        );
+    }
+    if ratio >= AUTO_STIFFNESS_RATIO {
+        (
+            true,
+            format!(
+                "esdirk32: the block Jacobian (bodies and exact-regulator tethers, regulated \
+                 ends at the bodies) on a stiff scene: {ratio:.1} >= {AUTO_STIFFNESS_RATIO} \
+                 ({numbers})"
+            ),
+        )
+    } else {
+        (
+            false,
+            format!(
+                "dopri5: the block Jacobian applies but the scene is not stiff enough: \
+                 {ratio:.1} < {AUTO_STIFFNESS_RATIO} ({numbers})"
+            ),
+        )
+    }
+}
+
+/// The first tether with spring ends (`ends: Spring`) mounted on a body at either end.
+fn spring_end_at_body(scene: &SceneFile) -> Option<&str> {
+    let body = |e: &schema::End| match e {
+        schema::End::Mount { at, .. } => scene.bodies.iter().any(|b| &b.name == at),
+        schema::End::Free => false,
+    };
+    scene
+        .tethers
+        .iter()
+        .find(|t| {
+            matches!(
+                t.model,
+                undertow_tether::InternalModel::Aceam {
+                    ends: undertow_tether::Ends::Spring { .. },
+                    ..
+                }
+            ) && (body(&t.from) || body(&t.to))
+        })
+        .map(|t| t.name.as_str())
+}
