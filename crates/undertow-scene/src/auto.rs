@@ -13,8 +13,11 @@ use crate::schema::{self, SceneFile};
 /// docs/performance.md "Implicit ACEAM".
 pub const AUTO_IMPLICIT_ELEMENTS: usize = 1000;
 
-/// DOPRI5's stability bound on the imaginary axis, |h λ| (about 3.3): the explicit step is at
-/// most this over the fastest rate ρ of the Jacobian.
+/// The radius |h λ| of DOPRI5's stability region, 3.3: its extent along the negative real axis
+/// (3.306 for R(z) = 1 + z + ... + z^5/120 + z^6/600) and up to 120 degrees from it (3.31-3.40);
+/// it shrinks towards the imaginary axis (2.93 at 100 degrees, 2.27 at 92, 1.0 on the axis
+/// itself), so for lightly damped modes the explicit step is somewhat below 3.3 / ρ: the ratio
+/// below is then an underestimate, which errs towards DOPRI5.
 pub const DOPRI5_STABILITY_BOUND: f64 = 3.3;
 
 /// For a scene of bodies and tethers (the block Jacobian's layout, every tether end at a body
