@@ -32,6 +32,13 @@ pub struct BandLu {
     /// Super-diagonals U actually has after the last factorization: `ku` without row
     /// interchanges, at most `kl + ku` with them (entries above are zero and not visited).
     uw: usize,
+    /// The factors as the solves read them, copied from `ab` after each factorization: L's
+    /// multipliers of column j at `j kl..(j + 1) kl`, then (from `kl n` on) U's entries above
+    /// the diagonal of column j, rows `j − uw..j`, at `uw j..uw (j + 1)`. Contiguous, so that
+    /// a solve reads only the values it uses (`ab`'s columns also hold the rows U does not
+    /// reach and the diagonal; a large system's factors do not fit in the cache, and the
+    /// solves are bound by the memory they read).
+    packed: Vec<f64>,
 }
 
 /// Calls `$f::<W>($args)` for the `W` equal to `$w` if 1 <= `$w` <= 24, `$general` otherwise:
@@ -64,6 +71,7 @@ impl BandLu {
             ipiv: vec![0; n],
             inv_diag: vec![0.0; n],
             uw: ku,
+            packed: vec![0.0; (2 * kl + ku) * n],
         }
     }
 
@@ -87,14 +95,8 @@ impl BandLu {
         2 * self.kl + self.ku + 1
     }
 
-    /// Position of entry (i, j), inside the band, in [`BandLu::storage_mut`].
-    pub(crate) fn storage_index(&self, i: usize, j: usize) -> usize {
-        debug_assert!(i + self.ku >= j && j + self.kl >= i);
-        j * self.ld() + self.kl + self.ku + i - j
-    }
-
-    /// The factor storage, to be loaded with a matrix (entry (i, j) at
-    /// [`BandLu::storage_index`], every other entry zero) and factorized by
+    /// The factor storage, to be loaded with a matrix (entry (i, j) at `j (2 kl + ku + 1) +
+    /// kl + ku + i − j`, every other entry zero) and factorized by
     /// [`BandLu::factor_loaded`].
     pub(crate) fn storage_mut(&mut self) -> &mut [f64] {
         &mut self.ab
@@ -167,7 +169,27 @@ impl BandLu {
     /// Factorizes the matrix held in `ab` (LAPACK `dgbtf2`: column-wise, unblocked), with the
     /// kernel of its `kl`.
     fn factor_in_place(&mut self) -> Result<(), Singular> {
-        with_width!(self.kl, factor_fixed, (self), factor_fixed::<0>(self))
+        with_width!(self.kl, factor_fixed, (self), factor_fixed::<0>(self))?;
+        self.pack();
+        Ok(())
+    }
+
+    /// Copies L's multipliers and U's super-diagonals into [`BandLu::packed`].
+    fn pack(&mut self) {
+        let (n, kl, uw, ld) = (self.n, self.kl, self.uw, self.ld());
+        let kv = kl + self.ku;
+        let (l, u) = self.packed.split_at_mut(kl * n);
+        let columns = self.ab.chunks_exact(ld);
+        if kl > 0 {
+            for (dst, col) in l.chunks_exact_mut(kl).zip(columns.clone()) {
+                dst.copy_from_slice(&col[kv + 1..=kv + kl]);
+            }
+        }
+        if uw > 0 {
+            for (dst, col) in u.chunks_exact_mut(uw).zip(columns) {
+                dst.copy_from_slice(&col[kv - uw..kv]);
+            }
+        }
     }
 
     /// Solves `A x = b` in place with the factors (LAPACK `dgbtrs`, no transpose).
@@ -176,24 +198,13 @@ impl BandLu {
         let b = &mut b[..self.n];
         // L: the interchanges are applied in the order they were made, interleaved with the
         // elimination, as the factorization stored them.
+        let (l, u) = self.packed.split_at(self.kl * self.n);
         if self.kl > 0 {
-            let l = (
-                &self.ab[..],
-                &self.ipiv[..],
-                self.kl,
-                self.ld(),
-                self.kl + self.ku,
-            );
+            let l = (l, &self.ipiv[..], self.kl);
             with_width!(self.kl, forward_fixed, (l, b), forward_fixed::<0>(l, b));
         }
         // U: upper triangular with `uw` super-diagonals, column-oriented back substitution.
-        let u = (
-            &self.ab[..],
-            &self.inv_diag[..],
-            self.uw,
-            self.ld(),
-            self.kl + self.ku,
-        );
+        let u = (u, &self.inv_diag[..], self.uw);
         with_width!(self.uw, back_fixed, (u, b), back_fixed::<0>(u, b));
     }
 }
@@ -293,10 +304,10 @@ fn factor_slices<const KL: usize>(
     Ok(uw)
 }
 
-/// The factors as slices (the factor storage, the pivots or U's inverse diagonal, the width
-/// of L or U, the storage's rows per column and `kl + ku`): slices passed to a function
-/// are known not to overlap `b`, so that its fixed-length loops vectorize.
-type Factors<'a, T> = (&'a [f64], &'a [T], usize, usize, usize);
+/// The factors as slices (the packed multipliers of L or super-diagonals of U, the pivots
+/// or U's inverse diagonal, the width of L or U): slices passed to a function are known not
+/// to overlap `b`, so that its fixed-length loops vectorize.
+type Factors<'a, T> = (&'a [f64], &'a [T], usize);
 
 /// L's substitution (with the interchanges) for `kl = KL` (`KL = 0`: any `kl`). Rows are
 /// swapped by hand: with `slice::swap` anywhere in the function (its debug precondition
@@ -304,7 +315,7 @@ type Factors<'a, T> = (&'a [f64], &'a [T], usize, usize, usize);
 /// 53.0 against 41.6 M instructions over paper 5.1's 2176 solves).
 #[inline(never)]
 #[allow(clippy::manual_swap)]
-fn forward_fixed<const KL: usize>((ab, ipiv, kl, ld, kv): Factors<usize>, b: &mut [f64]) {
+fn forward_fixed<const KL: usize>((lp, ipiv, kl): Factors<usize>, b: &mut [f64]) {
     let n = b.len();
     debug_assert!(KL == 0 || KL == kl);
     // columns with the full kl multipliers
@@ -317,8 +328,7 @@ fn forward_fixed<const KL: usize>((ab, ipiv, kl, ld, kv): Factors<usize>, b: &mu
             b[j] = t;
         }
         let bj = b[j];
-        let base = j * ld + kv + 1;
-        let mult: &[f64; KL] = ab[base..base + KL].try_into().expect("KL entries");
+        let mult: &[f64; KL] = lp[j * KL..(j + 1) * KL].try_into().expect("KL entries");
         let x: &mut [f64; KL] = (&mut b[j + 1..j + 1 + KL]).try_into().expect("KL entries");
         for (x, m) in x.iter_mut().zip(mult) {
             *x -= m * bj;
@@ -334,8 +344,7 @@ fn forward_fixed<const KL: usize>((ab, ipiv, kl, ld, kv): Factors<usize>, b: &mu
         }
         let bj = b[j];
         if bj != 0.0 {
-            let base = j * ld + kv;
-            let mult = &ab[base + 1..=base + km];
+            let mult = &lp[j * kl..j * kl + km];
             for (x, m) in b[j + 1..=j + km].iter_mut().zip(mult) {
                 *x -= m * bj;
             }
@@ -346,27 +355,26 @@ fn forward_fixed<const KL: usize>((ab, ipiv, kl, ld, kv): Factors<usize>, b: &mu
 /// U's substitution for `uw = UW` (`UW = 0`: any `uw`): columns j >= UW have all UW entries
 /// above the diagonal, the first ones fewer.
 #[inline(never)]
-fn back_fixed<const UW: usize>((ab, inv_diag, uw, ld, kv): Factors<f64>, b: &mut [f64]) {
+fn back_fixed<const UW: usize>((up, inv_diag, uw): Factors<f64>, b: &mut [f64]) {
     let n = b.len();
     debug_assert!(UW == 0 || UW == uw);
     let first = if UW > 0 { UW.min(n) } else { n };
     for j in (first..n).rev() {
-        let base = j * ld + kv;
         let bj = b[j] * inv_diag[j];
         b[j] = bj;
-        let u: &[f64; UW] = ab[base - UW..base].try_into().expect("UW entries");
+        let u: &[f64; UW] = up[j * UW..(j + 1) * UW].try_into().expect("UW entries");
         let x: &mut [f64; UW] = (&mut b[j - UW..j]).try_into().expect("UW entries");
         for (x, u) in x.iter_mut().zip(u) {
             *x -= u * bj;
         }
     }
     for j in (0..first).rev() {
-        let base = j * ld + kv;
         b[j] *= inv_diag[j];
         let bj = b[j];
         if bj != 0.0 {
             let top = j.saturating_sub(uw);
-            let col = &ab[base - (j - top)..base];
+            let end = (j + 1) * uw;
+            let col = &up[end - (j - top)..end];
             for (x, u) in b[top..j].iter_mut().zip(col) {
                 *x -= u * bj;
             }

@@ -50,18 +50,18 @@ pub(crate) struct Reduced {
     coef: Vec<f64>,
     /// Whether `vel` was taken from a Jacobian (and the reduced band sized for it).
     structured: bool,
-    /// The entries of J in dynamic rows that land in the reduced matrix, as (position in J's
-    /// storage, position in the factor storage[, column of J]), by kind: column dynamic or
-    /// kinematic, row shifted or algebraic. Each kind enters with its own factor (no branch
-    /// per entry); an entry of the reduced matrix receives at most one of each column kind
-    /// per row for a chain of point masses (J_DD's and the J_DK C P of the same mass), in any
-    /// order the same sum.
-    plain_shifted: Vec<(usize, usize)>,
-    plain_algebraic: Vec<(usize, usize)>,
-    kinematic_shifted: Vec<(usize, usize, usize)>,
-    kinematic_algebraic: Vec<(usize, usize, usize)>,
-    /// Factor-storage positions of the shifted rows' diagonal entries (the `I` of `I − m`).
-    diagonal_shifted: Vec<usize>,
+    /// The columns of J that land in each reduced column `rb`, at
+    /// `sources[sources_start[rb]..sources_start[rb + 1]]`: the dynamic column of `rb` first,
+    /// then the kinematic columns that follow it (ascending). The factorization loads the
+    /// reduced matrix column by column from them (J's and the factor storage's columns are
+    /// contiguous), so that each entry of J is read once, in storage order, and every reduced
+    /// entry receives its terms in the same order (J_DD's, then the J_DK C P ones).
+    sources: Vec<usize>,
+    sources_start: Vec<usize>,
+    /// The kinematic columns that follow no velocity (they enter the coupling only).
+    orphans: Vec<usize>,
+    /// Rank of each kinematic entry among the kinematic entries (`NONE` for dynamic ones).
+    kinematic_rank: Vec<usize>,
     /// Position of each kinematic entry in the caller's vectors, in the order of the entries
     /// (their ranks).
     kinematic_outer: Vec<usize>,
@@ -74,9 +74,8 @@ pub(crate) struct Reduced {
     /// `w` zeros past its end), so that every row's sum runs the same fixed-length loop.
     coupling_first: Vec<usize>,
     coupling_width: usize,
-    /// (position in `coupling_value`, position in J's storage) of each coupling entry: the
-    /// values are copied at each factorization (contiguous for the solves).
-    coupling_source: Vec<(usize, usize)>,
+    /// The values of `J_DK`, copied from J at each factorization (contiguous for the solves):
+    /// entry (r, k) at `r w + rank(k) − coupling_first[r]`.
     coupling_value: Vec<f64>,
     /// The kinematic entries with a velocity: (k, rank of k among the kinematic entries,
     /// reduced index of p(k)), and `s c_k` of the last factorization.
@@ -126,16 +125,14 @@ impl Reduced {
             vel: vec![NONE; n],
             coef: vec![0.0; n],
             structured: false,
-            plain_shifted: Vec::new(),
-            plain_algebraic: Vec::new(),
-            kinematic_shifted: Vec::new(),
-            kinematic_algebraic: Vec::new(),
-            diagonal_shifted: Vec::new(),
+            sources: Vec::new(),
+            sources_start: Vec::new(),
+            orphans: Vec::new(),
+            kinematic_rank: Vec::new(),
             kinematic_outer: Vec::new(),
             dynamic_outer: Vec::new(),
             coupling_first: Vec::new(),
             coupling_width: 0,
-            coupling_source: Vec::new(),
             coupling_value: Vec::new(),
             follows: Vec::new(),
             follow_factor: Vec::new(),
@@ -209,64 +206,55 @@ impl Reduced {
     /// Sizes the reduced band and lists where every entry goes (allocation, once).
     fn lay_out(&mut self, jac: &BandMatrix) {
         let (kl, ku) = self.reduced_band(jac);
-        let nd = self.dynamic.len();
+        let (n, nd) = (self.kinematic.len(), self.dynamic.len());
         self.lu = BandLu::new(nd, kl, ku);
-        let mut kinematic_rank = vec![NONE; self.kinematic.len()];
+        let mut kinematic_rank = vec![NONE; n];
         for (k, _) in self.kinematic.iter().enumerate().filter(|(_, &m)| m) {
             kinematic_rank[k] = self.kinematic_outer.len();
             self.kinematic_outer.push(self.outer[k]);
         }
-        let mut rows = Vec::with_capacity(nd);
-        for (ra, &a) in self.dynamic.iter().enumerate() {
+        let mut w = 0;
+        for &a in &self.dynamic {
             self.dynamic_outer.push(self.outer[a]);
-            let start = self.coupling_source.len();
             let mut first = NONE;
+            let mut len = 0;
             for j in self.row_columns(jac, a) {
-                let rb = self.target(j);
-                let (src, kinematic) = (jac.index(a, j), self.kinematic[j]);
-                if rb != NONE {
-                    let dst = self.lu.storage_index(ra, rb);
-                    match (kinematic, self.shifted[a]) {
-                        (false, true) => self.plain_shifted.push((src, dst)),
-                        (false, false) => self.plain_algebraic.push((src, dst)),
-                        (true, true) => self.kinematic_shifted.push((src, dst, j)),
-                        (true, false) => self.kinematic_algebraic.push((src, dst, j)),
-                    }
-                }
-                if kinematic {
+                if self.kinematic[j] {
                     if first == NONE {
                         first = kinematic_rank[j];
                     }
                     // the kinematic columns of a run of columns have consecutive ranks
-                    debug_assert_eq!(
-                        kinematic_rank[j],
-                        first + self.coupling_source.len() - start
-                    );
-                    self.coupling_source.push((0, src));
+                    debug_assert_eq!(kinematic_rank[j], first + len);
+                    len += 1;
                 }
             }
-            let len = self.coupling_source.len() - start;
             self.coupling_first.push(if len == 0 { 0 } else { first });
-            rows.push((start, len));
-            if self.shifted[a] {
-                self.diagonal_shifted.push(self.lu.storage_index(ra, ra));
+            w = w.max(len);
+        }
+        let mut followers = vec![Vec::new(); nd];
+        for (k, &p) in self.vel.iter().enumerate() {
+            if !self.kinematic[k] {
+                continue;
+            }
+            if p == NONE {
+                self.orphans.push(k);
+            } else {
+                followers[self.rank[p]].push(k);
             }
         }
-        let w = rows.iter().map(|r| r.1).max().unwrap_or(0);
-        for (ra, &(start, len)) in rows.iter().enumerate() {
-            for (t, e) in self.coupling_source[start..start + len]
-                .iter_mut()
-                .enumerate()
-            {
-                e.0 = ra * w + t;
-            }
+        for (rb, f) in followers.iter().enumerate() {
+            self.sources_start.push(self.sources.len());
+            self.sources.push(self.dynamic[rb]);
+            self.sources.extend_from_slice(f);
         }
+        self.sources_start.push(self.sources.len());
+        self.kinematic_rank = kinematic_rank;
         self.coupling_width = w;
         self.coupling_value = vec![0.0; nd * w];
         self.kinematic_rhs = vec![0.0; self.kinematic_outer.len() + w];
         for (k, &p) in self.vel.iter().enumerate() {
             if self.kinematic[k] && p != NONE {
-                self.follows.push((k, kinematic_rank[k], self.rank[p]));
+                self.follows.push((k, self.kinematic_rank[k], self.rank[p]));
             }
         }
         self.follow_factor = vec![0.0; self.follows.len()];
@@ -315,33 +303,66 @@ impl Reduced {
     /// solves need of J (`solve` does not read J).
     pub fn factor(&mut self, jac: &BandMatrix, s: f64) -> Result<(), Singular> {
         self.scale = s;
-        let jd = jac.data();
-        for &(dst, src) in &self.coupling_source {
-            self.coupling_value[dst] = jd[src];
-        }
         for (f, &(k, _, _)) in self.follow_factor.iter_mut().zip(&self.follows) {
             *f = s * self.coef[k];
         }
-        let coef = &self.coef;
+        let w = self.coupling_width;
+        let (jd, coef, rank) = (jac.data(), &self.coef[..], &self.rank[..]);
+        let (shifted, kinematic_rank) = (&self.shifted[..], &self.kinematic_rank[..]);
+        let (first, coupling) = (&self.coupling_first[..], &mut self.coupling_value[..]);
+        // J_DK's entries of kinematic column k
+        let mut couple = |k: usize| {
+            let (r0, r1) = jac.rows(k);
+            let base = jac.index(r0, k);
+            for (i, &v) in (r0..=r1).zip(&jd[base..=base + (r1 - r0)]) {
+                let ra = rank[i];
+                if ra != NONE {
+                    coupling[ra * w + kinematic_rank[k] - first[ra]] = v;
+                }
+            }
+        };
+        for &k in &self.orphans {
+            couple(k);
+        }
         // the shifted rows enter as −m (the matrix is I − m), the algebraic ones as m
         let (minus_s, minus_s2) = (-s, -(s * s));
+        let kv = self.lu.kl() + self.lu.ku();
+        let ld = 2 * self.lu.kl() + self.lu.ku() + 1;
         let ab = self.lu.storage_mut();
-        // the rows above the band receive fill-in during the factorization: start from zero
-        ab.fill(0.0);
-        for &(src, dst) in &self.plain_shifted {
-            ab[dst] += minus_s * jd[src];
-        }
-        for &(src, dst, j) in &self.kinematic_shifted {
-            ab[dst] += minus_s2 * jd[src] * coef[j];
-        }
-        for &(src, dst) in &self.plain_algebraic {
-            ab[dst] += jd[src];
-        }
-        for &(src, dst, j) in &self.kinematic_algebraic {
-            ab[dst] += s * jd[src] * coef[j];
-        }
-        for &d in &self.diagonal_shifted {
-            ab[d] += 1.0;
+        let columns = ab.chunks_exact_mut(ld).zip(self.sources_start.windows(2));
+        for (rb, (col, range)) in columns.enumerate() {
+            // the rows above the band receive fill-in during the factorization: start from
+            // zero. Entry (ra, rb) is at kv + ra − rb of the column.
+            col.fill(0.0);
+            let col = &mut col[kv - rb.min(kv)..];
+            let off = rb.saturating_sub(kv);
+            for &j in &self.sources[range[0]..range[1]] {
+                let (r0, r1) = jac.rows(j);
+                let base = jac.index(r0, j);
+                let values = (r0..=r1).zip(&jd[base..=base + (r1 - r0)]);
+                if kinematic_rank[j] == NONE {
+                    for (i, &v) in values {
+                        let ra = rank[i];
+                        if ra != NONE {
+                            let f = if shifted[i] { minus_s } else { 1.0 };
+                            col[ra - off] += f * v;
+                        }
+                    }
+                } else {
+                    let (c, kr) = (coef[j], kinematic_rank[j]);
+                    for (i, &v) in values {
+                        let ra = rank[i];
+                        if ra != NONE {
+                            coupling[ra * w + kr - first[ra]] = v;
+                            let f = if shifted[i] { minus_s2 } else { s };
+                            col[ra - off] += f * v * c;
+                        }
+                    }
+                }
+            }
+            if self.shifted_reduced[rb] {
+                col[rb - off] += 1.0;
+            }
         }
         self.lu.factor_loaded()
     }
