@@ -27,6 +27,9 @@ use undertow_core::BandMatrix;
 
 /// "No entry".
 const NONE: usize = usize::MAX;
+/// "No entry" in the index lists the solves read, which are 32-bit (half the memory they
+/// read per solve; a reduced matrix needs fewer than `u32::MAX` entries).
+const NONE32: u32 = u32::MAX;
 
 /// The reduced Newton matrix and its factors.
 #[derive(Clone)]
@@ -64,22 +67,24 @@ pub(crate) struct Reduced {
     kinematic_rank: Vec<usize>,
     /// Position of each kinematic entry in the caller's vectors, in the order of the entries
     /// (their ranks).
-    kinematic_outer: Vec<usize>,
-    /// Position of each reduced entry in the caller's vectors (`NONE`: not there).
-    dynamic_outer: Vec<usize>,
+    kinematic_outer: Vec<u32>,
+    /// Position of each reduced entry in the caller's vectors (`NONE32`: not there).
+    dynamic_outer: Vec<u32>,
     /// The coupling `J_DK` of reduced row r: the kinematic entries of ranks
     /// `coupling_first[r]..` (the kinematic columns inside J's band of that row, consecutive),
     /// their values at `coupling_value[r w..(r + 1) w]` with `w = coupling_width`, the widest
     /// row's count: the shorter rows padded with zeros at their end (and `kinematic_rhs` with
     /// `w` zeros past its end), so that every row's sum runs the same fixed-length loop.
-    coupling_first: Vec<usize>,
+    coupling_first: Vec<u32>,
     coupling_width: usize,
     /// The values of `J_DK`, copied from J at each factorization (contiguous for the solves):
     /// entry (r, k) at `r w + rank(k) − coupling_first[r]`.
     coupling_value: Vec<f64>,
-    /// The kinematic entries with a velocity: (k, rank of k among the kinematic entries,
-    /// reduced index of p(k)), and `s c_k` of the last factorization.
-    follows: Vec<(usize, usize, usize)>,
+    /// The kinematic entries k with a velocity: k, and for the solves (position of k in the
+    /// caller's vectors, rank of k among the kinematic entries, reduced index of p(k)) and
+    /// `s c_k` of the last factorization.
+    follows_entry: Vec<usize>,
+    follows: Vec<[u32; 3]>,
     follow_factor: Vec<f64>,
     lu: BandLu,
     /// The kinematic entries of the right-hand side being solved for.
@@ -100,7 +105,10 @@ impl Reduced {
     /// (taken as J's own rather than `δ − sJ`); kinematic rows must be shifted.
     pub fn with_rows(mask: &[bool], shifted: &[bool]) -> Option<Self> {
         let n = mask.len();
-        if shifted.len() != n || mask.iter().zip(shifted).any(|(&k, &s)| k && !s) {
+        if shifted.len() != n
+            || n >= NONE32 as usize
+            || mask.iter().zip(shifted).any(|(&k, &s)| k && !s)
+        {
             return None;
         }
         let nd = mask.iter().filter(|k| !**k).count();
@@ -134,6 +142,7 @@ impl Reduced {
             coupling_first: Vec::new(),
             coupling_width: 0,
             coupling_value: Vec::new(),
+            follows_entry: Vec::new(),
             follows: Vec::new(),
             follow_factor: Vec::new(),
             lu: BandLu::new(nd, 0, 0),
@@ -211,11 +220,11 @@ impl Reduced {
         let mut kinematic_rank = vec![NONE; n];
         for (k, _) in self.kinematic.iter().enumerate().filter(|(_, &m)| m) {
             kinematic_rank[k] = self.kinematic_outer.len();
-            self.kinematic_outer.push(self.outer[k]);
+            self.kinematic_outer.push(to32(self.outer[k]));
         }
         let mut w = 0;
         for &a in &self.dynamic {
-            self.dynamic_outer.push(self.outer[a]);
+            self.dynamic_outer.push(to32(self.outer[a]));
             let mut first = NONE;
             let mut len = 0;
             for j in self.row_columns(jac, a) {
@@ -228,7 +237,8 @@ impl Reduced {
                     len += 1;
                 }
             }
-            self.coupling_first.push(if len == 0 { 0 } else { first });
+            self.coupling_first
+                .push(if len == 0 { 0 } else { to32(first) });
             w = w.max(len);
         }
         let mut followers = vec![Vec::new(); nd];
@@ -254,7 +264,9 @@ impl Reduced {
         self.kinematic_rhs = vec![0.0; self.kinematic_outer.len() + w];
         for (k, &p) in self.vel.iter().enumerate() {
             if self.kinematic[k] && p != NONE {
-                self.follows.push((k, self.kinematic_rank[k], self.rank[p]));
+                self.follows_entry.push(k);
+                let (tk, rp) = (self.kinematic_rank[k], self.rank[p]);
+                self.follows.push([to32(self.outer[k]), to32(tk), to32(rp)]);
             }
         }
         self.follow_factor = vec![0.0; self.follows.len()];
@@ -303,7 +315,7 @@ impl Reduced {
     /// solves need of J (`solve` does not read J).
     pub fn factor(&mut self, jac: &BandMatrix, s: f64) -> Result<(), Singular> {
         self.scale = s;
-        for (f, &(k, _, _)) in self.follow_factor.iter_mut().zip(&self.follows) {
+        for (f, &k) in self.follow_factor.iter_mut().zip(&self.follows_entry) {
             *f = s * self.coef[k];
         }
         let w = self.coupling_width;
@@ -317,7 +329,7 @@ impl Reduced {
             for (i, &v) in (r0..=r1).zip(&jd[base..=base + (r1 - r0)]) {
                 let ra = rank[i];
                 if ra != NONE {
-                    coupling[ra * w + kinematic_rank[k] - first[ra]] = v;
+                    coupling[ra * w + kinematic_rank[k] - first[ra] as usize] = v;
                 }
             }
         };
@@ -353,7 +365,7 @@ impl Reduced {
                     for (i, &v) in values {
                         let ra = rank[i];
                         if ra != NONE {
-                            coupling[ra * w + kr - first[ra]] = v;
+                            coupling[ra * w + kr - first[ra] as usize] = v;
                             let f = if shifted[i] { minus_s2 } else { s };
                             col[ra - off] += f * v * c;
                         }
@@ -372,7 +384,7 @@ impl Reduced {
     pub fn solve(&mut self, b: &mut [f64]) {
         let s = self.scale;
         for (x, &o) in self.kinematic_rhs.iter_mut().zip(&self.kinematic_outer) {
-            *x = b[o];
+            *x = b[o as usize];
         }
         let (values, first, bk) = (
             &self.coupling_value[..],
@@ -389,18 +401,28 @@ impl Reduced {
         );
         let rows = self.rhs.iter_mut().zip(&self.dynamic_outer);
         for ((r, &o), &shifted) in rows.zip(&self.shifted_reduced) {
-            let own = if o == NONE { 0.0 } else { b[o] };
+            let own = if o == NONE32 { 0.0 } else { b[o as usize] };
             *r = if shifted { own + s * *r } else { own - *r };
         }
         self.lu.solve(&mut self.rhs);
         for (r, &o) in self.rhs.iter().zip(&self.dynamic_outer) {
-            if o != NONE {
-                b[o] = *r;
+            if o != NONE32 {
+                b[o as usize] = *r;
             }
         }
-        for (&(k, tk, rp), &f) in self.follows.iter().zip(&self.follow_factor) {
-            b[self.outer[k]] = self.kinematic_rhs[tk] + f * self.rhs[rp];
+        for (&[o, tk, rp], &f) in self.follows.iter().zip(&self.follow_factor) {
+            b[o as usize] = self.kinematic_rhs[tk as usize] + f * self.rhs[rp as usize];
         }
+    }
+}
+
+/// An index of the solves' lists (`NONE` stays "no entry"); below `u32::MAX` by the check of
+/// [`Reduced::with_rows`].
+fn to32(i: usize) -> u32 {
+    if i == NONE {
+        NONE32
+    } else {
+        u32::try_from(i).expect("an index below the size checked by Reduced::with_rows")
     }
 }
 
@@ -409,7 +431,7 @@ impl Reduced {
 /// additions otherwise).
 #[inline(never)]
 fn coupling_sums<const W: usize>(
-    (values, first, bk, w): (&[f64], &[usize], &[f64], usize),
+    (values, first, bk, w): (&[f64], &[u32], &[f64], usize),
     out: &mut [f64],
 ) {
     debug_assert!(W == 0 || W == w);
@@ -418,6 +440,7 @@ fn coupling_sums<const W: usize>(
         return;
     }
     for ((v, &f), o) in values.chunks_exact(w).zip(first).zip(out) {
+        let f = f as usize;
         let x = &bk[f..f + w];
         let (mut acc0, mut acc1) = (0.0, 0.0);
         if W > 0 {
