@@ -65,6 +65,11 @@ pub(crate) struct Reduced {
     orphans: Vec<usize>,
     /// Rank of each kinematic entry among the kinematic entries (`NONE` for dynamic ones).
     kinematic_rank: Vec<usize>,
+    /// `rank` in 32 bits (`NONE32` for kinematic entries), for the factorization's loops.
+    rank32: Vec<u32>,
+    /// Where J_DK's entry (r, k) goes in `coupling_value`: `coupling_base[r] + rank(k)` (in
+    /// wrapping arithmetic: `r w − coupling_first[r]`).
+    coupling_base: Vec<usize>,
     /// Position of each kinematic entry in the caller's vectors, in the order of the entries
     /// (their ranks).
     kinematic_outer: Vec<u32>,
@@ -137,6 +142,8 @@ impl Reduced {
             sources_start: Vec::new(),
             orphans: Vec::new(),
             kinematic_rank: Vec::new(),
+            rank32: Vec::new(),
+            coupling_base: Vec::new(),
             kinematic_outer: Vec::new(),
             dynamic_outer: Vec::new(),
             coupling_first: Vec::new(),
@@ -259,6 +266,10 @@ impl Reduced {
         }
         self.sources_start.push(self.sources.len());
         self.kinematic_rank = kinematic_rank;
+        self.rank32 = self.rank.iter().map(|&r| to32(r)).collect();
+        self.coupling_base = (self.coupling_first.iter().enumerate())
+            .map(|(r, &f)| (r * w).wrapping_sub(f as usize))
+            .collect();
         self.coupling_width = w;
         self.coupling_value = vec![0.0; nd * w];
         self.kinematic_rhs = vec![0.0; self.kinematic_outer.len() + w];
@@ -318,23 +329,24 @@ impl Reduced {
         for (f, &k) in self.follow_factor.iter_mut().zip(&self.follows_entry) {
             *f = s * self.coef[k];
         }
-        let w = self.coupling_width;
-        let (jd, coef, rank) = (jac.data(), &self.coef[..], &self.rank[..]);
-        let (shifted, kinematic_rank) = (&self.shifted[..], &self.kinematic_rank[..]);
-        let (first, coupling) = (&self.coupling_first[..], &mut self.coupling_value[..]);
-        // J_DK's entries of kinematic column k
-        let mut couple = |k: usize| {
-            let (r0, r1) = jac.rows(k);
-            let base = jac.index(r0, k);
-            for (i, &v) in (r0..=r1).zip(&jd[base..=base + (r1 - r0)]) {
-                let ra = rank[i];
-                if ra != NONE {
-                    coupling[ra * w + kinematic_rank[k] - first[ra] as usize] = v;
+        let (jd, coef) = (jac.data(), &self.coef[..]);
+        let (rank, shifted) = (&self.rank32[..], &self.shifted[..]);
+        let (kinematic_rank, coupling_base) = (&self.kinematic_rank[..], &self.coupling_base[..]);
+        let coupling = &mut self.coupling_value[..];
+        // column j of J: its rows, their entries, reduced indices and kinds
+        let column = |j: usize| {
+            let (r0, r1) = jac.rows(j);
+            let base = jac.index(r0, j);
+            let values = &jd[base..=base + (r1 - r0)];
+            values.iter().zip(&rank[r0..=r1]).zip(&shifted[r0..=r1])
+        };
+        // J_DK's entries of a kinematic column: entry (ra, k) at coupling_base[ra] + rank(k)
+        for &k in &self.orphans {
+            for ((&v, &ra), _) in column(k) {
+                if ra != NONE32 {
+                    coupling[coupling_base[ra as usize].wrapping_add(kinematic_rank[k])] = v;
                 }
             }
-        };
-        for &k in &self.orphans {
-            couple(k);
         }
         // the shifted rows enter as −m (the matrix is I − m), the algebraic ones as m
         let (minus_s, minus_s2) = (-s, -(s * s));
@@ -349,24 +361,21 @@ impl Reduced {
             let col = &mut col[kv - rb.min(kv)..];
             let off = rb.saturating_sub(kv);
             for &j in &self.sources[range[0]..range[1]] {
-                let (r0, r1) = jac.rows(j);
-                let base = jac.index(r0, j);
-                let values = (r0..=r1).zip(&jd[base..=base + (r1 - r0)]);
-                if kinematic_rank[j] == NONE {
-                    for (i, &v) in values {
-                        let ra = rank[i];
-                        if ra != NONE {
-                            let f = if shifted[i] { minus_s } else { 1.0 };
-                            col[ra - off] += f * v;
+                let kr = kinematic_rank[j];
+                if kr == NONE {
+                    for ((&v, &ra), &sh) in column(j) {
+                        if ra != NONE32 {
+                            let f = if sh { minus_s } else { 1.0 };
+                            col[ra as usize - off] += f * v;
                         }
                     }
                 } else {
-                    let (c, kr) = (coef[j], kinematic_rank[j]);
-                    for (i, &v) in values {
-                        let ra = rank[i];
-                        if ra != NONE {
-                            coupling[ra * w + kr - first[ra] as usize] = v;
-                            let f = if shifted[i] { minus_s2 } else { s };
+                    let c = coef[j];
+                    for ((&v, &ra), &sh) in column(j) {
+                        if ra != NONE32 {
+                            let ra = ra as usize;
+                            coupling[coupling_base[ra].wrapping_add(kr)] = v;
+                            let f = if sh { minus_s2 } else { s };
                             col[ra - off] += f * v * c;
                         }
                     }
