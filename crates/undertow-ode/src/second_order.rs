@@ -329,17 +329,11 @@ impl Reduced {
         for (f, &k) in self.follow_factor.iter_mut().zip(&self.follows_entry) {
             *f = s * self.coef[k];
         }
-        let (jd, coef) = (jac.data(), &self.coef[..]);
+        let coef = &self.coef[..];
         let (rank, shifted) = (&self.rank32[..], &self.shifted[..]);
         let (kinematic_rank, coupling_base) = (&self.kinematic_rank[..], &self.coupling_base[..]);
         let coupling = &mut self.coupling_value[..];
-        // column j of J: its rows, their entries, reduced indices and kinds
-        let column = |j: usize| {
-            let (r0, r1) = jac.rows(j);
-            let base = jac.index(r0, j);
-            let values = &jd[base..=base + (r1 - r0)];
-            values.iter().zip(&rank[r0..=r1]).zip(&shifted[r0..=r1])
-        };
+        let column = |j: usize| band_column(jac, j, rank, shifted);
         // J_DK's entries of a kinematic column: entry (ra, k) at coupling_base[ra] + rank(k)
         for &k in &self.orphans {
             for ((&v, &ra), _) in column(k) {
@@ -423,6 +417,23 @@ impl Reduced {
             b[o as usize] = self.kinematic_rhs[tk as usize] + f * self.rhs[rp as usize];
         }
     }
+}
+
+/// Column j of the band `jac`: its entries with the matching entries of `rank` and `kind`
+/// (of its rows).
+#[inline(always)]
+fn band_column<'a, R, K>(
+    jac: &'a BandMatrix,
+    j: usize,
+    rank: &'a [R],
+    kind: &'a [K],
+) -> impl Iterator<Item = ((&'a f64, &'a R), &'a K)> + 'a {
+    let (kl, ku) = (jac.kl(), jac.ku());
+    let (r0, r1) = (j.saturating_sub(ku), (j + kl).min(jac.n() - 1));
+    // entry (i, j) at (ku + i − j) + j (kl + ku + 1), as [`BandMatrix::index`]
+    let base = ku + r0 + j * (kl + ku);
+    let values = &jac.data()[base..=base + (r1 - r0)];
+    values.iter().zip(&rank[r0..=r1]).zip(&kind[r0..=r1])
 }
 
 /// An index of the solves' lists (`NONE` stays "no entry"); below `u32::MAX` by the check of
