@@ -67,8 +67,6 @@ pub(crate) struct Reduced {
     kinematic_rank: Vec<usize>,
     /// `rank` in 32 bits (`NONE32` for kinematic entries), for the factorization's loops.
     rank32: Vec<u32>,
-    /// Work space of [`Reduced::update`]: the column of each kinematic row's non-zero entry.
-    found: Vec<u32>,
     /// Where J_DK's entry (r, k) goes in `coupling_value`: `coupling_base[r] + rank(k)` (in
     /// wrapping arithmetic: `r w − coupling_first[r]`).
     coupling_base: Vec<usize>,
@@ -145,7 +143,6 @@ impl Reduced {
             orphans: Vec::new(),
             kinematic_rank: Vec::new(),
             rank32: Vec::new(),
-            found: vec![NONE32; n],
             coupling_base: Vec::new(),
             kinematic_outer: Vec::new(),
             dynamic_outer: Vec::new(),
@@ -185,40 +182,35 @@ impl Reduced {
     /// structure and sizes the reduced band (allocation, once); later, checks that it holds.
     /// `false`: the system is not second order in this sense (then do not use `self`).
     pub fn update(&mut self, jac: &BandMatrix) -> bool {
-        // J column by column (its storage order): each kinematic row's one non-zero entry
-        let found = &mut self.found[..];
-        found.fill(NONE32);
-        for (k, c) in self.coef.iter_mut().enumerate() {
-            if self.kinematic[k] {
-                *c = 0.0;
-            }
-        }
-        for j in 0..self.kinematic.len() {
-            let i0 = j.saturating_sub(jac.ku());
-            let column = band_column(jac, j, &self.kinematic, &self.kinematic);
-            for (i, ((&v, &kinematic_row), _)) in (i0..).zip(column) {
-                if kinematic_row && v != 0.0 {
-                    if found[i] != NONE32 || self.kinematic[j] {
-                        return false;
-                    }
-                    found[i] = to32(j);
-                    self.coef[i] = v;
-                }
-            }
-        }
-        for (k, &f) in found.iter().enumerate() {
+        let n = self.kinematic.len();
+        for k in 0..n {
             if !self.kinematic[k] {
                 continue;
             }
-            let f = if f == NONE32 { NONE } else { f as usize };
+            let (c0, c1) = (k.saturating_sub(jac.kl()), (k + jac.ku()).min(n - 1));
+            let mut found = NONE;
+            let mut value = 0.0;
+            // row k's entries lie kl + ku apart in band storage
+            let (data, stride) = (jac.data(), (jac.kl() + jac.ku()).max(1));
+            let first = jac.index(k, c0);
+            for (j, &v) in (c0..=c1).zip(data[first..].iter().step_by(stride)) {
+                if v != 0.0 {
+                    if found != NONE || self.kinematic[j] {
+                        return false;
+                    }
+                    found = j;
+                    value = v;
+                }
+            }
             if self.structured {
                 // A row that lost its entry is fine (c = 0); one that moved is not.
-                if f != NONE && f != self.vel[k] {
+                if found != NONE && found != self.vel[k] {
                     return false;
                 }
             } else {
-                self.vel[k] = f;
+                self.vel[k] = found;
             }
+            self.coef[k] = value;
         }
         if !self.structured {
             self.structured = true;
