@@ -27,6 +27,9 @@ use undertow_core::BandMatrix;
 
 /// "No entry".
 const NONE: usize = usize::MAX;
+/// "No entry" in the index lists the solves read, which are 32-bit (half the memory they
+/// read per solve; a reduced matrix needs fewer than `u32::MAX` entries).
+const NONE32: u32 = u32::MAX;
 
 /// The reduced Newton matrix and its factors.
 #[derive(Clone)]
@@ -50,37 +53,43 @@ pub(crate) struct Reduced {
     coef: Vec<f64>,
     /// Whether `vel` was taken from a Jacobian (and the reduced band sized for it).
     structured: bool,
-    /// The entries of J in dynamic rows that land in the reduced matrix, as (position in J's
-    /// storage, position in the factor storage[, column of J]), by kind: column dynamic or
-    /// kinematic, row shifted or algebraic. Each kind enters with its own factor (no branch
-    /// per entry); an entry of the reduced matrix receives at most one of each column kind
-    /// per row for a chain of point masses (J_DD's and the J_DK C P of the same mass), in any
-    /// order the same sum.
-    plain_shifted: Vec<(usize, usize)>,
-    plain_algebraic: Vec<(usize, usize)>,
-    kinematic_shifted: Vec<(usize, usize, usize)>,
-    kinematic_algebraic: Vec<(usize, usize, usize)>,
-    /// Factor-storage positions of the shifted rows' diagonal entries (the `I` of `I − m`).
-    diagonal_shifted: Vec<usize>,
+    /// The columns of J that land in each reduced column `rb`, at
+    /// `sources[sources_start[rb]..sources_start[rb + 1]]`: the dynamic column of `rb` first,
+    /// then the kinematic columns that follow it (ascending). The factorization loads the
+    /// reduced matrix column by column from them (J's and the factor storage's columns are
+    /// contiguous), so that each entry of J is read once, in storage order, and every reduced
+    /// entry receives its terms in the same order (J_DD's, then the J_DK C P ones).
+    sources: Vec<usize>,
+    sources_start: Vec<usize>,
+    /// The kinematic columns that follow no velocity (they enter the coupling only).
+    orphans: Vec<usize>,
+    /// Rank of each kinematic entry among the kinematic entries (`NONE` for dynamic ones).
+    kinematic_rank: Vec<usize>,
+    /// `rank` in 32 bits (`NONE32` for kinematic entries), for the factorization's loops.
+    rank32: Vec<u32>,
+    /// Where J_DK's entry (r, k) goes in `coupling_value`: `coupling_base[r] + rank(k)` (in
+    /// wrapping arithmetic: `r w − coupling_first[r]`).
+    coupling_base: Vec<usize>,
     /// Position of each kinematic entry in the caller's vectors, in the order of the entries
     /// (their ranks).
-    kinematic_outer: Vec<usize>,
-    /// Position of each reduced entry in the caller's vectors (`NONE`: not there).
-    dynamic_outer: Vec<usize>,
+    kinematic_outer: Vec<u32>,
+    /// Position of each reduced entry in the caller's vectors (`NONE32`: not there).
+    dynamic_outer: Vec<u32>,
     /// The coupling `J_DK` of reduced row r: the kinematic entries of ranks
     /// `coupling_first[r]..` (the kinematic columns inside J's band of that row, consecutive),
     /// their values at `coupling_value[r w..(r + 1) w]` with `w = coupling_width`, the widest
     /// row's count: the shorter rows padded with zeros at their end (and `kinematic_rhs` with
     /// `w` zeros past its end), so that every row's sum runs the same fixed-length loop.
-    coupling_first: Vec<usize>,
+    coupling_first: Vec<u32>,
     coupling_width: usize,
-    /// (position in `coupling_value`, position in J's storage) of each coupling entry: the
-    /// values are copied at each factorization (contiguous for the solves).
-    coupling_source: Vec<(usize, usize)>,
+    /// The values of `J_DK`, copied from J at each factorization (contiguous for the solves):
+    /// entry (r, k) at `r w + rank(k) − coupling_first[r]`.
     coupling_value: Vec<f64>,
-    /// The kinematic entries with a velocity: (k, rank of k among the kinematic entries,
-    /// reduced index of p(k)), and `s c_k` of the last factorization.
-    follows: Vec<(usize, usize, usize)>,
+    /// The kinematic entries k with a velocity: k, and for the solves (position of k in the
+    /// caller's vectors, rank of k among the kinematic entries, reduced index of p(k)) and
+    /// `s c_k` of the last factorization.
+    follows_entry: Vec<usize>,
+    follows: Vec<[u32; 3]>,
     follow_factor: Vec<f64>,
     lu: BandLu,
     /// The kinematic entries of the right-hand side being solved for.
@@ -101,7 +110,10 @@ impl Reduced {
     /// (taken as J's own rather than `δ − sJ`); kinematic rows must be shifted.
     pub fn with_rows(mask: &[bool], shifted: &[bool]) -> Option<Self> {
         let n = mask.len();
-        if shifted.len() != n || mask.iter().zip(shifted).any(|(&k, &s)| k && !s) {
+        if shifted.len() != n
+            || n >= NONE32 as usize
+            || mask.iter().zip(shifted).any(|(&k, &s)| k && !s)
+        {
             return None;
         }
         let nd = mask.iter().filter(|k| !**k).count();
@@ -126,17 +138,18 @@ impl Reduced {
             vel: vec![NONE; n],
             coef: vec![0.0; n],
             structured: false,
-            plain_shifted: Vec::new(),
-            plain_algebraic: Vec::new(),
-            kinematic_shifted: Vec::new(),
-            kinematic_algebraic: Vec::new(),
-            diagonal_shifted: Vec::new(),
+            sources: Vec::new(),
+            sources_start: Vec::new(),
+            orphans: Vec::new(),
+            kinematic_rank: Vec::new(),
+            rank32: Vec::new(),
+            coupling_base: Vec::new(),
             kinematic_outer: Vec::new(),
             dynamic_outer: Vec::new(),
             coupling_first: Vec::new(),
             coupling_width: 0,
-            coupling_source: Vec::new(),
             coupling_value: Vec::new(),
+            follows_entry: Vec::new(),
             follows: Vec::new(),
             follow_factor: Vec::new(),
             lu: BandLu::new(nd, 0, 0),
@@ -209,64 +222,62 @@ impl Reduced {
     /// Sizes the reduced band and lists where every entry goes (allocation, once).
     fn lay_out(&mut self, jac: &BandMatrix) {
         let (kl, ku) = self.reduced_band(jac);
-        let nd = self.dynamic.len();
+        let (n, nd) = (self.kinematic.len(), self.dynamic.len());
         self.lu = BandLu::new(nd, kl, ku);
-        let mut kinematic_rank = vec![NONE; self.kinematic.len()];
+        let mut kinematic_rank = vec![NONE; n];
         for (k, _) in self.kinematic.iter().enumerate().filter(|(_, &m)| m) {
             kinematic_rank[k] = self.kinematic_outer.len();
-            self.kinematic_outer.push(self.outer[k]);
+            self.kinematic_outer.push(to32(self.outer[k]));
         }
-        let mut rows = Vec::with_capacity(nd);
-        for (ra, &a) in self.dynamic.iter().enumerate() {
-            self.dynamic_outer.push(self.outer[a]);
-            let start = self.coupling_source.len();
+        let mut w = 0;
+        for &a in &self.dynamic {
+            self.dynamic_outer.push(to32(self.outer[a]));
             let mut first = NONE;
+            let mut len = 0;
             for j in self.row_columns(jac, a) {
-                let rb = self.target(j);
-                let (src, kinematic) = (jac.index(a, j), self.kinematic[j]);
-                if rb != NONE {
-                    let dst = self.lu.storage_index(ra, rb);
-                    match (kinematic, self.shifted[a]) {
-                        (false, true) => self.plain_shifted.push((src, dst)),
-                        (false, false) => self.plain_algebraic.push((src, dst)),
-                        (true, true) => self.kinematic_shifted.push((src, dst, j)),
-                        (true, false) => self.kinematic_algebraic.push((src, dst, j)),
-                    }
-                }
-                if kinematic {
+                if self.kinematic[j] {
                     if first == NONE {
                         first = kinematic_rank[j];
                     }
                     // the kinematic columns of a run of columns have consecutive ranks
-                    debug_assert_eq!(
-                        kinematic_rank[j],
-                        first + self.coupling_source.len() - start
-                    );
-                    self.coupling_source.push((0, src));
+                    debug_assert_eq!(kinematic_rank[j], first + len);
+                    len += 1;
                 }
             }
-            let len = self.coupling_source.len() - start;
-            self.coupling_first.push(if len == 0 { 0 } else { first });
-            rows.push((start, len));
-            if self.shifted[a] {
-                self.diagonal_shifted.push(self.lu.storage_index(ra, ra));
+            self.coupling_first
+                .push(if len == 0 { 0 } else { to32(first) });
+            w = w.max(len);
+        }
+        let mut followers = vec![Vec::new(); nd];
+        for (k, &p) in self.vel.iter().enumerate() {
+            if !self.kinematic[k] {
+                continue;
+            }
+            if p == NONE {
+                self.orphans.push(k);
+            } else {
+                followers[self.rank[p]].push(k);
             }
         }
-        let w = rows.iter().map(|r| r.1).max().unwrap_or(0);
-        for (ra, &(start, len)) in rows.iter().enumerate() {
-            for (t, e) in self.coupling_source[start..start + len]
-                .iter_mut()
-                .enumerate()
-            {
-                e.0 = ra * w + t;
-            }
+        for (rb, f) in followers.iter().enumerate() {
+            self.sources_start.push(self.sources.len());
+            self.sources.push(self.dynamic[rb]);
+            self.sources.extend_from_slice(f);
         }
+        self.sources_start.push(self.sources.len());
+        self.kinematic_rank = kinematic_rank;
+        self.rank32 = self.rank.iter().map(|&r| to32(r)).collect();
+        self.coupling_base = (self.coupling_first.iter().enumerate())
+            .map(|(r, &f)| (r * w).wrapping_sub(f as usize))
+            .collect();
         self.coupling_width = w;
         self.coupling_value = vec![0.0; nd * w];
         self.kinematic_rhs = vec![0.0; self.kinematic_outer.len() + w];
         for (k, &p) in self.vel.iter().enumerate() {
             if self.kinematic[k] && p != NONE {
-                self.follows.push((k, kinematic_rank[k], self.rank[p]));
+                self.follows_entry.push(k);
+                let (tk, rp) = (self.kinematic_rank[k], self.rank[p]);
+                self.follows.push([to32(self.outer[k]), to32(tk), to32(rp)]);
             }
         }
         self.follow_factor = vec![0.0; self.follows.len()];
@@ -315,33 +326,58 @@ impl Reduced {
     /// solves need of J (`solve` does not read J).
     pub fn factor(&mut self, jac: &BandMatrix, s: f64) -> Result<(), Singular> {
         self.scale = s;
-        let jd = jac.data();
-        for &(dst, src) in &self.coupling_source {
-            self.coupling_value[dst] = jd[src];
-        }
-        for (f, &(k, _, _)) in self.follow_factor.iter_mut().zip(&self.follows) {
+        for (f, &k) in self.follow_factor.iter_mut().zip(&self.follows_entry) {
             *f = s * self.coef[k];
         }
-        let coef = &self.coef;
+        let coef = &self.coef[..];
+        let (rank, shifted) = (&self.rank32[..], &self.shifted[..]);
+        let (kinematic_rank, coupling_base) = (&self.kinematic_rank[..], &self.coupling_base[..]);
+        let coupling = &mut self.coupling_value[..];
+        let column = |j: usize| band_column(jac, j, rank, shifted);
+        // J_DK's entries of a kinematic column: entry (ra, k) at coupling_base[ra] + rank(k)
+        for &k in &self.orphans {
+            for ((&v, &ra), _) in column(k) {
+                if ra != NONE32 {
+                    coupling[coupling_base[ra as usize].wrapping_add(kinematic_rank[k])] = v;
+                }
+            }
+        }
         // the shifted rows enter as −m (the matrix is I − m), the algebraic ones as m
         let (minus_s, minus_s2) = (-s, -(s * s));
+        let kv = self.lu.kl() + self.lu.ku();
+        let ld = 2 * self.lu.kl() + self.lu.ku() + 1;
         let ab = self.lu.storage_mut();
-        // the rows above the band receive fill-in during the factorization: start from zero
-        ab.fill(0.0);
-        for &(src, dst) in &self.plain_shifted {
-            ab[dst] += minus_s * jd[src];
-        }
-        for &(src, dst, j) in &self.kinematic_shifted {
-            ab[dst] += minus_s2 * jd[src] * coef[j];
-        }
-        for &(src, dst) in &self.plain_algebraic {
-            ab[dst] += jd[src];
-        }
-        for &(src, dst, j) in &self.kinematic_algebraic {
-            ab[dst] += s * jd[src] * coef[j];
-        }
-        for &d in &self.diagonal_shifted {
-            ab[d] += 1.0;
+        let columns = ab.chunks_exact_mut(ld).zip(self.sources_start.windows(2));
+        for (rb, (col, range)) in columns.enumerate() {
+            // the rows above the band receive fill-in during the factorization: start from
+            // zero. Entry (ra, rb) is at kv + ra − rb of the column.
+            col.fill(0.0);
+            let col = &mut col[kv - rb.min(kv)..];
+            let off = rb.saturating_sub(kv);
+            for &j in &self.sources[range[0]..range[1]] {
+                let kr = kinematic_rank[j];
+                if kr == NONE {
+                    for ((&v, &ra), &sh) in column(j) {
+                        if ra != NONE32 {
+                            let f = if sh { minus_s } else { 1.0 };
+                            col[ra as usize - off] += f * v;
+                        }
+                    }
+                } else {
+                    let c = coef[j];
+                    for ((&v, &ra), &sh) in column(j) {
+                        if ra != NONE32 {
+                            let ra = ra as usize;
+                            coupling[coupling_base[ra].wrapping_add(kr)] = v;
+                            let f = if sh { minus_s2 } else { s };
+                            col[ra - off] += f * v * c;
+                        }
+                    }
+                }
+            }
+            if self.shifted_reduced[rb] {
+                col[rb - off] += 1.0;
+            }
         }
         self.lu.factor_loaded()
     }
@@ -351,7 +387,7 @@ impl Reduced {
     pub fn solve(&mut self, b: &mut [f64]) {
         let s = self.scale;
         for (x, &o) in self.kinematic_rhs.iter_mut().zip(&self.kinematic_outer) {
-            *x = b[o];
+            *x = b[o as usize];
         }
         let (values, first, bk) = (
             &self.coupling_value[..],
@@ -368,17 +404,17 @@ impl Reduced {
         );
         let rows = self.rhs.iter_mut().zip(&self.dynamic_outer);
         for ((r, &o), &shifted) in rows.zip(&self.shifted_reduced) {
-            let own = if o == NONE { 0.0 } else { b[o] };
+            let own = if o == NONE32 { 0.0 } else { b[o as usize] };
             *r = if shifted { own + s * *r } else { own - *r };
         }
         self.lu.solve(&mut self.rhs);
         for (r, &o) in self.rhs.iter().zip(&self.dynamic_outer) {
-            if o != NONE {
-                b[o] = *r;
+            if o != NONE32 {
+                b[o as usize] = *r;
             }
         }
-        for (&(k, tk, rp), &f) in self.follows.iter().zip(&self.follow_factor) {
-            b[self.outer[k]] = self.kinematic_rhs[tk] + f * self.rhs[rp];
+        for (&[o, tk, rp], &f) in self.follows.iter().zip(&self.follow_factor) {
+            b[o as usize] = self.kinematic_rhs[tk as usize] + f * self.rhs[rp as usize];
         }
     }
 }
@@ -393,12 +429,39 @@ impl Reduced {
     }
 }
 
+/// Column j of the band `jac`: its entries with the matching entries of `rank` and `kind`
+/// (of its rows).
+#[inline(always)]
+fn band_column<'a, R, K>(
+    jac: &'a BandMatrix,
+    j: usize,
+    rank: &'a [R],
+    kind: &'a [K],
+) -> impl Iterator<Item = ((&'a f64, &'a R), &'a K)> + 'a {
+    let (kl, ku) = (jac.kl(), jac.ku());
+    let (r0, r1) = (j.saturating_sub(ku), (j + kl).min(jac.n() - 1));
+    // entry (i, j) at (ku + i − j) + j (kl + ku + 1), as [`BandMatrix::index`]
+    let base = ku + r0 + j * (kl + ku);
+    let values = &jac.data()[base..=base + (r1 - r0)];
+    values.iter().zip(&rank[r0..=r1]).zip(&kind[r0..=r1])
+}
+
+/// An index of the solves' lists (`NONE` stays "no entry"); below `u32::MAX` by the check of
+/// [`Reduced::with_rows`].
+fn to32(i: usize) -> u32 {
+    if i == NONE {
+        NONE32
+    } else {
+        u32::try_from(i).expect("an index below the size checked by Reduced::with_rows")
+    }
+}
+
 /// `out[r] = Σ_t values[r w + t] bk[first[r] + t]` over t < w (`W = 0`: any `w`, else
 /// `W = w`), summed in two accumulators (even and odd t: the sum is a chain of dependent
 /// additions otherwise).
 #[inline(never)]
 fn coupling_sums<const W: usize>(
-    (values, first, bk, w): (&[f64], &[usize], &[f64], usize),
+    (values, first, bk, w): (&[f64], &[u32], &[f64], usize),
     out: &mut [f64],
 ) {
     debug_assert!(W == 0 || W == w);
@@ -407,6 +470,7 @@ fn coupling_sums<const W: usize>(
         return;
     }
     for ((v, &f), o) in values.chunks_exact(w).zip(first).zip(out) {
+        let f = f as usize;
         let x = &bk[f..f + w];
         let (mut acc0, mut acc1) = (0.0, 0.0);
         if W > 0 {
