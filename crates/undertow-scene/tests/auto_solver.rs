@@ -2,7 +2,7 @@
 //! cost less (docs/performance.md, "solver: Auto"), and where a short window is cheap to run,
 //! the chosen scheme takes fewer right-hand-side evaluations than the other one there.
 
-use std::path::Path;
+mod common;
 
 use undertow_graph::{Graph, Recorder};
 use undertow_ode::{Dopri5Settings, Flow, ImplicitSettings, Method};
@@ -17,13 +17,7 @@ impl Recorder for Nothing {
 /// A shipped scene with `edits` applied and its `solver` line replaced by `solver: Auto` at
 /// the scene's own tolerances (rtol 1e-4 or 1e-3, atol 1e-6: those of the measurements).
 fn auto_scene(scene: &str, edits: &[(&str, &str)]) -> undertow_scene::Simulation {
-    let src =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../assets/scenes/{scene}.ron"));
-    let mut text = std::fs::read_to_string(&src).unwrap();
-    for (a, b) in edits {
-        assert!(text.contains(a), "{scene}: {a}");
-        text = text.replace(a, b);
-    }
+    let text = common::shipped_scene(scene, edits);
     let text: String = text
         .lines()
         .map(|l| match l.trim_start().strip_prefix("solver: Dopri5(") {

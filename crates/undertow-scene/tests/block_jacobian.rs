@@ -6,7 +6,7 @@
 //! run with it agrees with DOPRI5; and a Jacobian costs as many evaluations whatever the
 //! tether's element count.
 
-use std::path::Path;
+mod common;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use undertow_graph::{Graph, Recorder};
@@ -28,13 +28,7 @@ fn run(
     method: Option<Method>,
     blocks: bool,
 ) -> (Graph, undertow_ode::Stats, Vec<f64>) {
-    let src =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../assets/scenes/{scene}.ron"));
-    let mut text = std::fs::read_to_string(&src).unwrap();
-    for (a, b) in edits {
-        assert!(text.contains(a), "{scene}: {a}");
-        text = text.replace(a, b);
-    }
+    let text = common::shipped_scene(scene, edits);
     // one file per call: the tests run in parallel threads of one process, and two of them
     // may write the same scene text (one removing it while the other still reads it)
     static CALLS: AtomicUsize = AtomicUsize::new(0);
