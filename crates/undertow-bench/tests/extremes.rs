@@ -223,6 +223,7 @@ fn taut_scene(model: TetherModelSpec) -> SceneFile {
             until: 3.0,
             velocity: Vector3::new(0.0, 0.0, -1.0),
         }],
+        ramp: None,
     };
     s.tethers[0].initial_shape = InitialShape::Straight;
     s
@@ -298,6 +299,7 @@ fn slack_scene(model: TetherModelSpec) -> SceneFile {
                 velocity: Vector3::new(4.75, 0.0, 0.0),
             },
         ],
+        ramp: None,
     };
     s.tethers[0].initial_shape = InitialShape::Straight;
     s.water.as_mut().unwrap().current = undertow_scene::Current::Uniform(Vector3::zeros());
@@ -379,6 +381,7 @@ fn zigzag_scene(model: TetherModelSpec) -> SceneFile {
                 velocity: Vector3::new(0.0, 0.0, -1.0),
             },
         ],
+        ramp: None,
     };
     s
 }

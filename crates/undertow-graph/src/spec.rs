@@ -9,7 +9,7 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 use undertow_core::PortId;
 
-use crate::point::{Harmonic, HarmonicComponent, Motion, Point, VelocitySegment};
+use crate::point::{Harmonic, HarmonicComponent, Motion, Piecewise, Point, VelocitySegment};
 
 /// A named point whose motion is prescribed.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -41,6 +41,11 @@ pub enum MotionSpec {
         start: Vector3<f64>,
         /// Velocity segments in time order (`until` strictly increasing, > 0).
         segments: Vec<VelocitySegment>,
+        /// Blend duration of each velocity switch, s, > 0: the step replaced by a cubic
+        /// smoothstep centred on the switch (docs/scene.md); at most every segment's duration
+        /// and twice the first `until`. Default `None`: velocity steps.
+        #[serde(default)]
+        ramp: Option<f64>,
     },
     /// A sum of harmonics about `mean`: p = d(t) + r(t) sum a sin(2 pi t / period + phase),
     /// with d the mean moved by `drift` and r the ramp-in (docs/scene.md).
@@ -64,9 +69,11 @@ impl MotionSpec {
     pub fn motion(&self) -> Motion {
         match self {
             MotionSpec::Fixed(p) => Motion::Fixed(*p),
-            MotionSpec::Piecewise { start, segments } => {
-                Motion::piecewise(*start, segments.clone())
-            }
+            MotionSpec::Piecewise {
+                start,
+                segments,
+                ramp,
+            } => Motion::Piecewise(Piecewise::with_ramp(*start, segments.clone(), *ramp)),
             MotionSpec::Harmonic {
                 mean,
                 components,

@@ -262,8 +262,9 @@ pub fn excesses(scene: &SceneFile, limits: &Limits, nodes: bool) -> Vec<Excess> 
     let mut bps = 0.0;
     let mut first_over = None;
     for (i, p) in scene.points.iter().enumerate() {
-        if let MotionSpec::Piecewise { segments, .. } = &p.motion {
-            bps += segments.len() as f64;
+        if let MotionSpec::Piecewise { segments, ramp, .. } = &p.motion {
+            // a ramped switch gives two: its blend's ends
+            bps += (segments.len() * if ramp.is_some() { 2 } else { 1 }) as f64;
             if bps > limits.max_breakpoints as f64 && first_over.is_none() {
                 first_over = Some((format!("points[{i}].motion.segments"), segments.len()));
             }

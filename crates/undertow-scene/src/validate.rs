@@ -297,9 +297,16 @@ impl Checker {
             MotionSpec::Fixed(x) => {
                 self.finite_vec(&format!("{f}.motion"), *x, "position, m");
             }
-            MotionSpec::Piecewise { start, segments } => {
+            MotionSpec::Piecewise {
+                start,
+                segments,
+                ramp,
+            } => {
                 self.finite_vec(&format!("{f}.motion.start"), *start, "position, m");
                 self.segments(&format!("{f}.motion.segments"), segments);
+                if let Some(r) = ramp {
+                    self.ramp(&format!("{f}.motion"), *r, segments);
+                }
             }
             MotionSpec::Harmonic {
                 mean,
@@ -352,6 +359,45 @@ impl Checker {
                 prev = prev.max(s.until);
             }
             self.finite_vec(&format!("{g}.velocity"), s.velocity, "velocity, m/s");
+        }
+    }
+
+    /// A piecewise motion's blend duration: > 0, finite, and short enough that the blends
+    /// (centred on each segment's `until`) neither overlap nor start before t = 0.
+    fn ramp(&mut self, f: &str, ramp: f64, segments: &[VelocitySegment]) {
+        let field = format!("{f}.ramp");
+        if !self.positive(&field, ramp, "blend duration of each velocity switch, s") {
+            return;
+        }
+        let mut prev = 0.0;
+        for (i, s) in segments.iter().enumerate() {
+            let g = format!("{f}.segments[{i}]");
+            let (room, why) = if i == 0 {
+                (
+                    2.0 * s.until,
+                    format!(
+                        "{g} ends at {} s, and the blend there would start before t = 0",
+                        num(s.until)
+                    ),
+                )
+            } else {
+                (
+                    s.until - prev,
+                    format!(
+                        "{g} ({} to {} s) is {} s long, and the blends at its two ends would \
+                         overlap",
+                        num(prev),
+                        num(s.until),
+                        num(s.until - prev)
+                    ),
+                )
+            };
+            if ramp > room {
+                let what = format!("a blend duration of at most {} s: {why}", num(room));
+                self.bad(&field, num(ramp), what);
+                return;
+            }
+            prev = s.until;
         }
     }
 

@@ -45,7 +45,12 @@ fn spec_file_loads_with_every_value_as_written() {
     assert!(s.bodies.is_empty());
     assert_eq!(s.points.len(), 2);
     assert_eq!(s.points[0].motion, MotionSpec::Fixed(Vector3::zeros()));
-    let MotionSpec::Piecewise { start, segments } = &s.points[1].motion else {
+    let MotionSpec::Piecewise {
+        start,
+        segments,
+        ramp: None,
+    } = &s.points[1].motion
+    else {
         panic!("fast end should be Piecewise");
     };
     assert_eq!(*start, Vector3::new(0.0, 0.0, -50.0));

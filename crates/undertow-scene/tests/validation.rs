@@ -117,6 +117,42 @@ const CASES: &[Case] = &[
         "> 0",
     ),
     (
+        &[(
+            "(until: 70.0, velocity: (1.0, 0.0, 0.0)),\n                ],",
+            "(until: 70.0, velocity: (1.0, 0.0, 0.0)),\n                ], ramp: Some(0.0),",
+        )],
+        "points[1].motion.ramp",
+        26,
+        "> 0",
+    ),
+    (
+        &[(
+            "(until: 70.0, velocity: (1.0, 0.0, 0.0)),\n                ],",
+            "(until: 70.0, velocity: (1.0, 0.0, 0.0)),\n                ], ramp: Some(inf),",
+        )],
+        "points[1].motion.ramp",
+        26,
+        "finite",
+    ),
+    (
+        &[(
+            "(until: 70.0, velocity: (1.0, 0.0, 0.0)),\n                ],",
+            "(until: 70.0, velocity: (1.0, 0.0, 0.0)),\n                ], ramp: Some(12.0),",
+        )],
+        "points[1].motion.ramp",
+        26,
+        "at most 10.0 s: points[1].motion.segments[2] (35.0 to 45.0 s) is 10.0 s long, and the blends at its two ends would overlap",
+    ),
+    (
+        &[(
+            "(until: 70.0, velocity: (1.0, 0.0, 0.0)),\n                ],",
+            "(until: 70.0, velocity: (1.0, 0.0, 0.0)),\n                ], ramp: Some(20.5),",
+        )],
+        "points[1].motion.ramp",
+        26,
+        "at most 20.0 s: points[1].motion.segments[0] ends at 10.0 s, and the blend there would start before t = 0",
+    ),
+    (
         &[("start: (0.0, 0.0, -50.0)", "start: (0.0, NaN, -50.0)")],
         "points[1].motion.start[1]",
         19,
@@ -417,4 +453,52 @@ fn a_tether_named_like_a_point_is_refused_at_its_name() {
         e.line > 0 && e.expected.contains("a point, body or tether"),
         "{e}"
     );
+}
+
+#[test]
+fn a_ramp_as_long_as_the_shortest_segment_is_accepted_and_built_and_none_by_default() {
+    // the pause 35-45 s is 10 s: blends of 10 s centred on 35 and 45 s meet at 40 s
+    let s = edited(&[(
+        "(until: 70.0, velocity: (1.0, 0.0, 0.0)),\n                ],",
+        "(until: 70.0, velocity: (1.0, 0.0, 0.0)),\n                ], ramp: Some(10.0),",
+    )]);
+    let scene = parse(&s, "a.ron").unwrap();
+    let motion = scene.points[1].motion.motion();
+    let undertow_scene::MotionSpec::Piecewise { ramp, .. } = &scene.points[1].motion else {
+        panic!("the fast end is Piecewise");
+    };
+    assert_eq!(*ramp, Some(10.0));
+    assert_eq!(
+        motion.breakpoints(),
+        vec![5.0, 15.0, 30.0, 40.0, 50.0, 65.0, 75.0]
+    );
+    // 1 m/s up from 10 s blended over 10 s: at the switch 1.5 |dv| / tau = 0.15 m/s^2
+    assert!((motion.at(10.0).2.z - 0.15).abs() < 1e-15);
+    // without the field: the steps (serde default), the switches the breakpoints
+    let plain = parse(SPEC, "spec.ron").unwrap();
+    let undertow_scene::MotionSpec::Piecewise { ramp, .. } = &plain.points[1].motion else {
+        panic!("the fast end is Piecewise");
+    };
+    assert_eq!(*ramp, None);
+    assert_eq!(
+        plain.points[1].motion.motion().breakpoints(),
+        vec![10.0, 35.0, 45.0, 70.0]
+    );
+}
+
+#[test]
+fn a_ramped_switch_counts_two_breakpoints_against_the_limit() {
+    let limits = undertow_scene::Limits {
+        max_breakpoints: 7,
+        ..Default::default()
+    };
+    // four switches: 4 breakpoints as steps, 8 blend ends with a 1 s ramp
+    assert!(undertow_scene::parse_with(SPEC, "spec.ron", &limits).is_ok());
+    let ramped = edited(&[(
+        "(until: 70.0, velocity: (1.0, 0.0, 0.0)),\n                ],",
+        "(until: 70.0, velocity: (1.0, 0.0, 0.0)),\n                ], ramp: Some(1.0),",
+    )]);
+    let e = undertow_scene::parse_with(&ramped, "r.ron", &limits).unwrap_err();
+    assert_eq!(e.field, "points[1].motion.segments", "{e}");
+    assert!(e.to_string().contains("breakpoints"), "{e}");
 }
