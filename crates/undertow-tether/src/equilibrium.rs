@@ -47,6 +47,15 @@ pub const TOLERANCE: f64 = 1e-11;
 /// lets it (it happens on stiff contact).
 pub const STALL_TOLERANCE: f64 = 1e-9;
 
+/// A solve whose line search stalls has also converged where every scaled residual is within
+/// this many times its round-off floor u (|J| |x|)_i (u = 2^-53, J the Jacobian, x the
+/// unknowns): what rounding the exact solution to floating point alone leaves in that row. The
+/// floor grows as N^2 (the tensions relative to an element's force times the coordinates
+/// relative to a link's length); measured on paper 5.1 (docs/model.md, "Static equilibrium"),
+/// Newton stalls at 1.5-2.9 times it and one-ulp changes of the positions move the residual by
+/// 1.6-3.1 times it.
+pub const FLOOR_FACTOR: f64 = 8.0;
+
 /// Half-width of the Jacobian's band.
 const BAND: usize = 6;
 
@@ -104,17 +113,22 @@ pub enum EquilibriumError {
         /// The largest scaled residual then.
         residual: f64,
     },
-    /// No step along the Newton direction lowered the residual.
+    /// No step along the Newton direction lowered the residual, and it is above its round-off
+    /// floor ([`FLOOR_FACTOR`]).
     #[error(
         "Equilibrium: Newton stalled at iteration {iteration}: no step along the Newton \
          direction lowers the largest scaled residual {residual:.3e} (tolerance \
-         {TOLERANCE:.0e}); the mounts may be farther apart than the tether can reach"
+         {TOLERANCE:.0e}; {excess:.3e} times what {FLOOR_FACTOR} times its round-off floor \
+         allows); the mounts may be farther apart than the tether can reach"
     )]
     Stalled {
         /// The Newton iteration (from 1).
         iteration: usize,
         /// The largest scaled residual.
         residual: f64,
+        /// The largest ratio of a scaled residual to its allowance, the larger of
+        /// [`TOLERANCE`] and [`FLOOR_FACTOR`] times its round-off floor (above 1).
+        excess: f64,
     },
     /// The shape found needs a link that cannot push to push.
     #[error(
@@ -262,6 +276,26 @@ impl Problem<'_> {
 
 fn max_abs(r: &[f64]) -> f64 {
     r.iter().fold(0.0, |a, v| a.max(v.abs()))
+}
+
+/// The largest ratio of a scaled residual `r_i` to its allowance, the larger of [`TOLERANCE`]
+/// and [`FLOOR_FACTOR`] times its round-off floor u sum_j |J_ij| |x_j|: the change in row i
+/// when every unknown is rounded by a relative u = 2^-53 (which covers the rounding of the
+/// row's own terms, the tensions and coordinates it is made of). At most 1: the residual is as
+/// small as floating point lets the static equations be solved.
+fn floor_excess(jac: &BandMatrix, x: &[f64], r: &[f64], floor: &mut [f64]) -> f64 {
+    let u = 0.5 * f64::EPSILON;
+    floor.iter_mut().for_each(|f| *f = 0.0);
+    for (j, xj) in x.iter().enumerate() {
+        let (r0, r1) = jac.rows(j);
+        for (i, f) in floor.iter_mut().enumerate().take(r1 + 1).skip(r0) {
+            *f += jac.get(i, j).abs() * xj.abs();
+        }
+    }
+    r.iter()
+        .zip(floor.iter())
+        .map(|(ri, f)| ri.abs() / TOLERANCE.max(FLOOR_FACTOR * u * f))
+        .fold(0.0, f64::max)
 }
 
 /// The element positions \[m\], world frame, at which the tether described by `params` rests in
@@ -479,6 +513,7 @@ struct Work {
     rm: Vec<f64>,
     dx: Vec<f64>,
     trial: Vec<f64>,
+    floor: Vec<f64>,
 }
 
 impl Work {
@@ -491,12 +526,15 @@ impl Work {
             rm: vec![0.0; m],
             dx: vec![0.0; m],
             trial: vec![0.0; m],
+            floor: vec![0.0; m],
         }
     }
 }
 
 /// Newton's iterations on the static equations from `x`, damped by backtracking on the squared
-/// residual; `x` is left at the converged shape.
+/// residual; `x` is left at the converged shape: every scaled residual below [`TOLERANCE`], or,
+/// where no step lowers the residual any more (or the iterations run out), below
+/// [`STALL_TOLERANCE`] or within [`FLOOR_FACTOR`] times its round-off floor.
 fn newton(pb: &mut Problem, x: &mut Vec<f64>, w: &mut Work) -> Result<(), EquilibriumError> {
     let Work {
         jac,
@@ -506,12 +544,17 @@ fn newton(pb: &mut Problem, x: &mut Vec<f64>, w: &mut Work) -> Result<(), Equili
         rm,
         dx,
         trial,
+        floor,
     } = w;
     pb.residual(x, r);
     let mut res = max_abs(r);
     let mut iterations = 0;
     while res > TOLERANCE {
         if iterations == MAX_ITERATIONS {
+            // the last Jacobian, one step behind x: the floor changes little over a step
+            if floor_excess(jac, x, r, floor) <= 1.0 {
+                return Ok(());
+            }
             return Err(EquilibriumError::NotConverged { residual: res });
         }
         iterations += 1;
@@ -543,9 +586,16 @@ fn newton(pb: &mut Problem, x: &mut Vec<f64>, w: &mut Work) -> Result<(), Equili
                 return Ok(());
             }
             if lambda < 1e-10 {
+                // round-off: at large N the positions' last bits move the force balances by
+                // more than TOLERANCE (the floor grows as N^2)
+                let excess = floor_excess(jac, x, r, floor);
+                if excess <= 1.0 {
+                    return Ok(());
+                }
                 return Err(EquilibriumError::Stalled {
                     iteration: iterations,
                     residual: res,
+                    excess,
                 });
             }
         }
@@ -768,9 +818,12 @@ mod tests {
             matches!(
                 err,
                 EquilibriumError::Singular { residual, .. }
-                    | EquilibriumError::Stalled { residual, .. }
                     | EquilibriumError::NotConverged { residual }
                     if residual > TOLERANCE
+            ) || matches!(
+                err,
+                EquilibriumError::Stalled { residual, excess, .. }
+                    if residual > TOLERANCE && excess > 1.0
             ),
             "{err:?}"
         );
