@@ -1,13 +1,13 @@
 //! `initial_shape: Equilibrium` on paper 5.1's tether at N = 101, 3001 and 10 001 (docs/model.md,
 //! "Static equilibrium"): the shape the solver returns is checked here without its residual,
 //! from the positions alone. Each element's external force (weight less buoyancy, the current's
-//! drag on its own link) must be balanced by two tensions along its two links (a least-squares
-//! fit per element, the force left over must vanish), the two elements a link joins must find
-//! the same tension in it, a regulated link must have its given length and an end spring the
-//! stretch its tension asks for. At N = 10 001 the solve accepts a residual at its round-off
+//! drag on its own link) must be balanced by the tensions along its two links (one tension per
+//! link, marched from the root along the links and the root's fitted; the force left over must
+//! vanish), a regulated link must have its given length and an end spring the stretch its
+//! tension asks for. At N = 10 001 the solve accepts a residual at its round-off
 //! floor, above the fixed tolerance; these checks hold it to a physical bound all the same.
 
-use nalgebra::{Matrix2, Vector2, Vector3};
+use nalgebra::Vector3;
 use undertow_core::{Current, Env, PortId, Water};
 use undertow_tether::{
     drag, equilibrium_on, DragCoefficients, Ends, FarEnd, InternalModel, Regulator, Slack,
