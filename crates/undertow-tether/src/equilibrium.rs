@@ -15,7 +15,9 @@
 //! out prestressed. Every equation involves only neighbouring unknowns: the Jacobian is a band
 //! of 6 sub- and 6 super-diagonals, found by central differences in 13 colour groups and
 //! factored by the band LU, so each Newton step is O(N). Steps are damped by backtracking on
-//! the squared residual.
+//! the squared residual. Converged below [`TOLERANCE`], or, where no step lowers the residual
+//! any more, within [`FLOOR_FACTOR`] times its round-off floor, which grows as N^2 (on paper
+//! 5.1's line it passes the fixed tolerance near N = 500).
 //!
 //! On a seabed or against obstacles the external force adds the contact law's normal reaction
 //! at rest, k_b A delta along the surface normal (the same law the run uses, at zero velocity:
@@ -52,7 +54,7 @@ pub const STALL_TOLERANCE: f64 = 1e-9;
 /// unknowns): what rounding the exact solution to floating point alone leaves in that row. The
 /// floor grows as N^2 (the tensions relative to an element's force times the coordinates
 /// relative to a link's length); measured on paper 5.1 (docs/model.md, "Static equilibrium"),
-/// Newton stalls at 1.5-2.9 times it and one-ulp changes of the positions move the residual by
+/// Newton stops at 1.5-2.9 times it and one-ulp changes of the positions move the residual by
 /// 1.6-3.1 times it.
 pub const FLOOR_FACTOR: f64 = 8.0;
 
