@@ -66,6 +66,15 @@ struct BlockPlan {
     kc: Vec<f64>,
     /// whether the declared port entries have been checked against the right-hand side
     checked: bool,
+    /// per band block: whether its band is a plain one ([`Component::jacobian_bandwidth`],
+    /// an LMS tether) that the graph differences itself ([`Graph::plain_band`]), and that
+    /// work space: the block's derivative at y and perturbed, its perturbed state, the
+    /// ports' loads before (restored before each of its evaluations)
+    plain: Vec<bool>,
+    pf0: Vec<f64>,
+    pf1: Vec<f64>,
+    pyp: Vec<f64>,
+    loads: Vec<Vector3<f64>>,
 }
 
 /// The perturbation of entry `y` for the block Jacobian's differences of the whole right-hand
@@ -78,6 +87,28 @@ struct BlockPlan {
 fn perturbation(y: f64) -> f64 {
     let d = f64::EPSILON.sqrt() * y.abs().max(1.0);
     (y + d) - y
+}
+
+/// The perturbation of entry `y` for a plain band block's own differences
+/// ([`Graph::plain_band`]): the integrator's, Hairer's `sqrt(uround max(1e-5, |y|))` (as the
+/// banded Jacobian of one such tether alone and the tethers' augmented bands take it),
+/// rounded so that `y + δ` is exact.
+#[inline]
+fn band_perturbation(y: f64) -> f64 {
+    let d = (f64::EPSILON * y.abs().max(1e-5)).sqrt();
+    (y + d) - y
+}
+
+/// The layout of an edge's plain band ([`Component::jacobian_bandwidth`], an LMS tether: no
+/// augmented unknowns) as a band block's: its states in their own order.
+fn plain_layout(c: &dyn Component) -> Option<undertow_core::AugmentedLayout> {
+    let (kl, ku) = c.jacobian_bandwidth()?;
+    let n = c.state_len();
+    Some(undertow_core::AugmentedLayout {
+        size: n,
+        band: (kl, ku),
+        states: (0..n).collect(),
+    })
 }
 
 /// The most dense unknowns (body states) of a block Jacobian: each costs one evaluation per
@@ -606,21 +637,26 @@ impl Graph {
         })
     }
 
-    /// The block layout: every tether with an augmented Jacobian a band block, every body's
-    /// state dense; `None` unless the scene has at least two components with a state, no
-    /// coupled acceleration-dependent ends, every state-owning edge an augmented Jacobian, and
-    /// every edge end at a body one whose force depends on a few of the edge's entries
-    /// ([`Component::port_force_entries`]).
+    /// The block layout: every tether a band block (its augmented Jacobian, or its plain band
+    /// where it has no augmented unknowns: an LMS tether), every body's state dense, three
+    /// algebraic unknowns per acceleration-dependent end coupled through a body; `None`
+    /// unless the scene has at least two components with a state, every state-owning edge
+    /// one of those bands, every edge end at a body one whose force depends on a few of the
+    /// edge's entries ([`Component::port_force_entries`]: springs, LMS end links) or a
+    /// regulated end link ([`Component::port_tension`]), every acceleration-dependent
+    /// coupled end a regulated end link, and at most [`MAX_DENSE_UNKNOWNS`] body states.
     fn block_layout(&self) -> Option<BlockLayout> {
         if !self.blocks_on {
             return None;
         }
-        // coupled ends: every one a regulated end link (its force T_c e_c), each
-        // acceleration-dependent end's da an algebraic unknown of the block Jacobian
+        // coupled ends: every acceleration-dependent one a regulated end link (its force
+        // T_c e_c), its da an algebraic unknown of the block Jacobian; the others (springs
+        // and LMS end links at the same body: their forces are functions of the state,
+        // checked with every edge below) enter the bodies' rows as any end does
         let algebraic = match (&self.coupling, self.coupling_on) {
             (Some(cp), true) => {
                 let tension = cp.ends().all(|(p, e, responsive)| {
-                    responsive && self.components[e].port_tension(p).is_some()
+                    !responsive || self.components[e].port_tension(p).is_some()
                 });
                 if !tension {
                     return None;
@@ -640,7 +676,10 @@ impl Graph {
             let c = &self.components[i];
             match c.role() {
                 Role::Edge => {
-                    let layout = c.augmented_jacobian_layout()?;
+                    let layout = match c.augmented_jacobian_layout() {
+                        Some(l) => l,
+                        None => plain_layout(c.as_ref())?,
+                    };
                     for p in c.ports() {
                         let spring = !c.force_depends_on_acceleration(p)
                             && c.port_force_entries(p).is_some();
@@ -666,7 +705,7 @@ impl Graph {
     /// The plan of [`Graph::block_layout`] with its buffers.
     fn block_plan(&self) -> Option<BlockPlan> {
         let layout = self.block_layout()?;
-        let bands = layout
+        let bands: Vec<(usize, Vec<PortId>)> = layout
             .bands
             .iter()
             .map(|b| {
@@ -688,6 +727,17 @@ impl Graph {
             .collect();
         let ext = self.dim + layout.algebraic;
         let rows = layout.dense.iter().copied().chain(self.dim..ext).collect();
+        let plain: Vec<bool> = bands
+            .iter()
+            .map(|&(i, _)| self.components[i].augmented_jacobian_layout().is_none())
+            .collect();
+        let longest = bands
+            .iter()
+            .zip(&plain)
+            .filter(|(_, &p)| p)
+            .map(|(&(i, _), _)| self.components[i].state_len())
+            .max()
+            .unwrap_or(0);
         Some(BlockPlan {
             bands,
             dense: layout.dense,
@@ -702,6 +752,11 @@ impl Graph {
             ends: Vec::new(),
             kc: Vec::new(),
             checked: false,
+            plain,
+            pf0: vec![0.0; longest],
+            pf1: vec![0.0; longest],
+            pyp: vec![0.0; longest],
+            loads: vec![Vector3::zeros(); self.ports.force_w.len()],
         })
     }
 
@@ -804,9 +859,14 @@ impl Graph {
     ) -> Result<Option<u64>, RhsError> {
         let mut evals = 0;
         // the tethers' own blocks first: they read the caches of the evaluation at (t, y)
-        for (k, (i, _)) in plan.bands.iter().enumerate() {
-            let r = self.block(*i);
-            match self.components[*i].augmented_jacobian(
+        for k in 0..plan.bands.len() {
+            let i = plan.bands[k].0;
+            if plan.plain[k] {
+                evals += self.plain_band(plan, i, t, y, jac.band_mut(k))?;
+                continue;
+            }
+            let r = self.block(i);
+            match self.components[i].augmented_jacobian(
                 t,
                 &self.env,
                 &y[r],
@@ -906,6 +966,48 @@ impl Graph {
         }
         plan.checked = true;
         Ok(Some(evals))
+    }
+
+    /// The own band of component `i`, a plain band block (an LMS tether at bodies): forward
+    /// differences of its derivative with the ports held where they were published at
+    /// (t, y), columns `kl + ku + 1` apart perturbed together (kl + ku + 2 evaluations of
+    /// that component, whatever its length). The ports' loads are restored before each
+    /// evaluation (a tether reads its mount's load for its end piece's inertia). Returns
+    /// the evaluations spent (each of one component, counted as one).
+    fn plain_band(
+        &mut self,
+        plan: &mut BlockPlan,
+        i: usize,
+        t: f64,
+        y: &[f64],
+        jac: &mut undertow_core::BandMatrix,
+    ) -> Result<u64, RhsError> {
+        let r = self.block(i);
+        let (o, n) = (r.start, r.len());
+        let (kl, ku) = (jac.kl(), jac.ku());
+        let spacing = (kl + ku + 1).min(n.max(1));
+        let (f0, f1, yp) = (&mut plan.pf0[..n], &mut plan.pf1[..n], &mut plan.pyp[..n]);
+        plan.loads.copy_from_slice(&self.ports.force_w);
+        let c = &mut self.components[i];
+        c.derivative(t, &self.env, &y[r.clone()], &mut self.ports, f0)?;
+        yp.copy_from_slice(&y[r]);
+        for g in 0..spacing {
+            for j in (g..n).step_by(spacing) {
+                yp[j] = y[o + j] + band_perturbation(y[o + j]);
+            }
+            self.ports.force_w.copy_from_slice(&plan.loads);
+            c.derivative(t, &self.env, yp, &mut self.ports, f1)?;
+            for j in (g..n).step_by(spacing) {
+                let inv = 1.0 / (yp[j] - y[o + j]);
+                let (lo, hi) = jac.rows(j);
+                for row in lo..=hi {
+                    jac.set(row, j, (f1[row] - f0[row]) * inv);
+                }
+                yp[j] = y[o + j];
+            }
+        }
+        self.ports.force_w.copy_from_slice(&plan.loads);
+        Ok(spacing as u64 + 1)
     }
 
     /// The bodies' rows of band `k`, a tether whose ends at bodies are regulated end links

@@ -28,7 +28,15 @@ fn run(
     method: Option<Method>,
     blocks: bool,
 ) -> (Graph, undertow_ode::Stats, Vec<f64>) {
-    let text = common::shipped_scene(scene, edits);
+    // the files a scene names (cage_landing's bathymetry) are beside it
+    let text = common::shipped_scene(scene, edits).replace(
+        "file: \"",
+        concat!(
+            "file: \"",
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../assets/scenes/"
+        ),
+    );
     // one file per call: the tests run in parallel threads of one process, and two of them
     // may write the same scene text (one removing it while the other still reads it)
     static CALLS: AtomicUsize = AtomicUsize::new(0);
@@ -121,6 +129,95 @@ fn mismatch(graph: &mut Graph, t: f64, y: &[f64], s: f64, central: bool, mixed: 
                 },
                 jx[at],
                 fd[at]
+            );
+        }
+        worst = worst.max(d);
+    }
+    worst
+}
+
+/// The whole right-hand side's forward-difference Jacobian at (t, y), dense, column-major,
+/// each column at the perturbation the block Jacobian takes it at: the bodies' states (the
+/// layout's dense ones) at sqrt(uround) max(1, |y_j|), the tethers' at the integrator's
+/// sqrt(uround max(1e-5, |y_j|)) (the dense fallback's matrix, but for the bodies' step).
+fn dense_jacobian(graph: &mut Graph, t: f64, y: &[f64]) -> Vec<f64> {
+    let n = graph.dim();
+    let body = graph.block_jacobian_layout().expect("a block layout").dense;
+    let (mut f0, mut f1) = (vec![0.0; n], vec![0.0; n]);
+    graph.rhs(t, y, &mut f0).unwrap();
+    let mut jac = vec![0.0; n * n];
+    let mut yp = y.to_vec();
+    for j in 0..n {
+        let d = if body.contains(&j) {
+            f64::EPSILON.sqrt() * y[j].abs().max(1.0)
+        } else {
+            (f64::EPSILON * y[j].abs().max(1e-5)).sqrt()
+        };
+        yp[j] = y[j] + d;
+        let d = yp[j] - y[j];
+        graph.rhs(t, &yp, &mut f1).unwrap();
+        for i in 0..n {
+            jac[j * n + i] = (f1[i] - f0[i]) / d;
+        }
+        yp[j] = y[j];
+    }
+    jac
+}
+
+/// The largest relative mismatch, over every unit vector b and a mixed one, between the
+/// Jacobian the block solve applies, J x = (x − b) / s for x = (I − sJ)⁻¹ b, and the dense
+/// forward-difference Jacobian of the whole right-hand side times x ([`dense_jacobian`]: the
+/// matrix the block Jacobian stands for), each component's rows relative to their largest
+/// |J_dense x|, at least 1.
+/// Unlike [`mismatch`] it compares the same one-sided differences at the same steps: where
+/// the right-hand side is not smooth at the scale of the steps (a stiff line's curvature,
+/// a link that cannot push at zero strain, a plane of symmetry) both see the same.
+fn mismatch_to_dense(graph: &mut Graph, t: f64, y: &[f64], s: f64) -> f64 {
+    let n = graph.dim();
+    let dense = dense_jacobian(graph, t, y);
+    let mut blocks = Vec::new();
+    let mut at = 0;
+    for c in graph.components() {
+        blocks.push(at..at + c.state_len());
+        at += c.state_len();
+    }
+    let (mut jac, _) = block_jacobian(graph, t, y);
+    jac.factor(s).unwrap();
+    let mut tests: Vec<Vec<f64>> = (0..n)
+        .map(|k| (0..n).map(|i| f64::from(u8::from(i == k))).collect())
+        .collect();
+    tests.push((0..n).map(|i| ((i * 37 % 11) as f64 - 5.0) / 5.0).collect());
+    let mut worst = 0.0f64;
+    for (k, b) in tests.iter().enumerate() {
+        let mut x = b.clone();
+        jac.solve(&mut x);
+        let jx: Vec<f64> = x.iter().zip(b).map(|(x, b)| (x - b) / s).collect();
+        let jd: Vec<f64> = (0..n)
+            .map(|i| (0..n).map(|j| dense[j * n + i] * x[j]).sum())
+            .collect();
+        // each component's rows against their largest |J_dense x| (at least 1): a tether's
+        // rows sum kN tensions per kg, a body's a few of them
+        let (mut d, mut at) = (0.0f64, 0);
+        for r in &blocks {
+            let scale = jd[r.clone()].iter().fold(1.0f64, |a, v| a.max(v.abs()));
+            for i in r.clone() {
+                let e = (jx[i] - jd[i]).abs() / scale;
+                if e > d {
+                    (d, at) = (e, i);
+                }
+            }
+        }
+        if d > worst && d > 1e-4 {
+            eprintln!(
+                "  worst so far {d:.2e}: row {at} ({}), vector {k} ({}), J x {} vs {}",
+                graph.describe(at),
+                if k < n {
+                    graph.describe(k)
+                } else {
+                    "mixed".into()
+                },
+                jx[at],
+                jd[at]
             );
         }
         worst = worst.max(d);
@@ -222,6 +319,98 @@ fn block_newton_matrix_with_two_regulated_ends_at_one_body_is_the_difference_jac
     }
 }
 
+/// tethered_rov's umbilical as a lumped-mass tether (`LumpedMass`, EA 2e5 N, axial
+/// damping `damping` N s): no augmented unknowns, a plain band.
+fn lms_umbilical(damping: &str) -> [(&'static str, String); 1] {
+    [(
+        "model: Aceam(regulator: Exact, t0: 0.1, t1: 0.025, ends: Spring(k: 10000.0)),",
+        format!("model: LumpedMass(stiffness: 2.0e5, damping: {damping}),"),
+    )]
+}
+
+/// `edits` as the `&str` pairs [`run`] takes.
+fn as_edits<'a>(e: &'a [(&'static str, String)]) -> Vec<(&'static str, &'a str)> {
+    e.iter().map(|(a, b)| (*a, b.as_str())).collect()
+}
+
+#[test]
+fn block_newton_matrix_with_an_lms_tether_at_a_body_is_the_difference_jacobian() {
+    // vessel_cage_rov_constraint with its lift a lumped-mass tether (EA 1e7 N, axial damping
+    // `damping` N s) hung from a fixed point 0.05 m aside (off the scene's plane of symmetry,
+    // where one-sided differences of the out-of-plane entries give h f''/2 for a derivative
+    // of 0): its block is its plain band (undamped 11 + 5, damped 11 + 8: its own
+    // differences, the ports held), the cage's rows see its end element through the end
+    // link's spring law, and at the cage that LMS end and the excursion's regulated end link
+    // are coupled (the excursion end's da the 3 algebraic unknowns). Taut: the cage's wet
+    // weight, 3.8 kN, on the lift, at 0.45 s near its largest stretch after the start at zero
+    // strain (a link that cannot push has a kink at zero strain, where one-sided and central
+    // differences differ). J x from the block solve against central differences of the whole
+    // right-hand side, every unit vector and a mixed one
+    for damping in ["0.0", "5000.0"] {
+        let model = format!("model: LumpedMass(stiffness: 1.0e7, damping: {damping}),\n            initial_shape: Straight");
+        let edits = [
+            (
+                "points: [],",
+                "points: [Point(name: \"deck\", motion: Fixed((0.05, 0.0, 0.0)))],",
+            ),
+            ("from: Mount(at: \"vessel\"),", "from: Mount(at: \"deck\"),"),
+            (
+                "model: Aceam(regulator: Exact, t0: 0.1, t1: 0.025, ends: Constraint),\n            initial_shape: Straight",
+                model.as_str(),
+            ),
+        ];
+        let t = 0.45;
+        let (mut g, _, y) = run("vessel_cage_rov_constraint", &edits, t, None, true);
+        assert!(g.has_body_coupling());
+        let layout = g.block_jacobian_layout().expect("a block layout");
+        assert_eq!((layout.bands.len(), layout.algebraic), (2, 3));
+        let band = layout.bands[0].layout.band;
+        assert_eq!(band, if damping == "0.0" { (11, 5) } else { (11, 8) });
+        for s in [1e-5, 1e-3, 1e-2] {
+            let d = mismatch_to_dense(&mut g, t, &y, s);
+            eprintln!("LMS lift (damping {damping}): s = {s}: relative mismatch of J x to the dense Jacobian's {d:.2e}");
+            assert!(d < 2e-4, "damping {damping}, s = {s}: {d:e}");
+        }
+    }
+}
+
+/// vessel_cage_rov_constraint's excursion tether with spring ends again: at the cage its
+/// spring end and the lift's regulated end link, coupled through the cage.
+const EXCURSION_SPRING: (&str, &str) = (
+    "model: Aceam(regulator: Exact, t0: 0.1, t1: 0.025, ends: Constraint),\n            initial_shape: Polyline",
+    "model: Aceam(regulator: Exact, t0: 0.1, t1: 0.025, ends: Spring(k: 10000.0)),\n            initial_shape: Polyline",
+);
+
+#[test]
+fn block_newton_matrix_with_a_spring_and_a_regulated_end_at_one_body_is_the_difference_jacobian() {
+    // vessel_cage_rov_constraint with the excursion's ends springs (cage_landing's ends
+    // without its winch and seabed): the lift's end link at the cage regulated, the
+    // excursion's end there a spring, so the graph's coupling solve holds the cage's two
+    // ends together; the lift end's da is the block Jacobian's algebraic unknown (3), the
+    // spring end enters the cage's rows as any spring end. In the head sea (the kink:
+    // forward differences as the Jacobian's own, every unit vector), then with the lift hung
+    // from a fixed point (central differences, every unit vector and a mixed one)
+    let deck = [
+        (
+            "points: [],",
+            "points: [Point(name: \"deck\", motion: Fixed((0.0, 0.0, 0.0)))],",
+        ),
+        ("from: Mount(at: \"vessel\"),", "from: Mount(at: \"deck\"),"),
+        EXCURSION_SPRING,
+    ];
+    for (edits, central, bound) in [(&deck[2..], false, 1e-3), (&deck[..], true, 1e-3)] {
+        let (mut g, _, y) = run("vessel_cage_rov_constraint", edits, 0.5, None, true);
+        assert!(g.has_body_coupling());
+        let layout = g.block_jacobian_layout().expect("a block layout");
+        assert_eq!((layout.bands.len(), layout.algebraic), (2, 3));
+        for s in [1e-5, 1e-3, 1e-2] {
+            let d = mismatch(&mut g, 0.5, &y, s, central, central);
+            eprintln!("spring and regulated end at the cage (central: {central}): s = {s}: relative mismatch of J x {d:.2e}");
+            assert!(d < bound, "central {central}, s = {s}: {d:e}");
+        }
+    }
+}
+
 #[test]
 fn at_the_head_seas_kink_the_block_jacobian_is_the_forward_difference_one() {
     // In a head sea the vessel's heading sits on a node of its RAO table's heading grid
@@ -269,18 +458,53 @@ fn block_jacobian_costs_as_many_evaluations_whatever_the_element_count() {
         counts.push(evals);
     }
     assert_eq!(counts, [138, 138]);
+    // an LMS umbilical (plain band, undamped: 11 + 5 + 1 groups and its base, counted one
+    // each) and a spring and a regulated end at one body (cage_landing's lift)
+    let mut counts = Vec::new();
+    for n in [29, 290] {
+        let e = format!("elements: {n},");
+        let lms = lms_umbilical("0.0");
+        let mut edits = as_edits(&lms);
+        edits.push(("elements: 29,", &e));
+        let (mut g, _, y) = run("tethered_rov", &edits, 0.05, None, true);
+        let (_, evals) = block_jacobian(&mut g, 0.05, &y);
+        eprintln!(
+            "tethered_rov, LMS, N = {n}: {evals} evaluations per block Jacobian (state {})",
+            g.dim()
+        );
+        counts.push(evals);
+    }
+    assert_eq!(counts[0], counts[1]);
+    let mut counts = Vec::new();
+    for n in [51, 201] {
+        let e = format!("elements: {n},");
+        let edit = [("elements: 51,", e.as_str())];
+        let (mut g, _, y) = run("cage_landing", &edit, 0.05, None, true);
+        let (_, evals) = block_jacobian(&mut g, 0.05, &y);
+        eprintln!(
+            "cage_landing, lift N = {n}: {evals} evaluations per block Jacobian (state {})",
+            g.dim()
+        );
+        counts.push(evals);
+    }
+    assert_eq!(counts[0], counts[1]);
 }
 
 /// An implicit run of `scene` over `t_end` with the block Jacobian, one with the dense
 /// difference Jacobian (today's fallback) and DOPRI5 at the scene's tolerance, against DOPRI5
 /// at rtol 1e-8: the largest error in the position of `body`, and the stats.
 fn compare(scene: &str, body: &str, t_end: f64, bound: f64) {
-    let (g, _, reference) = run(scene, &[], t_end, None, true);
+    compare_edited(scene, &[], body, t_end, bound);
+}
+
+/// [`compare`] on a shipped scene with `edits` applied.
+fn compare_edited(scene: &str, edits: &[(&str, &str)], body: &str, t_end: f64, bound: f64) {
+    let (g, _, reference) = run(scene, edits, t_end, None, true);
     let implicit = Method::Implicit(ImplicitSettings::new(1e-4, 1e-6));
     let dopri = Method::Dopri5(Dopri5Settings::new(1e-4, 1e-6));
-    let (_, sb, yb) = run(scene, &[], t_end, Some(implicit.clone()), true);
-    let (_, sd, yd) = run(scene, &[], t_end, Some(implicit), false);
-    let (_, s5, y5) = run(scene, &[], t_end, Some(dopri), true);
+    let (_, sb, yb) = run(scene, edits, t_end, Some(implicit.clone()), true);
+    let (_, sd, yd) = run(scene, edits, t_end, Some(implicit), false);
+    let (_, s5, y5) = run(scene, edits, t_end, Some(dopri), true);
     // the body's position: the first three entries of its block
     let at = state_of(&g, body);
     let err = |y: &[f64]| {
@@ -329,6 +553,22 @@ fn implicit_run_with_a_regulated_end_at_a_body_agrees_with_dopri5() {
 #[test]
 fn implicit_run_with_two_regulated_ends_at_one_body_agrees_with_dopri5() {
     compare("vessel_cage_rov_constraint", "rov", 2.0, 1e-3);
+}
+
+#[test]
+fn implicit_run_with_an_lms_tether_at_a_body_agrees_with_dopri5() {
+    compare_edited(
+        "tethered_rov",
+        &as_edits(&lms_umbilical("500.0")),
+        "rov",
+        5.0,
+        1e-4,
+    );
+}
+
+#[test]
+fn implicit_run_with_a_spring_and_a_regulated_end_at_one_body_agrees_with_dopri5() {
+    compare("cage_landing", "cage", 2.0, 1e-3);
 }
 
 #[test]

@@ -134,13 +134,14 @@ impl Component for Tether {
     }
 
     fn port_force_entries(&self, port: PortId) -> Option<std::ops::Range<usize>> {
-        // an end spring's force follows from its link: the port and the end element
+        // an end spring's force (and an LMS end link's) follows from its link: the port and
+        // the end element
         if !matches!(
             self.params.model,
             InternalModel::Aceam {
                 ends: Ends::Spring { .. },
                 ..
-            }
+            } | InternalModel::LumpedMass { .. }
         ) {
             return None;
         }
