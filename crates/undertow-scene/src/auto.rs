@@ -91,6 +91,19 @@ pub(crate) fn choose(scene: &SceneFile, graph: &Graph, probe: &mut Graph) -> (bo
             ),
         );
     }
+    if let Some(name) = lms_at_body(scene) {
+        // as before the block Jacobian took LMS tethers (the choice this rule was measured
+        // with), without the 41 evaluations of the rate
+        return (
+            false,
+            format!(
+                "dopri5: tether {name} is a lumped-mass (LMS) tether at a body: the block \
+                 Jacobian applies, but Auto's threshold is not calibrated for it (measured on \
+                 tethered_rov with an LMS umbilical: the implicit scheme 11.6x cheaper at 29 \
+                 elements over 60 s, 7x dearer at 201 over the first 0.1 s); {elements} elements"
+            ),
+        );
+    }
     let y0 = probe.initial_state();
     let rho = match fastest_rate(probe, 0.0, &y0, POWER_ITERATIONS) {
         Ok(r) if r.is_finite() && r > 0.0 => r,
@@ -160,12 +173,29 @@ pub(crate) fn choose(scene: &SceneFile, graph: &Graph, probe: &mut Graph) -> (bo
     }
 }
 
-/// The first tether with spring ends (`ends: Spring`) mounted on a body at either end.
-fn spring_end_at_body(scene: &SceneFile) -> Option<&str> {
-    let body = |e: &schema::End| match e {
+/// Whether tether end `e` is mounted on one of the scene's bodies.
+fn at_body(scene: &SceneFile, e: &schema::End) -> bool {
+    match e {
         schema::End::Mount { at, .. } => scene.bodies.iter().any(|b| &b.name == at),
         schema::End::Free => false,
-    };
+    }
+}
+
+/// The first lumped-mass tether (`model: LumpedMass`) mounted on a body at either end.
+fn lms_at_body(scene: &SceneFile) -> Option<&str> {
+    scene
+        .tethers
+        .iter()
+        .find(|t| {
+            matches!(t.model, undertow_tether::InternalModel::LumpedMass { .. })
+                && (at_body(scene, &t.from) || at_body(scene, &t.to))
+        })
+        .map(|t| t.name.as_str())
+}
+
+/// The first tether with spring ends (`ends: Spring`) mounted on a body at either end.
+fn spring_end_at_body(scene: &SceneFile) -> Option<&str> {
+    let body = |e: &schema::End| at_body(scene, e);
     scene
         .tethers
         .iter()

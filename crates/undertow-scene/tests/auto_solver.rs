@@ -144,6 +144,35 @@ fn auto_takes_the_explicit_scheme_for_spring_ends_at_bodies_even_with_long_tethe
 }
 
 #[test]
+fn auto_keeps_the_explicit_scheme_for_lms_tethers_and_spring_ends_coupled_at_bodies() {
+    // the block Jacobian covers both since helper cend16; Auto keeps the choice it made when
+    // they fell back to the dense Jacobian. An LMS umbilical at the ROV (ratio 278.8 at 29
+    // elements, 13 098 at 201): not calibrated (measured: the implicit scheme 11.6x cheaper
+    // at 29 elements over 60 s, 7x dearer at 201 over the first 0.1 s), said so
+    let lms = (
+        "model: Aceam(regulator: Exact, t0: 0.1, t1: 0.025, ends: Spring(k: 10000.0)),",
+        "model: LumpedMass(stiffness: 2.0e5, damping: 500.0),",
+    );
+    for n in ["elements: 29,", "elements: 201,"] {
+        let edits = [lms, ("elements: 29,", n)];
+        check("tethered_rov", &edits, false, None);
+        let why = auto_scene("tethered_rov", &edits).solver_choice.unwrap();
+        assert!(why.contains("lumped-mass (LMS) tether at a body"), "{why}");
+    }
+    // a spring end and a regulated end coupled at the cage (the excursion's ends springs):
+    // the spring-end rule
+    let spring = (
+        "model: Aceam(regulator: Exact, t0: 0.1, t1: 0.025, ends: Constraint),\n            initial_shape: Polyline",
+        "model: Aceam(regulator: Exact, t0: 0.1, t1: 0.025, ends: Spring(k: 10000.0)),\n            initial_shape: Polyline",
+    );
+    check("vessel_cage_rov_constraint", &[spring], false, None);
+    let why = auto_scene("vessel_cage_rov_constraint", &[spring])
+        .solver_choice
+        .unwrap();
+    assert!(why.contains("has a spring end at a body"), "{why}");
+}
+
+#[test]
 fn auto_on_one_tether_between_points_follows_the_element_count() {
     // paper 5.1 (70 s, rtol 1e-3): DOPRI5 0.370 G instructions at N = 101 against the
     // implicit 0.471 G; at N = 1001 the implicit scheme 19.18 G against DOPRI5's 2.6x CPU

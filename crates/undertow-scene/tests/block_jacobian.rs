@@ -578,7 +578,8 @@ fn implicit_run_of_two_tethers_and_three_bodies_agrees_with_dopri5() {
 
 /// For docs/performance.md ("Bodies and tethers in one implicit solve"): one run, its counts
 /// printed; the process's CPU time measured outside (`/usr/bin/time`). Environment:
-/// `BLOCKS_SCENE` (a shipped scene's name), `BLOCKS_EDIT` ("from=>to", optional), `BLOCKS_T`
+/// `BLOCKS_SCENE` (a shipped scene's name), `BLOCKS_EDIT` ("from=>to", optional; several
+/// separated by `;`), `BLOCKS_T`
 /// (the span, s), `BLOCKS_MODE` (`block`, `dense` or `dopri5`; rtol 1e-4, atol 1e-6).
 #[test]
 #[ignore = "a measurement: see docs/performance.md"]
@@ -587,7 +588,7 @@ fn cost_of_one_run() {
     let edit = std::env::var("BLOCKS_EDIT").unwrap_or_default();
     let t_end: f64 = std::env::var("BLOCKS_T").map_or(1.0, |t| t.parse().unwrap());
     let mode = std::env::var("BLOCKS_MODE").unwrap_or_else(|_| "block".into());
-    let edits: Vec<(&str, &str)> = edit.split_once("=>").into_iter().collect();
+    let edits: Vec<(&str, &str)> = edit.split(';').filter_map(|e| e.split_once("=>")).collect();
     let method = match mode.as_str() {
         "dopri5" => Method::Dopri5(Dopri5Settings::new(1e-4, 1e-6)),
         _ => Method::Implicit(ImplicitSettings::new(1e-4, 1e-6)),
