@@ -428,65 +428,44 @@ fn at_the_head_seas_kink_the_block_jacobian_is_the_forward_difference_one() {
     }
 }
 
-#[test]
-fn block_jacobian_costs_as_many_evaluations_whatever_the_element_count() {
-    let mut counts = Vec::new();
-    for n in [29, 290] {
+/// Evaluations per block Jacobian of `scene` with its `elements: {placeholder},` set to each
+/// of `sizes`, after `edits`, at t = 0.05 s.
+fn evaluations_per_jacobian(
+    scene: &str,
+    placeholder: usize,
+    sizes: [usize; 2],
+    edits: &[(&str, &str)],
+) -> [u64; 2] {
+    let from = format!("elements: {placeholder},");
+    sizes.map(|n| {
         let e = format!("elements: {n},");
-        let (mut g, _, y) = run("tethered_rov", &[("elements: 29,", &e)], 0.05, None, true);
+        let mut all = edits.to_vec();
+        all.push((from.as_str(), e.as_str()));
+        let (mut g, _, y) = run(scene, &all, 0.05, None, true);
         let (_, evals) = block_jacobian(&mut g, 0.05, &y);
         eprintln!(
-            "tethered_rov, N = {n}: {evals} evaluations per block Jacobian (state {})",
+            "{scene}, N = {n}: {evals} evaluations per block Jacobian (state {})",
             g.dim()
         );
-        counts.push(evals);
-    }
+        evals
+    })
+}
+
+#[test]
+fn block_jacobian_costs_as_many_evaluations_whatever_the_element_count() {
+    let counts = evaluations_per_jacobian("tethered_rov", 29, [29, 290], &[]);
     assert_eq!(counts[0], counts[1]);
     // regulated ends, two of them coupled at the cage: 25 per tether band, 53 body states,
     // 6 algebraic unknowns, 24 end entries, 1 + 1 per band re-evaluated at y, and (the first
     // Jacobian) 1 check per band
-    let mut counts = Vec::new();
-    for n in [49, 201] {
-        let e = format!("elements: {n},");
-        let edit = [("elements: 49,", e.as_str())];
-        let (mut g, _, y) = run("vessel_cage_rov_constraint", &edit, 0.05, None, true);
-        let (_, evals) = block_jacobian(&mut g, 0.05, &y);
-        eprintln!(
-            "vessel_cage_rov_constraint, lift N = {n}: {evals} evaluations per block Jacobian (state {})",
-            g.dim()
-        );
-        counts.push(evals);
-    }
+    let counts = evaluations_per_jacobian("vessel_cage_rov_constraint", 49, [49, 201], &[]);
     assert_eq!(counts, [138, 138]);
     // an LMS umbilical (plain band, undamped: 11 + 5 + 1 groups and its base, counted one
     // each) and a spring and a regulated end at one body (cage_landing's lift)
-    let mut counts = Vec::new();
-    for n in [29, 290] {
-        let e = format!("elements: {n},");
-        let lms = lms_umbilical("0.0");
-        let mut edits = as_edits(&lms);
-        edits.push(("elements: 29,", &e));
-        let (mut g, _, y) = run("tethered_rov", &edits, 0.05, None, true);
-        let (_, evals) = block_jacobian(&mut g, 0.05, &y);
-        eprintln!(
-            "tethered_rov, LMS, N = {n}: {evals} evaluations per block Jacobian (state {})",
-            g.dim()
-        );
-        counts.push(evals);
-    }
+    let lms = lms_umbilical("0.0");
+    let counts = evaluations_per_jacobian("tethered_rov", 29, [29, 290], &as_edits(&lms));
     assert_eq!(counts[0], counts[1]);
-    let mut counts = Vec::new();
-    for n in [51, 201] {
-        let e = format!("elements: {n},");
-        let edit = [("elements: 51,", e.as_str())];
-        let (mut g, _, y) = run("cage_landing", &edit, 0.05, None, true);
-        let (_, evals) = block_jacobian(&mut g, 0.05, &y);
-        eprintln!(
-            "cage_landing, lift N = {n}: {evals} evaluations per block Jacobian (state {})",
-            g.dim()
-        );
-        counts.push(evals);
-    }
+    let counts = evaluations_per_jacobian("cage_landing", 51, [51, 201], &[]);
     assert_eq!(counts[0], counts[1]);
 }
 
