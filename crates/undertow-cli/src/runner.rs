@@ -225,6 +225,17 @@ fn method_name(m: &Method) -> &'static str {
     }
 }
 
+/// The implicit scheme's Newton steps (`None` for an explicit scheme).
+fn newton_name(m: &Method) -> Option<&'static str> {
+    match m {
+        Method::Implicit(s) => Some(match s.newton {
+            undertow_ode::NewtonIteration::Simplified => "simplified",
+            undertow_ode::NewtonIteration::Anderson => "anderson",
+        }),
+        _ => None,
+    }
+}
+
 /// Runs `sim` and writes timeseries.csv, summary.json and (if asked) nodes.csv into `out`.
 pub fn run_simulation(sim: &mut Simulation, out: &Path, with_nodes: bool) -> Result<RunReport> {
     run_simulation_with(sim, out, with_nodes, &RunOptions::default())
@@ -464,6 +475,7 @@ fn write_run(
         "realtime_factor": duration / wall.max(1e-12),
         "integrator": {
             "method": method_name(&sim.method),
+            "newton": newton_name(&sim.method),
             "steps": stats.accepted,
             "rejected": stats.rejected,
             "rhs_evals": stats.rhs_evals,

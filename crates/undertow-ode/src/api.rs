@@ -129,6 +129,8 @@ pub struct ImplicitSettings {
     pub h_min: f64,
     /// The tableau.
     pub scheme: ImplicitScheme,
+    /// How each stage's Newton iteration takes its steps.
+    pub newton: NewtonIteration,
 }
 
 impl ImplicitSettings {
@@ -142,8 +144,29 @@ impl ImplicitSettings {
             h_max: f64::INFINITY,
             h_min: 1e-12,
             scheme: ImplicitScheme::Esdirk32,
+            newton: NewtonIteration::Simplified,
         }
     }
+}
+
+/// The steps of the stages' Newton iterations in [`Method::Implicit`]. A scene file writes
+/// `newton: Simplified` or `newton: Anderson` in `Implicit(...)`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum NewtonIteration {
+    /// Simplified Newton: every iteration steps by `(I − hγJ)⁻¹` times the stage residual, with
+    /// one Jacobian for all stages; Hairer's rate test rejects the step when an iteration does
+    /// not contract.
+    #[default]
+    Simplified,
+    /// Simplified Newton with Anderson acceleration of depth 1 from the second iteration on:
+    /// the last two iterates are combined so that their Newton increments (weighted as the
+    /// Newton norm) cancel, a secant step in the direction the iteration oscillates along. A
+    /// stage whose second iteration would fail the rate test, but grows by less than 2x, gets
+    /// that step instead of a rejection. It removes the sign-flipping increments of a
+    /// Jacobian whose error in a soft direction exceeds the stiffness it scales
+    /// (docs/performance.md, "Anderson acceleration"); two more state vectors.
+    Anderson,
 }
 
 /// The tableau of [`Method::Implicit`]: both are stiffly accurate, L-stable ESDIRKs with an

@@ -13,7 +13,7 @@
 //! system declares a band) is kept across steps while Newton converges fast, and refactorized
 //! only when `h γ` changes.
 
-use crate::api::{FailureReason, ImplicitScheme, OdeSystem, Stats, Tolerances};
+use crate::api::{FailureReason, ImplicitScheme, NewtonIteration, OdeSystem, Stats, Tolerances};
 use crate::band_lu::Singular;
 use crate::driver::{underflow_reason, AdaptiveScheme, Attempt, Trial};
 use crate::fixed_step::{FixedStep, StepTimes};
@@ -170,6 +170,9 @@ pub const NEWTON_FAILURE_SHRINK: f64 = 0.5;
 /// few steps (paper 5.1, N = 101: 138 Newton failures of 177 rejections without the bound,
 /// 46 of 88 with it; docs/performance.md "Implicit ACEAM").
 pub const NEWTON_FAILURE_CAP: f64 = 0.7;
+/// With [`NewtonIteration::Anderson`], a second iteration that fails the rate test but grew
+/// by less than this factor is given the secant step instead of a rejection.
+pub const ANDERSON_RESCUE_RATE: f64 = 2.0;
 /// Growth per accepted step of the bound of [`NEWTON_FAILURE_CAP`].
 pub const NEWTON_CAP_RELAX: f64 = 1.05;
 
@@ -215,11 +218,18 @@ pub(crate) struct Stages {
     prev_f: Vec<f64>,
     /// Length of the last accepted step; NaN when there is none to extrapolate from.
     prev_h: f64,
+    /// With [`NewtonIteration::Anderson`] (else empty): the last iterate and its increment.
+    z_last: Vec<f64>,
+    dz_last: Vec<f64>,
 }
 
 impl Stages {
-    pub fn new(n: usize, tab: &Tableau) -> Self {
+    pub fn new(n: usize, tab: &Tableau, newton: NewtonIteration) -> Self {
         let z = || vec![0.0; n];
+        let anderson = || match newton {
+            NewtonIteration::Simplified => Vec::new(),
+            NewtonIteration::Anderson => z(),
+        };
         Self {
             k: (0..tab.stages).map(|_| z()).collect(),
             r: z(),
@@ -233,6 +243,8 @@ impl Stages {
             prev_y: z(),
             prev_f: z(),
             prev_h: f64::NAN,
+            z_last: anderson(),
+            dz_last: anderson(),
         }
     }
 
@@ -255,10 +267,12 @@ impl Stages {
         theta_max: &mut f64,
         iterations: &mut u64,
         stats: &mut Stats,
+        anderson: Option<(&mut [f64], &mut [f64])>,
     ) -> Result<(), StageFailure> {
         let n = z.len();
         let r = &r[..n];
         let mut prev = 0.0;
+        let mut anderson = anderson.map(|(zl, dl)| (&mut zl[..n], &mut dl[..n]));
         for it in 0..NEWTON_MAX_ITERS {
             stats.rhs_evals += 1;
             *iterations += 1;
@@ -281,19 +295,54 @@ impl Stages {
             }
             if it > 0 {
                 let theta = norm / prev;
-                if theta >= 0.99 {
-                    return Err(StageFailure::Newton);
-                }
-                *theta_max = theta_max.max(theta);
-                *eta = theta / (1.0 - theta);
                 // Hairer's look-ahead: the iterations left cannot reach the tolerance.
                 let left = (NEWTON_MAX_ITERS - 1 - it) as i32;
-                if theta.powi(left) / (1.0 - theta) * norm > NEWTON_KAPPA {
-                    return Err(StageFailure::Newton);
+                let fails = theta >= 0.99 || theta.powi(left) / (1.0 - theta) * norm > NEWTON_KAPPA;
+                if anderson.is_some() && it == 1 && fails && theta < ANDERSON_RESCUE_RATE {
+                    // the secant step below decides; no rate to carry from this iteration
+                    *eta = 1.0;
+                } else {
+                    if theta >= 0.99 {
+                        return Err(StageFailure::Newton);
+                    }
+                    *theta_max = theta_max.max(theta);
+                    *eta = theta / (1.0 - theta);
+                    if fails {
+                        return Err(StageFailure::Newton);
+                    }
                 }
             }
-            for i in 0..n {
-                z[i] += dz[i];
+            match &mut anderson {
+                Some((z_last, dz_last)) if it > 0 => {
+                    // depth-1 Anderson: the combination of the last two iterates whose
+                    // increments cancel in the Newton norm, moved by the same combination
+                    let (mut num, mut den) = (0.0, 0.0);
+                    for i in 0..n {
+                        let w = inv_scale[i] * inv_scale[i];
+                        let dd = dz[i] - dz_last[i];
+                        num += w * dz[i] * dd;
+                        den += w * dd * dd;
+                    }
+                    let alpha = if den > 0.0 { num / den } else { 0.0 };
+                    for i in 0..n {
+                        let (zi, di) = (z[i], dz[i]);
+                        z[i] = zi + di - alpha * (zi - z_last[i] + di - dz_last[i]);
+                        z_last[i] = zi;
+                        dz_last[i] = di;
+                    }
+                }
+                Some((z_last, dz_last)) => {
+                    z_last.copy_from_slice(z);
+                    dz_last.copy_from_slice(&dz[..n]);
+                    for i in 0..n {
+                        z[i] += dz[i];
+                    }
+                }
+                None => {
+                    for i in 0..n {
+                        z[i] += dz[i];
+                    }
+                }
             }
             if *eta * norm <= NEWTON_KAPPA || norm == 0.0 {
                 let inv = 1.0 / hg;
@@ -341,6 +390,8 @@ impl Stages {
             prev_y,
             prev_f,
             prev_h,
+            z_last,
+            dz_last,
         } = self;
         let (r, z) = (&mut r[..n], &mut z[..n]);
         for i in 1..tab.stages {
@@ -397,6 +448,7 @@ impl Stages {
                 theta_max,
                 iterations,
                 stats,
+                (!z_last.is_empty()).then_some((&mut z_last[..], &mut dz_last[..])),
             )?;
         }
         Ok(())
@@ -520,9 +572,11 @@ pub(crate) struct Esdirk {
 }
 
 impl Esdirk {
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         n: usize,
         scheme: ImplicitScheme,
+        newton_iteration: NewtonIteration,
         bandwidth: Option<(usize, usize)>,
         mask: Option<&[bool]>,
         augmented: Option<undertow_core::AugmentedLayout>,
@@ -531,7 +585,7 @@ impl Esdirk {
         let tab = scheme.tableau();
         Ok(Self {
             tab,
-            st: Stages::new(n, tab),
+            st: Stages::new(n, tab, newton_iteration),
             newton: NewtonMatrix::with_blocks(n, bandwidth, mask, augmented, blocks)?,
             expo: -1.0 / (tab.embedded + 1) as f64,
             k1_evaluated: false,
@@ -754,7 +808,7 @@ impl EsdirkFixed {
         let tab = scheme.tableau();
         Ok(Self {
             tab,
-            st: Stages::new(n, tab),
+            st: Stages::new(n, tab, NewtonIteration::Simplified),
             newton: NewtonMatrix::new(n, bandwidth, mask, augmented)?,
         })
     }
@@ -808,6 +862,70 @@ impl FixedStep for EsdirkFixed {
 #[allow(clippy::needless_range_loop)] // index notation mirrors the tableau algebra
 mod tests {
     use super::*;
+
+    /// y' = -λ y.
+    struct Decay(f64);
+    impl OdeSystem for Decay {
+        fn dim(&self) -> usize {
+            1
+        }
+        fn rhs(&mut self, _t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), RhsError> {
+            dydt[0] = -self.0 * y[0];
+            Ok(())
+        }
+    }
+
+    /// One stage z = r + hγ f(z) of y' = -λ₁ y solved with the Jacobian of y' = -λ₀ y: the
+    /// outcome and the iterations spent.
+    fn stale_jacobian_stage(newton_iteration: NewtonIteration) -> (Result<f64, ()>, u64) {
+        let (hg, lambda0, lambda1, r) = (0.1, 100.0, 300.0, 1.0);
+        let mut newton = NewtonMatrix::new(1, None, None, None).unwrap();
+        let mut stats = Stats::default();
+        newton
+            .evaluate(&mut Decay(lambda0), 0.0, &[1.0], &[-lambda0], &mut stats)
+            .unwrap();
+        newton.factor(hg, &mut stats).unwrap();
+        let (mut z, mut k, mut fz, mut dz) = ([r], [0.0], [0.0], [0.0]);
+        let (mut eta, mut theta_max, mut iterations) = (1.0, 0.0, 0);
+        let (mut z_last, mut dz_last) = ([0.0], [0.0]);
+        let anderson = match newton_iteration {
+            NewtonIteration::Simplified => None,
+            NewtonIteration::Anderson => Some((&mut z_last[..], &mut dz_last[..])),
+        };
+        let out = Stages::solve_stage(
+            &mut Decay(lambda1),
+            0.0,
+            hg,
+            &mut newton,
+            &[r],
+            &mut z,
+            &mut k,
+            &mut fz,
+            &mut dz,
+            &[1e6],
+            &mut eta,
+            &mut theta_max,
+            &mut iterations,
+            &mut stats,
+            anderson,
+        );
+        (out.map(|()| z[0]).map_err(|_| ()), iterations)
+    }
+
+    #[test]
+    fn anderson_step_solves_a_linear_stage_whose_simplified_newton_oscillates() {
+        // hγλ₀ = 10 in the Newton matrix, hγλ₁ = 30 in the stage: simplified Newton's error
+        // goes as μ = (hγλ₀ − hγλ₁) / (1 + hγλ₀) = −20/11 per iteration (growing, sign
+        // flipping: rejected at its second iteration); the secant step of depth-1 Anderson is
+        // exact on a linear scalar stage, z = r / (1 + hγλ₁) = 1/31, found at its second
+        // iteration and confirmed by the third.
+        let (simplified, _) = stale_jacobian_stage(NewtonIteration::Simplified);
+        assert!(simplified.is_err(), "{simplified:?}");
+        let (z, iterations) = stale_jacobian_stage(NewtonIteration::Anderson);
+        let z = z.expect("converged");
+        assert!((z - 1.0 / 31.0).abs() < 1e-12, "{z}");
+        assert_eq!(iterations, 3);
+    }
 
     type C = (f64, f64);
     fn mul(a: C, b: C) -> C {

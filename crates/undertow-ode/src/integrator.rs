@@ -119,6 +119,7 @@ impl Integrator {
                 let scheme = Esdirk::new(
                     n,
                     set.scheme,
+                    set.newton,
                     sys.jacobian_bandwidth(),
                     sys.kinematic_mask(),
                     sys.augmented_jacobian_layout(),

@@ -115,9 +115,11 @@ pub fn build_with(
             atol,
             h_max,
             scheme,
+            newton,
         } => Method::Implicit(ImplicitSettings {
             h_max: h_max.unwrap_or(f64::INFINITY),
             scheme,
+            newton,
             ..ImplicitSettings::new(rtol, atol)
         }),
         schema::Solver::Rk4 { h } => Method::Rk4 { h },

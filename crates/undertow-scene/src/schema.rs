@@ -299,6 +299,9 @@ pub enum Solver {
         /// The ESDIRK tableau (default `Esdirk32`).
         #[serde(default)]
         scheme: undertow_ode::ImplicitScheme,
+        /// The stages' Newton steps: `Simplified` (the default) or `Anderson`.
+        #[serde(default)]
+        newton: undertow_ode::NewtonIteration,
     },
 }
 

@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use undertow_graph::{Graph, Recorder};
-use undertow_ode::{Dopri5Settings, Flow, ImplicitSettings, Method, Stats};
+use undertow_ode::{Dopri5Settings, Flow, ImplicitSettings, Method, NewtonIteration, Stats};
 
 /// The two end tensions at every output instant.
 #[derive(Default)]
@@ -57,11 +57,23 @@ fn at(rows: &[(f64, f64, f64)], t: f64) -> (f64, f64) {
 
 #[test]
 fn paper_5_1_implicit_end_tensions_match_the_converged_reference() {
+    end_tensions_match_the_converged_reference(NewtonIteration::Simplified);
+}
+
+#[test]
+fn paper_5_1_implicit_with_anderson_steps_end_tensions_match_the_converged_reference() {
+    end_tensions_match_the_converged_reference(NewtonIteration::Anderson);
+}
+
+fn end_tensions_match_the_converged_reference(newton: NewtonIteration) {
     let (reference, ..) = paper_5_1(Method::Dopri5(Dopri5Settings::new(1e-10, 1e-13)));
     let (_, explicit, explicit_err) = paper_5_1(Method::Dopri5(Dopri5Settings::new(1e-3, 1e-6)));
-    let (implicit, stats, err) = paper_5_1(Method::Implicit(ImplicitSettings::new(1e-4, 1e-7)));
+    let (implicit, stats, err) = paper_5_1(Method::Implicit(ImplicitSettings {
+        newton,
+        ..ImplicitSettings::new(1e-4, 1e-7)
+    }));
     eprintln!(
-        "implicit rtol 1e-4: {} steps ({} rejected), {} RHS evaluations, {} Jacobians, {} \
+        "implicit ({newton:?}) rtol 1e-4: {} steps ({} rejected), {} RHS evaluations, {} Jacobians, {} \
          factorizations; max |length error| {err:.4e} (explicit rtol 1e-3: {explicit_err:.4e}, \
          {} steps, {} evaluations)",
         stats.accepted,
