@@ -118,22 +118,31 @@ fn mismatch(graph: &mut Graph, t: f64, y: &[f64], s: f64, central: bool, mixed: 
                 (d, at) = ((j - f).abs() / scale, i);
             }
         }
-        if d > worst && d > 1e-4 {
-            eprintln!(
-                "  worst so far {d:.2e}: row {at} ({}), vector {k} ({}), J x {} vs {}",
-                graph.describe(at),
-                if k < n {
-                    graph.describe(k)
-                } else {
-                    "mixed".into()
-                },
-                jx[at],
-                fd[at]
-            );
-        }
+        report_worst(graph, (d, worst), (at, k, n), (jx[at], fd[at]));
         worst = worst.max(d);
     }
     worst
+}
+
+/// Prints a mismatch `d` above the worst so far (and above 1e-4): its row, the direction `k`
+/// (a state of the `n`, or a mixed vector), J x against the reference there.
+fn report_worst(
+    graph: &Graph,
+    (d, worst): (f64, f64),
+    (at, k, n): (usize, usize, usize),
+    (jx, reference): (f64, f64),
+) {
+    if d > worst && d > 1e-4 {
+        let vector = if k < n {
+            graph.describe(k)
+        } else {
+            "mixed".into()
+        };
+        eprintln!(
+            "  worst so far {d:.2e}: row {at} ({}), vector {k} ({vector}), J x {jx} vs {reference}",
+            graph.describe(at),
+        );
+    }
 }
 
 /// The whole right-hand side's forward-difference Jacobian at (t, y), dense, column-major,
@@ -207,19 +216,7 @@ fn mismatch_to_dense(graph: &mut Graph, t: f64, y: &[f64], s: f64) -> f64 {
                 }
             }
         }
-        if d > worst && d > 1e-4 {
-            eprintln!(
-                "  worst so far {d:.2e}: row {at} ({}), vector {k} ({}), J x {} vs {}",
-                graph.describe(at),
-                if k < n {
-                    graph.describe(k)
-                } else {
-                    "mixed".into()
-                },
-                jx[at],
-                jd[at]
-            );
-        }
+        report_worst(graph, (d, worst), (at, k, n), (jx[at], jd[at]));
         worst = worst.max(d);
     }
     worst
