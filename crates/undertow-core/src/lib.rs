@@ -229,6 +229,11 @@ pub trait Component: Send + Sync {
         Ok(None)
     }
 
+    /// Lets [`Component::augmented_jacobian`] write its blocks in closed form where the
+    /// component has one (`true`, the default) or not (`false`: finite differences), for
+    /// measuring and testing what it changes. The default does nothing.
+    fn set_analytic_jacobian(&mut self, _on: bool) {}
+
     /// Instants \[s\] where this component's inputs are discontinuous (prescribed velocity jumps,
     /// winch switches, a drum coiling or releasing a link), so the integrator never steps
     /// across them. Called at set-up, and again after each input set at run time

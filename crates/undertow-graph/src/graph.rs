@@ -208,6 +208,16 @@ impl Graph {
         self.blocks_on = on;
     }
 
+    /// Lets every component write its augmented Jacobian's blocks in closed form where it has
+    /// one (`true`, the default: the exact regulator's tether, `undertow_tether`) or not
+    /// (`false`: finite differences), for measuring and testing what it changes
+    /// ([`Component::set_analytic_jacobian`]).
+    pub fn set_analytic_jacobian(&mut self, on: bool) {
+        for c in &mut self.components {
+            c.set_analytic_jacobian(on);
+        }
+    }
+
     /// Sets the inputs of the component named `name` ([`Component::set_inputs`]: a body's
     /// thruster commands), held until set again; for a controller that runs the graph one
     /// control interval at a time.

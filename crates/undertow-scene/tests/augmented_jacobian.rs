@@ -22,12 +22,28 @@ impl Recorder for Nothing {
 
 /// Paper scene 5.1 with `elements`, run to `t_end` by DOPRI5: the graph, the time and state.
 fn moving_state(elements: usize, t_end: f64) -> (Graph, f64, Vec<f64>) {
+    // the paper's scene is wholly submerged; this test wants the surface at the root
+    moving_state_with(
+        elements,
+        t_end,
+        &[("free_surface: false,", "free_surface: true,")],
+    )
+}
+
+/// [`moving_state`] of paper scene 5.1 with the text replacements `edits` made first.
+fn moving_state_with(
+    elements: usize,
+    t_end: f64,
+    edits: &[(&str, &str)],
+) -> (Graph, f64, Vec<f64>) {
     let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes/paper_5_1.ron");
-    let text = std::fs::read_to_string(&src)
-        .unwrap()
+    let mut text = std::fs::read_to_string(&src).unwrap();
+    for (a, b) in edits {
+        assert!(text.contains(a), "{a}");
+        text = text.replace(a, b);
+    }
+    let text = text
         .replace("elements: 101,", &format!("elements: {elements},"))
-        // the paper's scene is wholly submerged; this test wants the surface at the root
-        .replace("free_surface: false,", "free_surface: true,")
         .replace("duration: 70.0,", &format!("duration: {t_end},"))
         .replace(
             "dt: 0.1, nodes: true",
@@ -38,8 +54,9 @@ fn moving_state(elements: usize, t_end: f64) -> (Graph, f64, Vec<f64>) {
             "figures: None",
         );
     let path = std::env::temp_dir().join(format!(
-        "augmented_jacobian_{elements}_{}.ron",
-        std::process::id()
+        "augmented_jacobian_{elements}_{}_{}.ron",
+        std::process::id(),
+        edits.len()
     ));
     std::fs::write(&path, text).unwrap();
     let mut sim = undertow_scene::load_simulation(&path, &undertow_scene::Limits::default(), false)
@@ -54,6 +71,42 @@ fn moving_state(elements: usize, t_end: f64) -> (Graph, f64, Vec<f64>) {
 /// max over the rows of |J u − (f(y + εu) − f(y − εu)) / 2ε| relative to max |J u|, with J u
 /// from the augmented Jacobian, for u the unit direction of state `j`.
 fn mismatch(graph: &mut Graph, t: f64, y: &[f64], j: usize) -> (f64, usize) {
+    let mut u = vec![0.0; y.len()];
+    u[j] = 1.0;
+    let eps = 1e-7 * y[j].abs().max(1.0);
+    let ju = product(graph, t, y, &u);
+    let cd = central(graph, t, y, &u, eps);
+    worst(&ju, &cd)
+}
+
+/// max_i |a_i − b_i| / max |b|, and the row.
+fn worst(a: &[f64], b: &[f64]) -> (f64, usize) {
+    let scale = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let (mut worst, mut at) = (0.0f64, 0);
+    for i in 0..a.len() {
+        let d = (a[i] - b[i]).abs() / scale;
+        if d > worst {
+            worst = d;
+            at = i;
+        }
+    }
+    (worst, at)
+}
+
+/// (f(y + εu) − f(y − εu)) / 2ε of the whole right-hand side (every tension solved again).
+fn central(graph: &mut Graph, t: f64, y: &[f64], u: &[f64], eps: f64) -> Vec<f64> {
+    let n = y.len();
+    let yp: Vec<f64> = y.iter().zip(u).map(|(a, b)| a + eps * b).collect();
+    let ym: Vec<f64> = y.iter().zip(u).map(|(a, b)| a - eps * b).collect();
+    let (mut fp, mut fm) = (vec![0.0; n], vec![0.0; n]);
+    graph.rhs(t, &yp, &mut fp).unwrap();
+    graph.rhs(t, &ym, &mut fm).unwrap();
+    // the central difference's step as the states hold it
+    (0..n).map(|i| (fp[i] - fm[i]) / (2.0 * eps)).collect()
+}
+
+/// J u, J = A − B D⁻¹ C from the augmented Jacobian written after an evaluation at (t, y).
+fn product(graph: &mut Graph, t: f64, y: &[f64], u: &[f64]) -> Vec<f64> {
     let n = graph.dim();
     let layout = graph.augmented_jacobian_layout().expect("augmented");
     let size = layout.size;
@@ -68,16 +121,17 @@ fn mismatch(graph: &mut Graph, t: f64, y: &[f64], j: usize) -> (f64, usize) {
     for &s in &layout.states {
         is_state[s] = true;
     }
-    let col = layout.states[j];
-    // [A u; C u] = column `col` of K
-    let ku = |i: usize| {
-        let (r0, r1) = k.rows(col);
-        if i >= r0 && i <= r1 {
-            k.get(i, col)
-        } else {
-            0.0
+    // [A u; C u] = K's state columns times u
+    let mut kuv = vec![0.0; size];
+    for (j, &col) in layout.states.iter().enumerate() {
+        if u[j] != 0.0 {
+            let (r0, r1) = k.rows(col);
+            for (i, v) in kuv.iter_mut().enumerate().take(r1 + 1).skip(r0) {
+                *v += k.get(i, col) * u[j];
+            }
         }
-    };
+    }
+    let ku = |i: usize| kuv[i];
     // D z = C u: D is K's tridiagonal block on the auxiliary unknowns (Thomas algorithm).
     let aux: Vec<usize> = (0..size).filter(|&i| !is_state[i]).collect();
     let m = aux.len();
@@ -119,23 +173,7 @@ fn mismatch(graph: &mut Graph, t: f64, y: &[f64], j: usize) -> (f64, usize) {
         }
         ju[s] = v;
     }
-    let eps = 1e-7 * y[j].abs().max(1.0);
-    let (mut yp, mut ym) = (y.to_vec(), y.to_vec());
-    yp[j] += eps;
-    ym[j] -= eps;
-    let (mut fp, mut fm) = (vec![0.0; n], vec![0.0; n]);
-    graph.rhs(t, &yp, &mut fp).unwrap();
-    graph.rhs(t, &ym, &mut fm).unwrap();
-    let scale = ju.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-    let (mut worst, mut at) = (0.0f64, 0);
-    for i in 0..n {
-        let d = (ju[i] - (fp[i] - fm[i]) / (2.0 * (yp[j] - y[j]))).abs() / scale;
-        if d > worst {
-            worst = d;
-            at = i;
-        }
-    }
-    (worst, at)
+    ju
 }
 
 /// Every checked column within `bound` (relative to the column's largest entry).
@@ -175,4 +213,67 @@ fn augmented_jacobian_eliminates_to_the_difference_jacobian_at_10001_elements() 
     // measured 1.2e-3 (the last element's z column; 2e-5 elsewhere at the ends): far below
     // what the Newton iteration needs (its contraction grows with the Jacobian's error)
     check(10001, 3e-3);
+}
+
+/// The tether's summary entry `key`.
+fn summary(graph: &Graph, key: &str) -> f64 {
+    graph
+        .summaries()
+        .iter()
+        .flat_map(|(_, s)| s.iter())
+        .find(|(k, _)| k == key)
+        .map(|&(_, v)| v)
+        .unwrap_or_else(|| panic!("no summary entry {key}"))
+}
+
+/// The paper's scene 5.1 (wholly submerged, current and drag) with `edits`: every checked
+/// column of the closed-form Jacobian within `bound` of central differences of the whole
+/// right-hand side (relative to the column's largest entry). Returns the worst.
+fn check_analytic(elements: usize, edits: &[(&str, &str)], bound: f64) -> f64 {
+    let (mut graph, t, y) = moving_state_with(elements, 0.02, edits);
+    assert_eq!(summary(&graph, "analytic_jacobian"), 1.0);
+    let before = summary(&graph, "jacobians_analytic");
+    let last = 6 * elements;
+    let mut all = 0.0f64;
+    for j in [
+        0,
+        1,
+        2,
+        3,
+        4,
+        5,
+        6,
+        9,
+        last / 2 + 1,
+        last / 2 + 2,
+        last / 2 + 4,
+        last - 12,
+        last - 6,
+        last - 5,
+        last - 4,
+        last - 1,
+    ] {
+        let (d, at) = mismatch(&mut graph, t, &y, j);
+        eprintln!("N = {elements} {edits:?}: column {j}: relative mismatch {d:.2e} at row {at}");
+        assert!(d < bound, "N = {elements}, column {j}: {d:e} at row {at}");
+        all = all.max(d);
+    }
+    assert!(
+        summary(&graph, "jacobians_analytic") > before,
+        "closed form used"
+    );
+    all
+}
+
+#[test]
+fn closed_form_jacobian_eliminates_to_the_central_differences_with_spring_ends() {
+    check_analytic(101, &[], 1e-5);
+    check_analytic(1001, &[], 1e-5);
+}
+
+#[test]
+fn closed_form_jacobian_eliminates_to_the_central_differences_with_constraint_ends() {
+    let ends = [("ends: Spring(k: 10000.0)", "ends: Constraint")];
+    check_analytic(101, &ends, 1e-5);
+    check_analytic(1001, &ends, 1e-5);
 }

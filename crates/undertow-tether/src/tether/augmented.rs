@@ -9,9 +9,10 @@
 //! [T_0, x_1, v_1, T_1, x_2, v_2, ..., T_last]: link k at 7k, element i at 7(i − 1) + 1, and the
 //! band is (13, 10) (the row of link k reaches the positions of nodes k − 1 to k + 2).
 //!
-//! A and C are taken by forward differences of evaluations with the tensions frozen at the last
-//! evaluation's (`Data::frozen`), columns 24 apart perturbed together: 24 evaluations per
-//! Jacobian whatever N. B and D are exact. Links that are not regulated (end springs, coiled
+//! A and C are written in closed form (`analytic.rs`, one evaluation with the tensions frozen)
+//! where the tether has only the terms written there, else taken by forward differences of
+//! evaluations with the tensions frozen at the last evaluation's (`Data::frozen`), columns 24
+//! apart perturbed together: 24 evaluations per Jacobian whatever N. B and D are exact. Links that are not regulated (end springs, coiled
 //! links) get the row T_k = 0 (their forces are functions of y, seen by the differences).
 
 use undertow_core::{AugmentedLayout, BandMatrix};
@@ -143,6 +144,12 @@ impl Tether {
         let (n, links) = (self.n, self.links);
         let (lo, hi) = self.regulated();
         let first = self.data.first;
+        // closed form where the tether has only the terms `analytic.rs` covers and no element
+        // is at the free surface in the evaluation just made (its inverse masses are its own)
+        let analytic = self.analytic && self.analytic_allowed && !self.data.surface;
+        if analytic {
+            jac.data_mut().fill(0.0);
+        }
         let mut w = std::mem::take(&mut self.work);
         w.t0.copy_from_slice(&self.data.tension);
         self.residuals((lo, hi), &mut w.r0);
@@ -176,6 +183,17 @@ impl Tether {
         let (f0, f1, yp) = (&mut w.f0, &mut w.f1, &mut w.y);
         self.data.frozen = true;
         let mut result = self.derivative(t, env, y, ports, f0);
+        if analytic && result.is_ok() && !self.data.surface {
+            let from = *ports.kin(self.from);
+            let to = self.to.map(|p| *ports.kin(p));
+            self.analytic_a_c(env, y, f0, &from, to.as_ref(), (lo, hi), jac);
+            self.data.frozen = false;
+            self.data.tension.copy_from_slice(&w.t0);
+            self.data.jacobians_analytic += 1;
+            self.work = w;
+            return Ok(Some(1));
+        }
+        self.data.jacobians_differenced += 1;
         let size = STRIDE * n + links;
         yp.copy_from_slice(y);
         let mut evals = 1;

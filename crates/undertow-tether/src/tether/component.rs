@@ -174,6 +174,10 @@ impl Component for Tether {
         Tether::augmented_jacobian(self, t, env, y, ports, jac)
     }
 
+    fn set_analytic_jacobian(&mut self, on: bool) {
+        self.analytic_allowed = on;
+    }
+
     fn input_specs(&self) -> Vec<InputSpec> {
         match &self.winch {
             Some(_) => vec![InputSpec {
@@ -371,7 +375,7 @@ impl Component for Tether {
         } else {
             0.0
         };
-        vec![
+        let mut out = vec![
             ("max_abs_length_error".into(), d.max_abs_length_error),
             ("max_tension_from".into(), tf),
             ("max_tension_to".into(), tt),
@@ -380,7 +384,21 @@ impl Component for Tether {
             ("min_tension".into(), min_tension),
             ("min_tension_link".into(), d.min_tension_link as f64),
             ("min_tension_t".into(), d.min_tension_t),
-        ]
+        ];
+        if self.augmented_layout().is_some() {
+            // how the augmented Jacobian's A and C were taken (augmented.rs, analytic.rs):
+            // whether the closed form applies to this tether, and the Jacobians of each kind
+            out.push((
+                "analytic_jacobian".into(),
+                f64::from(u8::from(self.analytic && self.analytic_allowed)),
+            ));
+            out.push(("jacobians_analytic".into(), d.jacobians_analytic as f64));
+            out.push((
+                "jacobians_differenced".into(),
+                d.jacobians_differenced as f64,
+            ));
+        }
+        out
     }
 
     fn shape(&self, t: f64, y: &[f64], ports: &Ports, out: &mut Vec<(Vector3<f64>, bool)>) {

@@ -153,6 +153,9 @@ pub(super) struct Data {
     /// the regulated tensions are kept as they are, not solved (the augmented Jacobian's
     /// evaluations at frozen tensions)
     pub frozen: bool,
+    /// augmented Jacobians written with A and C in closed form, and by forward differences
+    pub jacobians_analytic: u64,
+    pub jacobians_differenced: u64,
 }
 
 impl Data {
@@ -191,6 +194,8 @@ impl Data {
             min_tension_link: 0,
             min_tension_t: 0.0,
             frozen: false,
+            jacobians_analytic: 0,
+            jacobians_differenced: 0,
         }
     }
 }

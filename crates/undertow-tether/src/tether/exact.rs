@@ -17,6 +17,25 @@ pub(super) fn exact_q(lk: &Link, g: f64, (inv_t0, inv_t1): (f64, f64)) -> f64 {
     ((g - lk.l) * inv_t0 - lk.ld) * inv_t1 - lk.cen
 }
 
+/// The derivatives of [`exact_q`] by the position and the velocity of the link's far node
+/// (node k + 1; the near node's are their negatives), for the unit vector `e`, length `l` and
+/// relative velocity `dv` = v_{k+1} - v_k: with G = (I - e e^T) / l (the derivative of e),
+/// l_dot = e . dv and cen = (|dv|^2 - l_dot^2) / l,
+///
+/// dq/dx = -(e / t0 + G dv) / t1 + (2 l_dot G dv + cen e) / l,
+/// dq/dv = -e / t1 - 2 (dv - l_dot e) / l.
+#[inline(always)]
+pub(super) fn exact_q_jacobian(e: &V3, l: f64, dv: &V3, (inv_t0, inv_t1): (f64, f64)) -> (V3, V3) {
+    let ld = e.dot(dv);
+    let inv_l = 1.0 / l;
+    let cen = (dv.norm_squared() - ld * ld) * inv_l;
+    // G dv
+    let gdv = (dv - e * ld) * inv_l;
+    let dx = -(e * inv_t0 + gdv) * inv_t1 + (gdv * (2.0 * ld) + e * cen) * inv_l;
+    let dvel = -e * inv_t1 - (dv - e * ld) * (2.0 * inv_l);
+    (dx, dvel)
+}
+
 impl Tether {
     /// The exact regulator's row of link k: its right-hand side q_k - e_k . (b_{k+1} - b_k),
     /// with b the acceleration of a node without the regulated tensions (a port's own), and the

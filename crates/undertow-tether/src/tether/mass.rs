@@ -48,6 +48,19 @@ pub(super) struct Aniso {
     pub wa: f64,
 }
 
+impl Aniso {
+    /// W as a matrix, for the tangent `t`.
+    pub fn matrix(&self, t: &V3) -> nalgebra::Matrix3<f64> {
+        nalgebra::Matrix3::identity() * self.wn + t * t.transpose() * (self.wa - self.wn)
+    }
+
+    /// The derivative of W(t) f by the tangent t (a free vector):
+    /// (wa - wn) (t f^T + (t . f) I).
+    pub fn tangent_jacobian(&self, t: &V3, f: &V3) -> nalgebra::Matrix3<f64> {
+        (t * f.transpose() + nalgebra::Matrix3::identity() * t.dot(f)) * (self.wa - self.wn)
+    }
+}
+
 impl InvMass for Aniso {
     #[inline(always)]
     fn apply(&self, t: &V3, f: &V3) -> V3 {

@@ -7,6 +7,7 @@
 //! tether as a scene component in [`component`].
 
 mod accel;
+mod analytic;
 mod augmented;
 mod axial;
 mod coiling;
@@ -96,6 +97,12 @@ pub struct Tether {
     sea: Option<std::sync::Arc<undertow_ocean::Sea>>,
     /// work space of the augmented Jacobian
     work: augmented::AugmentedWork,
+    /// whether the augmented Jacobian's A and C are written in closed form (`analytic.rs`:
+    /// the tether has only the terms written there), chosen at set-up; else forward
+    /// differences
+    analytic: bool,
+    /// closed-form A and C allowed (`Component::set_analytic_jacobian`; default true)
+    analytic_allowed: bool,
     data: Data,
 }
 
@@ -222,7 +229,7 @@ impl Tether {
                 * params.drag.tangential,
             normal: 0.5 * rho * params.diameter * l_link * params.drag.normal,
         };
-        Ok(Self {
+        let mut tether = Self {
             n,
             links,
             l_link,
@@ -240,10 +247,14 @@ impl Tether {
             hydro,
             sea: None,
             work: augmented::AugmentedWork::new(n, links),
+            analytic: false,
+            analytic_allowed: true,
             data: Data::new(n, links, l_link),
             winch: params.winch.clone(),
             params: Arc::new(params),
-        })
+        };
+        tether.analytic = tether.analytic_covers(env);
+        Ok(tether)
     }
 
     /// Puts the tether's elements in contact with `terrain` under `law` (crate::contact).
@@ -253,6 +264,8 @@ impl Tether {
         law: &undertow_ocean::ContactLaw,
     ) {
         let d = self.params.diameter;
+        // contact is not among the closed-form Jacobian's terms
+        self.analytic = false;
         self.contact = Some(ElementContact::new(terrain, law, d, self.l_link, self.mu));
     }
 

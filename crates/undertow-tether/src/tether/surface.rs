@@ -141,6 +141,8 @@ impl Tether {
     pub fn set_waves(&mut self, sea: Arc<Sea>) {
         self.hydro.crest = sea.components.iter().map(|c| c.amplitude.abs()).sum();
         self.sea = Some(sea);
+        // waves are not among the closed-form Jacobian's terms
+        self.analytic = false;
     }
 
     /// Takes the free surface away: the water fills all space and every element is wholly
