@@ -277,3 +277,96 @@ fn closed_form_jacobian_eliminates_to_the_central_differences_with_constraint_en
     check_analytic(101, &ends, 1e-5);
     check_analytic(1001, &ends, 1e-5);
 }
+
+#[test]
+fn closed_form_jacobian_with_normal_and_axial_added_mass_eliminates_to_the_central_differences() {
+    // the inverse mass (I - t t^T) / mu_n + t t^T / mu_a turns with the element's tangent
+    check_analytic(
+        101,
+        &[("added_mass: 1.0,", "added_mass: (1.0, 0.2),")],
+        1e-5,
+    );
+}
+
+/// |a − b|₂ / |b|₂.
+fn relative(a: &[f64], b: &[f64]) -> f64 {
+    let d: f64 = a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum();
+    let n: f64 = b.iter().map(|y| y * y).sum();
+    (d / n).sqrt()
+}
+
+/// J d along a near-rigid displacement of all N = `elements`, in the line's plane: every link
+/// turned rigidly about y by an angle theta(s) that varies smoothly along the line (sin(pi s)
+/// plus the multiples of sin(2 pi s) and sin(3 pi s) that bring the fast end back to its
+/// point), each element displaced by the sum of the turns of the links before it, velocities
+/// held. No link stretches to first order, so the stiff entries (T / (l mu), growing as N^2)
+/// cancel and J d is a small sum of large ones. Returns (closed form, forward differences),
+/// each relative to the central differences.
+fn near_rigid(elements: usize) -> (f64, f64) {
+    let (mut graph, t, y) = moving_state_with(elements, 0.02, &[]);
+    let n = elements;
+    // nodes 0 (the root, at the origin) to n + 1 (the fast point, (0, 0, -50) until 10 s)
+    let node = |k: usize| match k {
+        0 => [0.0, 0.0],
+        k if k == n + 1 => [0.0, -50.0],
+        k => [y[6 * (k - 1)], y[6 * (k - 1) + 2]],
+    };
+    // link k's turn (l_k y × e_k = (dz, -dx)) times the three shapes
+    let shapes = |k: usize| {
+        let s = (k as f64 + 0.5) / (n + 1) as f64;
+        let pi = std::f64::consts::PI;
+        [(pi * s).sin(), (2.0 * pi * s).sin(), (3.0 * pi * s).sin()]
+    };
+    let turn = |k: usize| {
+        let (a, b) = (node(k), node(k + 1));
+        [b[1] - a[1], -(b[0] - a[0])]
+    };
+    // closure: sum_k theta_k turn_k = 0 for theta = shape 0 + b shape 1 + c shape 2
+    let mut m = [[0.0; 3]; 2];
+    for k in 0..=n {
+        let (sh, tu) = (shapes(k), turn(k));
+        for r in 0..2 {
+            for c in 0..3 {
+                m[r][c] += sh[c] * tu[r];
+            }
+        }
+    }
+    let det = m[0][1] * m[1][2] - m[0][2] * m[1][1];
+    let b = (-m[0][0] * m[1][2] + m[0][2] * m[1][0]) / det;
+    let c = (-m[0][1] * m[1][0] + m[0][0] * m[1][1]) / det;
+    let mut d = vec![0.0; y.len()];
+    let mut at = [0.0, 0.0];
+    for k in 0..n {
+        let (sh, tu) = (shapes(k), turn(k));
+        let theta = 0.01 * (sh[0] + b * sh[1] + c * sh[2]);
+        at = [at[0] + theta * tu[0], at[1] + theta * tu[1]];
+        // element k + 1
+        d[6 * k] = at[0];
+        d[6 * k + 2] = at[1];
+    }
+    let cd = central(&mut graph, t, &y, &d, 1e-5);
+    let cd6 = central(&mut graph, t, &y, &d, 1e-6);
+    let closed = product(&mut graph, t, &y, &d);
+    graph.set_analytic_jacobian(false);
+    let fd = product(&mut graph, t, &y, &d);
+    assert_eq!(summary(&graph, "jacobians_differenced"), 1.0);
+    let (a, f) = (relative(&closed, &cd), relative(&fd, &cd));
+    eprintln!(
+        "N = {elements}: near-rigid J d against central differences: closed form {a:.2e}, \
+         forward differences {f:.2e} (central at 1e-5 against 1e-6: {:.2e})",
+        relative(&cd6, &cd)
+    );
+    (a, f)
+}
+
+#[test]
+fn closed_form_jacobian_is_right_along_a_near_rigid_displacement_where_differences_are_not() {
+    for n in [101, 1001] {
+        let (closed, differences) = near_rigid(n);
+        assert!(closed < 1e-4, "N = {n}: {closed:e}");
+        if n == 1001 {
+            // the forward differences' truncation d / l per column adds up here
+            assert!(differences > 1e-2, "N = {n}: {differences:e}");
+        }
+    }
+}
