@@ -95,52 +95,61 @@ impl Tether {
         let n = self.n;
         let d = &self.data;
         let vc = env.current_at(&V3::zeros());
-        let g = |k: usize| {
+        // G_k and H_k of link k
+        let gh = |k: usize| {
             let e = d.soa.e(k);
-            (M3::identity() - e * e.transpose()) / d.len[k]
-        };
-        let h = |k: usize| {
-            let e = d.soa.e(k);
-            let mut m = g(k) * d.tension[k];
+            let eet = e * e.transpose();
+            let g = (M3::identity() - eet) / d.len[k];
+            let mut h = g * d.tension[k];
             if k < lo || k > hi {
-                m += e * e.transpose() * spring;
+                h += eet * spring;
             }
-            m
+            (g, h)
         };
         let vel = |i: usize| V3::new(y[STRIDE * i - 3], y[STRIDE * i - 2], y[STRIDE * i - 1]);
-        let element = |i: usize| {
+        // element i's rows, with (G, H) of link i - 1 and of link i (if it has one)
+        let element = |i: usize, (gp, hp): (M3, M3), (gi, hi): (M3, M3)| {
             let tau = if i < self.links { i } else { i - 1 };
             let t = d.soa.e(tau);
             let own_link = i < self.links;
-            let mut ftot = d.soa.f(i) - d.soa.e(i - 1) * d.tension[i - 1];
-            if own_link {
-                ftot += d.soa.e(i) * d.tension[i];
-            }
-            let (w, dw) = match self.aniso {
-                Some(a) => (a.matrix(&t), a.tangent_jacobian(&t, &ftot)),
-                None => (M3::identity() * self.inv_mu, M3::zeros()),
-            };
             let (dfv, dft) = if self.wet {
                 drag::force_jacobian(&self.drag, &t, &(vel(i) - vc))
             } else {
                 (M3::zeros(), M3::zeros())
             };
-            let m = w * dft + dw;
-            let (gp, hp) = (g(i - 1), h(i - 1));
+            // W X, and M = W dF/dt + dW/dt F_total
+            let (wh_p, wh_i, wdfv, m) = match self.aniso {
+                Some(a) => {
+                    let mut ftot = d.soa.f(i) - d.soa.e(i - 1) * d.tension[i - 1];
+                    if own_link {
+                        ftot += d.soa.e(i) * d.tension[i];
+                    }
+                    let w = a.matrix(&t);
+                    (
+                        w * hp,
+                        w * hi,
+                        w * dfv,
+                        w * dft + a.tangent_jacobian(&t, &ftot),
+                    )
+                }
+                None => {
+                    let w = self.inv_mu;
+                    (hp * w, hi * w, dfv * w, dft * w)
+                }
+            };
             let mut r = NodeRows {
                 a: V3::new(f0[STRIDE * i - 3], f0[STRIDE * i - 2], f0[STRIDE * i - 1]),
-                prev: w * hp,
-                own: -(w * hp),
+                prev: wh_p,
+                own: -wh_p,
                 next: M3::zeros(),
-                vel: w * dfv,
+                vel: wdfv,
             };
             if own_link {
-                let hi = w * h(i);
-                r.next += hi;
-                r.own -= hi;
+                r.next += wh_i;
+                r.own -= wh_i;
             }
             if tau == i {
-                let mg = m * g(i);
+                let mg = m * gi;
                 r.next += mg;
                 r.own -= mg;
             } else {
@@ -150,99 +159,133 @@ impl Tether {
             }
             r
         };
-        // augmented columns of element j's positions and velocities
-        let xcol = |j: usize| SLOT * (j - 1) + 1;
-        let vcol = |j: usize| SLOT * (j - 1) + 4;
-        let mut before: Option<NodeRows> = None;
-        for node in 1..=n + 1 {
-            let rows = if node <= n {
-                let r = element(node);
-                let base = SLOT * (node - 1);
-                for q in 0..3 {
-                    jac.set(base + 1 + q, vcol(node) + q, 1.0);
-                    let row = base + 4 + q;
-                    for c in 0..3 {
-                        if node > 1 {
-                            jac.set(row, xcol(node - 1) + c, r.prev[(q, c)]);
-                        }
-                        jac.set(row, xcol(node) + c, r.own[(q, c)]);
-                        if node < n {
-                            jac.set(row, xcol(node + 1) + c, r.next[(q, c)]);
-                        }
-                        jac.set(row, vcol(node) + c, r.vel[(q, c)]);
+        // C row k's blocks: the positions of nodes k - 1 .. k + 2, the velocities of k, k + 1
+        let zero_row = ([V3::zeros(); 4], [V3::zeros(); 2]);
+        let zero_node = NodeRows {
+            a: V3::zeros(),
+            prev: M3::zeros(),
+            own: M3::zeros(),
+            next: M3::zeros(),
+            vel: M3::zeros(),
+        };
+        // the last elements' rows and the last links' C rows, by number mod 4: element j's
+        // columns are written, one after the other in the band storage (column-major), once
+        // the rows of elements j - 1 .. j + 1 and of links j - 2 .. j + 1 are known
+        let mut elements = [zero_node; 4];
+        let mut crows = [zero_row; 4];
+        let (ku, ld, size) = (jac.ku(), jac.kl() + jac.ku() + 1, jac.n());
+        let data = jac.data_mut();
+        let mut flush = |j: usize, elements: &[NodeRows; 4], crows: &[([V3; 4], [V3; 2]); 4]| {
+            let base = SLOT * (j - 1);
+            let (er, cr) = (|i: usize| &elements[i % 4], |k: usize| &crows[k % 4]);
+            for c in 0..3 {
+                // column x_j, c: rows from link j - 2's to element j + 1's
+                let col = base + 1 + c;
+                let mut put = |row: usize, v: f64| data[col * ld + ku + row - col] = v;
+                if j >= 2 {
+                    put(SLOT * (j - 2), cr(j - 2).0[3][c]);
+                    for q in 0..3 {
+                        put(SLOT * (j - 2) + 4 + q, er(j - 1).next[(q, c)]);
                     }
                 }
-                r
+                put(base, cr(j - 1).0[2][c]);
+                for q in 0..3 {
+                    put(base + 4 + q, er(j).own[(q, c)]);
+                }
+                if base + SLOT < size {
+                    put(base + SLOT, cr(j).0[1][c]);
+                }
+                if j < n {
+                    for q in 0..3 {
+                        put(base + SLOT + 4 + q, er(j + 1).prev[(q, c)]);
+                    }
+                }
+                if base + 2 * SLOT < size {
+                    put(base + 2 * SLOT, cr(j + 1).0[0][c]);
+                }
+                // column v_j, c
+                let col = base + 4 + c;
+                let mut put = |row: usize, v: f64| data[col * ld + ku + row - col] = v;
+                put(base, cr(j - 1).1[1][c]);
+                put(base + 1 + c, 1.0);
+                for q in 0..3 {
+                    put(base + 4 + q, er(j).vel[(q, c)]);
+                }
+                if base + SLOT < size {
+                    put(base + SLOT, cr(j).1[0][c]);
+                }
+            }
+        };
+        let mut link_prev = gh(0);
+        for node in 1..=n + 1 {
+            let link_own = if node < self.links {
+                gh(node)
+            } else {
+                (M3::zeros(), M3::zeros())
+            };
+            let near = if node == 1 {
+                // the `from` port: a_w + W e_0 T_0
+                NodeRows {
+                    a: from.a_w + from.inv_mass_w * d.soa.e(0) * d.tension[0],
+                    next: from.inv_mass_w * link_prev.0 * d.tension[0],
+                    ..zero_node
+                }
+            } else {
+                elements[(node - 1) % 4]
+            };
+            let rows = if node <= n {
+                element(node, link_prev, link_own)
             } else if let (true, Some(p)) = (hi == n, to) {
                 // the `to` port: a_w - W e_n T_n
                 let e = d.soa.e(n);
                 NodeRows {
                     a: p.a_w - p.inv_mass_w * e * d.tension[n],
-                    prev: p.inv_mass_w * g(n) * d.tension[n],
-                    own: M3::zeros(),
-                    next: M3::zeros(),
-                    vel: M3::zeros(),
+                    prev: p.inv_mass_w * link_prev.0 * d.tension[n],
+                    ..zero_node
                 }
             } else {
-                break;
+                zero_node
             };
-            // the row of link k = node - 1, between node k (`before`) and node k + 1 (`rows`)
+            elements[node % 4] = rows;
+            // the row of link k = node - 1, between node k (`near`) and node k + 1 (`rows`)
             let k = node - 1;
-            let near = match before {
-                Some(r) => r,
-                // the `from` port: a_w + W e_0 T_0
-                None => NodeRows {
-                    a: from.a_w + from.inv_mass_w * d.soa.e(0) * d.tension[0],
-                    prev: M3::zeros(),
-                    own: M3::zeros(),
-                    next: from.inv_mass_w * g(0) * d.tension[0],
-                    vel: M3::zeros(),
-                },
+            let g_k = link_prev.0;
+            link_prev = link_own;
+            crows[k % 4] = if k < lo || k > hi {
+                zero_row
+            } else {
+                let e = d.soa.e(k);
+                let (v_near, v_far) = (
+                    if k >= 1 { vel(k) } else { from.v_w },
+                    if k < n {
+                        vel(k + 1)
+                    } else {
+                        to.map_or(V3::zeros(), |p| p.v_w)
+                    },
+                );
+                let (dq_x, dq_v) = exact_q_jacobian(&e, d.len[k], &(v_far - v_near), inv_t);
+                let geo = g_k * (rows.a - near.a);
+                let et = e.transpose();
+                (
+                    [
+                        -(et * near.prev).transpose(),
+                        (et * (rows.prev - near.own)).transpose() - geo + dq_x,
+                        (et * (rows.own - near.next)).transpose() + geo - dq_x,
+                        (et * rows.next).transpose(),
+                    ],
+                    [
+                        -(et * near.vel).transpose() + dq_v,
+                        (et * rows.vel).transpose() - dq_v,
+                    ],
+                )
             };
-            before = Some(rows);
-            if k < lo || k > hi {
-                continue;
-            }
-            let e = d.soa.e(k);
-            let (v_near, v_far) = (
-                if k >= 1 { vel(k) } else { from.v_w },
-                if k < n {
-                    vel(k + 1)
-                } else {
-                    to.map_or(V3::zeros(), |p| p.v_w)
-                },
-            );
-            let (dq_x, dq_v) = exact_q_jacobian(&e, d.len[k], &(v_far - v_near), inv_t);
-            let geo = g(k) * (rows.a - near.a);
-            let et = e.transpose();
-            // positions of nodes k - 1, k, k + 1, k + 2 and velocities of k, k + 1
-            let px = [
-                -(et * near.prev).transpose(),
-                (et * (rows.prev - near.own)).transpose() - geo + dq_x,
-                (et * (rows.own - near.next)).transpose() + geo - dq_x,
-                (et * rows.next).transpose(),
-            ];
-            let pv = [
-                -(et * near.vel).transpose() + dq_v,
-                (et * rows.vel).transpose() - dq_v,
-            ];
-            let row = SLOT * k;
-            for (s, p) in px.iter().enumerate() {
-                let j = (k + s).wrapping_sub(1);
-                if (1..=n).contains(&j) {
-                    for c in 0..3 {
-                        jac.set(row, xcol(j) + c, p[c]);
-                    }
-                }
-            }
-            for (s, p) in pv.iter().enumerate() {
-                let j = k + s;
-                if (1..=n).contains(&j) {
-                    for c in 0..3 {
-                        jac.set(row, vcol(j) + c, p[c]);
-                    }
-                }
+            if node >= 3 {
+                flush(node - 2, &elements, &crows);
             }
         }
+        // the last element: no element or link after it
+        elements[(n + 1) % 4] = zero_node;
+        crows[(n + 1) % 4] = zero_row;
+        flush(n, &elements, &crows);
     }
 }

@@ -147,9 +147,6 @@ impl Tether {
         // closed form where the tether has only the terms `analytic.rs` covers and no element
         // is at the free surface in the evaluation just made (its inverse masses are its own)
         let analytic = self.analytic && self.analytic_allowed && !self.data.surface;
-        if analytic {
-            jac.data_mut().fill(0.0);
-        }
         let mut w = std::mem::take(&mut self.work);
         w.t0.copy_from_slice(&self.data.tension);
         self.residuals((lo, hi), &mut w.r0);
