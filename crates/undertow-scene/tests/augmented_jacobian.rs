@@ -53,10 +53,12 @@ fn moving_state_with(
             "figures: Paper(figure: 5, bound: Some(0.0003))",
             "figures: None",
         );
+    // one file per call (the tests run in parallel)
+    static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     let path = std::env::temp_dir().join(format!(
-        "augmented_jacobian_{elements}_{}_{}.ron",
-        std::process::id(),
-        edits.len()
+        "augmented_jacobian_{elements}_{}_{call}.ron",
+        std::process::id()
     ));
     std::fs::write(&path, text).unwrap();
     let mut sim = undertow_scene::load_simulation(&path, &undertow_scene::Limits::default(), false)

@@ -34,8 +34,13 @@ fn auto_scene(scene: &str, edits: &[(&str, &str)]) -> undertow_scene::Simulation
     undertow_scene::build(&scene).expect("build")
 }
 
-/// The RHS evaluations of a run of `sim` over `t_end` by `method`.
+/// The RHS evaluations of a run of `sim` over `t_end` by `method`, the measure of cost here.
+/// The implicit scheme's Jacobians are taken by differences (24 evaluations each for a tether's
+/// augmented Jacobian): a closed-form one (the exact regulator's tether, `analytic.rs`) takes
+/// one evaluation but about as much CPU as 22 more (docs/performance.md, issue 15), which the
+/// count would not see.
 fn rhs_evals(mut sim: undertow_scene::Simulation, method: &Method, t_end: f64) -> u64 {
+    sim.graph.set_analytic_jacobian(false);
     let mut y = sim.graph.initial_state();
     let mut span = sim.span.clone();
     span.t_end = t_end;

@@ -452,11 +452,12 @@ fn evaluations_per_jacobian(
 fn block_jacobian_costs_as_many_evaluations_whatever_the_element_count() {
     let counts = evaluations_per_jacobian("tethered_rov", 29, [29, 290], &[]);
     assert_eq!(counts[0], counts[1]);
-    // regulated ends, two of them coupled at the cage: 25 per tether band, 53 body states,
-    // 6 algebraic unknowns, 24 end entries, 1 + 1 per band re-evaluated at y, and (the first
-    // Jacobian) 1 check per band
+    // regulated ends, two of them coupled at the cage: 1 per tether band (its closed-form A
+    // and C, `analytic.rs`; 25 by differences, 138 in all), 53 body states, 6 algebraic
+    // unknowns, 24 end entries, 1 + 1 per band re-evaluated at y, and (the first Jacobian) 1
+    // check per band
     let counts = evaluations_per_jacobian("vessel_cage_rov_constraint", 49, [49, 201], &[]);
-    assert_eq!(counts, [138, 138]);
+    assert_eq!(counts, [90, 90]);
     // an LMS umbilical (plain band, undamped: 11 + 5 + 1 groups and its base, counted one
     // each) and a spring and a regulated end at one body (cage_landing's lift)
     let lms = lms_umbilical("0.0");
