@@ -5,11 +5,17 @@
 //! at one body").
 //!
 //! With end c at port p_c, the acceleration the edge of c must be given is
-//! a_c = a0_c + W_cc f_c + sum_{d != c, same body} W_cd f_d. The edge's own solve handles
+//! a_c = a0_c + W_cc f_c + sum_{d != c, same body} W_cd f_d (a0 the body's acceleration from
+//! its own loads: weight, hydrodynamics, thrusters, contact). The edge's own solve handles
 //! W_cc f_c; the rest, da_c, is published. Each edge's forces are affine in the da of its ends:
 //! f = f0 + S da, S found by probing (three evaluations per acceleration-dependent end), and
 //! da = M f with M the cross inverse masses. So (I - S M) f = f0, a dense system of three rows
 //! per end, solved, and the coupled edges are evaluated once more with their da published.
+//!
+//! Every end's port has its edge alone, so f_d is that port's load. The ends of edges that
+//! are not coupled here (spring ends, LMS end links: forces of the state only) are evaluated
+//! first, with the edges the coupling does not touch: their forces are in the loads `before`
+//! the coupled edges, and enter f0 (with S = 0) as they are.
 
 use nalgebra::{Matrix3, Vector3};
 use undertow_core::{Component, Env, PortId};
@@ -40,7 +46,8 @@ pub(crate) struct Coupling {
     /// forces \[N\] at the ends: with no da (f0), then the solution
     f0: Vec<Vector3<f64>>,
     f: Vec<Vector3<f64>>,
-    /// the port loads before the coupled edges are evaluated, per port
+    /// the port loads before the coupled edges are evaluated, per port (those restored before
+    /// each of their evaluations): the uncoupled edges' forces, zero at the coupled edges' ends
     pub(crate) before: Vec<Vector3<f64>>,
     /// S (force at end q per da at end r) and M (acceleration at r per force at q), row-major
     /// blocks of ends x ends
@@ -149,11 +156,11 @@ impl Coupling {
         }
     }
 
-    /// Records the forces at the ends with no da: the port loads less those before.
+    /// Records the forces at the ends with no da: their ports' loads (an uncoupled edge's end,
+    /// a spring's, among them: its force, there since `before`).
     pub(crate) fn record_base(&mut self, force_w: &[Vector3<f64>]) {
         for (k, e) in self.ends.iter().enumerate() {
-            let p = e.port.0 as usize;
-            self.f0[k] = force_w[p] - self.before[p];
+            self.f0[k] = force_w[e.port.0 as usize];
         }
         self.s.fill(Matrix3::zeros());
     }
@@ -189,7 +196,7 @@ impl Coupling {
                 continue;
             }
             let p = self.ends[q].port.0 as usize;
-            let df = (force_w[p] - self.before[p] - self.f0[q]) / PROBE;
+            let df = (force_w[p] - self.f0[q]) / PROBE;
             self.s[q * n + r].set_column(j, &df);
         }
     }
@@ -279,7 +286,7 @@ impl Coupling {
     }
 
     /// The map whose fixed point the coupling solves, at the port loads `force_w` (each end's
-    /// force: its port's load less `before`): `g_r = sum_q W_rq f_q`, the da that end r's port
+    /// force: its port's load): `g_r = sum_q W_rq f_q`, the da that end r's port
     /// must be given, three entries per acceleration-dependent end, into `out`. Uses the
     /// inverse masses of the last [`Coupling::update_masses`].
     pub(crate) fn fixed_point(&self, force_w: &[Vector3<f64>], out: &mut [f64]) {
@@ -287,8 +294,7 @@ impl Coupling {
         for (k, r) in (0..n).filter(|&r| self.ends[r].responsive).enumerate() {
             let mut da = Vector3::zeros();
             for q in 0..n {
-                let p = self.ends[q].port.0 as usize;
-                da += self.w[r * n + q] * (force_w[p] - self.before[p]);
+                da += self.w[r * n + q] * force_w[self.ends[q].port.0 as usize];
             }
             out[3 * k..3 * k + 3].copy_from_slice(da.as_slice());
         }
