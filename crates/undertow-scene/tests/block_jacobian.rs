@@ -341,8 +341,18 @@ fn block_newton_matrix_with_an_lms_tether_at_a_body_is_the_difference_jacobian()
     // are coupled (the excursion end's da the 3 algebraic unknowns). Taut: the cage's wet
     // weight, 3.8 kN, on the lift, at 0.45 s near its largest stretch after the start at zero
     // strain (a link that cannot push has a kink at zero strain, where one-sided and central
-    // differences differ). J x from the block solve against central differences of the whole
-    // right-hand side, every unit vector and a mixed one
+    // differences differ). J x from the block solve against the dense forward-difference
+    // Jacobian at the same steps, every unit vector and a mixed one. The LMS end's force
+    // (its 5e6 N/m end link) reaches the excursion's rows through the coupling (the da of
+    // the excursion's end, W f of the LMS end's force): in excursion element 1's vz row
+    // -464 per m of the LMS end element's z, +410 per m of the cage's z, which the stiff
+    // link moves nearly together in x = (I - sJ)^-1 b at s = 1e-2, leaving 6.68 of their
+    // +-400. There the dense reference (those two columns at 1.5e-7 and 1.5e-6 m) is 1.6e-2
+    // off the right-hand side's derivative along x (6.6835, steps 1e-3 to 1e-5 of x: smooth
+    // in that row), the block's 2.7e-3 (measured): 1.4e-3 / 1.0e-3 of the rows' scale
+    // (damping 0 / 5000) against the dense one at s = 1e-2, up to 2.2e-5 / 9.0e-5 at 1e-5 /
+    // 1e-3,
+    // and the row checked against the derivative along x
     for damping in ["0.0", "5000.0"] {
         let model = format!("model: LumpedMass(stiffness: 1.0e7, damping: {damping}),\n            initial_shape: Straight");
         let edits = [
@@ -363,12 +373,51 @@ fn block_newton_matrix_with_an_lms_tether_at_a_body_is_the_difference_jacobian()
         assert_eq!((layout.bands.len(), layout.algebraic), (2, 3));
         let band = layout.bands[0].layout.band;
         assert_eq!(band, if damping == "0.0" { (11, 5) } else { (11, 8) });
-        for s in [1e-5, 1e-3, 1e-2] {
+        for (s, bound) in [(1e-5, 2e-4), (1e-3, 2e-4), (1e-2, 3e-3)] {
             let d = mismatch_to_dense(&mut g, t, &y, s);
             eprintln!("LMS lift (damping {damping}): s = {s}: relative mismatch of J x to the dense Jacobian's {d:.2e}");
-            assert!(d < 2e-4, "damping {damping}, s = {s}: {d:e}");
+            assert!(d < bound, "damping {damping}, s = {s}: {d:e}");
         }
+        let (row, col) = (state_of(&g, "excursion") + 5, state_of(&g, "cage") + 2);
+        let (block, along) = row_along_solve(&mut g, t, &y, 1e-2, col, row);
+        eprintln!(
+            "LMS lift (damping {damping}): {} row of J x, x = (I - sJ)^-1 e({}), s = 1e-2: \
+             block {block:.6} against the derivative along x {along:.6}",
+            g.describe(row),
+            g.describe(col)
+        );
+        assert!(
+            (block - along).abs() < 1e-3 * along.abs(),
+            "{block} {along}"
+        );
     }
+}
+
+/// Row `row` of J x for x = (I - sJ)^-1 e_col from the block solve, and the derivative of
+/// the whole right-hand side's row along x (central differences at 1e-4 of x's largest
+/// entry, where the row is smooth).
+fn row_along_solve(
+    graph: &mut Graph,
+    t: f64,
+    y: &[f64],
+    s: f64,
+    col: usize,
+    row: usize,
+) -> (f64, f64) {
+    let n = graph.dim();
+    let (mut jac, _) = block_jacobian(graph, t, y);
+    jac.factor(s).unwrap();
+    let mut x = vec![0.0; n];
+    x[col] = 1.0;
+    jac.solve(&mut x);
+    let block = (x[row] - f64::from(u8::from(row == col))) / s;
+    let eps = 1e-4 / x.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let (mut fp, mut fm) = (vec![0.0; n], vec![0.0; n]);
+    let yp: Vec<f64> = y.iter().zip(&x).map(|(y, x)| y + eps * x).collect();
+    let ym: Vec<f64> = y.iter().zip(&x).map(|(y, x)| y - eps * x).collect();
+    graph.rhs(t, &yp, &mut fp).unwrap();
+    graph.rhs(t, &ym, &mut fm).unwrap();
+    (block, (fp[row] - fm[row]) / (2.0 * eps))
 }
 
 /// vessel_cage_rov_constraint's excursion tether with spring ends again: at the cage its
