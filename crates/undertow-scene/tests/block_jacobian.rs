@@ -351,8 +351,7 @@ fn block_newton_matrix_with_an_lms_tether_at_a_body_is_the_difference_jacobian()
     // off the right-hand side's derivative along x (6.6835, steps 1e-3 to 1e-5 of x: smooth
     // in that row), the block's 2.7e-3 (measured): 1.4e-3 / 1.0e-3 of the rows' scale
     // (damping 0 / 5000) against the dense one at s = 1e-2, up to 2.2e-5 / 9.0e-5 at 1e-5 /
-    // 1e-3,
-    // and the row checked against the derivative along x
+    // 1e-3; and that row checked against the derivative along x
     for damping in ["0.0", "5000.0"] {
         let model = format!("model: LumpedMass(stiffness: 1.0e7, damping: {damping}),\n            initial_shape: Straight");
         let edits = [
