@@ -231,6 +231,7 @@ fn newton_name(m: &Method) -> Option<&'static str> {
         Method::Implicit(s) => Some(match s.newton {
             undertow_ode::NewtonIteration::Simplified => "simplified",
             undertow_ode::NewtonIteration::Anderson => "anderson",
+            undertow_ode::NewtonIteration::Refreshed => "refreshed",
         }),
         _ => None,
     }

@@ -150,7 +150,7 @@ impl ImplicitSettings {
 }
 
 /// The steps of the stages' Newton iterations in [`Method::Implicit`]. A scene file writes
-/// `newton: Simplified` or `newton: Anderson` in `Implicit(...)`.
+/// `newton: Simplified`, `newton: Anderson` or `newton: Refreshed` in `Implicit(...)`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum NewtonIteration {
@@ -167,6 +167,13 @@ pub enum NewtonIteration {
     /// Jacobian whose error in a soft direction exceeds the stiffness it scales
     /// (docs/performance.md, "Anderson acceleration"); two more state vectors.
     Anderson,
+    /// Simplified Newton whose Jacobian is re-estimated at the stage's first iterate when the
+    /// stage needs a second iteration (and the matrix refactorized), once per stage: the
+    /// Jacobian of the step's start no longer describes a tether whose links turn during the
+    /// step, the one at the first iterate does. One Jacobian and one factorization more per
+    /// such stage; at large N it takes 2.7-3.4x fewer steps on smooth motion
+    /// (docs/performance.md, "The Jacobian at the first iterate").
+    Refreshed,
 }
 
 /// The tableau of [`Method::Implicit`]: both are stiffly accurate, L-stable ESDIRKs with an

@@ -221,13 +221,19 @@ pub(crate) struct Stages {
     /// With [`NewtonIteration::Anderson`] (else empty): the last iterate and its increment.
     z_last: Vec<f64>,
     dz_last: Vec<f64>,
+    /// With [`NewtonIteration::Refreshed`]: a stage's second iteration re-estimates the
+    /// Jacobian at its first iterate.
+    refresh: bool,
+    /// Whether the Newton matrix was re-estimated at a stage iterate in the last attempt (it
+    /// is then no longer the step start's).
+    refreshed: bool,
 }
 
 impl Stages {
     pub fn new(n: usize, tab: &Tableau, newton: NewtonIteration) -> Self {
         let z = || vec![0.0; n];
         let anderson = || match newton {
-            NewtonIteration::Simplified => Vec::new(),
+            NewtonIteration::Simplified | NewtonIteration::Refreshed => Vec::new(),
             NewtonIteration::Anderson => z(),
         };
         Self {
@@ -245,6 +251,8 @@ impl Stages {
             prev_h: f64::NAN,
             z_last: anderson(),
             dz_last: anderson(),
+            refresh: newton == NewtonIteration::Refreshed,
+            refreshed: false,
         }
     }
 
@@ -268,6 +276,7 @@ impl Stages {
         iterations: &mut u64,
         stats: &mut Stats,
         anderson: Option<(&mut [f64], &mut [f64])>,
+        mut refresh: Option<&mut bool>,
     ) -> Result<(), StageFailure> {
         let n = z.len();
         let r = &r[..n];
@@ -277,6 +286,20 @@ impl Stages {
             stats.rhs_evals += 1;
             *iterations += 1;
             sys.rhs(t, z, fz).map_err(StageFailure::Rhs)?;
+            let mut new_matrix = false;
+            if it == 1 {
+                if let Some(refreshed) = &mut refresh {
+                    new_matrix = true;
+                    // The step start's Jacobian misses how the links turned since; the first
+                    // iterate is near the stage (docs/performance.md, "The Jacobian at the
+                    // first iterate").
+                    **refreshed = true;
+                    newton.evaluate(sys, t, z, fz, stats).map_err(StageFailure::Rhs)?;
+                    if newton.factor(hg, stats).is_err() {
+                        return Err(StageFailure::Newton);
+                    }
+                }
+            }
             for i in 0..n {
                 dz[i] = r[i] + hg * fz[i] - z[i];
             }
@@ -293,7 +316,8 @@ impl Stages {
                     .unwrap_or(0);
                 return Err(StageFailure::NonFinite(index));
             }
-            if it > 0 {
+            // a rate needs two increments of one matrix
+            if it > 0 && !new_matrix {
                 let theta = norm / prev;
                 // Hairer's look-ahead: the iterations left cannot reach the tolerance.
                 let left = (NEWTON_MAX_ITERS - 1 - it) as i32;
@@ -392,7 +416,10 @@ impl Stages {
             prev_h,
             z_last,
             dz_last,
+            refresh,
+            refreshed,
         } = self;
+        *refreshed = false;
         let (r, z) = (&mut r[..n], &mut z[..n]);
         for i in 1..tab.stages {
             let (done, rest) = k.split_at_mut(i);
@@ -449,6 +476,7 @@ impl Stages {
                 iterations,
                 stats,
                 (!z_last.is_empty()).then_some((&mut z_last[..], &mut dz_last[..])),
+                refresh.then_some(&mut *refreshed),
             )?;
         }
         Ok(())
@@ -686,6 +714,11 @@ impl AdaptiveScheme for Esdirk {
                 }
                 // A Newton failure says nothing about the convergence rate to expect next.
                 st.eta = 1.0;
+                if st.refreshed {
+                    // the matrix is a stage iterate's now: the next attempt starts from a
+                    // Jacobian at the step's start
+                    self.need_jacobian = true;
+                }
                 return Ok(Attempt::Rejected(if self.jacobian_fresh {
                     self.h_newton = h * NEWTON_FAILURE_CAP;
                     h * NEWTON_FAILURE_SHRINK
@@ -888,8 +921,9 @@ mod tests {
         let (mut z, mut k, mut fz, mut dz) = ([r], [0.0], [0.0], [0.0]);
         let (mut eta, mut theta_max, mut iterations) = (1.0, 0.0, 0);
         let (mut z_last, mut dz_last) = ([0.0], [0.0]);
+        let mut refreshed = false;
         let anderson = match newton_iteration {
-            NewtonIteration::Simplified => None,
+            NewtonIteration::Simplified | NewtonIteration::Refreshed => None,
             NewtonIteration::Anderson => Some((&mut z_last[..], &mut dz_last[..])),
         };
         let out = Stages::solve_stage(
@@ -908,8 +942,21 @@ mod tests {
             &mut iterations,
             &mut stats,
             anderson,
+            (newton_iteration == NewtonIteration::Refreshed).then_some(&mut refreshed),
         );
         (out.map(|()| z[0]).map_err(|_| ()), iterations)
+    }
+
+    #[test]
+    fn refreshed_jacobian_solves_a_linear_stage_whose_step_start_jacobian_fails() {
+        // The same stage: simplified Newton with the matrix of hγλ₀ = 10 is rejected (above);
+        // re-estimated at the first iterate the Jacobian is the stage's own, so the second
+        // iteration lands on z = 1/31 (to the finite difference's rounding) and the third
+        // confirms it. The rate test waits for two increments of the new matrix.
+        let (z, iterations) = stale_jacobian_stage(NewtonIteration::Refreshed);
+        let z = z.expect("converged");
+        assert!((z - 1.0 / 31.0).abs() < 1e-12, "{z}");
+        assert_eq!(iterations, 3);
     }
 
     #[test]

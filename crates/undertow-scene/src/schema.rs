@@ -299,7 +299,7 @@ pub enum Solver {
         /// The ESDIRK tableau (default `Esdirk32`).
         #[serde(default)]
         scheme: undertow_ode::ImplicitScheme,
-        /// The stages' Newton steps: `Simplified` (the default) or `Anderson`.
+        /// The stages' Newton steps: `Simplified` (the default), `Anderson` or `Refreshed`.
         #[serde(default)]
         newton: undertow_ode::NewtonIteration,
     },
