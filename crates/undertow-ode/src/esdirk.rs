@@ -316,8 +316,16 @@ impl Stages {
                     .unwrap_or(0);
                 return Err(StageFailure::NonFinite(index));
             }
-            // a rate needs two increments of one matrix
-            if it > 0 && !new_matrix {
+            if new_matrix {
+                // A rate across two matrices estimates the convergence (the stopping test's η)
+                // but is no reason to reject: the rate test waits for two increments of the
+                // new matrix.
+                let theta = norm / prev;
+                if theta < 1.0 {
+                    *theta_max = theta_max.max(theta);
+                    *eta = theta / (1.0 - theta);
+                }
+            } else if it > 0 {
                 let theta = norm / prev;
                 // Hairer's look-ahead: the iterations left cannot reach the tolerance.
                 let left = (NEWTON_MAX_ITERS - 1 - it) as i32;

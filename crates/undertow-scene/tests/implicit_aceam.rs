@@ -65,6 +65,11 @@ fn paper_5_1_implicit_with_anderson_steps_end_tensions_match_the_converged_refer
     end_tensions_match_the_converged_reference(NewtonIteration::Anderson);
 }
 
+#[test]
+fn paper_5_1_implicit_with_refreshed_jacobians_end_tensions_match_the_converged_reference() {
+    end_tensions_match_the_converged_reference(NewtonIteration::Refreshed);
+}
+
 fn end_tensions_match_the_converged_reference(newton: NewtonIteration) {
     let (reference, ..) = paper_5_1(Method::Dopri5(Dopri5Settings::new(1e-10, 1e-13)));
     let (_, explicit, explicit_err) = paper_5_1(Method::Dopri5(Dopri5Settings::new(1e-3, 1e-6)));
