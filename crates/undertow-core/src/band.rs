@@ -23,6 +23,8 @@ pub struct BandMatrix {
     ku: usize,
     /// Column-major, `kl + ku + 1` rows: entry (i, j) at `(ku + i - j) + j (kl + ku + 1)`.
     data: Vec<f64>,
+    /// Entries outside the band, `(i, j, value)`: see [`BandMatrix::set_outside`].
+    outside: Vec<(usize, usize, f64)>,
 }
 
 impl BandMatrix {
@@ -33,6 +35,7 @@ impl BandMatrix {
             kl,
             ku,
             data: vec![0.0; (kl + ku + 1) * n],
+            outside: Vec::new(),
         }
     }
 
@@ -90,5 +93,32 @@ impl BandMatrix {
     pub fn set(&mut self, i: usize, j: usize, v: f64) {
         let k = self.index(i, j);
         self.data[k] = v;
+    }
+
+    /// Records entry (i, j) outside the band, in a row that no other row reads: the column
+    /// of state `i` holds only its diagonal inside the band, and no outside entry lies in
+    /// column `i` (a state that follows others, as a winch's coiled elements follow the first
+    /// released one). The band solves of `undertow-ode` then take these rows exactly (a
+    /// back-substitution after the band solve), and drop them when the structure does not
+    /// hold. `reserve` sizes the list (allocation only the first time it grows).
+    pub fn set_outside(&mut self, i: usize, j: usize, v: f64) {
+        debug_assert!(i < self.n && j < self.n && (i > j + self.kl || j > i + self.ku));
+        self.outside.push((i, j, v));
+    }
+
+    /// Room for `extra` more outside entries.
+    pub fn reserve_outside(&mut self, extra: usize) {
+        self.outside.reserve(extra);
+    }
+
+    /// The entries outside the band ([`BandMatrix::set_outside`]).
+    #[inline]
+    pub fn outside(&self) -> &[(usize, usize, f64)] {
+        &self.outside
+    }
+
+    /// Forgets the entries outside the band.
+    pub fn clear_outside(&mut self) {
+        self.outside.clear();
     }
 }

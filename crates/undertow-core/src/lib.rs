@@ -229,6 +229,14 @@ pub trait Component: Send + Sync {
         Ok(None)
     }
 
+    /// Overwrites the rows of this block's plain band Jacobian `jac` (its own state order, the
+    /// band [`Component::jacobian_bandwidth`]) that forward differences by column groups
+    /// cannot take, right after such differences at (t, y) with the same ports: rows that
+    /// read states beyond the band (their response is credited to a column inside it), as a
+    /// winch's coiled elements read the first released one. They may write entries beyond the
+    /// band ([`BandMatrix::set_outside`]). The default writes nothing.
+    fn exact_band_rows(&self, _t: f64, _y: &[f64], _ports: &Ports, _jac: &mut BandMatrix) {}
+
     /// Instants \[s\] where this component's inputs are discontinuous (prescribed velocity jumps,
     /// winch switches, a drum coiling or releasing a link), so the integrator never steps
     /// across them. Called at set-up, and again after each input set at run time

@@ -1007,6 +1007,7 @@ impl Graph {
             }
         }
         self.ports.force_w.copy_from_slice(&plan.loads);
+        c.exact_band_rows(t, &y[o..o + n], &self.ports, jac);
         Ok(spacing as u64 + 1)
     }
 

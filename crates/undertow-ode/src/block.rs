@@ -391,6 +391,7 @@ impl BlockJacobian {
     pub(crate) fn clear(&mut self) {
         for b in &mut self.blocks {
             b.aug.jac_mut().data_mut().fill(0.0);
+            b.aug.jac_mut().clear_outside();
             b.cols.fill(0.0);
             b.rows.clear();
             b.aux.clear();

@@ -100,6 +100,13 @@ pub(crate) struct Augmented {
     /// eliminated, [`crate::second_order`]), while the Jacobians keep that structure.
     reduced: Option<Reduced>,
     work: Vec<f64>,
+    /// The state at each augmented index (`usize::MAX` for an auxiliary unknown).
+    state_of: Vec<usize>,
+    /// Rows of the last Jacobian's outside entries ([`BandMatrix::set_outside`]), marked while
+    /// [`Augmented::update`] checks them.
+    marked: Vec<bool>,
+    /// `s` of the last factorization.
+    scale: f64,
 }
 
 impl Augmented {
@@ -140,6 +147,10 @@ impl Augmented {
             Reduced::with_rows(&kinematic, &is_state)
                 .and_then(|mut r| r.set_outer(&outer).then_some(r))
         });
+        let mut state_of = vec![usize::MAX; size];
+        for (i, &s) in states.iter().enumerate() {
+            state_of[s] = i;
+        }
         Ok(Self {
             states,
             is_state,
@@ -147,6 +158,9 @@ impl Augmented {
             lu: BandLu::new(size, kl, ku),
             reduced,
             work: vec![0.0; size],
+            state_of,
+            marked: vec![false; size],
+            scale: 0.0,
         })
     }
 
@@ -155,8 +169,12 @@ impl Augmented {
         &mut self.jac
     }
 
-    /// After a new Jacobian: keeps the reduced form while its structure holds.
+    /// After a new Jacobian: keeps the reduced form while its structure holds, and the
+    /// entries outside the band where their structure holds (else drops them).
     pub(crate) fn update(&mut self) {
+        if !self.outside_rows_follow() {
+            self.jac.clear_outside();
+        }
         if let Some(r) = &mut self.reduced {
             if !r.update(&self.jac) {
                 self.reduced = None;
@@ -164,7 +182,49 @@ impl Augmented {
         }
     }
 
+    /// Whether the rows of the outside entries ([`BandMatrix::set_outside`]) are state rows
+    /// that no other row reads (their columns hold only the diagonal inside the band) and
+    /// whose outside entries lie in state columns outside those rows: then the band solve
+    /// followed by [`Augmented::follow`] solves the whole matrix exactly.
+    fn outside_rows_follow(&mut self) -> bool {
+        let outside = self.jac.outside();
+        if outside.is_empty() {
+            return true;
+        }
+        for &(r, _, _) in outside {
+            self.marked[r] = true;
+        }
+        let mut ok = true;
+        for &(r, c, _) in outside {
+            if !self.is_state[r] || !self.is_state[c] || self.marked[c] {
+                ok = false;
+                break;
+            }
+            let (r0, r1) = self.jac.rows(r);
+            if (r0..=r1).any(|i| i != r && self.jac.get(i, r) != 0.0) {
+                ok = false;
+                break;
+            }
+        }
+        for &(r, _, _) in self.jac.outside() {
+            self.marked[r] = false;
+        }
+        ok
+    }
+
+    /// The outside entries' part of the solve, on the state vector `x` holding the band
+    /// solve's: a row r that no other row reads solves `(1 − s J_rr) x_r − s Σ J_rc x_c = b_r`
+    /// with x_c (not such rows) already exact, so `x_r += s J_rc x_c / (1 − s J_rr)`.
+    fn follow(&self, x: &mut [f64]) {
+        let s = self.scale;
+        for &(r, c, v) in self.jac.outside() {
+            let (sr, sc) = (self.state_of[r], self.state_of[c]);
+            x[sr] += s * v * x[sc] / (1.0 - s * self.jac.get(r, r));
+        }
+    }
+
     pub(crate) fn factor(&mut self, scale: f64) -> Result<(), Singular> {
+        self.scale = scale;
         if let Some(r) = &mut self.reduced {
             return r.factor(&self.jac, scale);
         }
@@ -183,16 +243,18 @@ impl Augmented {
 
     pub(crate) fn solve(&mut self, b: &mut [f64]) {
         if let Some(r) = &mut self.reduced {
-            return r.solve(b);
+            r.solve(b);
+        } else {
+            self.work.fill(0.0);
+            for (&s, v) in self.states.iter().zip(b.iter()) {
+                self.work[s] = *v;
+            }
+            self.lu.solve(&mut self.work);
+            for (&s, v) in self.states.iter().zip(b.iter_mut()) {
+                *v = self.work[s];
+            }
         }
-        self.work.fill(0.0);
-        for (&s, v) in self.states.iter().zip(b.iter()) {
-            self.work[s] = *v;
-        }
-        self.lu.solve(&mut self.work);
-        for (&s, v) in self.states.iter().zip(b.iter_mut()) {
-            *v = self.work[s];
-        }
+        self.follow(b);
     }
 }
 
@@ -406,6 +468,7 @@ impl NewtonMatrix {
             stats.rhs_evals += 1;
             sys.rhs(t, y, &mut self.f1)?;
             a.jac.data_mut().fill(0.0);
+            a.jac.clear_outside();
             match sys.augmented_jacobian(t, y, &mut a.jac)? {
                 Some(evals) => {
                     a.update();

@@ -110,7 +110,7 @@ fn mismatch(graph: &mut Graph, t: f64, y: &[f64], j: usize) -> (f64, usize) {
     for r in (0..m).rev() {
         z[r] = dp[r] - if r + 1 < m { cp[r] * z[r + 1] } else { 0.0 };
     }
-    // J u = A u − B z
+    // J u = A u − B z, A's entries outside the band (a winch's coiled elements) included
     let mut ju = vec![0.0; n];
     for (s, &row) in layout.states.iter().enumerate() {
         let mut v = ku(row);
@@ -118,6 +118,12 @@ fn mismatch(graph: &mut Graph, t: f64, y: &[f64], j: usize) -> (f64, usize) {
             v -= entry(row, c) * z[r];
         }
         ju[s] = v;
+    }
+    for &(r, c, v) in k.outside() {
+        if c == col {
+            let s = layout.states.iter().position(|&s| s == r).expect("a state row");
+            ju[s] += v;
+        }
     }
     let eps = 1e-7 * y[j].abs().max(1.0);
     let (mut yp, mut ym) = (y.to_vec(), y.to_vec());
@@ -175,4 +181,47 @@ fn augmented_jacobian_eliminates_to_the_difference_jacobian_at_10001_elements() 
     // measured 1.2e-3 (the last element's z column; 2e-5 elsewhere at the ends): far below
     // what the Newton iteration needs (its contraction grows with the Jacobian's error)
     check(10001, 3e-3);
+}
+
+/// Paper scene 5.2 (the winch at the root point) with 201 elements, 5 m of its 100 m coiled
+/// at the start and hauling in at 0.5 m/s from t = 0, run to 0.2 s by DOPRI5.
+fn coiled_state() -> (Graph, f64, Vec<f64>) {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes/paper_5_2.ron");
+    let t_end = 0.2;
+    let text = std::fs::read_to_string(&src)
+        .unwrap()
+        .replace("elements: 101,", "elements: 201,")
+        .replace("at: From, ", "at: From, initial_length: Some(95.0),")
+        // two straight pieces of 47.5 m from the root to the fast point
+        .replace("(-43.30127, 0.0, -25.0)", "(-40.38873605350878, 0.0, -25.0)")
+        .replace("(from: 10.0, until: 35.0, rate: -0.5)", "(from: 0.0, until: 35.0, rate: -0.5)")
+        .replace("duration: 70.0,", &format!("duration: {t_end},"))
+        .replace("dt: 0.1, nodes: true", &format!("dt: {t_end}, nodes: false"))
+        .replace("figures: Paper(figure: 6, bound: Some(0.0007))", "figures: None");
+    let path = std::env::temp_dir().join(format!("augmented_jacobian_coiled_{}.ron", std::process::id()));
+    std::fs::write(&path, text).unwrap();
+    let mut sim = undertow_scene::load_simulation(&path, &undertow_scene::Limits::default(), false)
+        .expect("scene");
+    std::fs::remove_file(&path).ok();
+    let mut y = sim.graph.initial_state();
+    let method = Method::Dopri5(Dopri5Settings::new(1e-6, 1e-9));
+    undertow_graph::run(&mut sim.graph, &method, &sim.span, &mut y, &mut Nothing).expect("run");
+    (sim.graph, t_end, y)
+}
+
+#[test]
+fn with_coiled_elements_the_augmented_jacobian_is_the_difference_jacobian_of_the_whole_rhs() {
+    // 10 elements coiled (0.5 m links): their rows follow the drum link's direction, set by
+    // the first released element (11), beyond the band for all but the last coiled ones.
+    // Every column of the first 15 elements (coiled, released, and their velocities)
+    let (mut graph, t, y) = coiled_state();
+    let mut worst = 0.0f64;
+    for j in 0..6 * 15 {
+        let (d, at) = mismatch(&mut graph, t, &y, j);
+        if d > worst {
+            eprintln!("coiled: column {j}: relative mismatch {d:.2e} at row {at}");
+            worst = d;
+        }
+    }
+    assert!(worst < 1e-4, "{worst:e}");
 }

@@ -409,6 +409,38 @@ fn block_newton_matrix_with_a_spring_and_a_regulated_end_at_one_body_is_the_diff
 }
 
 #[test]
+fn block_newton_matrix_with_coiled_elements_is_the_difference_jacobian() {
+    // cage_landing itself with a lift of 201 elements (0.52 m links): 7 of them coiled on the
+    // vessel's drum, following the drum link's direction (set by the first released element,
+    // beyond the band for all but the last coiled ones). In the head sea (the kink: forward
+    // differences as the Jacobian's own), then with the lift's drum on a fixed point and
+    // spring ends (central differences and a mixed vector), every unit vector. (With
+    // constraint ends the regulator holds the drum link at its given length, where the coiled
+    // places' shift by its stretch, never negative, has a kink: the Jacobian takes the side
+    // the state is on, central differences the mean of both.)
+    let edits = [
+        ("elements: 51,", "elements: 201,"),
+        (
+            "t1: 0.025, ends: Constraint),",
+            "t1: 0.025, ends: Spring(k: 10000.0)),",
+        ),
+        (
+            "points: [],",
+            "points: [Point(name: \"deck\", motion: Fixed((0.0, 0.0, 0.0)))],",
+        ),
+        ("from: Mount(at: \"vessel\"),", "from: Mount(at: \"deck\"),"),
+    ];
+    for (edits, central, bound) in [(&edits[..1], false, 1e-3), (&edits[..], true, 1e-3)] {
+        let (mut g, _, y) = run("cage_landing", edits, 0.5, None, true);
+        for s in [1e-5, 1e-3, 1e-2] {
+            let d = mismatch(&mut g, 0.5, &y, s, central, central);
+            eprintln!("coiled lift (central: {central}): s = {s}: relative mismatch of J x {d:.2e}");
+            assert!(d < bound, "central {central}, s = {s}: {d:e}");
+        }
+    }
+}
+
+#[test]
 fn at_the_head_seas_kink_the_block_jacobian_is_the_forward_difference_one() {
     // In a head sea the vessel's heading sits on a node of its RAO table's heading grid
     // (180 degrees), where the linear interpolation in heading has a kink: the lift's rows have

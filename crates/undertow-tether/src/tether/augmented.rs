@@ -226,6 +226,9 @@ impl Tether {
         self.data.frozen = false;
         self.data.tension.copy_from_slice(&w.t0);
         self.work = w;
+        if result.is_ok() {
+            self.coiled_jacobian(t, ports.kin(self.from), y, state_slot, jac);
+        }
         result.map(|()| Some(evals))
     }
 }

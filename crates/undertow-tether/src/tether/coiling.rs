@@ -2,7 +2,7 @@
 //! length of the partly coiled one, the exact regulator's feed-forward of that length, and the
 //! coiled elements, which follow places laid out behind the drum.
 
-use undertow_core::PortKinematics;
+use undertow_core::{BandMatrix, PortKinematics};
 
 use super::{Tether, STRIDE};
 use crate::params::{Ends, InternalModel};
@@ -104,6 +104,80 @@ impl Tether {
             for a in 0..3 {
                 dydt[s + a] = v_target[a] + (p_target[a] - y[s + a]) / COILED_TRACKING;
                 dydt[s + 3 + a] = from.a_w[a] + (v_target[a] - y[s + 3 + a]) / COILED_TRACKING;
+            }
+        }
+    }
+
+    /// The coiled elements' rows of the Jacobian of [`Tether::track_coiled`] at `y`, exact,
+    /// written into `jac` (state entry `j` at row and column `slot(j)`) over whatever the
+    /// differences put there: a coiled element's derivative reads its own state (−1/τ on the
+    /// diagonal, τ = `COILED_TRACKING`) and, through the drum link's direction e and length L
+    /// (from the drum `from.p_w` to the first released element `first + 1`), that element's
+    /// position p. With P = I − e eᵀ, σ_i = i l_link − coiled + stretch and the pay-out rate
+    /// ṡ: ∂ẋ_i/∂p = ṡ P / L + (σ_i P / L + [stretch > 0] e eᵀ) / τ, ∂v̇_i/∂p = ṡ P / (L τ).
+    /// The entries beyond the band (all but the last few coiled elements') are outside
+    /// entries ([`BandMatrix::set_outside`]): nothing reads a coiled element's state but
+    /// itself, so the band solves take them exactly. Column groups of differences credit
+    /// those rows' response to p to a column in the band, which this overwrites.
+    pub(super) fn coiled_jacobian(
+        &self,
+        t: f64,
+        from: &PortKinematics,
+        y: &[f64],
+        slot: impl Fn(usize) -> usize,
+        jac: &mut BandMatrix,
+    ) {
+        let d = &self.data;
+        let first = d.first;
+        if first == 0 || self.winch.is_none() {
+            return;
+        }
+        let (kl, ku, size) = (jac.kl(), jac.ku(), jac.n());
+        let tau = COILED_TRACKING;
+        let s0 = STRIDE * first;
+        let p = super::V3::new(y[s0], y[s0 + 1], y[s0 + 2]);
+        let delta = p - from.p_w;
+        let len = delta.norm();
+        let coupled = len > 0.0 && len.is_finite();
+        let e = if coupled {
+            delta / len
+        } else {
+            super::V3::zeros()
+        };
+        let coiled = self.params.length - d.paid_out;
+        let rate = self.winch.as_ref().map_or(0.0, |w| w.rate(t));
+        let stretch = len - d.lg_partial;
+        let taut = if stretch > 0.0 { 1.0 } else { 0.0 };
+        jac.reserve_outside(first * 36);
+        for i in 1..=first {
+            let sigma = i as f64 * self.l_link - coiled + stretch.max(0.0);
+            for q in 0..STRIDE {
+                let r = slot(STRIDE * (i - 1) + q);
+                for c in r.saturating_sub(kl)..=(r + ku).min(size - 1) {
+                    jac.set(r, c, 0.0);
+                }
+                jac.set(r, r, -1.0 / tau);
+                if !coupled {
+                    continue;
+                }
+                let a = q % 3;
+                for b in 0..3 {
+                    let proj = f64::from(u8::from(a == b)) - e[a] * e[b];
+                    let v = if q < 3 {
+                        rate * proj / len + (sigma * proj / len + taut * e[a] * e[b]) / tau
+                    } else {
+                        rate * proj / (len * tau)
+                    };
+                    let c = slot(s0 + b);
+                    if v == 0.0 {
+                        continue;
+                    }
+                    if c <= r + ku && r <= c + kl {
+                        jac.set(r, c, v);
+                    } else {
+                        jac.set_outside(r, c, v);
+                    }
+                }
             }
         }
     }

@@ -174,6 +174,16 @@ impl Component for Tether {
         Tether::augmented_jacobian(self, t, env, y, ports, jac)
     }
 
+    fn exact_band_rows(
+        &self,
+        t: f64,
+        y: &[f64],
+        ports: &Ports,
+        jac: &mut undertow_core::BandMatrix,
+    ) {
+        self.coiled_jacobian(t, ports.kin(self.from), y, |j| j, jac);
+    }
+
     fn input_specs(&self) -> Vec<InputSpec> {
         match &self.winch {
             Some(_) => vec![InputSpec {
