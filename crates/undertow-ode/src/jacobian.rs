@@ -965,4 +965,84 @@ mod tests {
             }
         }
     }
+
+    /// States 4..12 a tridiagonal chain, states 0..4 followers of state 10 (as a winch's
+    /// coiled elements follow the first released one): f_i = −2 y_i + (i + 1) y_10² for
+    /// i < 4, read by no other row. Band (1, 1): the followers' entries in column 10 lie
+    /// beyond it, written as outside entries.
+    struct Followers;
+
+    impl OdeSystem for Followers {
+        fn dim(&self) -> usize {
+            12
+        }
+        fn rhs(&mut self, _t: f64, y: &[f64], f: &mut [f64]) -> Result<(), RhsError> {
+            for i in 0..4 {
+                f[i] = -2.0 * y[i] + (i as f64 + 1.0) * y[10] * y[10];
+            }
+            for i in 4..12 {
+                let left = if i > 4 { y[i - 1] } else { 0.0 };
+                let right = if i < 11 { y[i + 1] } else { 0.0 };
+                f[i] = -3.0 * y[i] + left - 0.5 * right * right;
+            }
+            Ok(())
+        }
+        fn augmented_jacobian_layout(&self) -> Option<AugmentedLayout> {
+            Some(AugmentedLayout {
+                size: 12,
+                band: (1, 1),
+                states: (0..12).collect(),
+            })
+        }
+        fn augmented_jacobian(
+            &mut self,
+            _t: f64,
+            y: &[f64],
+            jac: &mut BandMatrix,
+        ) -> Result<Option<u64>, RhsError> {
+            for i in 0..4 {
+                jac.set(i, i, -2.0);
+                jac.set_outside(i, 10, 2.0 * (i as f64 + 1.0) * y[10]);
+            }
+            for i in 4..12 {
+                jac.set(i, i, -3.0);
+                if i > 4 {
+                    jac.set(i, i - 1, 1.0);
+                }
+                if i < 11 {
+                    jac.set(i, i + 1, -y[i + 1]);
+                }
+            }
+            Ok(Some(0))
+        }
+    }
+
+    #[test]
+    fn outside_entries_of_rows_no_other_reads_are_solved_exactly() {
+        let y: Vec<f64> = (0..12).map(|i| 0.1 * i as f64 - 0.4).collect();
+        let mut f0 = [0.0; 12];
+        Followers.rhs(0.0, &y, &mut f0).unwrap();
+        let (mut stats, mut s2) = (Stats::default(), Stats::default());
+        let mut band =
+            NewtonMatrix::new(12, None, None, Followers.augmented_jacobian_layout()).unwrap();
+        band.evaluate(&mut Followers, 0.0, &y, &f0, &mut stats)
+            .unwrap();
+        let mut dense = NewtonMatrix::new(12, None, None, None).unwrap();
+        dense
+            .evaluate(&mut Followers, 0.0, &y, &f0, &mut s2)
+            .unwrap();
+        for scale in [0.01, 0.3, 5.0] {
+            band.factor(scale, &mut stats).unwrap();
+            dense.factor(scale, &mut s2).unwrap();
+            let b: Vec<f64> = (0..12).map(|i| ((i * 7 % 5) as f64 - 2.0) / 2.0).collect();
+            let (mut x1, mut x2) = (b.clone(), b);
+            band.solve(&mut x1);
+            dense.solve(&mut x2);
+            // the followers' rows move by s (i + 1) 2 y_10 x_10 / (1 + 2 s): of order 1 here
+            assert!(x2[0].abs() > 0.05, "{x2:?}");
+            for (a, d) in x1.iter().zip(&x2) {
+                assert!((a - d).abs() < 1e-6 * d.abs().max(1.0), "{x1:?} {x2:?}");
+            }
+        }
+    }
 }
