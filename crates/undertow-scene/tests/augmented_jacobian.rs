@@ -121,7 +121,11 @@ fn mismatch(graph: &mut Graph, t: f64, y: &[f64], j: usize) -> (f64, usize) {
     }
     for &(r, c, v) in k.outside() {
         if c == col {
-            let s = layout.states.iter().position(|&s| s == r).expect("a state row");
+            let s = layout
+                .states
+                .iter()
+                .position(|&s| s == r)
+                .expect("a state row");
             ju[s] += v;
         }
     }
@@ -193,12 +197,27 @@ fn coiled_state() -> (Graph, f64, Vec<f64>) {
         .replace("elements: 101,", "elements: 201,")
         .replace("at: From, ", "at: From, initial_length: Some(95.0),")
         // two straight pieces of 47.5 m from the root to the fast point
-        .replace("(-43.30127, 0.0, -25.0)", "(-40.38873605350878, 0.0, -25.0)")
-        .replace("(from: 10.0, until: 35.0, rate: -0.5)", "(from: 0.0, until: 35.0, rate: -0.5)")
+        .replace(
+            "(-43.30127, 0.0, -25.0)",
+            "(-40.38873605350878, 0.0, -25.0)",
+        )
+        .replace(
+            "(from: 10.0, until: 35.0, rate: -0.5)",
+            "(from: 0.0, until: 35.0, rate: -0.5)",
+        )
         .replace("duration: 70.0,", &format!("duration: {t_end},"))
-        .replace("dt: 0.1, nodes: true", &format!("dt: {t_end}, nodes: false"))
-        .replace("figures: Paper(figure: 6, bound: Some(0.0007))", "figures: None");
-    let path = std::env::temp_dir().join(format!("augmented_jacobian_coiled_{}.ron", std::process::id()));
+        .replace(
+            "dt: 0.1, nodes: true",
+            &format!("dt: {t_end}, nodes: false"),
+        )
+        .replace(
+            "figures: Paper(figure: 6, bound: Some(0.0007))",
+            "figures: None",
+        );
+    let path = std::env::temp_dir().join(format!(
+        "augmented_jacobian_coiled_{}.ron",
+        std::process::id()
+    ));
     std::fs::write(&path, text).unwrap();
     let mut sim = undertow_scene::load_simulation(&path, &undertow_scene::Limits::default(), false)
         .expect("scene");
@@ -215,6 +234,13 @@ fn with_coiled_elements_the_augmented_jacobian_is_the_difference_jacobian_of_the
     // the first released element (11), beyond the band for all but the last coiled ones.
     // Every column of the first 15 elements (coiled, released, and their velocities)
     let (mut graph, t, y) = coiled_state();
+    let layout = graph.augmented_jacobian_layout().expect("augmented");
+    let mut k = BandMatrix::zeros(layout.size, layout.band.0, layout.band.1);
+    let mut f = vec![0.0; graph.dim()];
+    graph.rhs(t, &y, &mut f).unwrap();
+    graph.augmented_jacobian(t, &y, &mut k).unwrap();
+    // the first coiled elements' rows reach beyond the band (45 entries: e has no y)
+    assert!(k.outside().len() > 20, "{}", k.outside().len());
     let mut worst = 0.0f64;
     for j in 0..6 * 15 {
         let (d, at) = mismatch(&mut graph, t, &y, j);

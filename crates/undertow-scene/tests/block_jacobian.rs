@@ -432,11 +432,39 @@ fn block_newton_matrix_with_coiled_elements_is_the_difference_jacobian() {
     ];
     for (edits, central, bound) in [(&edits[..1], false, 1e-3), (&edits[..], true, 1e-3)] {
         let (mut g, _, y) = run("cage_landing", edits, 0.5, None, true);
+        // the coiled elements' entries beyond the band are there
+        let (mut jac, _) = block_jacobian(&mut g, 0.5, &y);
+        assert!(!jac.band_mut(0).outside().is_empty());
         for s in [1e-5, 1e-3, 1e-2] {
             let d = mismatch(&mut g, 0.5, &y, s, central, central);
-            eprintln!("coiled lift (central: {central}): s = {s}: relative mismatch of J x {d:.2e}");
+            eprintln!(
+                "coiled lift (central: {central}): s = {s}: relative mismatch of J x {d:.2e}"
+            );
             assert!(d < bound, "central {central}, s = {s}: {d:e}");
         }
+    }
+    // and the lift an LMS tether (its plain band, differenced by the graph), in the head sea:
+    // against the dense forward differences at the block Jacobian's perturbations (the
+    // scene's plane of symmetry: one-sided differences of its out-of-plane entries give
+    // h f''/2 for a derivative of 0, the LMS test above)
+    // (101 elements, 1.03 m links: 3 coiled, beyond the plain band (11, 5) from the second
+    // last coiled one)
+    let lms = [
+        ("elements: 51,", "elements: 101,"),
+        (
+            "model: Aceam(regulator: Exact, t0: 0.1, t1: 0.025, ends: Constraint),",
+            "model: LumpedMass(stiffness: 2.0e5, damping: 500.0),",
+        ),
+    ];
+    let (mut g, _, y) = run("cage_landing", &lms, 0.5, None, true);
+    let (mut jac, _) = block_jacobian(&mut g, 0.5, &y);
+    assert!(!jac.band_mut(0).outside().is_empty());
+    for s in [1e-5, 1e-2] {
+        let d = mismatch_to_dense(&mut g, 0.5, &y, s);
+        eprintln!(
+            "coiled LMS lift: s = {s}: relative mismatch of J x to the dense Jacobian's {d:.2e}"
+        );
+        assert!(d < 2e-4, "LMS, s = {s}: {d:e}");
     }
 }
 

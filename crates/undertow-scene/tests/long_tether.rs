@@ -7,7 +7,9 @@
 //! Measured (session 10, test profile): N = 10 001 takes 2921 accepted steps (719 rejected,
 //! 190 Newton failures), 27 132 RHS evaluations, 506 Jacobians and 1876 factorizations, max
 //! |length error| 0.0123 %, 95 s user CPU (loaded); N = 101 162 steps (41 rejected), 1216
-//! evaluations, 0.0190 %.
+//! evaluations, 0.0190 %. Since helper winch17 (the coiled elements' rows exact in the
+//! Jacobian) N = 10 001 takes 3012 steps (730 rejected, 213 Newton failures), 25 957
+//! evaluations, 453 Jacobians, 1854 factorizations, 0.0109 %, 90 s (loaded); N = 101 the same.
 //!
 //! The drum is a real one in two ways that the paper's scenario 5.2 does not need (traced in
 //! sessions 9 and 10, docs/performance.md):
