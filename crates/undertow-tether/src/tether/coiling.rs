@@ -148,7 +148,8 @@ impl Tether {
         let rate = self.winch.as_ref().map_or(0.0, |w| w.rate(t));
         let stretch = len - d.lg_partial;
         let taut = if stretch > 0.0 { 1.0 } else { 0.0 };
-        jac.reserve_outside(first * 36);
+        // allocates only when more elements are coiled than at any Jacobian before
+        jac.reserve_outside(first * 3 * STRIDE);
         for i in 1..=first {
             let sigma = i as f64 * self.l_link - coiled + stretch.max(0.0);
             for q in 0..STRIDE {
