@@ -100,6 +100,13 @@ pub(crate) struct Augmented {
     /// eliminated, [`crate::second_order`]), while the Jacobians keep that structure.
     reduced: Option<Reduced>,
     work: Vec<f64>,
+    /// The state at each augmented index (`usize::MAX` for an auxiliary unknown).
+    state_of: Vec<usize>,
+    /// Rows of the last Jacobian's outside entries ([`BandMatrix::set_outside`]), marked while
+    /// [`Augmented::update`] checks them.
+    marked: Vec<bool>,
+    /// `s` of the last factorization.
+    scale: f64,
 }
 
 impl Augmented {
@@ -140,6 +147,10 @@ impl Augmented {
             Reduced::with_rows(&kinematic, &is_state)
                 .and_then(|mut r| r.set_outer(&outer).then_some(r))
         });
+        let mut state_of = vec![usize::MAX; size];
+        for (i, &s) in states.iter().enumerate() {
+            state_of[s] = i;
+        }
         Ok(Self {
             states,
             is_state,
@@ -147,6 +158,9 @@ impl Augmented {
             lu: BandLu::new(size, kl, ku),
             reduced,
             work: vec![0.0; size],
+            state_of,
+            marked: vec![false; size],
+            scale: 0.0,
         })
     }
 
@@ -155,8 +169,12 @@ impl Augmented {
         &mut self.jac
     }
 
-    /// After a new Jacobian: keeps the reduced form while its structure holds.
+    /// After a new Jacobian: keeps the reduced form while its structure holds, and the
+    /// entries outside the band where their structure holds (else drops them).
     pub(crate) fn update(&mut self) {
+        if !self.outside_rows_follow() {
+            self.jac.clear_outside();
+        }
         if let Some(r) = &mut self.reduced {
             if !r.update(&self.jac) {
                 self.reduced = None;
@@ -164,7 +182,49 @@ impl Augmented {
         }
     }
 
+    /// Whether the rows of the outside entries ([`BandMatrix::set_outside`]) are state rows
+    /// that no other row reads (their columns hold only the diagonal inside the band) and
+    /// whose outside entries lie in state columns outside those rows: then the band solve
+    /// followed by [`Augmented::follow`] solves the whole matrix exactly.
+    fn outside_rows_follow(&mut self) -> bool {
+        let outside = self.jac.outside();
+        if outside.is_empty() {
+            return true;
+        }
+        for &(r, _, _) in outside {
+            self.marked[r] = true;
+        }
+        let mut ok = true;
+        for &(r, c, _) in outside {
+            if !self.is_state[r] || !self.is_state[c] || self.marked[c] {
+                ok = false;
+                break;
+            }
+            let (r0, r1) = self.jac.rows(r);
+            if (r0..=r1).any(|i| i != r && self.jac.get(i, r) != 0.0) {
+                ok = false;
+                break;
+            }
+        }
+        for &(r, _, _) in self.jac.outside() {
+            self.marked[r] = false;
+        }
+        ok
+    }
+
+    /// The outside entries' part of the solve, on the state vector `x` holding the band
+    /// solve's: a row r that no other row reads solves `(1 − s J_rr) x_r − s Σ J_rc x_c = b_r`
+    /// with x_c (not such rows) already exact, so `x_r += s J_rc x_c / (1 − s J_rr)`.
+    fn follow(&self, x: &mut [f64]) {
+        let s = self.scale;
+        for &(r, c, v) in self.jac.outside() {
+            let (sr, sc) = (self.state_of[r], self.state_of[c]);
+            x[sr] += s * v * x[sc] / (1.0 - s * self.jac.get(r, r));
+        }
+    }
+
     pub(crate) fn factor(&mut self, scale: f64) -> Result<(), Singular> {
+        self.scale = scale;
         if let Some(r) = &mut self.reduced {
             return r.factor(&self.jac, scale);
         }
@@ -183,16 +243,18 @@ impl Augmented {
 
     pub(crate) fn solve(&mut self, b: &mut [f64]) {
         if let Some(r) = &mut self.reduced {
-            return r.solve(b);
+            r.solve(b);
+        } else {
+            self.work.fill(0.0);
+            for (&s, v) in self.states.iter().zip(b.iter()) {
+                self.work[s] = *v;
+            }
+            self.lu.solve(&mut self.work);
+            for (&s, v) in self.states.iter().zip(b.iter_mut()) {
+                *v = self.work[s];
+            }
         }
-        self.work.fill(0.0);
-        for (&s, v) in self.states.iter().zip(b.iter()) {
-            self.work[s] = *v;
-        }
-        self.lu.solve(&mut self.work);
-        for (&s, v) in self.states.iter().zip(b.iter_mut()) {
-            *v = self.work[s];
-        }
+        self.follow(b);
     }
 }
 
@@ -406,6 +468,7 @@ impl NewtonMatrix {
             stats.rhs_evals += 1;
             sys.rhs(t, y, &mut self.f1)?;
             a.jac.data_mut().fill(0.0);
+            a.jac.clear_outside();
             match sys.augmented_jacobian(t, y, &mut a.jac)? {
                 Some(evals) => {
                     a.update();
@@ -897,6 +960,86 @@ mod tests {
             let (mut x1, mut x2) = (b, b);
             aug.solve(&mut x1);
             dense.solve(&mut x2);
+            for (a, d) in x1.iter().zip(&x2) {
+                assert!((a - d).abs() < 1e-6 * d.abs().max(1.0), "{x1:?} {x2:?}");
+            }
+        }
+    }
+
+    /// States 4..12 a tridiagonal chain, states 0..4 followers of state 10 (as a winch's
+    /// coiled elements follow the first released one): f_i = −2 y_i + (i + 1) y_10² for
+    /// i < 4, read by no other row. Band (1, 1): the followers' entries in column 10 lie
+    /// beyond it, written as outside entries.
+    struct Followers;
+
+    impl OdeSystem for Followers {
+        fn dim(&self) -> usize {
+            12
+        }
+        fn rhs(&mut self, _t: f64, y: &[f64], f: &mut [f64]) -> Result<(), RhsError> {
+            for i in 0..4 {
+                f[i] = -2.0 * y[i] + (i as f64 + 1.0) * y[10] * y[10];
+            }
+            for i in 4..12 {
+                let left = if i > 4 { y[i - 1] } else { 0.0 };
+                let right = if i < 11 { y[i + 1] } else { 0.0 };
+                f[i] = -3.0 * y[i] + left - 0.5 * right * right;
+            }
+            Ok(())
+        }
+        fn augmented_jacobian_layout(&self) -> Option<AugmentedLayout> {
+            Some(AugmentedLayout {
+                size: 12,
+                band: (1, 1),
+                states: (0..12).collect(),
+            })
+        }
+        fn augmented_jacobian(
+            &mut self,
+            _t: f64,
+            y: &[f64],
+            jac: &mut BandMatrix,
+        ) -> Result<Option<u64>, RhsError> {
+            for i in 0..4 {
+                jac.set(i, i, -2.0);
+                jac.set_outside(i, 10, 2.0 * (i as f64 + 1.0) * y[10]);
+            }
+            for i in 4..12 {
+                jac.set(i, i, -3.0);
+                if i > 4 {
+                    jac.set(i, i - 1, 1.0);
+                }
+                if i < 11 {
+                    jac.set(i, i + 1, -y[i + 1]);
+                }
+            }
+            Ok(Some(0))
+        }
+    }
+
+    #[test]
+    fn outside_entries_of_rows_no_other_reads_are_solved_exactly() {
+        let y: Vec<f64> = (0..12).map(|i| 0.1 * i as f64 - 0.4).collect();
+        let mut f0 = [0.0; 12];
+        Followers.rhs(0.0, &y, &mut f0).unwrap();
+        let (mut stats, mut s2) = (Stats::default(), Stats::default());
+        let mut band =
+            NewtonMatrix::new(12, None, None, Followers.augmented_jacobian_layout()).unwrap();
+        band.evaluate(&mut Followers, 0.0, &y, &f0, &mut stats)
+            .unwrap();
+        let mut dense = NewtonMatrix::new(12, None, None, None).unwrap();
+        dense
+            .evaluate(&mut Followers, 0.0, &y, &f0, &mut s2)
+            .unwrap();
+        for scale in [0.01, 0.3, 5.0] {
+            band.factor(scale, &mut stats).unwrap();
+            dense.factor(scale, &mut s2).unwrap();
+            let b: Vec<f64> = (0..12).map(|i| ((i * 7 % 5) as f64 - 2.0) / 2.0).collect();
+            let (mut x1, mut x2) = (b.clone(), b);
+            band.solve(&mut x1);
+            dense.solve(&mut x2);
+            // the followers' rows move by s (i + 1) 2 y_10 x_10 / (1 + 2 s): of order 1 here
+            assert!(x2[0].abs() > 0.05, "{x2:?}");
             for (a, d) in x1.iter().zip(&x2) {
                 assert!((a - d).abs() < 1e-6 * d.abs().max(1.0), "{x1:?} {x2:?}");
             }
