@@ -294,7 +294,9 @@ impl Stages {
                     // iterate is near the stage (docs/performance.md, "The Jacobian at the
                     // first iterate").
                     **refreshed = true;
-                    newton.evaluate(sys, t, z, fz, stats).map_err(StageFailure::Rhs)?;
+                    newton
+                        .evaluate(sys, t, z, fz, stats)
+                        .map_err(StageFailure::Rhs)?;
                     if newton.factor(hg, stats).is_err() {
                         return Err(StageFailure::Newton);
                     }
