@@ -53,11 +53,18 @@ fn moving_state_with(
             "figures: Paper(figure: 5, bound: Some(0.0003))",
             "figures: None",
         );
+    let (graph, y) = settled(&text, &format!("{elements}"));
+    (graph, t_end, y)
+}
+
+/// The scene `text` loaded and run to its end by DOPRI5 at tight tolerances: its graph and
+/// final state.
+fn settled(text: &str, tag: &str) -> (Graph, Vec<f64>) {
     // one file per call (the tests run in parallel)
     static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
     let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     let path = std::env::temp_dir().join(format!(
-        "augmented_jacobian_{elements}_{}_{call}.ron",
+        "augmented_jacobian_{tag}_{}_{call}.ron",
         std::process::id()
     ));
     std::fs::write(&path, text).unwrap();
@@ -67,7 +74,7 @@ fn moving_state_with(
     let mut y = sim.graph.initial_state();
     let method = Method::Dopri5(Dopri5Settings::new(1e-6, 1e-9));
     undertow_graph::run(&mut sim.graph, &method, &sim.span, &mut y, &mut Nothing).expect("run");
-    (sim.graph, t_end, y)
+    (sim.graph, y)
 }
 
 /// max over the rows of |J u − (f(y + εu) − f(y − εu)) / 2ε| relative to max |J u|, with J u
@@ -406,18 +413,8 @@ fn coiled_state() -> (Graph, f64, Vec<f64>) {
             "figures: Paper(figure: 6, bound: Some(0.0007))",
             "figures: None",
         );
-    let path = std::env::temp_dir().join(format!(
-        "augmented_jacobian_coiled_{}.ron",
-        std::process::id()
-    ));
-    std::fs::write(&path, text).unwrap();
-    let mut sim = undertow_scene::load_simulation(&path, &undertow_scene::Limits::default(), false)
-        .expect("scene");
-    std::fs::remove_file(&path).ok();
-    let mut y = sim.graph.initial_state();
-    let method = Method::Dopri5(Dopri5Settings::new(1e-6, 1e-9));
-    undertow_graph::run(&mut sim.graph, &method, &sim.span, &mut y, &mut Nothing).expect("run");
-    (sim.graph, t_end, y)
+    let (graph, y) = settled(&text, "coiled");
+    (graph, t_end, y)
 }
 
 #[test]
