@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{anyhow, bail, Context, Result};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use undertow_ode::{Dopri5Settings, ImplicitSettings, Method};
+use undertow_ode::{Dopri5Settings, ImplicitSettings, Method, NewtonIteration};
 use undertow_plot::{Series, SeriesStyle};
 use undertow_scene::{SceneFile, TetherModelSpec};
 
@@ -30,7 +30,8 @@ pub struct ScalingGrid {
     /// Element counts N (odd: the start triangle's apex on an element).
     #[serde(default = "default_elements")]
     pub elements: Vec<usize>,
-    /// Schemes: any of "implicit", "dopri5".
+    /// Schemes: any of "implicit" (simplified Newton), "implicit_refreshed" (the implicit
+    /// scheme with `newton: Refreshed`), "dopri5".
     #[serde(default = "default_schemes")]
     pub schemes: Vec<String>,
     /// Relative tolerance of both schemes, dimensionless.
@@ -67,6 +68,9 @@ pub struct ScalingGrid {
 fn default_elements() -> Vec<usize> {
     vec![101, 301, 1001, 3001, 10001, 30001, 100001]
 }
+/// The scheme names a scaling grid may list.
+const SCHEMES: [&str; 3] = ["implicit", "implicit_refreshed", "dopri5"];
+
 fn default_schemes() -> Vec<String> {
     vec!["implicit".into(), "dopri5".into()]
 }
@@ -143,12 +147,14 @@ impl ScalingGrid {
             bail!("scaling.repeats = 0: expected at least 1");
         }
         for s in &self.schemes {
-            if s != "implicit" && s != "dopri5" {
-                bail!("scaling.schemes: `{s}`: expected \"implicit\" or \"dopri5\"");
+            if !SCHEMES.contains(&s.as_str()) {
+                bail!(
+                    "scaling.schemes: `{s}`: expected one of \"implicit\", \"implicit_refreshed\", \"dopri5\""
+                );
             }
         }
         if self.schemes.is_empty() {
-            bail!("scaling.schemes: empty: expected \"implicit\" and/or \"dopri5\"");
+            bail!("scaling.schemes: empty: expected some of \"implicit\", \"implicit_refreshed\", \"dopri5\"");
         }
         let mut last = 0.0;
         for &m in &self.marks {
@@ -166,6 +172,10 @@ impl ScalingGrid {
     fn method(&self, scheme: &str) -> Method {
         match scheme {
             "dopri5" => Method::Dopri5(Dopri5Settings::new(self.rtol, self.atol)),
+            "implicit_refreshed" => Method::Implicit(ImplicitSettings {
+                newton: NewtonIteration::Refreshed,
+                ..ImplicitSettings::new(self.rtol, self.atol)
+            }),
             _ => Method::Implicit(ImplicitSettings::new(self.rtol, self.atol)),
         }
     }
@@ -176,7 +186,7 @@ impl ScalingGrid {
 pub struct ScalingRow {
     /// Element count N.
     pub elements: usize,
-    /// "implicit" or "dopri5".
+    /// "implicit", "implicit_refreshed" or "dopri5".
     pub scheme: String,
     /// "finished", "cpu budget", "wall budget", "unstable: ...", "refused: ..." (by the scene's
     /// limits or validation) or "error: ...".
@@ -252,7 +262,7 @@ pub fn power_fit(points: &[(f64, f64)]) -> Option<PowerFit> {
 /// The fits of one scheme.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SchemeFit {
-    /// "implicit" or "dopri5".
+    /// "implicit", "implicit_refreshed" or "dopri5".
     pub scheme: String,
     /// CPU per simulated second against N over every case's own window (finished cases cover
     /// the whole window; a case stopped by its budget, its start only).
@@ -930,6 +940,31 @@ pub fn markdown(report: &ScalingReport) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn scaling_schemes_map_to_their_methods_and_unknown_names_are_refused() {
+        let mut g = ScalingGrid {
+            schemes: SCHEMES.iter().map(|s| s.to_string()).collect(),
+            ..ScalingGrid::default()
+        };
+        g.check().unwrap();
+        let newton = |s: &str| match g.method(s) {
+            Method::Implicit(i) => Some(i.newton),
+            _ => None,
+        };
+        assert_eq!(newton("implicit"), Some(NewtonIteration::Simplified));
+        assert_eq!(
+            newton("implicit_refreshed"),
+            Some(NewtonIteration::Refreshed)
+        );
+        assert_eq!(newton("dopri5"), None);
+        g.schemes.push("rk4".into());
+        let e = g.check().unwrap_err().to_string();
+        assert!(
+            e.contains("`rk4`") && e.contains("implicit_refreshed"),
+            "{e}"
+        );
+    }
 
     #[test]
     fn slope_fit_recovers_an_exact_power_law_to_rounding() {
