@@ -856,6 +856,7 @@ pub fn read_csv(path: &Path) -> Result<Vec<ScalingRow>> {
                 rhs_evals: int(11)?,
                 jacobian_evals: int(12)?,
                 factorizations: int(13)?,
+                ..Default::default()
             },
             max_abs_length_error: num(15)?,
             peak_rss_bytes: (num(16)? * 1048576.0).max(0.0) as u64,

@@ -483,6 +483,8 @@ fn write_run(
             "jacobian_evals": stats.jacobian_evals,
             "factorizations": stats.factorizations,
             "newton_failures": stats.newton_failures,
+            "linear_solves": stats.linear_solves,
+            "jacobian_rhs_evals": stats.jacobian_rhs_evals,
             "auto": sim.solver_choice,
         },
         "tethers": tethers,

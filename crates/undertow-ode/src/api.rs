@@ -348,6 +348,12 @@ pub struct Stats {
     /// Rejected steps whose Newton iterations did not converge (implicit schemes only; also
     /// counted in `rejected`).
     pub newton_failures: u64,
+    /// Solves with a factorized Newton matrix (implicit schemes only): one per Newton
+    /// iteration and one per error estimate (its filter).
+    pub linear_solves: u64,
+    /// The RHS evaluations (of `rhs_evals`) spent in Jacobian estimates, including the
+    /// closed-form Jacobians' own (implicit schemes only).
+    pub jacobian_rhs_evals: u64,
 }
 
 /// Why a run failed.

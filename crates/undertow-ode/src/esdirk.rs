@@ -306,6 +306,7 @@ impl Stages {
                 dz[i] = r[i] + hg * fz[i] - z[i];
             }
             newton.solve(dz);
+            stats.linear_solves += 1;
             let dz_r: &[f64] = dz;
             let norm = (sum_lanes(n, |i| {
                 let q = dz_r[i] * inv_scale[i];
@@ -739,6 +740,7 @@ impl AdaptiveScheme for Esdirk {
                 }));
             }
         }
+        stats.linear_solves += 1;
         let err = st.error_norm(tab, h, y0, tol.atol, tol.rtol, &mut self.newton);
         if !err.is_finite() {
             self.rejected_last = true;

@@ -72,9 +72,11 @@ enum Storage {
     Dense { jac: DenseMatrix, lu: DenseLu },
 }
 
-/// A Jacobian estimate and the LU factors of `I - scale J`.
+/// A Jacobian estimate and the LU factors of `I - scale J`: the implicit scheme's Newton
+/// matrix, public for measurements of its operations' cost (the cost model of `solver: Auto`,
+/// docs/performance.md).
 #[derive(Clone)]
-pub(crate) struct NewtonMatrix {
+pub struct NewtonMatrix {
     storage: Storage,
     ypert: Vec<f64>,
     f1: Vec<f64>,
@@ -357,7 +359,7 @@ impl NewtonMatrix {
     /// structure is looked for in the Jacobian and, where found, the Newton systems are
     /// reduced to the dynamic entries (see [`crate::second_order`]). `Err` for a matrix above
     /// [`MAX_NEWTON_MATRIX_BYTES`].
-    pub fn new(
+    pub(crate) fn new(
         n: usize,
         bandwidth: Option<(usize, usize)>,
         mask: Option<&[bool]>,
@@ -368,7 +370,7 @@ impl NewtonMatrix {
 
     /// As [`NewtonMatrix::new`], with the system's block structure
     /// ([`OdeSystem::block_jacobian_layout`], used when there is no augmented layout).
-    pub fn with_blocks(
+    pub(crate) fn with_blocks(
         n: usize,
         bandwidth: Option<(usize, usize)>,
         mask: Option<&[bool]>,
@@ -413,6 +415,19 @@ impl NewtonMatrix {
         })
     }
 
+    /// The Newton matrix the implicit scheme builds for `sys` (from its declared band, mask,
+    /// augmented and block layouts), or why it cannot (too large).
+    pub fn for_system<S: OdeSystem + ?Sized>(sys: &S) -> Result<Self, String> {
+        Self::with_blocks(
+            sys.dim(),
+            sys.jacobian_bandwidth(),
+            sys.kinematic_mask(),
+            sys.augmented_jacobian_layout(),
+            sys.block_jacobian_layout(),
+        )
+        .map_err(|e| e.to_string())
+    }
+
     /// Whether the Newton systems are solved in the reduced (second-order) form.
     #[cfg(test)]
     pub fn is_reduced(&self) -> bool {
@@ -440,6 +455,21 @@ impl NewtonMatrix {
     /// evaluation: the check of the band compares it bitwise). The first call checks a band
     /// and widens it if the system's entries reach beyond it (see the module documentation).
     pub fn evaluate<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        y: &[f64],
+        f0: &[f64],
+        stats: &mut Stats,
+    ) -> Result<(), RhsError> {
+        let before = stats.rhs_evals;
+        let result = self.evaluate_counted(sys, t, y, f0, stats);
+        stats.jacobian_rhs_evals += stats.rhs_evals - before;
+        result
+    }
+
+    /// [`NewtonMatrix::evaluate`] without the count of its evaluations.
+    fn evaluate_counted<S: OdeSystem + ?Sized>(
         &mut self,
         sys: &mut S,
         t: f64,

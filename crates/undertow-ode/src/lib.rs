@@ -150,7 +150,7 @@ pub mod implicit {
         EXTRAPOLATE_MAX, FAC_MAX, FAC_MIN, JACOBIAN_REUSE_RATE, KEEP_STEP_BELOW, NEWTON_CAP_RELAX,
         NEWTON_FAILURE_CAP, NEWTON_FAILURE_SHRINK, NEWTON_KAPPA, NEWTON_MAX_ITERS, SAFETY,
     };
-    pub use crate::jacobian::{newton_matrix_bytes, MAX_NEWTON_MATRIX_BYTES};
+    pub use crate::jacobian::{newton_matrix_bytes, NewtonMatrix, MAX_NEWTON_MATRIX_BYTES};
 }
 
 use schedule::Schedule;

@@ -4,7 +4,7 @@
 
 use undertow_core::RhsError;
 use undertow_graph::Graph;
-use undertow_ode::OdeSystem;
+use undertow_ode::{OdeSystem, Stats};
 
 use crate::schema::{self, SceneFile};
 
@@ -26,6 +26,62 @@ pub const DOPRI5_STABILITY_BOUND: f64 = 3.3;
 /// steps per output interval for stability alone). Measured on vessel_cage_rov_constraint
 /// (docs/performance.md, "solver: Auto").
 pub const AUTO_STIFFNESS_RATIO: f64 = 10.0;
+
+/// The cost of an implicit run's operations in right-hand-side evaluations of the same scene
+/// (evaluation equivalents): a deterministic stand-in for CPU time, calibrated with thread CPU
+/// (docs/performance.md, "solver: Auto", the cost model).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CostWeights {
+    /// One Newton-matrix (Jacobian) estimate, its own evaluations included.
+    pub jacobian: f64,
+    /// One factorization of `I - hγ J`.
+    pub factorization: f64,
+    /// One solve with the factors (a Newton iteration's or the error filter's).
+    pub solve: f64,
+}
+
+/// The weights for one tether between points (the exact regulator's augmented Jacobian, closed
+/// form): measured 25.4 / 26.6 / 29.8 (Jacobian), 22.4 / 24.4 / 34.8 (factorization), 4.9 /
+/// 5.2 / 5.4 (solve) at N = 101 / 1001 / 3001.
+pub const AUGMENTED_COST: CostWeights = CostWeights {
+    jacobian: 26.0,
+    factorization: 25.0,
+    solve: 5.0,
+};
+
+/// The weights for bodies and tethers (the block Jacobian): the medians of 7 scenes (the
+/// constraint-ended complex, tethered_rov and cage_landing at 29-1001 elements), whose spread
+/// is wide (Jacobian 27-90, factorization 9.5-59, solve 0.27-5.8): a scene whose evaluation is
+/// dear (a body's coupling solve) makes the matrix work cheap in evaluations.
+pub const BLOCK_COST: CostWeights = CostWeights {
+    jacobian: 45.0,
+    factorization: 25.0,
+    solve: 1.0,
+};
+
+/// A run's cost in evaluation equivalents: the RHS evaluations outside Jacobians plus the
+/// weighted Jacobians, factorizations and solves ([`AUGMENTED_COST`] or [`BLOCK_COST`] by
+/// `graph`'s layout). An explicit run's cost is its evaluations. `None` for an implicit run on
+/// a graph with neither layout (its band or dense matrix is not calibrated).
+pub fn run_cost(graph: &Graph, stats: &Stats) -> Option<f64> {
+    let plain = (stats.rhs_evals - stats.jacobian_rhs_evals) as f64;
+    if stats.jacobian_evals == 0 && stats.factorizations == 0 && stats.linear_solves == 0 {
+        return Some(plain);
+    }
+    let w = if graph.augmented_jacobian_layout().is_some() {
+        AUGMENTED_COST
+    } else if graph.block_jacobian_layout().is_some() {
+        BLOCK_COST
+    } else {
+        return None;
+    };
+    Some(
+        plain
+            + w.jacobian * stats.jacobian_evals as f64
+            + w.factorization * stats.factorizations as f64
+            + w.solve * stats.linear_solves as f64,
+    )
+}
 
 /// Power iterations of the t = 0 Jacobian for its fastest rate.
 const POWER_ITERATIONS: usize = 40;

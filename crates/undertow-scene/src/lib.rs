@@ -17,7 +17,10 @@ pub mod sea;
 pub mod terrain;
 pub mod validate;
 
-pub use auto::{fastest_rate, AUTO_IMPLICIT_ELEMENTS, AUTO_STIFFNESS_RATIO};
+pub use auto::{
+    fastest_rate, run_cost, CostWeights, AUGMENTED_COST, AUTO_IMPLICIT_ELEMENTS, AUTO_STIFFNESS_RATIO,
+    BLOCK_COST,
+};
 pub use build::{build, output_instants, BuildFailure, Simulation};
 pub use controllers::{ControllerSpec, SensorModel};
 pub use error::SceneError;

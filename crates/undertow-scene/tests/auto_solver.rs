@@ -5,7 +5,7 @@
 mod common;
 
 use undertow_graph::{Graph, Recorder};
-use undertow_ode::{Dopri5Settings, Flow, ImplicitSettings, Method};
+use undertow_ode::{Dopri5Settings, Flow, ImplicitSettings, Method, Stats};
 
 struct Nothing;
 impl Recorder for Nothing {
@@ -17,7 +17,15 @@ impl Recorder for Nothing {
 /// A shipped scene with `edits` applied and its `solver` line replaced by `solver: Auto` at
 /// the scene's own tolerances (rtol 1e-4 or 1e-3, atol 1e-6: those of the measurements).
 fn auto_scene(scene: &str, edits: &[(&str, &str)]) -> undertow_scene::Simulation {
-    let text = common::shipped_scene(scene, edits);
+    // the files a scene names (cage_landing's bathymetry) are beside it
+    let text = common::shipped_scene(scene, edits).replace(
+        "file: \"",
+        concat!(
+            "file: \"",
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../assets/scenes/"
+        ),
+    );
     let text: String = text
         .lines()
         .map(|l| match l.trim_start().strip_prefix("solver: Dopri5(") {
@@ -34,34 +42,38 @@ fn auto_scene(scene: &str, edits: &[(&str, &str)]) -> undertow_scene::Simulation
     undertow_scene::build(&scene).expect("build")
 }
 
-/// The RHS evaluations of a run of `sim` over `t_end` by `method`, the measure of cost here.
-/// The implicit scheme's Jacobians are taken by differences (24 evaluations each for a tether's
-/// augmented Jacobian): a closed-form one (the exact regulator's tether, `analytic.rs`) takes
-/// one evaluation but about as much CPU as 22 more (docs/performance.md, issue 15), which the
-/// count would not see.
-fn rhs_evals(mut sim: undertow_scene::Simulation, method: &Method, t_end: f64) -> u64 {
-    sim.graph.set_analytic_jacobian(false);
+/// A run of `sim` over `t_end` by `method` with the Jacobians users get (closed form where a
+/// tether has one): its counters, its cost in evaluation equivalents (the measure of cost
+/// here, `undertow_scene::run_cost`) and its thread CPU time \[s\] (loaded).
+fn cost(mut sim: undertow_scene::Simulation, method: &Method, t_end: f64) -> (Stats, f64, f64) {
     let mut y = sim.graph.initial_state();
     let mut span = sim.span.clone();
     span.t_end = t_end;
     span.outputs.retain(|&t| t <= t_end);
     span.breakpoints.retain(|&t| t < t_end);
-    undertow_graph::run(&mut sim.graph, method, &span, &mut y, &mut Nothing)
-        .expect("run")
-        .rhs_evals
+    let cpu = thread_cpu();
+    let stats =
+        undertow_graph::run(&mut sim.graph, method, &span, &mut y, &mut Nothing).expect("run");
+    let cpu = thread_cpu() - cpu;
+    let c = undertow_scene::run_cost(&sim.graph, &stats).expect("a calibrated layout");
+    (stats, c, cpu)
 }
 
-/// Asserts Auto's choice on a case; with `window` (s), also that the chosen scheme takes
-/// fewer evaluations there than the other one at the same tolerances.
+/// The other scheme than `m`, at its tolerances.
+fn other_scheme(m: &Method) -> Method {
+    match m {
+        Method::Implicit(s) => Method::Dopri5(Dopri5Settings::new(s.rtol, s.atol)),
+        Method::Dopri5(s) => Method::Implicit(ImplicitSettings::new(s.rtol, s.atol)),
+        other => panic!("Auto chose {other:?}"),
+    }
+}
+
+/// Asserts Auto's choice on a case; with `window` (s), also that the chosen scheme costs less
+/// there (evaluation equivalents) than the other one at the same tolerances.
 fn check(scene: &str, edits: &[(&str, &str)], implicit: bool, window: Option<f64>) {
     let sim = auto_scene(scene, edits);
     let why = sim.solver_choice.clone().expect("a reason");
     eprintln!("{scene} {edits:?}: {why}");
-    let (rtol, atol) = match &sim.method {
-        Method::Implicit(s) => (s.rtol, s.atol),
-        Method::Dopri5(s) => (s.rtol, s.atol),
-        other => panic!("{scene}: Auto chose {other:?}"),
-    };
     assert_eq!(
         matches!(sim.method, Method::Implicit(_)),
         implicit,
@@ -72,14 +84,9 @@ fn check(scene: &str, edits: &[(&str, &str)], implicit: bool, window: Option<f64
         "{why}"
     );
     if let Some(t) = window {
-        let ours = rhs_evals(auto_scene(scene, edits), &sim.method, t);
-        let other = if implicit {
-            Method::Dopri5(Dopri5Settings::new(rtol, atol))
-        } else {
-            Method::Implicit(ImplicitSettings::new(rtol, atol))
-        };
-        let theirs = rhs_evals(auto_scene(scene, edits), &other, t);
-        eprintln!("  over {t} s: {ours} RHS evaluations, the other scheme {theirs}");
+        let (_, ours, _) = cost(auto_scene(scene, edits), &sim.method, t);
+        let (_, theirs, _) = cost(auto_scene(scene, edits), &other_scheme(&sim.method), t);
+        eprintln!("  over {t} s: {ours:.0} evaluation equivalents, the other scheme {theirs:.0}");
         assert!(ours < theirs, "{scene} {edits:?}: {ours} >= {theirs}");
     }
 }
@@ -219,49 +226,176 @@ fn fastest_rate_of_an_undamped_oscillator_is_its_frequency() {
     }
 }
 
-/// Both schemes on the block-layout cases around the threshold: Auto's reason, the RHS
-/// evaluations and the wall time (loaded) over `AUTO_T` s (default 10), rtol 1e-4, atol 1e-6.
+/// Both schemes on every case of docs/performance.md's "solver: Auto" table (those whose
+/// name contains `AUTO_CASES`, default all): Auto's choice, each scheme's counters, its cost in
+/// evaluation equivalents and its thread CPU (loaded), and the two ratios implicit / DOPRI5.
 #[test]
 #[ignore = "a measurement: see docs/performance.md, \"solver: Auto\""]
-fn cost_of_the_cases_around_the_threshold() {
-    let t_end: f64 = std::env::var("AUTO_T").map_or(10.0, |t| t.parse().unwrap());
-    for (scene, a, b) in [
-        (
-            "vessel_cage_rov_constraint",
-            "elements: 49,",
-            "elements: 101,",
-        ),
-        (
-            "vessel_cage_rov_constraint",
-            "elements: 49,",
-            "elements: 201,",
-        ),
-        (
-            "vessel_cage_rov_constraint",
-            "elements: 49,",
-            "elements: 401,",
-        ),
-        ("tethered_rov_constraint", "elements: 29,", "elements: 29,"),
-        ("tethered_rov_constraint", "elements: 29,", "elements: 201,"),
+fn cost_of_the_cases() {
+    let only = std::env::var("AUTO_CASES").unwrap_or_default();
+    let (e101, e1001) = ("elements: 101,", "elements: 1001,");
+    let (l49, l51, t29) = ("elements: 49,", "elements: 51,", "elements: 29,");
+    for (scene, a, b, t_end) in [
+        ("paper_5_1", e101, e101, 70.0),
+        ("paper_5_1", e101, e1001, 70.0),
+        ("tethered_rov", t29, t29, 5.0),
+        ("tethered_rov", t29, e1001, 2.0),
+        ("vessel_cage_rov", l49, e1001, 2.0),
+        ("tethered_rov_constraint", t29, t29, 10.0),
+        ("tethered_rov_constraint", t29, "elements: 201,", 10.0),
+        ("vessel_cage_rov_constraint", l49, l49, 10.0),
+        ("vessel_cage_rov_constraint", l49, e101, 10.0),
+        ("vessel_cage_rov_constraint", l49, "elements: 201,", 10.0),
+        ("vessel_cage_rov_constraint", l49, "elements: 401,", 10.0),
+        ("vessel_cage_rov_constraint", l49, e1001, 2.0),
+        ("cage_landing", l51, l51, 2.0),
+        ("cage_landing", l51, "elements: 201,", 2.0),
+        ("cage_landing", l51, e1001, 2.0),
     ] {
+        let case = format!("{scene} {b} {t_end} s");
+        if !case.contains(&only) {
+            continue;
+        }
         let e = [(a, b)];
         let sim = auto_scene(scene, &e);
-        eprintln!("{scene} {b}: {}", sim.solver_choice.unwrap());
+        eprintln!("{case}: {}", sim.solver_choice.unwrap());
+        let (rtol, atol) = match &sim.method {
+            Method::Implicit(s) => (s.rtol, s.atol),
+            Method::Dopri5(s) => (s.rtol, s.atol),
+            other => panic!("{other:?}"),
+        };
+        let mut both = Vec::new();
         for m in [
-            Method::Dopri5(Dopri5Settings::new(1e-4, 1e-6)),
-            Method::Implicit(ImplicitSettings::new(1e-4, 1e-6)),
+            Method::Dopri5(Dopri5Settings::new(rtol, atol)),
+            Method::Implicit(ImplicitSettings::new(rtol, atol)),
         ] {
-            let t = std::time::Instant::now();
-            let n = rhs_evals(auto_scene(scene, &e), &m, t_end);
-            let name = if matches!(m, Method::Dopri5(_)) {
-                "dopri5"
-            } else {
-                "implicit"
-            };
+            let (st, c, cpu) = cost(auto_scene(scene, &e), &m, t_end);
             eprintln!(
-                "  {name}: {n} RHS, {:.2} s wall (loaded)",
-                t.elapsed().as_secs_f64()
+                "  {}: {} steps ({} rejected, {} Newton), {} RHS ({} in Jacobians), {} Jacobians, \
+                 {} factorizations, {} solves: {c:.0} evaluation equivalents, {cpu:.3} s CPU",
+                if both.is_empty() { "dopri5" } else { "implicit" },
+                st.accepted,
+                st.rejected,
+                st.newton_failures,
+                st.rhs_evals,
+                st.jacobian_rhs_evals,
+                st.jacobian_evals,
+                st.factorizations,
+                st.linear_solves
             );
+            both.push((c, cpu));
         }
+        eprintln!(
+            "  implicit / dopri5: cost {:.2}, CPU {:.2}",
+            both[1].0 / both[0].0,
+            both[1].1 / both[0].1
+        );
+    }
+}
+
+/// The calling thread's CPU time \[s\] (as undertow-bench's `cputime.rs`: Linux's
+/// `/proc/thread-self/schedstat`, after a yield that brings it up to date).
+fn thread_cpu() -> f64 {
+    std::thread::yield_now();
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").expect("schedstat");
+    s.split_whitespace().next().unwrap().parse::<f64>().unwrap() * 1e-9
+}
+
+/// Thread CPU seconds per call of `op`: batches of 1, 2, 4, ... calls between two reads of the
+/// clock (a read costs microseconds) until one batch takes at least `budget` s.
+fn per_call(budget: f64, mut op: impl FnMut()) -> f64 {
+    op();
+    let mut calls = 1u64;
+    loop {
+        let start = thread_cpu();
+        for _ in 0..calls {
+            op();
+        }
+        let used = thread_cpu() - start;
+        if used >= budget {
+            return used / calls as f64;
+        }
+        calls *= 2;
+    }
+}
+
+/// The cost model's calibration (docs/performance.md, "solver: Auto", the cost model): on each
+/// case, after `AUTO_CAL_T` s (default 0.5) of DOPRI5, the thread CPU of one RHS evaluation, one
+/// Newton-matrix evaluation (closed form, and by differences), one factorization (h γ = 1e-3 s)
+/// and one solve, each in RHS evaluations of the scene (the Jacobian with its own evaluations).
+#[test]
+#[ignore = "a measurement: see docs/performance.md, \"solver: Auto\""]
+fn cost_weights_calibration() {
+    use undertow_ode::implicit::NewtonMatrix;
+    use undertow_ode::{OdeSystem, Stats};
+    let t_cal: f64 = std::env::var("AUTO_CAL_T").map_or(0.5, |t| t.parse().unwrap());
+    let budget = 0.2;
+    eprintln!("| case | layout | states | RHS, us | evaluations counted in a Jacobian (closed form / differences) | w_jac closed form | w_jac differences | w_fac | w_solve |");
+    for (scene, a, b) in [
+        ("paper_5_1", "elements: 101,", "elements: 101,"),
+        ("paper_5_1", "elements: 101,", "elements: 1001,"),
+        ("paper_5_1", "elements: 101,", "elements: 3001,"),
+        ("vessel_cage_rov_constraint", "elements: 49,", "elements: 49,"),
+        ("vessel_cage_rov_constraint", "elements: 49,", "elements: 201,"),
+        ("vessel_cage_rov_constraint", "elements: 49,", "elements: 1001,"),
+        ("tethered_rov", "elements: 29,", "elements: 29,"),
+        ("tethered_rov", "elements: 29,", "elements: 1001,"),
+        ("cage_landing", "elements: 51,", "elements: 51,"),
+        ("cage_landing", "elements: 51,", "elements: 1001,"),
+    ] {
+        let e = [(a, b)];
+        let mut sim = auto_scene(scene, &e);
+        let mut y = sim.graph.initial_state();
+        let mut span = sim.span.clone();
+        span.t_end = t_cal;
+        span.outputs.retain(|&t| t <= t_cal);
+        span.breakpoints.retain(|&t| t < t_cal);
+        undertow_graph::run(
+            &mut sim.graph,
+            &Method::Dopri5(Dopri5Settings::new(1e-4, 1e-6)),
+            &span,
+            &mut y,
+            &mut Nothing,
+        )
+        .expect("run");
+        let g = &mut sim.graph;
+        let layout = if g.augmented_jacobian_layout().is_some() {
+            "augmented"
+        } else if g.block_jacobian_layout().is_some() {
+            "block"
+        } else {
+            "band/dense"
+        };
+        let n = y.len();
+        let mut f0 = vec![0.0; n];
+        let t_rhs = per_call(budget, || g.rhs(t_cal, &y, &mut f0).unwrap());
+        g.rhs(t_cal, &y, &mut f0).unwrap();
+        let mut m = NewtonMatrix::for_system(&*g).expect("a Newton matrix");
+        let jac = |g: &mut undertow_graph::Graph, m: &mut NewtonMatrix, analytic: bool| {
+            g.set_analytic_jacobian(analytic);
+            let mut st = Stats::default();
+            m.evaluate(g, t_cal, &y, &f0, &mut st).unwrap();
+            let counted = st.rhs_evals;
+            let t = per_call(budget, || {
+                m.evaluate(g, t_cal, &y, &f0, &mut Stats::default())
+                    .unwrap()
+            });
+            (counted, t / t_rhs)
+        };
+        let (c_diff, w_diff) = jac(g, &mut m, false);
+        let (c_an, w_an) = jac(g, &mut m, true);
+        let hg = 1e-3;
+        let w_fac = per_call(budget, || {
+            m.factor(hg, &mut Stats::default()).unwrap();
+        }) / t_rhs;
+        let mut rhs_b = f0.clone();
+        let w_solve = per_call(budget, || {
+            rhs_b.copy_from_slice(&f0);
+            m.solve(&mut rhs_b);
+        }) / t_rhs;
+        eprintln!(
+            "| {scene} {b} | {layout} | {n} | {:.1} | {c_an} / {c_diff} | {w_an:.2} | {w_diff:.2} | {w_fac:.2} | {w_solve:.3} |",
+            t_rhs * 1e6
+        );
     }
 }
