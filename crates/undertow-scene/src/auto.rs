@@ -83,6 +83,13 @@ pub fn run_cost(graph: &Graph, stats: &Stats) -> Option<f64> {
     )
 }
 
+/// For bodies and tethers where a tether with spring ends is mounted on a body but a tether with
+/// more elements has regulated end links there (the stiff mode is in that one): the implicit
+/// scheme is taken from this ratio (as [`AUTO_STIFFNESS_RATIO`]). Measured on cage_landing with
+/// lifts of 51-1001 elements (ratio 27.3 at 601: DOPRI5 cheaper; 45.4 at 1001 and 55.1 at
+/// 801: the implicit scheme; docs/performance.md, "solver: Auto").
+pub const AUTO_SPRING_STIFFNESS_RATIO: f64 = 40.0;
+
 /// Power iterations of the t = 0 Jacobian for its fastest rate.
 const POWER_ITERATIONS: usize = 40;
 
@@ -199,15 +206,42 @@ pub(crate) fn choose(scene: &SceneFile, graph: &Graph, probe: &mut Graph) -> (bo
             )
         };
     }
-    if let Some(name) = spring_end_at_body(scene) {
-        return (
-            false,
-            format!(
-                "dopri5: tether {name} has a spring end at a body, whose ring the implicit \
-                 scheme's error control resolves (measured on tethered_rov and vessel_cage_rov: \
-                 the implicit scheme costs more at every element count) ({numbers})"
-            ),
-        );
+    if let Some(spring) = spring_end_at_body(scene) {
+        let finest = finest_regulated_at_body(scene).filter(|r| r.elements > spring.elements);
+        let Some(finest) = finest else {
+            return (
+                false,
+                format!(
+                    "dopri5: tether {} has a spring end at a body and no tether at a body with \
+                     regulated ends has more elements: the implicit scheme's error control \
+                     resolves the end springs' ring (measured on tethered_rov and \
+                     vessel_cage_rov: the implicit scheme costs more at every element count) \
+                     ({numbers})",
+                    spring.name
+                ),
+            );
+        };
+        return if ratio >= AUTO_SPRING_STIFFNESS_RATIO {
+            (
+                true,
+                format!(
+                    "esdirk32: tether {} has a spring end at a body, but the finest tether \
+                     {} ({} elements) has regulated ends, and the scene is stiff: {ratio:.1} >= \
+                     {AUTO_SPRING_STIFFNESS_RATIO} ({numbers})",
+                    spring.name, finest.name, finest.elements
+                ),
+            )
+        } else {
+            (
+                false,
+                format!(
+                    "dopri5: tether {} has a spring end at a body (the finest tether {} has \
+                     regulated ends) and the scene is not stiff enough for the spring ends' \
+                     ring: {ratio:.1} < {AUTO_SPRING_STIFFNESS_RATIO} ({numbers})",
+                    spring.name, finest.name
+                ),
+            )
+        };
     }
     if ratio >= AUTO_STIFFNESS_RATIO {
         (
@@ -249,20 +283,45 @@ fn lms_at_body(scene: &SceneFile) -> Option<&str> {
         .map(|t| t.name.as_str())
 }
 
-/// The first tether with spring ends (`ends: Spring`) mounted on a body at either end.
-fn spring_end_at_body(scene: &SceneFile) -> Option<&str> {
-    let body = |e: &schema::End| at_body(scene, e);
-    scene
-        .tethers
-        .iter()
-        .find(|t| {
-            matches!(
-                t.model,
-                undertow_tether::InternalModel::Aceam {
-                    ends: undertow_tether::Ends::Spring { .. },
-                    ..
-                }
-            ) && (body(&t.from) || body(&t.to))
-        })
-        .map(|t| t.name.as_str())
+/// Whether tether `t` is mounted on a body at either end.
+fn tether_at_body(scene: &SceneFile, t: &schema::TetherSpec) -> bool {
+    at_body(scene, &t.from) || at_body(scene, &t.to)
+}
+
+/// The spring-ended tether (`ends: Spring`) mounted on a body with the most elements (the
+/// first of equals).
+fn spring_end_at_body(scene: &SceneFile) -> Option<&schema::TetherSpec> {
+    finest(scene.tethers.iter().filter(|t| {
+        matches!(
+            t.model,
+            undertow_tether::InternalModel::Aceam {
+                ends: undertow_tether::Ends::Spring { .. },
+                ..
+            }
+        ) && tether_at_body(scene, t)
+    }))
+}
+
+/// The exact regulator's tether with regulated end links (`ends: Constraint`) mounted on a body
+/// with the most elements (the first of equals).
+fn finest_regulated_at_body(scene: &SceneFile) -> Option<&schema::TetherSpec> {
+    finest(scene.tethers.iter().filter(|t| {
+        matches!(
+            t.model,
+            undertow_tether::InternalModel::Aceam {
+                ends: undertow_tether::Ends::Constraint,
+                ..
+            }
+        ) && tether_at_body(scene, t)
+    }))
+}
+
+/// The first of the tethers with the most elements.
+fn finest<'a>(
+    tethers: impl Iterator<Item = &'a schema::TetherSpec>,
+) -> Option<&'a schema::TetherSpec> {
+    tethers.fold(None, |best: Option<&schema::TetherSpec>, t| match best {
+        Some(b) if b.elements >= t.elements => Some(b),
+        _ => Some(t),
+    })
 }

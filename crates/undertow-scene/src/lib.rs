@@ -18,8 +18,8 @@ pub mod terrain;
 pub mod validate;
 
 pub use auto::{
-    fastest_rate, run_cost, CostWeights, AUGMENTED_COST, AUTO_IMPLICIT_ELEMENTS, AUTO_STIFFNESS_RATIO,
-    BLOCK_COST,
+    fastest_rate, run_cost, CostWeights, AUGMENTED_COST, AUTO_IMPLICIT_ELEMENTS,
+    AUTO_STIFFNESS_RATIO, BLOCK_COST,
 };
 pub use build::{build, output_instants, BuildFailure, Simulation};
 pub use controllers::{ControllerSpec, SensorModel};

@@ -156,6 +156,29 @@ fn auto_takes_the_explicit_scheme_for_spring_ends_at_bodies_even_with_long_tethe
 }
 
 #[test]
+fn auto_takes_the_implicit_scheme_where_the_finest_tether_at_a_body_has_regulated_ends() {
+    // cage_landing: the lift regulated, the excursion's ends springs (at the cage and the ROV).
+    // Over 2 s (evaluation equivalents, implicit / DOPRI5): 10.9 at 51 lift elements (ratio
+    // 3.0), 2.35 at 601 (27.3), 0.82 at 1001 (45.4; thread CPU 0.44)
+    check("cage_landing", &[], false, Some(2.0));
+    let why = auto_scene("cage_landing", &[]).solver_choice.unwrap();
+    assert!(why.contains("has a spring end at a body"), "{why}");
+    assert!(why.contains("not stiff enough"), "{why}");
+    check(
+        "cage_landing",
+        &[("elements: 51,", "elements: 601,")],
+        false,
+        Some(2.0),
+    );
+    check(
+        "cage_landing",
+        &[("elements: 51,", "elements: 1001,")],
+        true,
+        Some(2.0),
+    );
+}
+
+#[test]
 fn auto_keeps_the_explicit_scheme_for_lms_tethers_and_spring_ends_coupled_at_bodies() {
     // the block Jacobian covers both since helper cend16; Auto keeps the choice it made when
     // they fell back to the dense Jacobian. An LMS umbilical at the ROV (ratio 278.8 at 29
@@ -250,7 +273,11 @@ fn cost_of_the_cases() {
         ("vessel_cage_rov_constraint", l49, e1001, 2.0),
         ("cage_landing", l51, l51, 2.0),
         ("cage_landing", l51, "elements: 201,", 2.0),
+        ("cage_landing", l51, "elements: 401,", 2.0),
+        ("cage_landing", l51, "elements: 601,", 2.0),
+        ("cage_landing", l51, "elements: 801,", 2.0),
         ("cage_landing", l51, e1001, 2.0),
+        ("cage_landing", l51, e1001, 10.0),
     ] {
         let case = format!("{scene} {b} {t_end} s");
         if !case.contains(&only) {
@@ -273,7 +300,11 @@ fn cost_of_the_cases() {
             eprintln!(
                 "  {}: {} steps ({} rejected, {} Newton), {} RHS ({} in Jacobians), {} Jacobians, \
                  {} factorizations, {} solves: {c:.0} evaluation equivalents, {cpu:.3} s CPU",
-                if both.is_empty() { "dopri5" } else { "implicit" },
+                if both.is_empty() {
+                    "dopri5"
+                } else {
+                    "implicit"
+                },
                 st.accepted,
                 st.rejected,
                 st.newton_failures,
@@ -335,9 +366,21 @@ fn cost_weights_calibration() {
         ("paper_5_1", "elements: 101,", "elements: 101,"),
         ("paper_5_1", "elements: 101,", "elements: 1001,"),
         ("paper_5_1", "elements: 101,", "elements: 3001,"),
-        ("vessel_cage_rov_constraint", "elements: 49,", "elements: 49,"),
-        ("vessel_cage_rov_constraint", "elements: 49,", "elements: 201,"),
-        ("vessel_cage_rov_constraint", "elements: 49,", "elements: 1001,"),
+        (
+            "vessel_cage_rov_constraint",
+            "elements: 49,",
+            "elements: 49,",
+        ),
+        (
+            "vessel_cage_rov_constraint",
+            "elements: 49,",
+            "elements: 201,",
+        ),
+        (
+            "vessel_cage_rov_constraint",
+            "elements: 49,",
+            "elements: 1001,",
+        ),
         ("tethered_rov", "elements: 29,", "elements: 29,"),
         ("tethered_rov", "elements: 29,", "elements: 1001,"),
         ("cage_landing", "elements: 51,", "elements: 51,"),
