@@ -485,6 +485,7 @@ fn write_run(
             "newton_failures": stats.newton_failures,
             "linear_solves": stats.linear_solves,
             "jacobian_rhs_evals": stats.jacobian_rhs_evals,
+            "cost_evaluation_equivalents": undertow_scene::run_cost(&sim.graph, &stats),
             "auto": sim.solver_choice,
         },
         "tethers": tethers,

@@ -442,3 +442,60 @@ fn cost_weights_calibration() {
         );
     }
 }
+
+/// Issue 15's target "at N = 101 the implicit scheme costs at most 1.5x the explicit default":
+/// paper scene 5.1 over its 70 s (rtol 1e-3) by DOPRI5, the implicit scheme and the implicit
+/// scheme with `newton: Refreshed`, `AUTO_REPEATS` (default 7) times in turn: the counters,
+/// the cost in evaluation equivalents and the median thread CPU (loaded).
+#[test]
+#[ignore = "a measurement: see docs/performance.md, \"solver: Auto\""]
+fn implicit_over_explicit_at_101_elements() {
+    let repeats: usize = std::env::var("AUTO_REPEATS").map_or(7, |t| t.parse().unwrap());
+    let refreshed = ImplicitSettings {
+        newton: undertow_ode::NewtonIteration::Refreshed,
+        ..ImplicitSettings::new(1e-3, 1e-6)
+    };
+    let methods = [
+        ("dopri5", Method::Dopri5(Dopri5Settings::new(1e-3, 1e-6))),
+        ("implicit", Method::Implicit(ImplicitSettings::new(1e-3, 1e-6))),
+        ("implicit, newton: Refreshed", Method::Implicit(refreshed)),
+    ];
+    let mut cpu = vec![Vec::new(); methods.len()];
+    let mut costs = vec![0.0; methods.len()];
+    for _ in 0..repeats {
+        for (i, (_, m)) in methods.iter().enumerate() {
+            let (st, c, t) = cost(auto_scene("paper_5_1", &[]), m, 70.0);
+            if cpu[i].is_empty() {
+                eprintln!(
+                    "{}: {} steps ({} rejected, {} Newton), {} RHS ({} in Jacobians), {} \
+                     Jacobians, {} factorizations, {} solves: {c:.0} evaluation equivalents",
+                    methods[i].0,
+                    st.accepted,
+                    st.rejected,
+                    st.newton_failures,
+                    st.rhs_evals,
+                    st.jacobian_rhs_evals,
+                    st.jacobian_evals,
+                    st.factorizations,
+                    st.linear_solves
+                );
+            }
+            costs[i] = c;
+            cpu[i].push(t);
+        }
+    }
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let base = median(&mut cpu[0]);
+    for i in 0..methods.len() {
+        let m = median(&mut cpu[i]);
+        eprintln!(
+            "{}: median CPU {m:.4} s over {repeats} runs; / DOPRI5: cost {:.2}, CPU {:.2}",
+            methods[i].0,
+            costs[i] / costs[0],
+            m / base
+        );
+    }
+}
