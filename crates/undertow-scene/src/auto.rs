@@ -41,8 +41,8 @@ pub struct CostWeights {
 }
 
 /// The weights for one tether between points (the exact regulator's augmented Jacobian, closed
-/// form): measured 25.4 / 26.6 / 29.8 (Jacobian), 22.4 / 24.4 / 34.8 (factorization), 4.9 /
-/// 5.2 / 5.4 (solve) at N = 101 / 1001 / 3001.
+/// form): measured 24.3 / 27.9 / 25.5 (Jacobian), 22.0 / 25.6 / 23.8 (factorization), 4.5 /
+/// 5.2 / 5.0 (solve) at N = 101 / 1001 / 3001.
 pub const AUGMENTED_COST: CostWeights = CostWeights {
     jacobian: 26.0,
     factorization: 25.0,
@@ -51,8 +51,8 @@ pub const AUGMENTED_COST: CostWeights = CostWeights {
 
 /// The weights for bodies and tethers (the block Jacobian): the medians of 7 scenes (the
 /// constraint-ended complex, tethered_rov and cage_landing at 29-1001 elements), whose spread
-/// is wide (Jacobian 27-90, factorization 9.5-59, solve 0.27-5.8): a scene whose evaluation is
-/// dear (a body's coupling solve) makes the matrix work cheap in evaluations.
+/// is wide (Jacobian 27-89, factorization 9.8-56, solve 0.27-5.6): a scene whose evaluation is
+/// dear (waves, a bathymetry) makes the matrix work cheap in evaluations.
 pub const BLOCK_COST: CostWeights = CostWeights {
     jacobian: 45.0,
     factorization: 25.0,
