@@ -457,7 +457,10 @@ fn implicit_over_explicit_at_101_elements() {
     };
     let methods = [
         ("dopri5", Method::Dopri5(Dopri5Settings::new(1e-3, 1e-6))),
-        ("implicit", Method::Implicit(ImplicitSettings::new(1e-3, 1e-6))),
+        (
+            "implicit",
+            Method::Implicit(ImplicitSettings::new(1e-3, 1e-6)),
+        ),
         ("implicit, newton: Refreshed", Method::Implicit(refreshed)),
     ];
     let mut cpu = vec![Vec::new(); methods.len()];

@@ -341,7 +341,7 @@ impl Simulator {
         Self::with_integrator(graph, &y0, &breakpoints, |view| {
             Integrator::with_instants(view, &method, t0, &y0, &breakpoints, &[])
         })
-        .map_err(|(f, _)| SimError::Integration(f))
+        .map_err(|b| SimError::Integration(b.0))
     }
 
     /// A simulator of `graph` from the state `y0` over `span` with `method`: it takes the
@@ -353,7 +353,7 @@ impl Simulator {
         span: &undertow_ode::Span,
         y0: &[f64],
     ) -> Result<Self, SimError> {
-        Self::for_span_or_back(graph, method, span, y0).map_err(|(f, _)| SimError::Integration(f))
+        Self::for_span_or_back(graph, method, span, y0).map_err(|b| SimError::Integration(b.0))
     }
 
     /// [`Simulator::for_span`], giving the graph back when the integrator refuses the settings.
@@ -362,7 +362,7 @@ impl Simulator {
         method: &Method,
         span: &undertow_ode::Span,
         y0: &[f64],
-    ) -> Result<Self, (Failure, Box<Graph>)> {
+    ) -> Result<Self, Box<(Failure, Graph)>> {
         Self::with_integrator(graph, y0, &span.breakpoints, |view| {
             Integrator::for_span(view, method, span, y0)
         })
@@ -373,7 +373,7 @@ impl Simulator {
         y0: &[f64],
         breakpoints: &[f64],
         make: impl FnOnce(&AsSystem) -> Result<Integrator, Failure>,
-    ) -> Result<Self, (Failure, Box<Graph>)> {
+    ) -> Result<Self, Box<(Failure, Graph)>> {
         let mask = graph
             .kinematic_mask()
             .map(<[bool]>::to_vec)
@@ -426,7 +426,7 @@ impl Simulator {
         };
         let integrator = match make(&view) {
             Ok(i) => i,
-            Err(f) => return Err((f, Box::new(sys.into_inner().graph))),
+            Err(f) => return Err(Box::new((f, sys.into_inner().graph))),
         };
         let initial = SimState {
             integrator: integrator.clone(),

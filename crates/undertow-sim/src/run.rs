@@ -33,8 +33,9 @@ pub fn run<R: Recorder>(
     let owned = std::mem::replace(graph, placeholder);
     let mut sim = match Simulator::for_span_or_back(owned, method, span, y) {
         Ok(sim) => sim,
-        Err((failure, back)) => {
-            *graph = *back;
+        Err(back) => {
+            let (failure, back) = *back;
+            *graph = back;
             return Err(failure);
         }
     };
