@@ -4,7 +4,7 @@
 
 use undertow_core::RhsError;
 use undertow_graph::Graph;
-use undertow_ode::OdeSystem;
+use undertow_ode::{OdeSystem, Stats};
 
 use crate::schema::{self, SceneFile};
 
@@ -26,6 +26,69 @@ pub const DOPRI5_STABILITY_BOUND: f64 = 3.3;
 /// steps per output interval for stability alone). Measured on vessel_cage_rov_constraint
 /// (docs/performance.md, "solver: Auto").
 pub const AUTO_STIFFNESS_RATIO: f64 = 10.0;
+
+/// The cost of an implicit run's operations in right-hand-side evaluations of the same scene
+/// (evaluation equivalents): a deterministic stand-in for CPU time, calibrated with thread CPU
+/// (docs/performance.md, "solver: Auto", the cost model).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CostWeights {
+    /// One Newton-matrix (Jacobian) estimate, its own evaluations included.
+    pub jacobian: f64,
+    /// One factorization of `I - hγ J`.
+    pub factorization: f64,
+    /// One solve with the factors (a Newton iteration's or the error filter's).
+    pub solve: f64,
+}
+
+/// The weights for one tether between points (the exact regulator's augmented Jacobian, closed
+/// form): measured 24.3 / 27.9 / 25.5 (Jacobian), 22.0 / 25.6 / 23.8 (factorization), 4.5 /
+/// 5.2 / 5.0 (solve) at N = 101 / 1001 / 3001.
+pub const AUGMENTED_COST: CostWeights = CostWeights {
+    jacobian: 26.0,
+    factorization: 25.0,
+    solve: 5.0,
+};
+
+/// The weights for bodies and tethers (the block Jacobian): the medians of 7 scenes (the
+/// constraint-ended complex, tethered_rov and cage_landing at 29-1001 elements), whose spread
+/// is wide (Jacobian 27-89, factorization 9.8-56, solve 0.27-5.6): a scene whose evaluation is
+/// dear (waves, a bathymetry) makes the matrix work cheap in evaluations.
+pub const BLOCK_COST: CostWeights = CostWeights {
+    jacobian: 45.0,
+    factorization: 25.0,
+    solve: 1.0,
+};
+
+/// A run's cost in evaluation equivalents: the RHS evaluations outside Jacobians plus the
+/// weighted Jacobians, factorizations and solves ([`AUGMENTED_COST`] or [`BLOCK_COST`] by
+/// `graph`'s layout). An explicit run's cost is its evaluations. `None` for an implicit run on
+/// a graph with neither layout (its band or dense matrix is not calibrated).
+pub fn run_cost(graph: &Graph, stats: &Stats) -> Option<f64> {
+    let plain = (stats.rhs_evals - stats.jacobian_rhs_evals) as f64;
+    if stats.jacobian_evals == 0 && stats.factorizations == 0 && stats.linear_solves == 0 {
+        return Some(plain);
+    }
+    let w = if graph.augmented_jacobian_layout().is_some() {
+        AUGMENTED_COST
+    } else if graph.block_jacobian_layout().is_some() {
+        BLOCK_COST
+    } else {
+        return None;
+    };
+    Some(
+        plain
+            + w.jacobian * stats.jacobian_evals as f64
+            + w.factorization * stats.factorizations as f64
+            + w.solve * stats.linear_solves as f64,
+    )
+}
+
+/// For bodies and tethers where a tether with spring ends is mounted on a body but a tether with
+/// more elements has regulated end links there (the stiff mode is in that one): the implicit
+/// scheme is taken from this ratio (as [`AUTO_STIFFNESS_RATIO`]). Measured on cage_landing with
+/// lifts of 51-1001 elements (ratio 27.3 at 601: DOPRI5 cheaper; 45.4 at 1001 and 55.1 at
+/// 801: the implicit scheme; docs/performance.md, "solver: Auto").
+pub const AUTO_SPRING_STIFFNESS_RATIO: f64 = 40.0;
 
 /// Power iterations of the t = 0 Jacobian for its fastest rate.
 const POWER_ITERATIONS: usize = 40;
@@ -143,15 +206,42 @@ pub(crate) fn choose(scene: &SceneFile, graph: &Graph, probe: &mut Graph) -> (bo
             )
         };
     }
-    if let Some(name) = spring_end_at_body(scene) {
-        return (
-            false,
-            format!(
-                "dopri5: tether {name} has a spring end at a body, whose ring the implicit \
-                 scheme's error control resolves (measured on tethered_rov and vessel_cage_rov: \
-                 the implicit scheme costs more at every element count) ({numbers})"
-            ),
-        );
+    if let Some(spring) = spring_end_at_body(scene) {
+        let finest = finest_regulated_at_body(scene).filter(|r| r.elements > spring.elements);
+        let Some(finest) = finest else {
+            return (
+                false,
+                format!(
+                    "dopri5: tether {} has a spring end at a body and no tether at a body with \
+                     regulated ends has more elements: the implicit scheme's error control \
+                     resolves the end springs' ring (measured on tethered_rov and \
+                     vessel_cage_rov: the implicit scheme costs more at every element count) \
+                     ({numbers})",
+                    spring.name
+                ),
+            );
+        };
+        return if ratio >= AUTO_SPRING_STIFFNESS_RATIO {
+            (
+                true,
+                format!(
+                    "esdirk32: tether {} has a spring end at a body, but the finest tether \
+                     {} ({} elements) has regulated ends, and the scene is stiff: {ratio:.1} >= \
+                     {AUTO_SPRING_STIFFNESS_RATIO} ({numbers})",
+                    spring.name, finest.name, finest.elements
+                ),
+            )
+        } else {
+            (
+                false,
+                format!(
+                    "dopri5: tether {} has a spring end at a body (the finest tether {} has \
+                     regulated ends) and the scene is not stiff enough for the spring ends' \
+                     ring: {ratio:.1} < {AUTO_SPRING_STIFFNESS_RATIO} ({numbers})",
+                    spring.name, finest.name
+                ),
+            )
+        };
     }
     if ratio >= AUTO_STIFFNESS_RATIO {
         (
@@ -193,20 +283,45 @@ fn lms_at_body(scene: &SceneFile) -> Option<&str> {
         .map(|t| t.name.as_str())
 }
 
-/// The first tether with spring ends (`ends: Spring`) mounted on a body at either end.
-fn spring_end_at_body(scene: &SceneFile) -> Option<&str> {
-    let body = |e: &schema::End| at_body(scene, e);
-    scene
-        .tethers
-        .iter()
-        .find(|t| {
-            matches!(
-                t.model,
-                undertow_tether::InternalModel::Aceam {
-                    ends: undertow_tether::Ends::Spring { .. },
-                    ..
-                }
-            ) && (body(&t.from) || body(&t.to))
-        })
-        .map(|t| t.name.as_str())
+/// Whether tether `t` is mounted on a body at either end.
+fn tether_at_body(scene: &SceneFile, t: &schema::TetherSpec) -> bool {
+    at_body(scene, &t.from) || at_body(scene, &t.to)
+}
+
+/// The spring-ended tether (`ends: Spring`) mounted on a body with the most elements (the
+/// first of equals).
+fn spring_end_at_body(scene: &SceneFile) -> Option<&schema::TetherSpec> {
+    finest(scene.tethers.iter().filter(|t| {
+        matches!(
+            t.model,
+            undertow_tether::InternalModel::Aceam {
+                ends: undertow_tether::Ends::Spring { .. },
+                ..
+            }
+        ) && tether_at_body(scene, t)
+    }))
+}
+
+/// The exact regulator's tether with regulated end links (`ends: Constraint`) mounted on a body
+/// with the most elements (the first of equals).
+fn finest_regulated_at_body(scene: &SceneFile) -> Option<&schema::TetherSpec> {
+    finest(scene.tethers.iter().filter(|t| {
+        matches!(
+            t.model,
+            undertow_tether::InternalModel::Aceam {
+                ends: undertow_tether::Ends::Constraint,
+                ..
+            }
+        ) && tether_at_body(scene, t)
+    }))
+}
+
+/// The first of the tethers with the most elements.
+fn finest<'a>(
+    tethers: impl Iterator<Item = &'a schema::TetherSpec>,
+) -> Option<&'a schema::TetherSpec> {
+    tethers.fold(None, |best: Option<&schema::TetherSpec>, t| match best {
+        Some(b) if b.elements >= t.elements => Some(b),
+        _ => Some(t),
+    })
 }
