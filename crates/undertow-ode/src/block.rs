@@ -40,6 +40,7 @@
 //! side with u solved.
 
 use crate::band_lu::Singular;
+use crate::block_sparse::BlockSparseLu;
 use crate::dense_lu::{DenseLu, DenseMatrix};
 use crate::jacobian::{Augmented, TooLarge, MAX_NEWTON_MATRIX_BYTES};
 use undertow_core::{AugmentedLayout, BandMatrix};
@@ -53,12 +54,35 @@ pub struct BandBlock {
     pub start: usize,
     /// Its augmented layout (states numbered from 0 within the block).
     pub layout: AugmentedLayout,
+    /// The groups of dense unknowns ([`BlockLayout::groups`]) whose columns may be non-zero in
+    /// the block's rows and whose rows may see the block's states (the bodies at a tether's
+    /// ports, the algebraic unknowns); empty: every group. Entries outside them are not kept
+    /// ([`BlockJacobian::outside`] counts the non-zero ones).
+    pub groups: Vec<usize>,
 }
+
+/// How the Schur complement on the dense unknowns is factorized.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SchurSolve {
+    /// Dense LU for at most [`DENSE_SCHUR_MAX`] dense unknowns or a single group, else
+    /// block-sparse.
+    #[default]
+    Auto,
+    /// A dense LU of all the dense unknowns.
+    Dense,
+    /// A block-sparse LU in the groups (`crate::block_sparse`).
+    Sparse,
+}
+
+/// The most dense unknowns whose Schur complement [`SchurSolve::Auto`] factorizes dense (a
+/// dense LU of 64 unknowns is 9e4 operations; every scene shipped has fewer and keeps the
+/// dense LU it was measured with).
+pub const DENSE_SCHUR_MAX: usize = 64;
 
 /// The block structure of a system's Jacobian ([`crate::OdeSystem::block_jacobian_layout`]):
 /// band blocks that touch only the dense unknowns, and the dense unknowns. Together they
 /// cover every state once.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct BlockLayout {
     /// The band blocks.
     pub bands: Vec<BandBlock>,
@@ -71,6 +95,14 @@ pub struct BlockLayout {
     /// length `n + algebraic`, their entries `n..` the algebraic rows). Their right-hand side is
     /// zero and their solution is not returned.
     pub algebraic: usize,
+    /// The dense unknowns (states, then algebraic ones) in consecutive groups of these sizes
+    /// (a body's states each, the algebraic unknowns one group); empty: one group of all.
+    pub groups: Vec<usize>,
+    /// Pairs of groups whose block of the Jacobian may be non-zero besides those that share a
+    /// band block (the algebraic unknowns' group and the bodies whose ends they couple).
+    pub links: Vec<(usize, usize)>,
+    /// How the Schur complement is factorized.
+    pub schur: SchurSolve,
 }
 
 /// One band block's Jacobian pieces, factors and work space.
@@ -79,15 +111,20 @@ struct Block {
     start: usize,
     n: usize,
     aug: Augmented,
-    /// ∂f_block/∂y_dense, `n x nd`, column-major (dense column c at `c n..(c + 1) n`).
+    /// The dense unknowns the block sees (its groups'), in order: its local columns; and the
+    /// local column of each dense unknown (`usize::MAX` outside them).
+    local: Vec<usize>,
+    lidx: Vec<usize>,
+    /// ∂f_block/∂y_dense, `n x nl` (nl = `local.len()`), column-major (local column c at
+    /// `c n..(c + 1) n`).
     cols: Vec<f64>,
     /// `Z = M⁻¹ M_id` after a factorization, laid out as `cols`.
     z: Vec<f64>,
-    /// Dense columns with a non-zero `cols` column.
+    /// Local columns with a non-zero `cols` column.
     active: Vec<bool>,
-    /// The dense columns whose Z is solved ([`BlockJacobian::factor`]: the others are
+    /// The local columns whose Z is solved ([`BlockJacobian::factor`]: the others are
     /// combinations of these), in order; their columns orthonormalized (`n` each, laid out as
-    /// `cols`) and the triangular factor R (`nd x nd`, column-major) with cols_basis = Q R.
+    /// `cols`) and the triangular factor R (`nl x nl`, column-major) with cols_basis = Q R.
     basis: Vec<usize>,
     q: Vec<f64>,
     r: Vec<f64>,
@@ -97,7 +134,8 @@ struct Block {
     rows: Vec<(usize, usize, f64)>,
     /// The block's augmented unknowns the dense rows see (a regulated end link's tension at a
     /// body's port), their entries ∂f_dense/∂T at fixed states (dense row, index into
-    /// `aux`, value), and their values in Z's columns (`zt[c na + k]`, na = `aux.len()`).
+    /// `aux`, value), and their values in Z's local columns (`zt[c na + k]`, na =
+    /// `aux.len()`).
     aux: Vec<usize>,
     aux_rows: Vec<(usize, usize, f64)>,
     zt: Vec<f64>,
@@ -117,11 +155,16 @@ pub struct BlockJacobian {
     /// Where each state sits: `(block, index within it)`, block `usize::MAX` for a dense one
     /// (index: its dense index).
     place: Vec<(usize, usize)>,
-    /// ∂f_d/∂y_d, `nd x nd`, column-major.
+    /// ∂f_d/∂y_d: `nd x nd`, column-major (dense Schur complement), or laid out as the
+    /// block-sparse factors' values (`sparse`).
     jdd: Vec<f64>,
-    /// `I − S`, S the Schur complement, and S's factors.
+    /// `I − S`, S the Schur complement, and S's factors (dense; empty when `sparse`).
     schur: DenseMatrix,
     lu: DenseLu,
+    /// The Schur complement's block-sparse factors.
+    sparse: Option<BlockSparseLu>,
+    /// Non-zero entries written outside the stored structure since the last clear.
+    outside: usize,
     xd: Vec<f64>,
     scale: f64,
     /// Band solves for Z in the last factorization, and dense columns taken as combinations.
@@ -222,6 +265,9 @@ impl BlockJacobian {
             bands,
             dense,
             algebraic,
+            groups,
+            links,
+            schur,
         } = layout;
         let nd = dense.len() + algebraic;
         let mut place = vec![(DENSE, usize::MAX); n + algebraic];
@@ -238,9 +284,69 @@ impl BlockJacobian {
             place[s] = (DENSE, d);
             covered += 1;
         }
-        let mut bytes = 2 * nd * nd * 8;
+        // the groups of dense unknowns (one of all when none are given)
+        let sizes = if groups.is_empty() { vec![nd] } else { groups };
+        if sizes.iter().sum::<usize>() != nd {
+            return Err(bad(nd));
+        }
+        let mut gstart = vec![0usize];
+        for &g in &sizes {
+            gstart.push(gstart.last().copied().unwrap_or(0) + g);
+        }
+        let ng = sizes.len();
+        let locals: Vec<Vec<usize>> = bands
+            .iter()
+            .map(|b| {
+                if b.groups.is_empty() {
+                    return Ok((0..nd).collect());
+                }
+                let mut gs = b.groups.clone();
+                gs.sort_unstable();
+                gs.dedup();
+                if gs.iter().any(|&g| g >= ng) {
+                    return Err(bad(nd));
+                }
+                Ok(gs.iter().flat_map(|&g| gstart[g]..gstart[g + 1]).collect())
+            })
+            .collect::<Result<_, _>>()?;
+        let sparse = match schur {
+            SchurSolve::Dense => false,
+            SchurSolve::Sparse => true,
+            SchurSolve::Auto => ng > 1 && nd > DENSE_SCHUR_MAX,
+        };
+        let sparse = sparse.then(|| {
+            let mut pairs = links.clone();
+            for b in &bands {
+                let gs: Vec<usize> = if b.groups.is_empty() {
+                    (0..ng).collect()
+                } else {
+                    b.groups.clone()
+                };
+                for &a in &gs {
+                    pairs.extend(gs.iter().filter(|&&c| c > a).map(|&c| (a, c)));
+                }
+            }
+            BlockSparseLu::new(&sizes, &pairs)
+        });
+        // every piece's bytes, refused before any is allocated
+        let mut bytes = match &sparse {
+            Some(sp) => 2 * sp.bytes(),
+            None => 2 * nd * nd * 8,
+        };
+        for (band, local) in bands.iter().zip(&locals) {
+            let (m, nl) = (band.layout.states.len(), local.len());
+            bytes += (3 * m * nl + nl * nl + nd) * 8;
+        }
+        if bytes > MAX_NEWTON_MATRIX_BYTES {
+            return Err(TooLarge::Blocks {
+                nd,
+                groups: ng,
+                need: format!("{:.2} GB", bytes as f64 / 1e9),
+                limit: format!("{:.2} GB", MAX_NEWTON_MATRIX_BYTES as f64 / 1e9),
+            });
+        }
         let mut blocks = Vec::with_capacity(bands.len());
-        for (b, band) in bands.into_iter().enumerate() {
+        for (b, (band, local)) in bands.into_iter().zip(locals).enumerate() {
             let m = band.layout.states.len();
             if band.start + m > n {
                 return Err(bad(m));
@@ -252,7 +358,11 @@ impl BlockJacobian {
                 *p = (b, k);
             }
             covered += m;
-            bytes += 3 * m * nd * 8;
+            let nl = local.len();
+            let mut lidx = vec![usize::MAX; nd];
+            for (l, &c) in local.iter().enumerate() {
+                lidx[c] = l;
+            }
             let sub = mask
                 .filter(|k| k.len() == n)
                 .map(|k| &k[band.start..band.start + m]);
@@ -260,13 +370,15 @@ impl BlockJacobian {
                 start: band.start,
                 n: m,
                 aug: Augmented::new(m, band.layout, sub)?,
-                cols: vec![0.0; m * nd],
-                z: vec![0.0; m * nd],
-                active: vec![false; nd],
-                basis: Vec::with_capacity(nd),
-                q: vec![0.0; m * nd],
-                r: vec![0.0; nd * nd],
-                g: vec![0.0; nd],
+                local,
+                lidx,
+                cols: vec![0.0; m * nl],
+                z: vec![0.0; m * nl],
+                active: vec![false; nl],
+                basis: Vec::with_capacity(nl),
+                q: vec![0.0; m * nl],
+                r: vec![0.0; nl * nl],
+                g: vec![0.0; nl],
                 rows: Vec::new(),
                 aux: Vec::new(),
                 aux_rows: Vec::new(),
@@ -277,21 +389,28 @@ impl BlockJacobian {
         if covered != n {
             return Err(bad(covered));
         }
-        if bytes > MAX_NEWTON_MATRIX_BYTES {
-            return Err(TooLarge::Dense {
-                n: nd,
-                need: format!("{:.2} GB", bytes as f64 / 1e9),
-                limit: format!("{:.2} GB", MAX_NEWTON_MATRIX_BYTES as f64 / 1e9),
-            });
-        }
+        let mut sparse = sparse;
+        let (jdd, schur, lu) = match &mut sparse {
+            Some(sp) => {
+                sp.allocate();
+                (vec![0.0; sp.len()], DenseMatrix::zeros(0), DenseLu::new(0))
+            }
+            None => (
+                vec![0.0; nd * nd],
+                DenseMatrix::zeros(nd),
+                DenseLu::new(nd),
+            ),
+        };
         Ok(Self {
             blocks,
             dense,
             rows_at,
             place,
-            jdd: vec![0.0; nd * nd],
-            schur: DenseMatrix::zeros(nd),
-            lu: DenseLu::new(nd),
+            jdd,
+            schur,
+            lu,
+            sparse,
+            outside: 0,
             xd: vec![0.0; nd],
             scale: 0.0,
             solves: 0,
@@ -336,16 +455,48 @@ impl BlockJacobian {
     /// `c − layout.dense.len()`) of the whole Jacobian: `column[r] = ∂f_r/∂y_dense[c]` for
     /// every state r (the length of the system), then the algebraic rows' `∂g/∂y_dense[c]`.
     pub fn set_dense_column(&mut self, c: usize, column: &[f64]) {
+        self.set_dense_rows(c, column, &[0..column.len()]);
+    }
+
+    /// [`BlockJacobian::set_dense_column`] reading only the rows in `rows` (the others are
+    /// zero: left as the clear left them), for a column that is known to be zero elsewhere
+    /// (a body's column, non-zero only in its own rows and its tethers': colored differences).
+    pub fn set_dense_rows(&mut self, c: usize, column: &[f64], rows: &[std::ops::Range<usize>]) {
         let nd = self.rows_at.len();
-        for (r, &v) in column.iter().enumerate() {
-            match self.place[r] {
-                (DENSE, d) => self.jdd[d + nd * c] = v,
-                (b, k) => {
-                    let blk = &mut self.blocks[b];
-                    blk.cols[k + blk.n * c] = v;
+        for range in rows {
+            for r in range.clone() {
+                let v = column[r];
+                match self.place[r] {
+                    (DENSE, d) => match &self.sparse {
+                        None => self.jdd[d + nd * c] = v,
+                        Some(sp) => match sp.index(d, c) {
+                            Some(e) => self.jdd[e] = v,
+                            None => self.outside += usize::from(v != 0.0),
+                        },
+                    },
+                    (b, k) => {
+                        let blk = &mut self.blocks[b];
+                        match blk.lidx[c] {
+                            usize::MAX => self.outside += usize::from(v != 0.0),
+                            l => blk.cols[k + blk.n * l] = v,
+                        }
+                    }
                 }
             }
         }
+    }
+
+    /// The non-zero entries written since the last clear outside the layout's structure (a
+    /// body's column in a tether not at its ports, a band's states in the rows of a body not
+    /// at its ports): not kept, so the Jacobian is not the system's where this is not zero.
+    pub fn outside(&self) -> usize {
+        self.outside
+    }
+
+    /// Whether the Schur complement is factorized block-sparse ([`SchurSolve`]), and its
+    /// stored blocks between distinct groups (0 when dense).
+    pub fn sparse_schur(&self) -> Option<usize> {
+        self.sparse.as_ref().map(BlockSparseLu::off_diagonal_blocks)
     }
 
     /// Column `j` of band block `i` (its state `start + j`) in the dense rows:
@@ -356,7 +507,11 @@ impl BlockJacobian {
         for (d, &s) in self.rows_at.iter().enumerate() {
             let v = column.get(s).copied().unwrap_or(0.0);
             if v != 0.0 {
-                blk.rows.push((d, j, v));
+                if blk.lidx[d] == usize::MAX {
+                    self.outside += 1;
+                } else {
+                    blk.rows.push((d, j, v));
+                }
             }
         }
     }
@@ -369,20 +524,24 @@ impl BlockJacobian {
     /// there plus `column[r] dT_a/dy`, and the elimination supplies `dT_a/dy` (the
     /// augmented solve's value of T_a), dense in the block's states, at no cost.
     pub fn set_tension_column(&mut self, i: usize, a: usize, column: &[f64]) {
-        let nd = self.rows_at.len();
         let blk = &mut self.blocks[i];
+        let nl = blk.local.len();
         let k = match blk.aux.iter().position(|&u| u == a) {
             Some(k) => k,
             None => {
                 blk.aux.push(a);
-                blk.zt.resize(blk.aux.len() * nd, 0.0);
+                blk.zt.resize(blk.aux.len() * nl, 0.0);
                 blk.aux.len() - 1
             }
         };
         for (d, &s) in self.rows_at.iter().enumerate() {
             let v = column.get(s).copied().unwrap_or(0.0);
             if v != 0.0 {
-                blk.aux_rows.push((d, k, v));
+                if blk.lidx[d] == usize::MAX {
+                    self.outside += 1;
+                } else {
+                    blk.aux_rows.push((d, k, v));
+                }
             }
         }
     }
@@ -399,6 +558,7 @@ impl BlockJacobian {
             b.zt.clear();
         }
         self.jdd.fill(0.0);
+        self.outside = 0;
     }
 
     /// After the system wrote a new Jacobian (the implicit scheme calls it): each block
@@ -415,19 +575,25 @@ impl BlockJacobian {
         let (nd, ns) = (self.rows_at.len(), self.dense.len());
         // the dense rows' factor: s for a state's (shifted) row, 1 for an algebraic one
         let sigma = |r: usize| if r < ns { s } else { 1.0 };
-        // I − S = s J_dd − s Σ ∂f_d/∂y_i Z_i (σ = 1 instead of s in an algebraic row)
-        for c in 0..nd {
-            for r in 0..nd {
-                self.schur.set(r, c, sigma(r) * self.jdd[r + nd * c]);
+        // I − S = s J_dd − s Σ ∂f_d/∂y_i Z_i (σ = 1 instead of s in an algebraic row); the
+        // block-sparse form holds I − S itself: its Schur entries enter with the other sign
+        match &mut self.sparse {
+            None => {
+                for c in 0..nd {
+                    for r in 0..nd {
+                        self.schur.set(r, c, sigma(r) * self.jdd[r + nd * c]);
+                    }
+                }
             }
+            Some(sp) => sp.load_shifted(&self.jdd, sigma),
         }
         self.solves = 0;
         self.combined = 0;
         for b in &mut self.blocks {
             b.aug.factor(s)?;
-            let (n, na) = (b.n, b.aux.len());
+            let (n, na, nl) = (b.n, b.aux.len(), b.local.len());
             b.basis.clear();
-            for c in 0..nd {
+            for c in 0..nl {
                 b.active[c] = b.cols[c * n..(c + 1) * n].iter().any(|&v| v != 0.0);
                 if !b.active[c] {
                     b.z[c * n..(c + 1) * n].fill(0.0);
@@ -449,24 +615,49 @@ impl BlockJacobian {
                 }
                 self.solves += 1;
             }
-            for &(r, j, v) in &b.rows {
-                for c in 0..nd {
-                    if b.active[c] {
-                        let e = self.schur.get(r, c) - sigma(r) * v * b.z[j + n * c];
-                        self.schur.set(r, c, e);
+            match &mut self.sparse {
+                None => {
+                    for &(r, j, v) in &b.rows {
+                        for (l, &c) in b.local.iter().enumerate() {
+                            if b.active[l] {
+                                let e = self.schur.get(r, c) - sigma(r) * v * b.z[j + n * l];
+                                self.schur.set(r, c, e);
+                            }
+                        }
+                    }
+                    for &(r, k, v) in &b.aux_rows {
+                        for (l, &c) in b.local.iter().enumerate() {
+                            if b.active[l] {
+                                let e = self.schur.get(r, c) - sigma(r) * v * b.zt[l * na + k];
+                                self.schur.set(r, c, e);
+                            }
+                        }
                     }
                 }
-            }
-            for &(r, k, v) in &b.aux_rows {
-                for c in 0..nd {
-                    if b.active[c] {
-                        let e = self.schur.get(r, c) - sigma(r) * v * b.zt[c * na + k];
-                        self.schur.set(r, c, e);
+                Some(sp) => {
+                    for &(r, j, v) in &b.rows {
+                        for (l, &c) in b.local.iter().enumerate() {
+                            if b.active[l] {
+                                let e = sp.index(r, c).expect("the block's groups are stored");
+                                sp.vals_mut()[e] += sigma(r) * v * b.z[j + n * l];
+                            }
+                        }
+                    }
+                    for &(r, k, v) in &b.aux_rows {
+                        for (l, &c) in b.local.iter().enumerate() {
+                            if b.active[l] {
+                                let e = sp.index(r, c).expect("the block's groups are stored");
+                                sp.vals_mut()[e] += sigma(r) * v * b.zt[l * na + k];
+                            }
+                        }
                     }
                 }
             }
         }
-        self.lu.factor_shifted(&self.schur, 1.0)
+        match &mut self.sparse {
+            None => self.lu.factor_shifted(&self.schur, 1.0),
+            Some(sp) => sp.factor(),
+        }
     }
 
     /// Solves `(I − s J) x = b` in place with the last factorization.
@@ -487,12 +678,16 @@ impl BlockJacobian {
                 self.xd[r] += sigma(r) * v * blk.aug.unknown(blk.aux[k]);
             }
         }
-        self.lu.solve(&mut self.xd);
+        match &self.sparse {
+            None => self.lu.solve(&mut self.xd),
+            Some(sp) => sp.solve(&mut self.xd),
+        }
         for blk in &mut self.blocks {
             let n = blk.n;
-            for (c, &x) in self.xd.iter().enumerate() {
-                if blk.active[c] && x != 0.0 {
-                    let z = &blk.z[c * n..(c + 1) * n];
+            for (l, &c) in blk.local.iter().enumerate() {
+                let x = self.xd[c];
+                if blk.active[l] && x != 0.0 {
+                    let z = &blk.z[l * n..(l + 1) * n];
                     for (w, &zi) in blk.work.iter_mut().zip(z) {
                         *w -= zi * x;
                     }
@@ -547,14 +742,17 @@ mod tests {
                     BandBlock {
                         start: 0,
                         layout: layout(5),
+                        groups: vec![],
                     },
                     BandBlock {
                         start: 8,
                         layout: layout(4),
+                        groups: vec![],
                     },
                 ],
                 dense: dense.clone(),
                 algebraic: 0,
+                ..Default::default()
             },
             None,
         )
@@ -644,9 +842,11 @@ mod tests {
                         band: (4, 4),
                         states: (0..nb).collect(),
                     },
+                    groups: vec![],
                 }],
                 dense: vec![4, 5],
                 algebraic: 1,
+                ..Default::default()
             },
             None,
         )
@@ -744,6 +944,138 @@ mod tests {
         }
     }
 
+    /// A chain of 5 bodies (3 states each, states 0..15) and 4 tridiagonal band blocks of 4
+    /// states between consecutive bodies (states 15..31), each seeing its two bodies only:
+    /// the block-sparse Schur complement (and the dense one, each block keeping its two
+    /// bodies' columns only) against a dense LU of the whole `I − s J`, to 1e-12.
+    #[test]
+    fn a_chain_of_bodies_solves_the_whole_newton_system_with_a_sparse_schur_complement() {
+        for schur in [SchurSolve::Sparse, SchurSolve::Dense] {
+            let (nb, m, nbody) = (5usize, 4usize, 3usize);
+            let n = nb * nbody + (nb - 1) * m;
+            let mut rng = Lcg(5);
+            let band0 = nb * nbody;
+            let bands: Vec<BandBlock> = (0..nb - 1)
+                .map(|k| BandBlock {
+                    start: band0 + k * m,
+                    layout: AugmentedLayout {
+                        size: m,
+                        band: (1, 1),
+                        states: (0..m).collect(),
+                    },
+                    groups: vec![k, k + 1],
+                })
+                .collect();
+            let mut bj = BlockJacobian::new(
+                n,
+                BlockLayout {
+                    bands,
+                    dense: (0..band0).collect(),
+                    algebraic: 0,
+                    groups: vec![nbody; nb],
+                    links: vec![],
+                    schur,
+                },
+                None,
+            )
+            .unwrap();
+            assert_eq!(bj.sparse_schur(), (schur == SchurSolve::Sparse).then_some(4));
+            let mut j = vec![vec![0.0; n]; n];
+            for b in 0..nb {
+                for r in 0..nbody {
+                    for c in 0..nbody {
+                        j[b * nbody + r][b * nbody + c] = 3.0 * rng.signed();
+                    }
+                }
+            }
+            for k in 0..nb - 1 {
+                let o = band0 + k * m;
+                for i in 0..m {
+                    for l in 0..m {
+                        if i.abs_diff(l) <= 1 {
+                            j[o + i][o + l] = 10.0 * rng.signed();
+                            bj.band_mut(k).set(i, l, j[o + i][o + l]);
+                        }
+                    }
+                    // the block's rows see both bodies; the bodies' rows its end states
+                    for d in k * nbody..(k + 2) * nbody {
+                        j[o + i][d] = rng.signed();
+                    }
+                }
+                for d in 0..nbody {
+                    j[k * nbody + d][o] = rng.signed();
+                    j[(k + 1) * nbody + d][o + m - 1] = rng.signed();
+                }
+            }
+            for d in 0..band0 {
+                let col: Vec<f64> = (0..n).map(|r| j[r][d]).collect();
+                bj.set_dense_column(d, &col);
+            }
+            for k in 0..nb - 1 {
+                for l in 0..m {
+                    let col: Vec<f64> = (0..n).map(|r| j[r][band0 + k * m + l]).collect();
+                    bj.set_coupling_column(k, l, &col);
+                }
+            }
+            assert_eq!(bj.outside(), 0);
+            bj.update();
+            for s in [1e-3, 0.1, 2.0] {
+                bj.factor(s).unwrap();
+                let mut mm = DenseMatrix::zeros(n);
+                for r in 0..n {
+                    for c in 0..n {
+                        mm.set(r, c, j[r][c]);
+                    }
+                }
+                let mut lu = DenseLu::new(n);
+                lu.factor_shifted(&mm, s).unwrap();
+                let b: Vec<f64> = (0..n).map(|_| rng.signed()).collect();
+                let (mut x1, mut x2) = (b.clone(), b);
+                bj.solve(&mut x1);
+                lu.solve(&mut x2);
+                for i in 0..n {
+                    assert!(
+                        (x1[i] - x2[i]).abs() < 1e-12 * x2[i].abs().max(1.0),
+                        "{schur:?}, s {s}, entry {i}: {} vs {}",
+                        x1[i],
+                        x2[i]
+                    );
+                }
+            }
+        }
+    }
+
+    /// An entry outside the layout's structure (a body's column in a tether not at it) is
+    /// counted, not kept.
+    #[test]
+    fn an_entry_outside_the_bodies_a_band_sees_is_counted() {
+        let mut bj = BlockJacobian::new(
+            5,
+            BlockLayout {
+                bands: vec![BandBlock {
+                    start: 2,
+                    layout: AugmentedLayout {
+                        size: 3,
+                        band: (1, 1),
+                        states: vec![0, 1, 2],
+                    },
+                    groups: vec![0],
+                }],
+                dense: vec![0, 1],
+                algebraic: 0,
+                groups: vec![1, 1],
+                links: vec![],
+                schur: SchurSolve::Sparse,
+            },
+            None,
+        )
+        .unwrap();
+        bj.set_dense_column(0, &[1.0, 0.0, 2.0, 0.0, 0.0]);
+        assert_eq!(bj.outside(), 0);
+        bj.set_dense_column(1, &[0.0, 1.0, 2.0, 0.0, 0.0]);
+        assert_eq!(bj.outside(), 1);
+    }
+
     #[test]
     fn a_layout_that_misses_or_repeats_a_state_is_refused() {
         let band = |start| BandBlock {
@@ -753,6 +1085,7 @@ mod tests {
                 band: (1, 1),
                 states: vec![0, 1, 2],
             },
+            groups: vec![],
         };
         let make = |bands, dense| {
             BlockJacobian::new(
@@ -761,6 +1094,7 @@ mod tests {
                     bands,
                     dense,
                     algebraic: 0,
+                    ..Default::default()
                 },
                 None,
             )

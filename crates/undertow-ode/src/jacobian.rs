@@ -308,6 +308,17 @@ pub(crate) enum TooLarge {
         need: String,
         limit: String,
     },
+    #[error(
+        "the implicit scheme's block Jacobian of {nd} body unknowns in {groups} groups (bodies) \
+         would need {need} (the bodies' columns in the tethers' rows, the Schur complement and \
+         its factors), above the limit of {limit}: use an explicit scheme, or fewer bodies"
+    )]
+    Blocks {
+        nd: usize,
+        groups: usize,
+        need: String,
+        limit: String,
+    },
     /// Not a size: a system's augmented layout that does not fit it (a bug in the system).
     #[error("an augmented Jacobian layout of {states} states in {size} rows for a system of {n}")]
     Layout {

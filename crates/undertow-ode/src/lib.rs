@@ -118,6 +118,7 @@ mod adaptive;
 mod api;
 mod band_lu;
 mod block;
+mod block_sparse;
 mod dense_lu;
 mod dopri5;
 mod driver;
@@ -133,7 +134,7 @@ mod second_order;
 
 pub use api::*;
 pub use band_lu::{BandLu, Singular};
-pub use block::{BandBlock, BlockJacobian, BlockLayout};
+pub use block::{BandBlock, BlockJacobian, BlockLayout, SchurSolve, DENSE_SCHUR_MAX};
 pub use dense_lu::{DenseLu, DenseMatrix};
 pub use driver::Landing;
 pub use integrator::Integrator;
