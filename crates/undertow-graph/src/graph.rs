@@ -4,7 +4,7 @@ use nalgebra::Vector3;
 
 use crate::coupling::Coupling;
 use undertow_core::{Component, Env, InputError, PortId, PortTension, Ports, RhsError, Role};
-use undertow_ode::{BandBlock, BlockJacobian, BlockLayout, OdeSystem};
+use undertow_ode::{BandBlock, BlockJacobian, BlockLayout, OdeSystem, SchurSolve};
 
 /// The shape of one component: its index and its points \[m\], world frame, each with a flag
 /// that is false for an inactive point (an element coiled on a winch).
@@ -34,6 +34,10 @@ pub struct Graph {
     forces: Option<Vec<std::ops::Range<usize>>>,
     /// whether the implicit scheme may use the block-structured Jacobian (the default)
     blocks_on: bool,
+    /// how its Schur complement on the bodies is factorized, and whether bodies whose rows do
+    /// not overlap are differenced together (the default)
+    schur: SchurSolve,
+    coloring_on: bool,
     /// the block Jacobian's plan and buffers, made at its first evaluation
     plan: Option<BlockPlan>,
 }
@@ -66,6 +70,16 @@ struct BlockPlan {
     kc: Vec<f64>,
     /// whether the declared port entries have been checked against the right-hand side
     checked: bool,
+    /// per body (a node with a state): its dense columns (indices into `dense`) and the rows
+    /// its states can move (its own, its tethers', the bodies at a tether with a regulated
+    /// end, the algebraic rows); the body of each dense column
+    bodies: Vec<BodyColumns>,
+    body_of: Vec<usize>,
+    /// the bodies differenced together (no two of one color share a row), and whether the
+    /// colors are used: after the first Jacobian, whose columns one at a time showed every
+    /// body's column zero outside its rows
+    colors: Vec<Vec<usize>>,
+    colored: bool,
     /// per band block: whether its band is a plain one ([`Component::jacobian_bandwidth`],
     /// an LMS tether) that the graph differences itself ([`Graph::plain_band`]), and that
     /// work space: the block's derivative at y and perturbed, its perturbed state, the
@@ -75,6 +89,45 @@ struct BlockPlan {
     pf1: Vec<f64>,
     pyp: Vec<f64>,
     loads: Vec<Vector3<f64>>,
+}
+
+/// A body's columns in the block Jacobian and the rows they can be non-zero in.
+#[derive(Clone)]
+struct BodyColumns {
+    /// its dense columns
+    cols: std::ops::Range<usize>,
+    /// the rows of the extended right-hand side its states can move, disjoint ranges
+    rows: Vec<std::ops::Range<usize>>,
+    /// the components (and `usize::MAX` for the algebraic rows) those rows belong to, sorted
+    touch: Vec<usize>,
+}
+
+/// Greedy coloring of the bodies: each takes the first color none of whose bodies shares a
+/// row with it (their `touch` sets meet). Bodies of one color are differenced in one
+/// evaluation.
+fn color_bodies(bodies: &[BodyColumns]) -> Vec<Vec<usize>> {
+    let meet = |a: &[usize], b: &[usize]| {
+        let (mut i, mut j) = (0, 0);
+        while i < a.len() && j < b.len() {
+            match a[i].cmp(&b[j]) {
+                std::cmp::Ordering::Less => i += 1,
+                std::cmp::Ordering::Greater => j += 1,
+                std::cmp::Ordering::Equal => return true,
+            }
+        }
+        false
+    };
+    let mut colors: Vec<Vec<usize>> = Vec::new();
+    for (b, body) in bodies.iter().enumerate() {
+        match colors
+            .iter_mut()
+            .find(|c| c.iter().all(|&o| !meet(&bodies[o].touch, &body.touch)))
+        {
+            Some(c) => c.push(b),
+            None => colors.push(vec![b]),
+        }
+    }
+    colors
 }
 
 /// The perturbation of entry `y` for the block Jacobian's differences of the whole right-hand
@@ -111,10 +164,6 @@ fn plain_layout(c: &dyn Component) -> Option<undertow_core::AugmentedLayout> {
     })
 }
 
-/// The most dense unknowns (body states) of a block Jacobian: each costs one evaluation per
-/// Jacobian and a band solve per factorization.
-const MAX_DENSE_UNKNOWNS: usize = 256;
-
 impl Clone for Graph {
     /// Another run of the same scene: every component copied as it is now (its parameters and
     /// its data), the buffers copied.
@@ -135,6 +184,8 @@ impl Clone for Graph {
             coupling_on: self.coupling_on,
             forces: self.forces.clone(),
             blocks_on: self.blocks_on,
+            schur: self.schur,
+            coloring_on: self.coloring_on,
             plan: self.plan.clone(),
         }
     }
@@ -170,6 +221,8 @@ impl Graph {
             coupling_on: true,
             forces: None,
             blocks_on: true,
+            schur: SchurSolve::Auto,
+            coloring_on: true,
             plan: None,
             env,
             components,
@@ -206,6 +259,30 @@ impl Graph {
     /// before an integrator is made.
     pub fn set_block_jacobian(&mut self, on: bool) {
         self.blocks_on = on;
+    }
+
+    /// How the block Jacobian's Schur complement on the bodies' states is factorized
+    /// ([`SchurSolve`]: `Auto`, the default, block-sparse above
+    /// [`undertow_ode::DENSE_SCHUR_MAX`] body unknowns), for measuring and testing. Set
+    /// before an integrator is made.
+    pub fn set_schur_solve(&mut self, schur: SchurSolve) {
+        self.schur = schur;
+    }
+
+    /// Lets the block Jacobian difference bodies whose rows do not overlap in one evaluation
+    /// (`true`, the default: a greedy coloring of the bodies) or each body state alone
+    /// (`false`), for measuring and testing.
+    pub fn set_body_coloring(&mut self, on: bool) {
+        self.coloring_on = on;
+        self.plan = None;
+    }
+
+    /// The colors the block Jacobian differences the bodies in (bodies per color), once its
+    /// plan is made and its first Jacobian has checked them; `None` before, or where the
+    /// bodies are differenced one state at a time.
+    pub fn body_colors(&self) -> Option<Vec<usize>> {
+        let plan = self.plan.as_ref()?;
+        (plan.checked && plan.colored).then(|| plan.colors.iter().map(Vec::len).collect())
     }
 
     /// Lets every component write its augmented Jacobian's blocks in closed form where it has
@@ -654,7 +731,11 @@ impl Graph {
     /// one of those bands, every edge end at a body one whose force depends on a few of the
     /// edge's entries ([`Component::port_force_entries`]: springs, LMS end links) or a
     /// regulated end link ([`Component::port_tension`]), every acceleration-dependent
-    /// coupled end a regulated end link, and at most [`MAX_DENSE_UNKNOWNS`] body states.
+    /// coupled end a regulated end link. The dense unknowns are grouped by body (the
+    /// algebraic ones a group of their own, linked with every body), each band seeing the
+    /// bodies at its ports (and the algebraic group): the Schur complement is block-sparse in
+    /// the bodies ([`SchurSolve`]); its size is bounded by the Newton matrix's memory limit,
+    /// refused with an error when the integrator is made.
     fn block_layout(&self) -> Option<BlockLayout> {
         if !self.blocks_on {
             return None;
@@ -681,7 +762,20 @@ impl Graph {
         if with_state.len() < 2 {
             return None;
         }
-        let (mut bands, mut dense) = (Vec::new(), Vec::new());
+        // each body's group: its index among the nodes with a state
+        let group_of = |i: usize| {
+            self.nodes
+                .iter()
+                .filter(|&&k| self.components[k].state_len() > 0)
+                .position(|&k| k == i)
+        };
+        let bodies = self
+            .nodes
+            .iter()
+            .filter(|&&k| self.components[k].state_len() > 0)
+            .count();
+        let alg_group = (algebraic > 0).then_some(bodies);
+        let (mut bands, mut dense, mut groups) = (Vec::new(), Vec::new(), Vec::new());
         for i in with_state {
             let c = &self.components[i];
             match c.role() {
@@ -697,18 +791,37 @@ impl Graph {
                             return None;
                         }
                     }
+                    let mut seen: Vec<usize> = c
+                        .ports()
+                        .into_iter()
+                        .filter_map(|p| self.state_owner(p).and_then(group_of))
+                        .chain(alg_group)
+                        .collect();
+                    seen.sort_unstable();
+                    seen.dedup();
                     bands.push(BandBlock {
                         start: self.offsets[i],
                         layout,
+                        groups: seen,
                     });
                 }
-                Role::Node => dense.extend(self.block(i)),
+                Role::Node => {
+                    dense.extend(self.block(i));
+                    groups.push(c.state_len());
+                }
             }
         }
-        (!bands.is_empty() && dense.len() <= MAX_DENSE_UNKNOWNS).then_some(BlockLayout {
+        if algebraic > 0 {
+            groups.push(algebraic);
+        }
+        let links = alg_group.map_or_else(Vec::new, |a| (0..bodies).map(|b| (b, a)).collect());
+        (!bands.is_empty()).then_some(BlockLayout {
             bands,
             dense,
             algebraic,
+            groups,
+            links,
+            schur: self.schur,
         })
     }
 
@@ -748,7 +861,18 @@ impl Graph {
             .map(|(&(i, _), _)| self.components[i].state_len())
             .max()
             .unwrap_or(0);
+        let (bodies, body_of) = self.body_columns(&layout);
+        let colors = if self.coloring_on {
+            color_bodies(&bodies)
+        } else {
+            (0..bodies.len()).map(|b| vec![b]).collect()
+        };
+        let colored = self.coloring_on && colors.len() < bodies.len();
         Some(BlockPlan {
+            bodies,
+            body_of,
+            colors,
+            colored,
             bands,
             dense: layout.dense,
             rows,
@@ -768,6 +892,56 @@ impl Graph {
             pyp: vec![0.0; longest],
             loads: vec![Vector3::zeros(); self.ports.force_w.len()],
         })
+    }
+
+    /// Each body's dense columns and the rows they can be non-zero in (for the colored
+    /// differences, [`Graph::colored_columns`]): its own states; every edge at its ports (an
+    /// edge without a state or with a regulated end at a port: the bodies at its ports too,
+    /// whose rows see it through its tension); the algebraic rows. And the body of each
+    /// dense column.
+    fn body_columns(&self, layout: &BlockLayout) -> (Vec<BodyColumns>, Vec<usize>) {
+        let ext = self.dim + layout.algebraic;
+        let mut bodies = Vec::new();
+        let mut body_of = Vec::with_capacity(layout.dense.len() + layout.algebraic);
+        let mut at = 0;
+        for &i in &self.nodes {
+            let n = self.components[i].state_len();
+            if n == 0 {
+                continue;
+            }
+            let mine = self.components[i].ports();
+            let mut touch = vec![i];
+            for &e in &self.edges {
+                let c = &self.components[e];
+                let ports = c.ports();
+                if !ports.iter().any(|p| mine.contains(p)) {
+                    continue;
+                }
+                touch.push(e);
+                if c.state_len() == 0 || ports.iter().any(|&p| c.port_tension(p).is_some()) {
+                    touch.extend(ports.iter().filter_map(|&p| self.state_owner(p)));
+                }
+            }
+            touch.sort_unstable();
+            touch.dedup();
+            let mut rows: Vec<std::ops::Range<usize>> = touch
+                .iter()
+                .map(|&k| self.block(k))
+                .filter(|r| !r.is_empty())
+                .collect();
+            if layout.algebraic > 0 {
+                rows.push(self.dim..ext);
+                touch.push(usize::MAX);
+            }
+            body_of.extend(std::iter::repeat(bodies.len()).take(n));
+            bodies.push(BodyColumns {
+                cols: at..at + n,
+                rows,
+                touch,
+            });
+            at += n;
+        }
+        (bodies, body_of)
     }
 
     /// The extended right-hand side at (t, `y`) into `out` (the scene's length plus the
@@ -904,11 +1078,24 @@ impl Graph {
         } else {
             plan.base.copy_from_slice(f0);
         }
-        for c in 0..plan.dense.len() {
-            let j = plan.dense[c];
-            self.difference(plan, t, y, j..j + 1)?;
-            evals += 1;
-            jac.set_dense_column(c, &plan.f1);
+        if plan.checked && plan.colored {
+            evals += self.colored_columns(plan, t, y, jac)?;
+        } else {
+            for c in 0..plan.dense.len() {
+                let j = plan.dense[c];
+                self.difference(plan, t, y, j..j + 1)?;
+                evals += 1;
+                if !plan.checked {
+                    // the body's column must be zero outside its rows for the colors to hold
+                    let rows = &plan.bodies[plan.body_of[c]].rows;
+                    let inside = |r: usize| rows.iter().any(|g| g.contains(&r));
+                    let outside = plan.f1.iter().enumerate().any(|(r, &v)| v != 0.0 && !inside(r));
+                    if outside {
+                        plan.colored = false;
+                    }
+                }
+                jac.set_dense_column(c, &plan.f1);
+            }
         }
         for c in 0..plan.algebraic {
             // the coupled ends' da: the scene with one of them moved, y held
@@ -975,7 +1162,66 @@ impl Graph {
             }
         }
         plan.checked = true;
+        if jac.outside() > 0 {
+            // an entry the layout has no place for (a body seen by a tether not at it)
+            return Ok(None);
+        }
         Ok(Some(evals))
+    }
+
+    /// The bodies' columns by colored differences: the bodies of one color (no two sharing
+    /// a row, [`color_bodies`]) have their k-th state perturbed together in one evaluation,
+    /// each column read in its own body's rows. Returns the evaluations spent.
+    fn colored_columns(
+        &mut self,
+        plan: &mut BlockPlan,
+        t: f64,
+        y: &[f64],
+        jac: &mut BlockJacobian,
+    ) -> Result<u64, RhsError> {
+        let mut evals = 0;
+        for color in 0..plan.colors.len() {
+            let width = plan.colors[color]
+                .iter()
+                .map(|&b| plan.bodies[b].cols.len())
+                .max()
+                .unwrap_or(0);
+            for k in 0..width {
+                for &b in &plan.colors[color] {
+                    let cols = &plan.bodies[b].cols;
+                    if k < cols.len() {
+                        let j = plan.dense[cols.start + k];
+                        plan.yp[j] = y[j] + perturbation(y[j]);
+                    }
+                }
+                let r = self.extended_at(plan, t);
+                for &b in &plan.colors[color] {
+                    let cols = &plan.bodies[b].cols;
+                    if k < cols.len() {
+                        let j = plan.dense[cols.start + k];
+                        plan.yp[j] = y[j];
+                    }
+                }
+                r?;
+                evals += 1;
+                for &b in &plan.colors[color] {
+                    let body = &plan.bodies[b];
+                    if k >= body.cols.len() {
+                        continue;
+                    }
+                    let c = body.cols.start + k;
+                    let j = plan.dense[c];
+                    let inv = 1.0 / perturbation(y[j]);
+                    for range in &body.rows {
+                        for r in range.clone() {
+                            plan.f1[r] = (plan.f1[r] - plan.base[r]) * inv;
+                        }
+                    }
+                    jac.set_dense_rows(c, &plan.f1, &body.rows);
+                }
+            }
+        }
+        Ok(evals)
     }
 
     /// The own band of component `i`, a plain band block (an LMS tether at bodies): forward
