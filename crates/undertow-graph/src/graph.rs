@@ -80,6 +80,11 @@ struct BlockPlan {
     /// body's column zero outside its rows
     colors: Vec<Vec<usize>>,
     colored: bool,
+    /// the spring and LMS end entries of the bands (in the order the bands' loop takes
+    /// them), their colors and their values' work space
+    probes: Vec<EndProbe>,
+    probe_colors: Vec<Vec<usize>>,
+    probe_vals: Vec<f64>,
     /// per band block: whether its band is a plain one ([`Component::jacobian_bandwidth`],
     /// an LMS tether) that the graph differences itself ([`Graph::plain_band`]), and that
     /// work space: the block's derivative at y and perturbed, its perturbed state, the
@@ -102,10 +107,31 @@ struct BodyColumns {
     touch: Vec<usize>,
 }
 
+/// One end entry of a band (a tether's state a body at its spring or LMS end sees).
+#[derive(Clone)]
+struct EndProbe {
+    band: usize,
+    entry: usize,
+    /// its state in the scene
+    state: usize,
+    /// the dense unknowns whose rows it moves (the bodies at the ports whose force depends
+    /// on it, the algebraic unknowns), ascending, and its place in the values
+    dense: Vec<std::ops::Range<usize>>,
+    at: usize,
+    /// the bodies (and `usize::MAX` for the algebraic rows) those are, sorted
+    touch: Vec<usize>,
+}
+
 /// Greedy coloring of the bodies: each takes the first color none of whose bodies shares a
 /// row with it (their `touch` sets meet). Bodies of one color are differenced in one
 /// evaluation.
 fn color_bodies(bodies: &[BodyColumns]) -> Vec<Vec<usize>> {
+    greedy_colors(bodies.iter().map(|b| b.touch.as_slice()))
+}
+
+/// Greedy coloring of sets (sorted): each takes the first color none of whose sets meets it.
+fn greedy_colors<'a>(sets: impl Iterator<Item = &'a [usize]>) -> Vec<Vec<usize>> {
+    let sets: Vec<&[usize]> = sets.collect();
     let meet = |a: &[usize], b: &[usize]| {
         let (mut i, mut j) = (0, 0);
         while i < a.len() && j < b.len() {
@@ -118,10 +144,10 @@ fn color_bodies(bodies: &[BodyColumns]) -> Vec<Vec<usize>> {
         false
     };
     let mut colors: Vec<Vec<usize>> = Vec::new();
-    for (b, body) in bodies.iter().enumerate() {
+    for (b, set) in sets.iter().enumerate() {
         match colors
             .iter_mut()
-            .find(|c| c.iter().all(|&o| !meet(&bodies[o].touch, &body.touch)))
+            .find(|c| c.iter().all(|&o| !meet(sets[o], set)))
         {
             Some(c) => c.push(b),
             None => colors.push(vec![b]),
@@ -867,12 +893,22 @@ impl Graph {
         } else {
             (0..bodies.len()).map(|b| vec![b]).collect()
         };
-        let colored = self.coloring_on && colors.len() < bodies.len();
+        let (probes, probe_vals) = self.end_probes(&layout, &bands, &bodies);
+        let probe_colors = greedy_colors(probes.iter().map(|p| p.touch.as_slice()));
+        let distinct = {
+            let mut seen: Vec<(usize, usize)> = probes.iter().map(|p| (p.band, p.entry)).collect();
+            seen.sort_unstable();
+            seen.windows(2).all(|w| w[0] != w[1])
+        };
+        let colored = self.coloring_on && distinct;
         Some(BlockPlan {
             bodies,
             body_of,
             colors,
             colored,
+            probes,
+            probe_colors,
+            probe_vals,
             bands,
             dense: layout.dense,
             rows,
@@ -942,6 +978,62 @@ impl Graph {
             at += n;
         }
         (bodies, body_of)
+    }
+
+    /// The spring and LMS end entries of the bands at bodies ([`Component::port_force_entries`])
+    /// in the bands' order, each with the bodies whose rows it moves (its port's; the
+    /// algebraic rows too), and the work space of their values.
+    fn end_probes(
+        &self,
+        layout: &BlockLayout,
+        bands: &[(usize, Vec<PortId>)],
+        bodies: &[BodyColumns],
+    ) -> (Vec<EndProbe>, Vec<f64>) {
+        let nd_states = layout.dense.len();
+        let body_at = |p: PortId| {
+            let owner = self.state_owner(p)?;
+            let start = self.offsets[owner];
+            let d = layout.dense.iter().position(|&s| s == start)?;
+            bodies.iter().position(|b| b.cols.start == d)
+        };
+        let (mut probes, mut at) = (Vec::new(), 0);
+        for (k, (i, ports)) in bands.iter().enumerate() {
+            let c = &self.components[*i];
+            if ports.iter().any(|&p| c.port_tension(p).is_some()) {
+                continue;
+            }
+            for &p in ports {
+                let Some(e) = c.port_force_entries(p) else {
+                    continue;
+                };
+                for j in e {
+                    let mut touch: Vec<usize> = ports
+                        .iter()
+                        .filter(|&&q| c.port_force_entries(q).is_some_and(|r| r.contains(&j)))
+                        .filter_map(|&q| body_at(q))
+                        .collect();
+                    touch.sort_unstable();
+                    touch.dedup();
+                    let mut dense: Vec<std::ops::Range<usize>> =
+                        touch.iter().map(|&b| bodies[b].cols.clone()).collect();
+                    if layout.algebraic > 0 {
+                        dense.push(nd_states..nd_states + layout.algebraic);
+                        touch.push(usize::MAX);
+                    }
+                    let len: usize = dense.iter().map(ExactSizeIterator::len).sum();
+                    probes.push(EndProbe {
+                        band: k,
+                        entry: j,
+                        state: self.offsets[*i] + j,
+                        dense,
+                        at,
+                        touch,
+                    });
+                    at += len;
+                }
+            }
+        }
+        (probes, vec![0.0; at])
     }
 
     /// The extended right-hand side at (t, `y`) into `out` (the scene's length plus the
@@ -1128,6 +1220,10 @@ impl Graph {
             }
             let o = self.offsets[i];
             let n = self.components[i].state_len();
+            if plan.checked && plan.colored {
+                // the end entries' columns are all differenced by colors below
+                continue;
+            }
             for q in 0..plan.bands[k].1.len() {
                 let p = plan.bands[k].1[q];
                 let Some(e) = self.components[i].port_force_entries(p) else {
@@ -1136,6 +1232,9 @@ impl Graph {
                 for j in e {
                     self.difference(plan, t, y, o + j..o + j + 1)?;
                     evals += 1;
+                    if !plan.checked && !self.probe_holds(plan, k, j) {
+                        plan.colored = false;
+                    }
                     jac.set_coupling_column(k, j, &plan.f1);
                 }
             }
@@ -1161,12 +1260,77 @@ impl Graph {
                 }
             }
         }
+        if plan.checked && plan.colored {
+            evals += self.colored_probes(plan, t, y, jac)?;
+        }
         plan.checked = true;
         if jac.outside() > 0 {
             // an entry the layout has no place for (a body seen by a tether not at it)
             return Ok(None);
         }
         Ok(Some(evals))
+    }
+
+    /// Whether the column just differenced along entry `j` of band `k` (a spring or LMS end
+    /// entry, in `plan.f1`) is zero in every body row outside its probe's
+    /// ([`Graph::end_probes`]).
+    fn probe_holds(&self, plan: &BlockPlan, k: usize, j: usize) -> bool {
+        let Some(probe) = plan.probes.iter().find(|p| p.band == k && p.entry == j) else {
+            return false;
+        };
+        plan.rows.iter().enumerate().all(|(d, &r)| {
+            plan.f1[r] == 0.0 || probe.dense.iter().any(|g| g.contains(&d))
+        })
+    }
+
+    /// The tethers' end entries (spring and LMS ends at bodies) by colored differences:
+    /// the entries of one color (no two moving one body's rows) perturbed together in one
+    /// evaluation, each read in its own bodies' rows; written in the order the one-at-a-time
+    /// differences write them (each band's rows kept in the same order). Returns the
+    /// evaluations spent.
+    fn colored_probes(
+        &mut self,
+        plan: &mut BlockPlan,
+        t: f64,
+        y: &[f64],
+        jac: &mut BlockJacobian,
+    ) -> Result<u64, RhsError> {
+        let mut evals = 0;
+        for color in 0..plan.probe_colors.len() {
+            for &p in &plan.probe_colors[color] {
+                let j = plan.probes[p].state;
+                plan.yp[j] = y[j] + perturbation(y[j]);
+            }
+            let r = self.extended_at(plan, t);
+            for &p in &plan.probe_colors[color] {
+                let j = plan.probes[p].state;
+                plan.yp[j] = y[j];
+            }
+            r?;
+            evals += 1;
+            for &p in &plan.probe_colors[color] {
+                let probe = &plan.probes[p];
+                let inv = 1.0 / perturbation(y[probe.state]);
+                let mut at = probe.at;
+                for range in &probe.dense {
+                    for d in range.clone() {
+                        let r = plan.rows[d];
+                        plan.probe_vals[at] = (plan.f1[r] - plan.base[r]) * inv;
+                        at += 1;
+                    }
+                }
+            }
+        }
+        for probe in &plan.probes {
+            let len: usize = probe.dense.iter().map(ExactSizeIterator::len).sum();
+            jac.set_coupling_dense(
+                probe.band,
+                probe.entry,
+                &probe.dense,
+                &plan.probe_vals[probe.at..probe.at + len],
+            );
+        }
+        Ok(evals)
     }
 
     /// The bodies' columns by colored differences: the bodies of one color (no two sharing

@@ -516,6 +516,28 @@ impl BlockJacobian {
         }
     }
 
+    /// [`BlockJacobian::set_coupling_column`] from the dense rows `dense` (ascending ranges
+    /// of dense unknowns) only, `values` their entries in that order; the other dense rows
+    /// are zero.
+    pub fn set_coupling_dense(
+        &mut self,
+        i: usize,
+        j: usize,
+        dense: &[std::ops::Range<usize>],
+        values: &[f64],
+    ) {
+        let blk = &mut self.blocks[i];
+        for (d, &v) in dense.iter().flat_map(|r| r.clone()).zip(values) {
+            if v != 0.0 {
+                if blk.lidx[d] == usize::MAX {
+                    self.outside += 1;
+                } else {
+                    blk.rows.push((d, j, v));
+                }
+            }
+        }
+    }
+
     /// Column `a` of band block `i`'s augmented unknowns (not a state: a regulated end link's
     /// tension, index `a` of its augmented layout) in the dense rows, at fixed states:
     /// `column[r] = ∂f_r/∂T_a`, read at the dense unknowns' states only. The dense rows'

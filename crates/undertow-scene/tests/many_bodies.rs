@@ -1,0 +1,390 @@
+//! Many bodies in one implicit solve (issue 15): a cage hung from a deck point on a lift, with
+//! K ROVs around it, each on its own tether to the cage (a garage of ROVs: an arrow, the cage's
+//! states seen by every tether, each ROV's by its own). The block Jacobian differences the
+//! bodies in colors (the cage alone, every ROV together: their rows do not overlap) and
+//! factorizes the Schur complement on the bodies' states block-sparse (the ROVs eliminated
+//! first, no fill). Checked: the colored Jacobian is the uncolored one, the sparse Schur
+//! solve the dense one, and an implicit run agrees with DOPRI5 and with the dense fallback.
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+use undertow_graph::{Graph, Recorder};
+use undertow_ode::{
+    BlockJacobian, Dopri5Settings, Flow, ImplicitSettings, Method, OdeSystem, SchurSolve,
+};
+
+struct Nothing;
+impl Recorder for Nothing {
+    fn row(&mut self, _g: &mut Graph, _t: f64, _y: &[f64], _row: &[f64]) -> Flow {
+        Flow::Continue
+    }
+}
+
+/// The scene: a neutrally buoyant 800 kg cage 30 m below a deck point on a 29.5 m lift (15
+/// elements), K BlueROV2 Heavy at 6 m from it in a ring, 1 m lower, each pushing 15 N outward
+/// on a 7 m tether (7 elements, sagging) from the cage's rim; exact regulator, spring ends; a
+/// 0.2 m/s current.
+fn scene(k: usize) -> String {
+    let mut bodies = String::from(
+        r#"Body(
+            name: "cage",
+            model: Custom((
+                mass: 800.0,
+                center_of_gravity: (0.0, 0.0, -0.3),
+                inertia: Diagonal((300.0, 300.0, 200.0)),
+                added_mass: Diagonal((600.0, 600.0, 900.0, 100.0, 100.0, 50.0)),
+                linear_damping: Diagonal((200.0, 200.0, 300.0, 100.0, 100.0, 100.0)),
+                quadratic_damping: Diagonal((800.0, 800.0, 1200.0, 300.0, 300.0, 300.0)),
+                restoring: Submerged(volume: 0.78049, center_of_buoyancy: (0.0, 0.0, 0.2)),
+                thrusters: [],
+            )),
+            pose: (position: (0.0, 0.0, -30.0), orientation: (0.0, 0.0, 0.0)),
+        ),
+"#,
+    );
+    let mut tethers = String::from(
+        r#"Tether(
+            name: "lift",
+            from: Mount(at: "deck"),
+            to: Mount(at: "cage", offset: Some((0.0, 0.0, 0.5))),
+            length: 29.5,
+            elements: 15,
+            diameter: 0.02,
+            linear_density: 0.33,
+            drag: Drag(normal: 1.2, tangential: 0.02, lateral: 0.0),
+            added_mass: 1.0,
+            model: Aceam(regulator: Exact, t0: 0.1, t1: 0.025, ends: Spring(k: 100000.0)),
+            initial_shape: Straight,
+            winch: None,
+        ),
+"#,
+    );
+    for i in 0..k {
+        let a = std::f64::consts::TAU * i as f64 / k as f64;
+        let (s, c) = a.sin_cos();
+        let rov = [6.0 * c, 6.0 * s, -31.0];
+        let mount = [0.5 * c, 0.5 * s, -0.5];
+        let p0 = [mount[0], mount[1], -30.0 + mount[2]];
+        // the midpoint lowered until the two segments are the tether's 7 m (bisection)
+        let dist = |a: [f64; 3], b: [f64; 3]| {
+            ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+        };
+        let at = |sag: f64| {
+            [
+                0.5 * (p0[0] + rov[0]),
+                0.5 * (p0[1] + rov[1]),
+                0.5 * (p0[2] + rov[2]) - sag,
+            ]
+        };
+        let (mut lo, mut hi) = (0.0, 7.0);
+        for _ in 0..200 {
+            let m = 0.5 * (lo + hi);
+            if dist(p0, at(m)) + dist(at(m), rov) < 7.0 {
+                lo = m;
+            } else {
+                hi = m;
+            }
+        }
+        let mid = at(hi);
+        bodies.push_str(&format!(
+            r#"Body(
+            name: "rov{i}",
+            model: Preset("bluerov2_heavy"),
+            pose: (position: ({:.12}, {:.12}, {:.12}), orientation: (0.0, 0.0, 0.0)),
+            command: Force([(t: 0.0, force: ({:.12}, {:.12}, 0.0))]),
+        ),
+"#,
+            rov[0],
+            rov[1],
+            rov[2],
+            15.0 * c,
+            15.0 * s
+        ));
+        tethers.push_str(&format!(
+            r#"Tether(
+            name: "tether{i}",
+            from: Mount(at: "cage", offset: Some(({:.12}, {:.12}, {:.12}))),
+            to: Mount(at: "rov{i}", offset: Some((0.0, 0.0, 0.0))),
+            length: 7.0,
+            elements: 7,
+            diameter: 0.008,
+            linear_density: 0.0515,
+            drag: Drag(normal: 1.2, tangential: 0.01, lateral: 0.0),
+            added_mass: 1.0,
+            model: Aceam(regulator: Exact, t0: 0.1, t1: 0.025, ends: Spring(k: 10000.0)),
+            initial_shape: Polyline([({:.12}, {:.12}, {:.12}), ({:.12}, {:.12}, {:.12}), ({:.12}, {:.12}, {:.12})]),
+            winch: None,
+        ),
+"#,
+            mount[0], mount[1], mount[2], p0[0], p0[1], p0[2], mid[0], mid[1], mid[2], rov[0],
+            rov[1], rov[2]
+        ));
+    }
+    format!(
+        r#"Scene(
+    name: "garage-{k}",
+    duration: 1.0,
+    gravity: 9.81,
+    water: Some(Water(density: 1025.0, current: Uniform((0.2, 0.0, 0.0)))),
+    solver: Dopri5(rtol: 1e-4, atol: 1e-6),
+    output: Output(dt: 0.1, nodes: false, figures: None),
+    points: [Point(name: "deck", motion: Fixed((0.0, 0.0, 0.0)))],
+    bodies: [
+{bodies}    ],
+    tethers: [
+{tethers}    ],
+)
+"#
+    )
+}
+
+/// How the implicit scheme's Newton matrix is made.
+#[derive(Clone, Copy, Debug)]
+enum Mode {
+    /// The block Jacobian, bodies colored or one state at a time, its Schur solve.
+    Block(bool, SchurSolve),
+    /// The dense difference Jacobian of the whole state (the fallback).
+    Dense,
+}
+
+/// The scene of `k` ROVs, loaded, in `mode`.
+fn load(k: usize, mode: Mode) -> (Graph, undertow_ode::Span) {
+    static CALLS: AtomicUsize = AtomicUsize::new(0);
+    let path = std::env::temp_dir().join(format!(
+        "many_bodies_{k}_{}_{}.ron",
+        std::process::id(),
+        CALLS.fetch_add(1, Ordering::Relaxed)
+    ));
+    std::fs::write(&path, scene(k)).unwrap();
+    let sim = undertow_scene::load_simulation(&path, &undertow_scene::Limits::default(), false)
+        .expect("scene");
+    std::fs::remove_file(&path).ok();
+    let mut g = sim.graph;
+    match mode {
+        Mode::Block(colored, schur) => {
+            g.set_body_coloring(colored);
+            g.set_schur_solve(schur);
+        }
+        Mode::Dense => g.set_block_jacobian(false),
+    }
+    (g, sim.span)
+}
+
+/// A run of `k` ROVs over `t_end` by `method` in `mode`: the graph, the stats, the state.
+fn run(
+    k: usize,
+    t_end: f64,
+    method: &Method,
+    mode: Mode,
+) -> (Graph, undertow_ode::Stats, Vec<f64>) {
+    let (mut g, mut span) = load(k, mode);
+    let mut y = g.initial_state();
+    span.t_end = t_end;
+    span.outputs.retain(|&t| t <= t_end);
+    let stats = undertow_graph::run(&mut g, method, &span, &mut y, &mut Nothing).expect("run");
+    (g, stats, y)
+}
+
+/// The block Jacobian at (t, y) and the evaluations it took.
+fn block_jacobian(g: &mut Graph, t: f64, y: &[f64]) -> (BlockJacobian, u64) {
+    let layout = g.block_jacobian_layout().expect("a block layout");
+    let mask = g.kinematic_mask().map(<[bool]>::to_vec);
+    let mut jac = BlockJacobian::for_layout(g.dim(), layout, mask.as_deref()).unwrap();
+    let mut f0 = vec![0.0; g.dim()];
+    g.rhs(t, y, &mut f0).unwrap();
+    let evals = g
+        .block_jacobian(t, y, &f0, &mut jac)
+        .unwrap()
+        .expect("written");
+    jac.update();
+    (jac, evals)
+}
+
+/// A state 0.2 s into the run (the tethers moving, off the start's symmetry) of `k` ROVs.
+fn moving_state(k: usize) -> Vec<f64> {
+    let dopri = Method::Dopri5(Dopri5Settings::new(1e-6, 1e-8));
+    run(k, 0.2, &dopri, Mode::Block(true, SchurSolve::Auto)).2
+}
+
+/// The largest difference, relative to max(1, |x|), between the two factorized Jacobians'
+/// solves `(I − sJ)⁻¹ b` over every unit vector b and a mixed one.
+fn solve_difference(a: &mut BlockJacobian, b: &mut BlockJacobian, n: usize) -> f64 {
+    let mut worst = 0.0f64;
+    let mut tests: Vec<Vec<f64>> = (0..n)
+        .map(|k| (0..n).map(|i| f64::from(u8::from(i == k))).collect())
+        .collect();
+    tests.push((0..n).map(|i| ((i * 37 % 11) as f64 - 5.0) / 5.0).collect());
+    for v in tests {
+        let (mut x1, mut x2) = (v.clone(), v);
+        a.solve(&mut x1);
+        b.solve(&mut x2);
+        for (p, q) in x1.iter().zip(&x2) {
+            worst = worst.max((p - q).abs() / q.abs().max(1.0));
+        }
+    }
+    worst
+}
+
+#[test]
+fn colored_body_columns_are_the_uncolored_ones_at_two_colors_of_evaluations() {
+    let k = 12;
+    let y = moving_state(k);
+    let (mut plain, _) = load(k, Mode::Block(false, SchurSolve::Dense));
+    let (mut colored, _) = load(k, Mode::Block(true, SchurSolve::Dense));
+    // the first Jacobians check the tethers' port entries (one evaluation per tether) and
+    // the colors (every body state alone); the second ones use them
+    let _ = block_jacobian(&mut plain, 0.2, &y);
+    let (mut j1, e1) = block_jacobian(&mut plain, 0.2, &y);
+    let (_, e_check) = block_jacobian(&mut colored, 0.2, &y);
+    let (mut j2, e2) = block_jacobian(&mut colored, 0.2, &y);
+    assert_eq!(colored.body_colors(), Some(vec![1, k]));
+    // per Jacobian: one per tether's band (closed-form A and C); 13 cage states and 21 per
+    // ROV (13 + 8 thrusters); 6 end entries per spring end at a body (the lift's at the
+    // cage, two per ROV tether). Uncolored 13 + 21 k + 6 (2 k + 1); colored: the body
+    // columns in two colors (the cage, then every ROV: 13 + 21), the end entries in one
+    // color per entry at the cage (6 (k + 1)), the ROVs' ends joining those colors
+    eprintln!("{k} ROVs: {e1} evaluations per Jacobian uncolored ({e_check} the check), {e2} colored");
+    let k1 = k as u64 + 1;
+    assert_eq!(e1, k1 + 13 + 21 * (k1 - 1) + 6 * (2 * k1 - 1));
+    assert_eq!(e2, k1 + 13 + 21 + 6 * k1);
+    let (n, s) = (plain.dim(), 0.01);
+    j1.factor(s).unwrap();
+    j2.factor(s).unwrap();
+    let d = solve_difference(&mut j1, &mut j2, n);
+    eprintln!("  colored against uncolored: largest solve difference {d:.2e}");
+    // the same differences of the same evaluations: the entries are the same numbers
+    assert!(d <= 1e-14, "{d:e}");
+}
+
+#[test]
+fn sparse_schur_solve_is_the_dense_one() {
+    let k = 12;
+    let y = moving_state(k);
+    let (mut dense, _) = load(k, Mode::Block(true, SchurSolve::Dense));
+    let (mut sparse, _) = load(k, Mode::Block(true, SchurSolve::Sparse));
+    let (mut j1, _) = block_jacobian(&mut dense, 0.2, &y);
+    let (mut j2, _) = block_jacobian(&mut sparse, 0.2, &y);
+    // the arrow: the cage linked with each ROV, nothing filled
+    assert_eq!(j1.sparse_schur(), None);
+    assert_eq!(j2.sparse_schur(), Some(k));
+    for s in [1e-3, 0.05, 1.0] {
+        j1.factor(s).unwrap();
+        j2.factor(s).unwrap();
+        let d = solve_difference(&mut j1, &mut j2, dense.dim());
+        eprintln!("{k} ROVs, s = {s}: sparse against dense Schur solve {d:.2e}");
+        assert!(d < 1e-10, "s = {s}: {d:e}");
+    }
+}
+
+#[test]
+fn implicit_run_of_many_rovs_agrees_with_dopri5_and_the_dense_fallback() {
+    // 4 ROVs over 5 s: a few Jacobians, the later ones colored (the dense fallback's LU of
+    // the whole state is the cost of a larger k)
+    let (k, t_end) = (4, 5.0);
+    let reference = Method::Dopri5(Dopri5Settings::new(1e-8, 1e-10));
+    let implicit = Method::Implicit(ImplicitSettings::new(1e-4, 1e-6));
+    let (g, _, y_ref) = run(k, t_end, &reference, Mode::Block(true, SchurSolve::Auto));
+    let modes = [
+        ("block, colored, sparse Schur", Mode::Block(true, SchurSolve::Sparse)),
+        ("block, uncolored, dense Schur", Mode::Block(false, SchurSolve::Dense)),
+        ("dense differences", Mode::Dense),
+    ];
+    // every body's position against the reference
+    let bodies: Vec<usize> = {
+        let mut at = 0;
+        let mut v = Vec::new();
+        for c in g.components() {
+            if c.name() == "cage" || c.name().starts_with("rov") {
+                v.push(at);
+            }
+            at += c.state_len();
+        }
+        v
+    };
+    let err = |y: &[f64]| {
+        bodies
+            .iter()
+            .flat_map(|&a| (0..3).map(move |i| a + i))
+            .map(|i| (y[i] - y_ref[i]).abs())
+            .fold(0.0f64, f64::max)
+    };
+    let mut stats = Vec::new();
+    for (name, mode) in modes {
+        let (_, s, y) = run(k, t_end, &implicit, mode);
+        eprintln!(
+            "{k} ROVs (state {}), {name}: {:.2e} m; {} steps ({} rejected), {} Jacobians, {} factorizations, {} RHS",
+            g.dim(),
+            err(&y),
+            s.accepted,
+            s.rejected,
+            s.jacobian_evals,
+            s.factorizations,
+            s.rhs_evals
+        );
+        assert!(err(&y) < 1e-3, "{name}: {:e}", err(&y));
+        stats.push(s);
+    }
+    let dopri = Method::Dopri5(Dopri5Settings::new(1e-4, 1e-6));
+    let (_, s5, y5) = run(k, t_end, &dopri, Mode::Block(true, SchurSolve::Auto));
+    eprintln!("  DOPRI5 rtol 1e-4: {:.2e} m; {} steps, {} RHS", err(&y5), s5.accepted, s5.rhs_evals);
+    // the colored sparse block Jacobian: fewer evaluations than either, the fallback's steps
+    // within 10 %
+    assert!(stats[0].jacobian_evals >= 2);
+    assert!(stats[0].rhs_evals < stats[1].rhs_evals);
+    assert!(stats[1].rhs_evals < stats[2].rhs_evals);
+    assert!(stats[0].accepted.abs_diff(stats[2].accepted) * 10 <= stats[2].accepted);
+}
+
+/// For docs/performance.md ("Many bodies"): one run of `MANY_K` ROVs over `MANY_T` s in
+/// `MANY_MODE` (`colored` = colored, sparse Schur; `plain` = uncolored, dense Schur, the block
+/// Jacobian before; `dense` = the dense fallback; `dopri5`), rtol 1e-4, atol 1e-6: the counts,
+/// the evaluations of a (colored) Jacobian at t = 0 and the time of one factorization there
+/// (in-process, `Instant`); the process's CPU measured outside.
+#[test]
+#[ignore = "a measurement: see docs/performance.md"]
+fn cost_of_many_bodies() {
+    let k: usize = std::env::var("MANY_K").map_or(10, |v| v.parse().unwrap());
+    let t_end: f64 = std::env::var("MANY_T").map_or(1.0, |v| v.parse().unwrap());
+    let name = std::env::var("MANY_MODE").unwrap_or_else(|_| "colored".into());
+    let mode = match name.as_str() {
+        "plain" => Mode::Block(false, SchurSolve::Dense),
+        "dense" => Mode::Dense,
+        _ => Mode::Block(true, SchurSolve::Sparse),
+    };
+    if let Mode::Block(..) = mode {
+        let (mut g, _) = load(k, mode);
+        let y = g.initial_state();
+        let _ = block_jacobian(&mut g, 0.0, &y);
+        let (mut jac, evals) = block_jacobian(&mut g, 0.0, &y);
+        let reps = 20;
+        let start = Instant::now();
+        for _ in 0..reps {
+            jac.factor(0.01).unwrap();
+        }
+        let per = start.elapsed().as_secs_f64() / f64::from(reps);
+        eprintln!(
+            "{k} ROVs (state {}) {name}: {evals} evaluations per Jacobian, colors {:?}, {:.3} ms per factorization",
+            g.dim(),
+            g.body_colors(),
+            per * 1e3
+        );
+    }
+    let method = match name.as_str() {
+        "dopri5" => Method::Dopri5(Dopri5Settings::new(1e-4, 1e-6)),
+        _ => Method::Implicit(ImplicitSettings::new(1e-4, 1e-6)),
+    };
+    let start = Instant::now();
+    let (g, s, _) = run(k, t_end, &method, mode);
+    eprintln!(
+        "{k} ROVs (state {}) {name} over {t_end} s: {} steps ({} rejected, {} Newton), {} Jacobians, {} factorizations, {} RHS, {:.2} s wall",
+        g.dim(),
+        s.accepted,
+        s.rejected,
+        s.newton_failures,
+        s.jacobian_evals,
+        s.factorizations,
+        s.rhs_evals,
+        start.elapsed().as_secs_f64()
+    );
+}
