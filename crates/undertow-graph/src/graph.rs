@@ -1181,7 +1181,11 @@ impl Graph {
                     // the body's column must be zero outside its rows for the colors to hold
                     let rows = &plan.bodies[plan.body_of[c]].rows;
                     let inside = |r: usize| rows.iter().any(|g| g.contains(&r));
-                    let outside = plan.f1.iter().enumerate().any(|(r, &v)| v != 0.0 && !inside(r));
+                    let outside = plan
+                        .f1
+                        .iter()
+                        .enumerate()
+                        .any(|(r, &v)| v != 0.0 && !inside(r));
                     if outside {
                         plan.colored = false;
                     }
@@ -1278,9 +1282,10 @@ impl Graph {
         let Some(probe) = plan.probes.iter().find(|p| p.band == k && p.entry == j) else {
             return false;
         };
-        plan.rows.iter().enumerate().all(|(d, &r)| {
-            plan.f1[r] == 0.0 || probe.dense.iter().any(|g| g.contains(&d))
-        })
+        plan.rows
+            .iter()
+            .enumerate()
+            .all(|(d, &r)| plan.f1[r] == 0.0 || probe.dense.iter().any(|g| g.contains(&d)))
     }
 
     /// The tethers' end entries (spring and LMS ends at bodies) by colored differences:

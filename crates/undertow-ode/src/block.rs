@@ -395,11 +395,7 @@ impl BlockJacobian {
                 sp.allocate();
                 (vec![0.0; sp.len()], DenseMatrix::zeros(0), DenseLu::new(0))
             }
-            None => (
-                vec![0.0; nd * nd],
-                DenseMatrix::zeros(nd),
-                DenseLu::new(nd),
-            ),
+            None => (vec![0.0; nd * nd], DenseMatrix::zeros(nd), DenseLu::new(nd)),
         };
         Ok(Self {
             blocks,
@@ -1001,7 +997,10 @@ mod tests {
                 None,
             )
             .unwrap();
-            assert_eq!(bj.sparse_schur(), (schur == SchurSolve::Sparse).then_some(4));
+            assert_eq!(
+                bj.sparse_schur(),
+                (schur == SchurSolve::Sparse).then_some(4)
+            );
             let mut j = vec![vec![0.0; n]; n];
             for b in 0..nb {
                 for r in 0..nbody {

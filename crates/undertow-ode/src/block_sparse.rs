@@ -74,10 +74,7 @@ impl BlockSparseLu {
         let mut order = Vec::with_capacity(g);
         for _ in 0..g {
             let degree = |v: usize| nb[v].iter().map(|&u| sizes[u]).sum::<usize>();
-            let Some(v) = (0..g)
-                .filter(|&v| !done[v])
-                .min_by_key(|&v| (degree(v), v))
-            else {
+            let Some(v) = (0..g).filter(|&v| !done[v]).min_by_key(|&v| (degree(v), v)) else {
                 break;
             };
             done[v] = true;
@@ -198,8 +195,12 @@ impl BlockSparseLu {
             let sk = self.size(k);
             let dk = self.offset(k, k);
             let s0 = self.starts[k];
-            lu_in_place(&mut self.vals[dk..dk + sk * sk], sk, &mut self.ipiv[s0..s0 + sk])
-                .map_err(|j| Singular { column: s0 + j })?;
+            lu_in_place(
+                &mut self.vals[dk..dk + sk * sk],
+                sk,
+                &mut self.ipiv[s0..s0 + sk],
+            )
+            .map_err(|j| Singular { column: s0 + j })?;
             for a in 0..self.adj[k].len() {
                 let (j, off) = self.adj[k][a];
                 if self.pos[j] <= p {

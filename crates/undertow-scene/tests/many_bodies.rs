@@ -244,7 +244,9 @@ fn colored_body_columns_are_the_uncolored_ones_at_two_colors_of_evaluations() {
     // cage, two per ROV tether). Uncolored 13 + 21 k + 6 (2 k + 1); colored: the body
     // columns in two colors (the cage, then every ROV: 13 + 21), the end entries in one
     // color per entry at the cage (6 (k + 1)), the ROVs' ends joining those colors
-    eprintln!("{k} ROVs: {e1} evaluations per Jacobian uncolored ({e_check} the check), {e2} colored");
+    eprintln!(
+        "{k} ROVs: {e1} evaluations per Jacobian uncolored ({e_check} the check), {e2} colored"
+    );
     let k1 = k as u64 + 1;
     assert_eq!(e1, k1 + 13 + 21 * (k1 - 1) + 6 * (2 * k1 - 1));
     assert_eq!(e2, k1 + 13 + 21 + 6 * k1);
@@ -286,8 +288,14 @@ fn implicit_run_of_many_rovs_agrees_with_dopri5_and_the_dense_fallback() {
     let implicit = Method::Implicit(ImplicitSettings::new(1e-4, 1e-6));
     let (g, _, y_ref) = run(k, t_end, &reference, Mode::Block(true, SchurSolve::Auto));
     let modes = [
-        ("block, colored, sparse Schur", Mode::Block(true, SchurSolve::Sparse)),
-        ("block, uncolored, dense Schur", Mode::Block(false, SchurSolve::Dense)),
+        (
+            "block, colored, sparse Schur",
+            Mode::Block(true, SchurSolve::Sparse),
+        ),
+        (
+            "block, uncolored, dense Schur",
+            Mode::Block(false, SchurSolve::Dense),
+        ),
         ("dense differences", Mode::Dense),
     ];
     // every body's position against the reference
@@ -327,7 +335,12 @@ fn implicit_run_of_many_rovs_agrees_with_dopri5_and_the_dense_fallback() {
     }
     let dopri = Method::Dopri5(Dopri5Settings::new(1e-4, 1e-6));
     let (_, s5, y5) = run(k, t_end, &dopri, Mode::Block(true, SchurSolve::Auto));
-    eprintln!("  DOPRI5 rtol 1e-4: {:.2e} m; {} steps, {} RHS", err(&y5), s5.accepted, s5.rhs_evals);
+    eprintln!(
+        "  DOPRI5 rtol 1e-4: {:.2e} m; {} steps, {} RHS",
+        err(&y5),
+        s5.accepted,
+        s5.rhs_evals
+    );
     // the colored sparse block Jacobian: fewer evaluations than either, the fallback's steps
     // within 10 %
     assert!(stats[0].jacobian_evals >= 2);
