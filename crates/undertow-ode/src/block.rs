@@ -1097,6 +1097,49 @@ mod tests {
         assert_eq!(bj.outside(), 1);
     }
 
+    /// 20 000 body states with a dense Schur complement (6.4 GB, and 3.2 GB for the band's
+    /// R factor of its 20 000 columns) are refused before any of
+    /// it is allocated, with an error that says what and how much; the same bodies in groups
+    /// of 20 on one band each with a block-sparse one are not.
+    #[test]
+    fn a_block_jacobian_above_the_memory_limit_is_refused_with_its_size() {
+        let (nd, m) = (20_000usize, 3usize);
+        let layout = |schur, groups: Vec<usize>, bands: usize| BlockLayout {
+            bands: (0..bands)
+                .map(|k| BandBlock {
+                    start: nd + k * m,
+                    layout: AugmentedLayout {
+                        size: m,
+                        band: (1, 1),
+                        states: (0..m).collect(),
+                    },
+                    groups: if bands == 1 { vec![] } else { vec![k] },
+                })
+                .collect(),
+            dense: (0..nd).collect(),
+            algebraic: 0,
+            groups,
+            links: vec![],
+            schur,
+        };
+        let err = BlockJacobian::new(nd + m, layout(SchurSolve::Dense, vec![], 1), None)
+            .err()
+            .expect("refused")
+            .to_string();
+        assert!(
+            err.contains("20000 body unknowns") && err.contains("9.60 GB"),
+            "{err}"
+        );
+        let groups = nd / 20;
+        let ok = BlockJacobian::new(
+            nd + groups * m,
+            layout(SchurSolve::Auto, vec![20; groups], groups),
+            None,
+        )
+        .expect("block-sparse fits");
+        assert_eq!(ok.sparse_schur(), Some(0));
+    }
+
     #[test]
     fn a_layout_that_misses_or_repeats_a_state_is_refused() {
         let band = |start| BandBlock {

@@ -352,8 +352,9 @@ fn implicit_run_of_many_rovs_agrees_with_dopri5_and_the_dense_fallback() {
 /// For docs/performance.md ("Many bodies"): one run of `MANY_K` ROVs over `MANY_T` s in
 /// `MANY_MODE` (`colored` = colored, sparse Schur; `plain` = uncolored, dense Schur, the block
 /// Jacobian before; `dense` = the dense fallback; `dopri5`), rtol 1e-4, atol 1e-6: the counts,
-/// the evaluations of a (colored) Jacobian at t = 0 and the time of one factorization there
-/// (in-process, `Instant`); the process's CPU measured outside.
+/// the evaluations of a Jacobian at t = 0 (the second: colored where the mode colors) and the
+/// time of one factorization there (in-process, `Instant`, the fastest of 5 batches of 20);
+/// the process's CPU measured outside.
 #[test]
 #[ignore = "a measurement: see docs/performance.md"]
 fn cost_of_many_bodies() {
@@ -370,12 +371,16 @@ fn cost_of_many_bodies() {
         let y = g.initial_state();
         let _ = block_jacobian(&mut g, 0.0, &y);
         let (mut jac, evals) = block_jacobian(&mut g, 0.0, &y);
-        let reps = 20;
-        let start = Instant::now();
-        for _ in 0..reps {
-            jac.factor(0.01).unwrap();
-        }
-        let per = start.elapsed().as_secs_f64() / f64::from(reps);
+        // the fastest of 5 batches of 20 (the machine is shared: the least disturbed batch)
+        let per = (0..5)
+            .map(|_| {
+                let start = Instant::now();
+                for _ in 0..20 {
+                    jac.factor(0.01).unwrap();
+                }
+                start.elapsed().as_secs_f64() / 20.0
+            })
+            .fold(f64::INFINITY, f64::min);
         eprintln!(
             "{k} ROVs (state {}) {name}: {evals} evaluations per Jacobian, colors {:?}, {:.3} ms per factorization",
             g.dim(),
