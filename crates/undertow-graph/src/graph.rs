@@ -969,7 +969,7 @@ impl Graph {
                 rows.push(self.dim..ext);
                 touch.push(usize::MAX);
             }
-            body_of.extend(std::iter::repeat(bodies.len()).take(n));
+            body_of.extend(std::iter::repeat_n(bodies.len(), n));
             bodies.push(BodyColumns {
                 cols: at..at + n,
                 rows,

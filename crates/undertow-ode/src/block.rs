@@ -451,7 +451,8 @@ impl BlockJacobian {
     /// `c − layout.dense.len()`) of the whole Jacobian: `column[r] = ∂f_r/∂y_dense[c]` for
     /// every state r (the length of the system), then the algebraic rows' `∂g/∂y_dense[c]`.
     pub fn set_dense_column(&mut self, c: usize, column: &[f64]) {
-        self.set_dense_rows(c, column, &[0..column.len()]);
+        let all = 0..column.len();
+        self.set_dense_rows(c, column, std::slice::from_ref(&all));
     }
 
     /// [`BlockJacobian::set_dense_column`] reading only the rows in `rows` (the others are

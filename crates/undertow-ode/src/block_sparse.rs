@@ -349,8 +349,8 @@ fn lu_in_place(a: &mut [f64], n: usize, ipiv: &mut [usize]) -> Result<(), usize>
 
 /// Solves with [`lu_in_place`]'s factors, `b` of length n in place.
 fn lu_solve(lu: &[f64], n: usize, ipiv: &[usize], b: &mut [f64]) {
-    for j in 0..n {
-        b.swap(j, ipiv[j]);
+    for (j, &p) in ipiv.iter().enumerate().take(n) {
+        b.swap(j, p);
     }
     for j in 0..n {
         let bj = b[j];
