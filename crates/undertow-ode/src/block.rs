@@ -18,8 +18,11 @@
 //! [`crate::second_order`]), `Z_i = M_i⁻¹ M_id` (one band solve per non-zero dense column
 //! that is not a combination of the columns solved before it in block i's rows: then its Z is
 //! the same combination of theirs; a tether sees a body only through its port's position, so
-//! a body's 4 attitude columns combine its 3 position columns), and the Schur complement `S = M_dd − Σ M_di Z_i` (dense, the dense unknowns' size) by a dense
-//! LU. Solve: `w_i = M_i⁻¹ b_i`, `x_d = S⁻¹ (b_d − Σ M_di w_i)`, `x_i = w_i − Z_i x_d`. Exact
+//! a body's 4 attitude columns combine its 3 position columns), and the Schur complement `S = M_dd − Σ M_di Z_i` (the dense unknowns' size) by a dense
+//! LU, or, with many bodies, by a block-sparse LU in the bodies' groups
+//! ([`SchurSolve`], `crate::block_sparse`: S_ab is non-zero only where bodies a and b share a
+//! band block or a declared link). Each band keeps only the dense columns of its own groups
+//! ([`BandBlock::groups`]). Solve: `w_i = M_i⁻¹ b_i`, `x_d = S⁻¹ (b_d − Σ M_di w_i)`, `x_i = w_i − Z_i x_d`. Exact
 //! algebra: the eliminated matrix is `I − s J` with J the system's whole Jacobian.
 //!
 //! The columns of ∂f_i/∂y_d are those of the whole right-hand side (every block's tensions

@@ -139,6 +139,76 @@ fn scene(k: usize) -> String {
     )
 }
 
+/// A chain of `k` buoys (50 kg, 25 N net buoyancy each) rising from a seabed anchor 100 m down,
+/// each 3 m above the last on a 2.4 m tether (4 elements) between their mounts 0.3 m below and
+/// above their centres; exact regulator, spring ends (1e5 N/m), a 0.2 m/s current: a block
+/// tridiagonal Schur complement.
+fn chain(k: usize) -> String {
+    let (mut bodies, mut tethers) = (String::new(), String::new());
+    for i in 0..k {
+        let z = -100.0 + 3.0 * (i + 1) as f64;
+        bodies.push_str(&format!(
+            r#"Body(
+            name: "buoy{i}",
+            model: Custom((
+                mass: 50.0,
+                center_of_gravity: (0.0, 0.0, -0.05),
+                inertia: Diagonal((2.0, 2.0, 2.0)),
+                added_mass: Diagonal((25.0, 25.0, 25.0, 1.0, 1.0, 1.0)),
+                linear_damping: Diagonal((20.0, 20.0, 20.0, 5.0, 5.0, 5.0)),
+                quadratic_damping: Diagonal((60.0, 60.0, 60.0, 5.0, 5.0, 5.0)),
+                restoring: Submerged(volume: 0.051269, center_of_buoyancy: (0.0, 0.0, 0.05)),
+                thrusters: [],
+            )),
+            pose: (position: (0.0, 0.0, {z:.6}), orientation: (0.0, 0.0, 0.0)),
+        ),
+"#
+        ));
+        let from = if i == 0 {
+            "Mount(at: \"anchor\")".to_string()
+        } else {
+            format!(
+                "Mount(at: \"buoy{}\", offset: Some((0.0, 0.0, 0.3)))",
+                i - 1
+            )
+        };
+        tethers.push_str(&format!(
+            r#"Tether(
+            name: "link{i}",
+            from: {from},
+            to: Mount(at: "buoy{i}", offset: Some((0.0, 0.0, -0.3))),
+            length: {:.6},
+            elements: 4,
+            diameter: 0.01,
+            linear_density: 0.0805,
+            drag: Drag(normal: 1.2, tangential: 0.01, lateral: 0.0),
+            added_mass: 1.0,
+            model: Aceam(regulator: Exact, t0: 0.1, t1: 0.025, ends: Spring(k: 100000.0)),
+            initial_shape: Straight,
+            winch: None,
+        ),
+"#,
+            if i == 0 { 2.7 } else { 2.4 }
+        ));
+    }
+    format!(
+        r#"Scene(
+    name: "buoy-chain-{k}",
+    duration: 1.0,
+    gravity: 9.81,
+    water: Some(Water(density: 1025.0, current: Uniform((0.2, 0.0, 0.0)))),
+    solver: Dopri5(rtol: 1e-4, atol: 1e-6),
+    output: Output(dt: 0.1, nodes: false, figures: None),
+    points: [Point(name: "anchor", motion: Fixed((0.0, 0.0, -100.0)))],
+    bodies: [
+{bodies}    ],
+    tethers: [
+{tethers}    ],
+)
+"#
+    )
+}
+
 /// How the implicit scheme's Newton matrix is made.
 #[derive(Clone, Copy, Debug)]
 enum Mode {
@@ -150,13 +220,19 @@ enum Mode {
 
 /// The scene of `k` ROVs, loaded, in `mode`.
 fn load(k: usize, mode: Mode) -> (Graph, undertow_ode::Span) {
+    load_text(&scene(k), mode)
+}
+
+/// A scene's text, loaded, in `mode`.
+fn load_text(text: &str, mode: Mode) -> (Graph, undertow_ode::Span) {
+    let len = text.len();
     static CALLS: AtomicUsize = AtomicUsize::new(0);
     let path = std::env::temp_dir().join(format!(
-        "many_bodies_{k}_{}_{}.ron",
+        "many_bodies_{len}_{}_{}.ron",
         std::process::id(),
         CALLS.fetch_add(1, Ordering::Relaxed)
     ));
-    std::fs::write(&path, scene(k)).unwrap();
+    std::fs::write(&path, text).unwrap();
     let sim = undertow_scene::load_simulation(&path, &undertow_scene::Limits::default(), false)
         .expect("scene");
     std::fs::remove_file(&path).ok();
@@ -257,6 +333,44 @@ fn colored_body_columns_are_the_uncolored_ones_at_two_colors_of_evaluations() {
     eprintln!("  colored against uncolored: largest solve difference {d:.2e}");
     // the same differences of the same evaluations: the entries are the same numbers
     assert!(d <= 1e-14, "{d:e}");
+}
+
+#[test]
+fn a_chain_of_buoys_takes_two_body_colors_and_a_block_tridiagonal_schur_complement() {
+    let k = 12;
+    let text = chain(k);
+    let dopri = Method::Dopri5(Dopri5Settings::new(1e-6, 1e-8));
+    let y = {
+        let (mut g, mut span) = load_text(&text, Mode::Block(true, SchurSolve::Auto));
+        let mut y = g.initial_state();
+        span.t_end = 0.2;
+        span.outputs.retain(|&t| t <= 0.2);
+        undertow_graph::run(&mut g, &dopri, &span, &mut y, &mut Nothing).expect("run");
+        y
+    };
+    let (mut plain, _) = load_text(&text, Mode::Block(false, SchurSolve::Dense));
+    let (mut colored, _) = load_text(&text, Mode::Block(true, SchurSolve::Sparse));
+    let _ = block_jacobian(&mut plain, 0.2, &y);
+    let (mut j1, e1) = block_jacobian(&mut plain, 0.2, &y);
+    let _ = block_jacobian(&mut colored, 0.2, &y);
+    let (mut j2, e2) = block_jacobian(&mut colored, 0.2, &y);
+    // the buoys alternate (a buoy's column moves its two links' rows); each buoy's rows see
+    // the ends of its two links, 12 entries, so the end entries take 12 colors whatever k:
+    // k bands + 2 x 13 + 12 colored, k + 13 k + 6 (2 k - 1) uncolored
+    eprintln!("chain of {k} buoys: {e1} evaluations per Jacobian uncolored, {e2} colored");
+    assert_eq!(colored.body_colors(), Some(vec![k / 2, k / 2]));
+    let k = k as u64;
+    assert_eq!(e1, k + 13 * k + 6 * (2 * k - 1));
+    assert_eq!(e2, k + 26 + 12);
+    // block tridiagonal: the k - 1 neighbours' blocks, nothing filled
+    assert_eq!(j2.sparse_schur(), Some(k as usize - 1));
+    for s in [1e-3, 0.05] {
+        j1.factor(s).unwrap();
+        j2.factor(s).unwrap();
+        let d = solve_difference(&mut j1, &mut j2, plain.dim());
+        eprintln!("  s = {s}: colored and sparse against uncolored and dense {d:.2e}");
+        assert!(d < 1e-10, "s = {s}: {d:e}");
+    }
 }
 
 #[test]
