@@ -745,6 +745,40 @@ mod tests {
         assert_eq!(block_elimination_against_dense_lu(true), (4, 2));
     }
 
+    /// Factorizes `bj` (updated from the dense `j`) at three scales s and checks its solve of
+    /// `(I − s J) x = b` for a random b against a dense LU of the same matrix, to 1e-12.
+    fn solves_as_a_dense_lu<R: AsRef<[f64]>>(
+        bj: &mut BlockJacobian,
+        j: &[R],
+        rng: &mut Lcg,
+        label: &str,
+    ) {
+        let n = j.len();
+        for s in [1e-3, 0.1, 2.0] {
+            bj.factor(s).unwrap();
+            let mut m = DenseMatrix::zeros(n);
+            for (r, row) in j.iter().enumerate() {
+                for (c, &v) in row.as_ref().iter().enumerate() {
+                    m.set(r, c, v);
+                }
+            }
+            let mut lu = DenseLu::new(n);
+            lu.factor_shifted(&m, s).unwrap();
+            let b: Vec<f64> = (0..n).map(|_| rng.signed()).collect();
+            let (mut x1, mut x2) = (b.clone(), b);
+            bj.solve(&mut x1);
+            lu.solve(&mut x2);
+            for i in 0..n {
+                assert!(
+                    (x1[i] - x2[i]).abs() < 1e-12 * x2[i].abs().max(1.0),
+                    "{label} s {s}, entry {i}: {} vs {}",
+                    x1[i],
+                    x2[i]
+                );
+            }
+        }
+    }
+
     /// The block solve against a dense LU of the same `I − s J` for three scales, to 1e-12;
     /// the last factorization's Z counts.
     fn block_elimination_against_dense_lu(combo: bool) -> (usize, usize) {
@@ -820,29 +854,7 @@ mod tests {
             }
         }
         bj.update();
-        for s in [1e-3, 0.1, 2.0] {
-            bj.factor(s).unwrap();
-            let mut m = DenseMatrix::zeros(n);
-            for i in 0..n {
-                for k in 0..n {
-                    m.set(i, k, j[i][k]);
-                }
-            }
-            let mut lu = DenseLu::new(n);
-            lu.factor_shifted(&m, s).unwrap();
-            let b: Vec<f64> = (0..n).map(|_| rng.signed()).collect();
-            let (mut x1, mut x2) = (b.clone(), b);
-            bj.solve(&mut x1);
-            lu.solve(&mut x2);
-            for i in 0..n {
-                assert!(
-                    (x1[i] - x2[i]).abs() < 1e-12 * x2[i].abs().max(1.0),
-                    "s {s}, entry {i}: {} vs {}",
-                    x1[i],
-                    x2[i]
-                );
-            }
-        }
+        solves_as_a_dense_lu(&mut bj, &j, &mut rng, "");
         bj.z_counts()
     }
 
@@ -1044,29 +1056,7 @@ mod tests {
             }
             assert_eq!(bj.outside(), 0);
             bj.update();
-            for s in [1e-3, 0.1, 2.0] {
-                bj.factor(s).unwrap();
-                let mut mm = DenseMatrix::zeros(n);
-                for r in 0..n {
-                    for c in 0..n {
-                        mm.set(r, c, j[r][c]);
-                    }
-                }
-                let mut lu = DenseLu::new(n);
-                lu.factor_shifted(&mm, s).unwrap();
-                let b: Vec<f64> = (0..n).map(|_| rng.signed()).collect();
-                let (mut x1, mut x2) = (b.clone(), b);
-                bj.solve(&mut x1);
-                lu.solve(&mut x2);
-                for i in 0..n {
-                    assert!(
-                        (x1[i] - x2[i]).abs() < 1e-12 * x2[i].abs().max(1.0),
-                        "{schur:?}, s {s}, entry {i}: {} vs {}",
-                        x1[i],
-                        x2[i]
-                    );
-                }
-            }
+            solves_as_a_dense_lu(&mut bj, &j, &mut rng, &format!("{schur:?}"));
         }
     }
 

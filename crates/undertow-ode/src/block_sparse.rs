@@ -18,6 +18,7 @@
 //! ([`Singular`], the step is retried smaller).
 
 use crate::band_lu::Singular;
+use crate::dense_lu::{lu_in_place, lu_solve};
 
 /// The symbolic structure and the values of a block-sparse matrix of groups of unknowns,
 /// and its LU factors in place.
@@ -305,64 +306,6 @@ impl BlockSparseLu {
                     }
                 }
             }
-        }
-    }
-}
-
-/// LU with partial pivoting of the `n x n` column-major `a` in place; `Err(j)` for a zero
-/// pivot in column j.
-fn lu_in_place(a: &mut [f64], n: usize, ipiv: &mut [usize]) -> Result<(), usize> {
-    for j in 0..n {
-        let col = j * n;
-        let (mut p, mut best) = (j, a[col + j].abs());
-        for i in j + 1..n {
-            let v = a[col + i].abs();
-            if v > best {
-                best = v;
-                p = i;
-            }
-        }
-        ipiv[j] = p;
-        if best == 0.0 || best.is_nan() {
-            return Err(j);
-        }
-        if p != j {
-            for c in 0..n {
-                a.swap(c * n + j, c * n + p);
-            }
-        }
-        let inv = 1.0 / a[col + j];
-        for i in j + 1..n {
-            a[col + i] *= inv;
-        }
-        for c in j + 1..n {
-            let u = a[c * n + j];
-            if u != 0.0 {
-                for i in j + 1..n {
-                    a[c * n + i] -= a[col + i] * u;
-                }
-            }
-        }
-    }
-    Ok(())
-}
-
-/// Solves with [`lu_in_place`]'s factors, `b` of length n in place.
-fn lu_solve(lu: &[f64], n: usize, ipiv: &[usize], b: &mut [f64]) {
-    for (j, &p) in ipiv.iter().enumerate().take(n) {
-        b.swap(j, p);
-    }
-    for j in 0..n {
-        let bj = b[j];
-        for i in j + 1..n {
-            b[i] -= lu[j * n + i] * bj;
-        }
-    }
-    for j in (0..n).rev() {
-        b[j] /= lu[j * n + j];
-        let bj = b[j];
-        for i in 0..j {
-            b[i] -= lu[j * n + i] * bj;
         }
     }
 }

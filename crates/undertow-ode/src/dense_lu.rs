@@ -81,61 +81,69 @@ impl DenseLu {
 
     /// Factorizes the matrix held in `lu` (column-wise, unblocked).
     fn factor_in_place(&mut self) -> Result<(), Singular> {
-        let n = self.n;
-        let lu = &mut self.lu;
-        for j in 0..n {
-            let col = j * n;
-            let (mut p, mut best) = (j, lu[col + j].abs());
-            for i in j + 1..n {
-                let v = lu[col + i].abs();
-                if v > best {
-                    best = v;
-                    p = i;
-                }
-            }
-            self.ipiv[j] = p;
-            if best == 0.0 || best.is_nan() {
-                return Err(Singular { column: j });
-            }
-            if p != j {
-                for c in 0..n {
-                    lu.swap(c * n + j, c * n + p);
-                }
-            }
-            let inv = 1.0 / lu[col + j];
-            for i in j + 1..n {
-                lu[col + i] *= inv;
-            }
-            for c in j + 1..n {
-                let u = lu[c * n + j];
-                if u != 0.0 {
-                    for i in j + 1..n {
-                        lu[c * n + i] -= lu[col + i] * u;
-                    }
-                }
-            }
-        }
-        Ok(())
+        lu_in_place(&mut self.lu, self.n, &mut self.ipiv).map_err(|column| Singular { column })
     }
 
     /// Solves `A x = b` in place with the last factorization (`b` of length `n`).
     pub fn solve(&self, b: &mut [f64]) {
-        let (n, lu) = (self.n, &self.lu);
-        for j in 0..n {
-            b.swap(j, self.ipiv[j]);
-        }
-        for j in 0..n {
-            let bj = b[j];
-            for i in j + 1..n {
-                b[i] -= lu[j * n + i] * bj;
+        lu_solve(&self.lu, self.n, &self.ipiv, b);
+    }
+}
+
+/// LU with partial pivoting of the `n x n` column-major `a` in place (column-wise,
+/// unblocked); `Err(j)` for a zero pivot in column j.
+pub(crate) fn lu_in_place(a: &mut [f64], n: usize, ipiv: &mut [usize]) -> Result<(), usize> {
+    for j in 0..n {
+        let col = j * n;
+        let (mut p, mut best) = (j, a[col + j].abs());
+        for i in j + 1..n {
+            let v = a[col + i].abs();
+            if v > best {
+                best = v;
+                p = i;
             }
         }
-        for j in (0..n).rev() {
-            b[j] /= lu[j * n + j];
-            let bj = b[j];
-            for i in 0..j {
-                b[i] -= lu[j * n + i] * bj;
+        ipiv[j] = p;
+        if best == 0.0 || best.is_nan() {
+            return Err(j);
+        }
+        if p != j {
+            for c in 0..n {
+                a.swap(c * n + j, c * n + p);
             }
+        }
+        let inv = 1.0 / a[col + j];
+        for i in j + 1..n {
+            a[col + i] *= inv;
+        }
+        for c in j + 1..n {
+            let u = a[c * n + j];
+            if u != 0.0 {
+                for i in j + 1..n {
+                    a[c * n + i] -= a[col + i] * u;
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Solves with [`lu_in_place`]'s factors, `b` of length n in place.
+pub(crate) fn lu_solve(lu: &[f64], n: usize, ipiv: &[usize], b: &mut [f64]) {
+    for (j, &p) in ipiv.iter().enumerate().take(n) {
+        b.swap(j, p);
+    }
+    for j in 0..n {
+        let bj = b[j];
+        for i in j + 1..n {
+            b[i] -= lu[j * n + i] * bj;
+        }
+    }
+    for j in (0..n).rev() {
+        b[j] /= lu[j * n + j];
+        let bj = b[j];
+        for i in 0..j {
+            b[i] -= lu[j * n + i] * bj;
         }
     }
 }

@@ -42,6 +42,22 @@ fn auto_scene(scene: &str, edits: &[(&str, &str)]) -> undertow_scene::Simulation
     undertow_scene::build(&scene).expect("build")
 }
 
+/// A run's integrator counts, as the cost tables print them.
+fn counts(st: &Stats) -> String {
+    format!(
+        "{} steps ({} rejected, {} Newton), {} RHS ({} in Jacobians), {} Jacobians, {} \
+         factorizations, {} solves",
+        st.accepted,
+        st.rejected,
+        st.newton_failures,
+        st.rhs_evals,
+        st.jacobian_rhs_evals,
+        st.jacobian_evals,
+        st.factorizations,
+        st.linear_solves
+    )
+}
+
 /// A run of `sim` over `t_end` by `method` with the Jacobians users get (closed form where a
 /// tether has one): its counters, its cost in evaluation equivalents (the measure of cost
 /// here, `undertow_scene::run_cost`) and its thread CPU time \[s\] (loaded).
@@ -298,21 +314,13 @@ fn cost_of_the_cases() {
         ] {
             let (st, c, cpu) = cost(auto_scene(scene, &e), &m, t_end);
             eprintln!(
-                "  {}: {} steps ({} rejected, {} Newton), {} RHS ({} in Jacobians), {} Jacobians, \
-                 {} factorizations, {} solves: {c:.0} evaluation equivalents, {cpu:.3} s CPU",
+                "  {}: {}: {c:.0} evaluation equivalents, {cpu:.3} s CPU",
                 if both.is_empty() {
                     "dopri5"
                 } else {
                     "implicit"
                 },
-                st.accepted,
-                st.rejected,
-                st.newton_failures,
-                st.rhs_evals,
-                st.jacobian_rhs_evals,
-                st.jacobian_evals,
-                st.factorizations,
-                st.linear_solves
+                counts(&st)
             );
             both.push((c, cpu));
         }
@@ -470,17 +478,9 @@ fn implicit_over_explicit_at_101_elements() {
             let (st, c, t) = cost(auto_scene("paper_5_1", &[]), m, 70.0);
             if cpu[i].is_empty() {
                 eprintln!(
-                    "{}: {} steps ({} rejected, {} Newton), {} RHS ({} in Jacobians), {} \
-                     Jacobians, {} factorizations, {} solves: {c:.0} evaluation equivalents",
+                    "{}: {}: {c:.0} evaluation equivalents",
                     methods[i].0,
-                    st.accepted,
-                    st.rejected,
-                    st.newton_failures,
-                    st.rhs_evals,
-                    st.jacobian_rhs_evals,
-                    st.jacobian_evals,
-                    st.factorizations,
-                    st.linear_solves
+                    counts(&st)
                 );
             }
             costs[i] = c;
