@@ -232,6 +232,7 @@ fn newton_name(m: &Method) -> Option<&'static str> {
             undertow_ode::NewtonIteration::Simplified => "simplified",
             undertow_ode::NewtonIteration::Anderson => "anderson",
             undertow_ode::NewtonIteration::Refreshed => "refreshed",
+            undertow_ode::NewtonIteration::Predicted => "predicted",
         }),
         _ => None,
     }

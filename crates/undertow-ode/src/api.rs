@@ -150,7 +150,8 @@ impl ImplicitSettings {
 }
 
 /// The steps of the stages' Newton iterations in [`Method::Implicit`]. A scene file writes
-/// `newton: Simplified`, `newton: Anderson` or `newton: Refreshed` in `Implicit(...)`.
+/// `newton: Simplified`, `newton: Anderson`, `newton: Refreshed` or `newton: Predicted` in
+/// `Implicit(...)`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum NewtonIteration {
@@ -174,6 +175,17 @@ pub enum NewtonIteration {
     /// such stage; at large N it takes 2.7-3.4x fewer steps on smooth motion
     /// (docs/performance.md, "The Jacobian at the first iterate").
     Refreshed,
+    /// Simplified Newton whose Jacobian is estimated at each stage's predictor (the stage's
+    /// starting guess, extrapolated from the last steps) before the first increment, and the
+    /// matrix factorized there: no Jacobian at the step's start. A stage that starts from the
+    /// last one's value (the same abscissa) re-estimates it at its first iterate only if it
+    /// needs a second iteration, as [`NewtonIteration::Refreshed`]. One Jacobian and one
+    /// factorization per stage: on long tethers in smooth motion, where the step's start
+    /// Jacobian sends the first increment far off, the steps stop growing with N (paper 5.1
+    /// at N = 10 001 takes 1.5x N = 101's steps), but where the steps are short anyway (a
+    /// tether's response to velocity jumps) its Jacobians cost more than they save
+    /// (docs/performance.md, "Newton at large N").
+    Predicted,
 }
 
 /// The tableau of [`Method::Implicit`]: both are stiffly accurate, L-stable ESDIRKs with an

@@ -221,9 +221,12 @@ pub(crate) struct Stages {
     /// With [`NewtonIteration::Anderson`] (else empty): the last iterate and its increment.
     z_last: Vec<f64>,
     dz_last: Vec<f64>,
-    /// With [`NewtonIteration::Refreshed`]: a stage's second iteration re-estimates the
-    /// Jacobian at its first iterate.
+    /// With [`NewtonIteration::Refreshed`] or [`NewtonIteration::Predicted`]: a stage's second
+    /// iteration re-estimates the Jacobian at its first iterate.
     refresh: bool,
+    /// With [`NewtonIteration::Predicted`]: a stage with an extrapolated predictor estimates
+    /// the Jacobian there, before its first increment.
+    at_predictor: bool,
     /// Whether the Newton matrix was re-estimated at a stage iterate in the last attempt (it
     /// is then no longer the step start's).
     refreshed: bool,
@@ -233,7 +236,9 @@ impl Stages {
     pub fn new(n: usize, tab: &Tableau, newton: NewtonIteration) -> Self {
         let z = || vec![0.0; n];
         let anderson = || match newton {
-            NewtonIteration::Simplified | NewtonIteration::Refreshed => Vec::new(),
+            NewtonIteration::Simplified
+            | NewtonIteration::Refreshed
+            | NewtonIteration::Predicted => Vec::new(),
             NewtonIteration::Anderson => z(),
         };
         Self {
@@ -251,7 +256,11 @@ impl Stages {
             prev_h: f64::NAN,
             z_last: anderson(),
             dz_last: anderson(),
-            refresh: newton == NewtonIteration::Refreshed,
+            refresh: matches!(
+                newton,
+                NewtonIteration::Refreshed | NewtonIteration::Predicted
+            ),
+            at_predictor: newton == NewtonIteration::Predicted,
             refreshed: false,
         }
     }
@@ -277,6 +286,7 @@ impl Stages {
         stats: &mut Stats,
         anderson: Option<(&mut [f64], &mut [f64])>,
         mut refresh: Option<&mut bool>,
+        at_predictor: bool,
     ) -> Result<(), StageFailure> {
         let n = z.len();
         let r = &r[..n];
@@ -287,12 +297,14 @@ impl Stages {
             *iterations += 1;
             sys.rhs(t, z, fz).map_err(StageFailure::Rhs)?;
             let mut new_matrix = false;
-            if it == 1 {
+            if it == usize::from(!at_predictor) {
                 if let Some(refreshed) = &mut refresh {
-                    new_matrix = true;
+                    // At iteration 0 there is no rate to carry across the matrices.
+                    new_matrix = it == 1;
                     // The step start's Jacobian misses how the links turned since; the first
                     // iterate is near the stage (docs/performance.md, "The Jacobian at the
-                    // first iterate").
+                    // first iterate"), and the predictor nearer than the step's start
+                    // ("Newton at large N").
                     **refreshed = true;
                     newton
                         .evaluate(sys, t, z, fz, stats)
@@ -427,6 +439,7 @@ impl Stages {
             z_last,
             dz_last,
             refresh,
+            at_predictor,
             refreshed,
         } = self;
         *refreshed = false;
@@ -487,6 +500,7 @@ impl Stages {
                 stats,
                 (!z_last.is_empty()).then_some((&mut z_last[..], &mut dz_last[..])),
                 refresh.then_some(&mut *refreshed),
+                *at_predictor && (i == 1 || tab.c[i] != tab.c[i - 1]),
             )?;
         }
         Ok(())
@@ -678,14 +692,26 @@ impl AdaptiveScheme for Esdirk {
         } else {
             t
         };
-        if self.need_jacobian {
-            if !self.k1_evaluated {
+        if self.st.at_predictor {
+            // Every stage's matrix is estimated at its own predictor (the first stage's
+            // always): none at the step's start, and a failure is always a fresh matrix's.
+            self.need_jacobian = false;
+            self.jacobian_fresh = true;
+            self.factored_hg = f64::NAN;
+        } else if self.need_jacobian {
+            if self.k1_evaluated {
+                self.newton
+                    .evaluate(sys, t_first, y0, &self.st.k[0], stats)?;
+            } else {
+                // f(y0) is the Jacobian's base point only: k_1 stays the last stage's
+                // derivative from its stage equation (FSAL). f(y0) adds the stiff eigenvalues
+                // times that stage's Newton error, which in the stages' explicit parts and
+                // predictors sent Newton's first increments far off at large N
+                // (docs/performance.md, "Newton at large N").
                 stats.rhs_evals += 1;
-                sys.rhs(t_first, y0, &mut self.st.k[0])?;
-                self.k1_evaluated = true;
+                sys.rhs(t_first, y0, &mut self.st.fz)?;
+                self.newton.evaluate(sys, t_first, y0, &self.st.fz, stats)?;
             }
-            self.newton
-                .evaluate(sys, t_first, y0, &self.st.k[0], stats)?;
             self.need_jacobian = false;
             self.jacobian_fresh = true;
             self.factored_hg = f64::NAN;
@@ -693,7 +719,7 @@ impl AdaptiveScheme for Esdirk {
         let hg = h * tab.gamma;
         let mut outcome = Ok(());
         let mut singular = false;
-        if hg != self.factored_hg {
+        if hg != self.factored_hg && !self.st.at_predictor {
             match self.newton.factor(hg, stats) {
                 Ok(()) => self.factored_hg = hg,
                 Err(Singular { .. }) => {
@@ -933,7 +959,9 @@ mod tests {
         let (mut z_last, mut dz_last) = ([0.0], [0.0]);
         let mut refreshed = false;
         let anderson = match newton_iteration {
-            NewtonIteration::Simplified | NewtonIteration::Refreshed => None,
+            NewtonIteration::Simplified
+            | NewtonIteration::Refreshed
+            | NewtonIteration::Predicted => None,
             NewtonIteration::Anderson => Some((&mut z_last[..], &mut dz_last[..])),
         };
         let out = Stages::solve_stage(
@@ -953,6 +981,7 @@ mod tests {
             &mut stats,
             anderson,
             (newton_iteration == NewtonIteration::Refreshed).then_some(&mut refreshed),
+            false,
         );
         (out.map(|()| z[0]).map_err(|_| ()), iterations)
     }

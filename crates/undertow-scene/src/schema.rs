@@ -299,7 +299,8 @@ pub enum Solver {
         /// The ESDIRK tableau (default `Esdirk32`).
         #[serde(default)]
         scheme: undertow_ode::ImplicitScheme,
-        /// The stages' Newton steps: `Simplified` (the default), `Anderson` or `Refreshed`.
+        /// The stages' Newton steps: `Simplified` (the default), `Anderson`, `Refreshed` or
+        /// `Predicted`.
         #[serde(default)]
         newton: undertow_ode::NewtonIteration,
     },
