@@ -105,3 +105,104 @@ fn end_tensions_match_the_converged_reference(newton: NewtonIteration) {
         "{err} against the explicit run's {explicit_err}"
     );
 }
+
+#[test]
+fn paper_5_1_implicit_with_jacobians_at_the_predictors_end_tensions_match_the_converged_reference()
+{
+    end_tensions_match_the_converged_reference(NewtonIteration::Predicted);
+}
+
+/// Paper scene 5.1 in smooth motion (the solved shape at rest as start, each switch of the
+/// fast mount ramped over 1 s) with `elements` elements, implicit at rtol 1e-3, atol 1e-6, over
+/// its 70 s: the statistics and the largest length error.
+fn smooth_paper_5_1(elements: usize, newton: NewtonIteration) -> (Stats, f64) {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes/paper_5_1.ron");
+    let mut text = std::fs::read_to_string(&src).unwrap();
+    let solver = format!("solver: Implicit(rtol: 1e-3, atol: 1e-6, newton: {newton:?}),");
+    for (a, b) in [
+        ("elements: 101,", format!("elements: {elements},")),
+        ("solver: Dopri5(rtol: 1e-3, atol: 1e-6),", solver),
+        (
+            "initial_shape: Polyline([(0.0, 0.0, 0.0), (-43.30127, 0.0, -25.0), (0.0, 0.0, -50.0)]),",
+            "initial_shape: Equilibrium,".to_string(),
+        ),
+        ("\n                ],\n", "\n                ], ramp: Some(1.0),\n".to_string()),
+        ("nodes: true", "nodes: false".to_string()),
+        (
+            "figures: Paper(figure: 5, bound: Some(0.0003))",
+            "figures: None".to_string(),
+        ),
+    ] {
+        assert_eq!(text.matches(a).count(), 1, "{a}");
+        text = text.replace(a, &b);
+    }
+    let path = std::env::temp_dir().join(format!(
+        "implicit_aceam_smooth_{elements}_{newton:?}_{}.ron",
+        std::process::id()
+    ));
+    std::fs::write(&path, text).unwrap();
+    let mut sim = undertow_scene::load_simulation(&path, &undertow_scene::Limits::default(), false)
+        .expect("smooth scene");
+    std::fs::remove_file(&path).ok();
+    let mut y = sim.graph.initial_state();
+    let method = sim.method.clone();
+    let stats = undertow_graph::run(
+        &mut sim.graph,
+        &method,
+        &sim.span,
+        &mut y,
+        &mut Tensions::default(),
+    )
+    .expect("the run");
+    let err = sim
+        .graph
+        .summaries()
+        .into_iter()
+        .find(|(name, _)| name == "umbilical")
+        .and_then(|(_, s)| s.into_iter().find(|(k, _)| k == "max_abs_length_error"))
+        .map(|(_, v)| v)
+        .expect("length error");
+    (stats, err)
+}
+
+/// Issue 15's target on smooth motion: with the Jacobian at each stage's predictor the steps
+/// do not grow with the element count (N = 1001 within 1.25x N = 101's accepted steps; 242
+/// against 235 when written; the Jacobian at the first iterate, `Refreshed`, took 321 against
+/// 221 before k_1 stayed FSAL, 272 against 222 after, and `Simplified` 927 against 218), and
+/// the length error stays the end springs' (within 1 % of `Refreshed`'s).
+#[test]
+fn jacobians_at_the_predictors_keep_the_steps_of_a_smooth_paper_5_1_independent_of_n() {
+    let (coarse, _) = smooth_paper_5_1(101, NewtonIteration::Predicted);
+    let (fine, err) = smooth_paper_5_1(1001, NewtonIteration::Predicted);
+    let (_, err_refreshed) = smooth_paper_5_1(1001, NewtonIteration::Refreshed);
+    eprintln!(
+        "Predicted: N = 101 {} steps ({} rejected, {} Newton failures), N = 1001 {} ({}, {}); \
+         length error {err:.4e} (Refreshed {err_refreshed:.4e})",
+        coarse.accepted,
+        coarse.rejected,
+        coarse.newton_failures,
+        fine.accepted,
+        fine.rejected,
+        fine.newton_failures
+    );
+    assert!(
+        fine.accepted as f64 <= 1.25 * coarse.accepted as f64,
+        "{} steps at N = 1001 against {} at N = 101",
+        fine.accepted,
+        coarse.accepted
+    );
+    assert!(err <= 1.01 * err_refreshed, "{err} against {err_refreshed}");
+}
+
+/// Simplified Newton, whose step-start Jacobians used to overwrite k_1 with f(y0): k_1 now stays
+/// the last stage's derivative from its stage equation, and the smooth paper 5.1 at N = 1001
+/// takes 576 steps instead of 927 (bound 700).
+#[test]
+fn a_step_start_jacobian_keeps_the_fsal_stage_derivative_and_newton_fails_less_at_n_1001() {
+    let (stats, _) = smooth_paper_5_1(1001, NewtonIteration::Simplified);
+    eprintln!(
+        "Simplified, N = 1001: {} steps ({} rejected, {} Newton failures)",
+        stats.accepted, stats.rejected, stats.newton_failures
+    );
+    assert!(stats.accepted <= 700, "{} steps", stats.accepted);
+}
