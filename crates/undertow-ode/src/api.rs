@@ -182,7 +182,7 @@ pub enum NewtonIteration {
     /// needs a second iteration, as [`NewtonIteration::Refreshed`]. One Jacobian and one
     /// factorization per stage: on long tethers in smooth motion, where the step's start
     /// Jacobian sends the first increment far off, the steps stop growing with N (paper 5.1
-    /// at N = 10 001 takes 1.5x N = 101's steps), but where the steps are short anyway (a
+    /// at N = 10 001 takes 1.4x N = 101's steps), but where the steps are short anyway (a
     /// tether's response to velocity jumps) its Jacobians cost more than they save
     /// (docs/performance.md, "Newton at large N").
     Predicted,
