@@ -980,8 +980,12 @@ mod tests {
             &mut iterations,
             &mut stats,
             anderson,
-            (newton_iteration == NewtonIteration::Refreshed).then_some(&mut refreshed),
-            false,
+            matches!(
+                newton_iteration,
+                NewtonIteration::Refreshed | NewtonIteration::Predicted
+            )
+            .then_some(&mut refreshed),
+            newton_iteration == NewtonIteration::Predicted,
         );
         (out.map(|()| z[0]).map_err(|_| ()), iterations)
     }
@@ -996,6 +1000,17 @@ mod tests {
         let z = z.expect("converged");
         assert!((z - 1.0 / 31.0).abs() < 1e-12, "{z}");
         assert_eq!(iterations, 3);
+    }
+
+    #[test]
+    fn jacobian_at_the_predictor_solves_a_linear_stage_whose_step_start_jacobian_fails() {
+        // The same stage: estimated at the predictor, before the first increment, the Jacobian
+        // is the stage's own, so the first iteration lands on z = 1/31 and the second confirms
+        // it, one iteration fewer than with the Jacobian at the first iterate.
+        let (z, iterations) = stale_jacobian_stage(NewtonIteration::Predicted);
+        let z = z.expect("converged");
+        assert!((z - 1.0 / 31.0).abs() < 1e-12, "{z}");
+        assert_eq!(iterations, 2);
     }
 
     #[test]
