@@ -30,8 +30,9 @@ pub struct ScalingGrid {
     /// Element counts N (odd: the start triangle's apex on an element).
     #[serde(default = "default_elements")]
     pub elements: Vec<usize>,
-    /// Schemes: any of "implicit" (simplified Newton), "implicit_refreshed" (the implicit
-    /// scheme with `newton: Refreshed`), "dopri5".
+    /// Schemes: any of "implicit" (simplified Newton), "implicit_refreshed" and
+    /// "implicit_predicted" (the implicit scheme with `newton: Refreshed` / `Predicted`),
+    /// "dopri5".
     #[serde(default = "default_schemes")]
     pub schemes: Vec<String>,
     /// Relative tolerance of both schemes, dimensionless.
@@ -69,7 +70,12 @@ fn default_elements() -> Vec<usize> {
     vec![101, 301, 1001, 3001, 10001, 30001, 100001]
 }
 /// The scheme names a scaling grid may list.
-const SCHEMES: [&str; 3] = ["implicit", "implicit_refreshed", "dopri5"];
+const SCHEMES: [&str; 4] = [
+    "implicit",
+    "implicit_refreshed",
+    "implicit_predicted",
+    "dopri5",
+];
 
 fn default_schemes() -> Vec<String> {
     vec!["implicit".into(), "dopri5".into()]
@@ -149,12 +155,16 @@ impl ScalingGrid {
         for s in &self.schemes {
             if !SCHEMES.contains(&s.as_str()) {
                 bail!(
-                    "scaling.schemes: `{s}`: expected one of \"implicit\", \"implicit_refreshed\", \"dopri5\""
+                    "scaling.schemes: `{s}`: expected one of {}",
+                    SCHEMES.map(|n| format!("\"{n}\"")).join(", ")
                 );
             }
         }
         if self.schemes.is_empty() {
-            bail!("scaling.schemes: empty: expected some of \"implicit\", \"implicit_refreshed\", \"dopri5\"");
+            bail!(
+                "scaling.schemes: empty: expected some of {}",
+                SCHEMES.map(|n| format!("\"{n}\"")).join(", ")
+            );
         }
         let mut last = 0.0;
         for &m in &self.marks {
@@ -176,6 +186,10 @@ impl ScalingGrid {
                 newton: NewtonIteration::Refreshed,
                 ..ImplicitSettings::new(self.rtol, self.atol)
             }),
+            "implicit_predicted" => Method::Implicit(ImplicitSettings {
+                newton: NewtonIteration::Predicted,
+                ..ImplicitSettings::new(self.rtol, self.atol)
+            }),
             _ => Method::Implicit(ImplicitSettings::new(self.rtol, self.atol)),
         }
     }
@@ -186,7 +200,7 @@ impl ScalingGrid {
 pub struct ScalingRow {
     /// Element count N.
     pub elements: usize,
-    /// "implicit", "implicit_refreshed" or "dopri5".
+    /// "implicit", "implicit_refreshed", "implicit_predicted" or "dopri5".
     pub scheme: String,
     /// "finished", "cpu budget", "wall budget", "unstable: ...", "refused: ..." (by the scene's
     /// limits or validation) or "error: ...".
@@ -262,7 +276,7 @@ pub fn power_fit(points: &[(f64, f64)]) -> Option<PowerFit> {
 /// The fits of one scheme.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SchemeFit {
-    /// "implicit", "implicit_refreshed" or "dopri5".
+    /// "implicit", "implicit_refreshed", "implicit_predicted" or "dopri5".
     pub scheme: String,
     /// CPU per simulated second against N over every case's own window (finished cases cover
     /// the whole window; a case stopped by its budget, its start only).
