@@ -36,15 +36,19 @@ fn paper_5_1(method: Method) -> (Tensions, Stats, f64) {
     let mut rec = Tensions::default();
     let stats =
         undertow_graph::run(&mut sim.graph, &method, &sim.span, &mut y, &mut rec).expect("the run");
-    let err = sim
-        .graph
+    let err = length_error(&sim.graph);
+    (rec, stats, err)
+}
+
+/// The umbilical's largest |L - L0| / L0 over the run, from the graph's summary.
+fn length_error(graph: &undertow_graph::Graph) -> f64 {
+    graph
         .summaries()
         .into_iter()
         .find(|(name, _)| name == "umbilical")
         .and_then(|(_, s)| s.into_iter().find(|(k, _)| k == "max_abs_length_error"))
         .map(|(_, v)| v)
-        .expect("length error");
-    (rec, stats, err)
+        .expect("length error")
 }
 
 fn at(rows: &[(f64, f64, f64)], t: f64) -> (f64, f64) {
@@ -154,14 +158,7 @@ fn smooth_paper_5_1(elements: usize, newton: NewtonIteration) -> (Stats, f64) {
         &mut Tensions::default(),
     )
     .expect("the run");
-    let err = sim
-        .graph
-        .summaries()
-        .into_iter()
-        .find(|(name, _)| name == "umbilical")
-        .and_then(|(_, s)| s.into_iter().find(|(k, _)| k == "max_abs_length_error"))
-        .map(|(_, v)| v)
-        .expect("length error");
+    let err = length_error(&sim.graph);
     (stats, err)
 }
 
