@@ -233,6 +233,7 @@ fn newton_name(m: &Method) -> Option<&'static str> {
             undertow_ode::NewtonIteration::Anderson => "anderson",
             undertow_ode::NewtonIteration::Refreshed => "refreshed",
             undertow_ode::NewtonIteration::Predicted => "predicted",
+            undertow_ode::NewtonIteration::PredictedOnce => "predicted_once",
         }),
         _ => None,
     }

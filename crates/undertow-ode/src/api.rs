@@ -150,8 +150,8 @@ impl ImplicitSettings {
 }
 
 /// The steps of the stages' Newton iterations in [`Method::Implicit`]. A scene file writes
-/// `newton: Simplified`, `newton: Anderson`, `newton: Refreshed` or `newton: Predicted` in
-/// `Implicit(...)`.
+/// `newton: Simplified`, `newton: Anderson`, `newton: Refreshed`, `newton: Predicted` or
+/// `newton: PredictedOnce` in `Implicit(...)`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum NewtonIteration {
@@ -186,6 +186,14 @@ pub enum NewtonIteration {
     /// tether's response to velocity jumps) its Jacobians cost more than they save
     /// (docs/performance.md, "Newton at large N").
     Predicted,
+    /// As [`NewtonIteration::Predicted`] for the first implicit stage only (the one whose
+    /// predictor is extrapolated from the last step): its Jacobian serves the step's later
+    /// stages, each of which re-estimates it at its first iterate only if it needs a second
+    /// iteration, as [`NewtonIteration::Refreshed`]. One Jacobian per step instead of one per
+    /// new abscissa: on paper 5.1 in smooth motion 0.67-0.72x `Predicted`'s CPU at N = 3001
+    /// and 10 001, with N = 10 001 at 1.5x N = 101's steps (docs/performance.md, "The
+    /// Jacobian at the first predictor only").
+    PredictedOnce,
 }
 
 /// The tableau of [`Method::Implicit`]: both are stiffly accurate, L-stable ESDIRKs with an

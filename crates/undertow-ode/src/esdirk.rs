@@ -224,9 +224,13 @@ pub(crate) struct Stages {
     /// With [`NewtonIteration::Refreshed`] or [`NewtonIteration::Predicted`]: a stage's second
     /// iteration re-estimates the Jacobian at its first iterate.
     refresh: bool,
-    /// With [`NewtonIteration::Predicted`]: a stage with an extrapolated predictor estimates
-    /// the Jacobian there, before its first increment.
+    /// With [`NewtonIteration::Predicted`] (and [`NewtonIteration::PredictedOnce`]: the first
+    /// implicit stage only): a stage with an extrapolated predictor estimates the Jacobian
+    /// there, before its first increment.
     at_predictor: bool,
+    /// With [`NewtonIteration::PredictedOnce`]: the Jacobian at the first implicit stage's
+    /// predictor only.
+    first_predictor_only: bool,
     /// Whether the Newton matrix was re-estimated at a stage iterate in the last attempt (it
     /// is then no longer the step start's).
     refreshed: bool,
@@ -238,7 +242,8 @@ impl Stages {
         let anderson = || match newton {
             NewtonIteration::Simplified
             | NewtonIteration::Refreshed
-            | NewtonIteration::Predicted => Vec::new(),
+            | NewtonIteration::Predicted
+            | NewtonIteration::PredictedOnce => Vec::new(),
             NewtonIteration::Anderson => z(),
         };
         Self {
@@ -258,9 +263,15 @@ impl Stages {
             dz_last: anderson(),
             refresh: matches!(
                 newton,
-                NewtonIteration::Refreshed | NewtonIteration::Predicted
+                NewtonIteration::Refreshed
+                    | NewtonIteration::Predicted
+                    | NewtonIteration::PredictedOnce
             ),
-            at_predictor: newton == NewtonIteration::Predicted,
+            at_predictor: matches!(
+                newton,
+                NewtonIteration::Predicted | NewtonIteration::PredictedOnce
+            ),
+            first_predictor_only: newton == NewtonIteration::PredictedOnce,
             refreshed: false,
         }
     }
@@ -441,6 +452,7 @@ impl Stages {
             dz_last,
             refresh,
             at_predictor,
+            first_predictor_only,
             refreshed,
         } = self;
         *refreshed = false;
@@ -501,7 +513,7 @@ impl Stages {
                 stats,
                 (!z_last.is_empty()).then_some((&mut z_last[..], &mut dz_last[..])),
                 refresh.then_some(&mut *refreshed),
-                *at_predictor && (i == 1 || tab.c[i] != tab.c[i - 1]),
+                *at_predictor && (i == 1 || (!*first_predictor_only && tab.c[i] != tab.c[i - 1])),
             )?;
         }
         Ok(())
@@ -963,7 +975,8 @@ mod tests {
         let anderson = match newton_iteration {
             NewtonIteration::Simplified
             | NewtonIteration::Refreshed
-            | NewtonIteration::Predicted => None,
+            | NewtonIteration::Predicted
+            | NewtonIteration::PredictedOnce => None,
             NewtonIteration::Anderson => Some((&mut z_last[..], &mut dz_last[..])),
         };
         let out = Stages::solve_stage(
@@ -984,10 +997,15 @@ mod tests {
             anderson,
             matches!(
                 newton_iteration,
-                NewtonIteration::Refreshed | NewtonIteration::Predicted
+                NewtonIteration::Refreshed
+                    | NewtonIteration::Predicted
+                    | NewtonIteration::PredictedOnce
             )
             .then_some(&mut refreshed),
-            newton_iteration == NewtonIteration::Predicted,
+            matches!(
+                newton_iteration,
+                NewtonIteration::Predicted | NewtonIteration::PredictedOnce
+            ),
         );
         (out.map(|()| z[0]).map_err(|_| ()), iterations)
     }

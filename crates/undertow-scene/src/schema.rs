@@ -299,8 +299,8 @@ pub enum Solver {
         /// The ESDIRK tableau (default `Esdirk32`).
         #[serde(default)]
         scheme: undertow_ode::ImplicitScheme,
-        /// The stages' Newton steps: `Simplified` (the default), `Anderson`, `Refreshed` or
-        /// `Predicted`.
+        /// The stages' Newton steps: `Simplified` (the default), `Anderson`, `Refreshed`,
+        /// `Predicted` or `PredictedOnce`.
         #[serde(default)]
         newton: undertow_ode::NewtonIteration,
     },

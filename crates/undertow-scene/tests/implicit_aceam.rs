@@ -74,6 +74,12 @@ fn paper_5_1_implicit_with_refreshed_jacobians_end_tensions_match_the_converged_
     end_tensions_match_the_converged_reference(NewtonIteration::Refreshed);
 }
 
+#[test]
+fn paper_5_1_implicit_with_the_jacobian_at_the_first_predictor_end_tensions_match_the_converged_reference(
+) {
+    end_tensions_match_the_converged_reference(NewtonIteration::PredictedOnce);
+}
+
 fn end_tensions_match_the_converged_reference(newton: NewtonIteration) {
     let (reference, ..) = paper_5_1(Method::Dopri5(Dopri5Settings::new(1e-10, 1e-13)));
     let (_, explicit, explicit_err) = paper_5_1(Method::Dopri5(Dopri5Settings::new(1e-3, 1e-6)));
@@ -189,6 +195,33 @@ fn jacobians_at_the_predictors_keep_the_steps_of_a_smooth_paper_5_1_independent_
         coarse.accepted
     );
     assert!(err <= 1.01 * err_refreshed, "{err} against {err_refreshed}");
+}
+
+/// The Jacobian at the first implicit stage's predictor only (`PredictedOnce`): the smooth
+/// paper 5.1's steps stay independent of N as with `Predicted` (N = 1001 within 1.25x
+/// N = 101's; 243 against 235 when written) with at most 0.65x `Predicted`'s Jacobians at
+/// N = 1001 (313 against 568 when written).
+#[test]
+fn one_jacobian_per_step_at_the_first_predictor_keeps_smooth_steps_independent_of_n() {
+    let (coarse, _) = smooth_paper_5_1(101, NewtonIteration::PredictedOnce);
+    let (fine, _) = smooth_paper_5_1(1001, NewtonIteration::PredictedOnce);
+    let (every, _) = smooth_paper_5_1(1001, NewtonIteration::Predicted);
+    eprintln!(
+        "PredictedOnce: N = 101 {} steps, N = 1001 {} steps, {} Jacobians (Predicted: {})",
+        coarse.accepted, fine.accepted, fine.jacobian_evals, every.jacobian_evals
+    );
+    assert!(
+        fine.accepted as f64 <= 1.25 * coarse.accepted as f64,
+        "{} steps at N = 1001 against {} at N = 101",
+        fine.accepted,
+        coarse.accepted
+    );
+    assert!(
+        fine.jacobian_evals as f64 <= 0.65 * every.jacobian_evals as f64,
+        "{} Jacobians against Predicted's {}",
+        fine.jacobian_evals,
+        every.jacobian_evals
+    );
 }
 
 /// Simplified Newton, whose step-start Jacobians used to overwrite k_1 with f(y0): k_1 now stays
