@@ -740,6 +740,29 @@ impl Component for Body {
         Some(r_wb * k * r_wb.transpose())
     }
 
+    fn port_load_response(&self, env: &Env, y: &[f64], port: PortId, out: &mut [f64]) -> bool {
+        // ν̇ = T6 M⁻¹ T6 (τ_b + ...) in body FLU (`nu_dot_b`), τ_b the port loads' generalized
+        // force (`wrench_b`): linear in each load; nothing else in the derivative sees them
+        let Some(bp) = self.built.ports.iter().find(|b| b.id == port) else {
+            return false;
+        };
+        let Some(m_inv) = self.built.model.inverse_mass_matrix(env.water.is_some()) else {
+            return false;
+        };
+        let Ok(q) = self.quaternion(y) else {
+            return false;
+        };
+        let (r_wb, m, n) = (rotation_matrix(&q), matrix6_swap(m_inv), self.state_len());
+        out[..3 * n].fill(0.0);
+        for c in 0..3 {
+            let mut f_w = Vector3::zeros();
+            f_w[c] = 1.0;
+            let nu_dot = m * wrench_b(&bp.offset_b, &f_w, &r_wb);
+            out[c * n + NU..c * n + NU + 6].copy_from_slice(nu_dot.as_slice());
+        }
+        true
+    }
+
     fn boxed_clone(&self) -> Box<dyn Component> {
         Box::new(self.clone())
     }
@@ -1054,8 +1077,15 @@ impl Body {
 /// the body origin [N, N m], body FLU.
 #[inline(always)]
 fn port_wrench_b(port: &BodyPort, ports: &Ports, r_wb: &Matrix3<f64>) -> Vector6 {
-    let f_b = r_wb.transpose() * ports.force_w[port.id.0 as usize];
-    let m_b = port.offset_b.cross(&f_b);
+    wrench_b(&port.offset_b, &ports.force_w[port.id.0 as usize], r_wb)
+}
+
+/// A world force `f_w` \[N\] at the body point `offset_b` \[m\] as a generalized force about the
+/// body origin [N, N m], body FLU.
+#[inline(always)]
+fn wrench_b(offset_b: &Vector3<f64>, f_w: &Vector3<f64>, r_wb: &Matrix3<f64>) -> Vector6 {
+    let f_b = r_wb.transpose() * f_w;
+    let m_b = offset_b.cross(&f_b);
     Vector6::new(f_b.x, f_b.y, f_b.z, m_b.x, m_b.y, m_b.z)
 }
 

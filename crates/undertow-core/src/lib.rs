@@ -339,6 +339,29 @@ pub trait Component: Send + Sync {
         None
     }
 
+    /// For an edge whose force at `port` depends on its state only through
+    /// [`Component::port_force_entries`] (an end spring): that force's derivative by each of
+    /// those entries, ∂F/∂y_j [N per unit of entry j], world frame, one vector per entry in
+    /// their order, into `out` (their count long), in closed form from the caches of the last
+    /// evaluation (which must have been at the state the Jacobian is taken at); `false` (the
+    /// default) where the edge has no closed form for it (then nothing is written). The
+    /// scene's block Jacobian takes the entries of a body's rows in the edge's end elements
+    /// from it and the body's [`Component::port_load_response`], without differences. Must
+    /// not allocate.
+    fn port_force_jacobian(&self, _port: PortId, _out: &mut [Vector3<f64>]) -> bool {
+        false
+    }
+
+    /// For a node owning `port`: how its derivative responds to the load gathered there,
+    /// ∂(dy/dt)/∂F (F \[N\], world frame), at its state block `y` in `env`: three columns of
+    /// [`Component::state_len`] each (the force's x, y, z in turn) into `out`, in closed form;
+    /// `false` (the default) where the node does not give it (then nothing is written). The
+    /// node's derivative must be affine in that load (a rigid body: `M⁻¹` times the load's
+    /// generalized force). Must not allocate.
+    fn port_load_response(&self, _env: &Env, _y: &[f64], _port: PortId, _out: &mut [f64]) -> bool {
+        false
+    }
+
     /// For a node owning both ports: the world-frame 3x3 map [m/(N s^2)] from a force \[N\] at
     /// port `q` to the acceleration it gives port `p` (`p == q`: the port's own
     /// [`PortKinematics::inv_mass_w`]) at the state block `y` in `env`; `None` when this

@@ -38,6 +38,9 @@ pub struct Graph {
     /// not overlap are differenced together (the default)
     schur: SchurSolve,
     coloring_on: bool,
+    /// whether the bodies' rows of the tethers' spring-end entries are written in closed form
+    /// where every end has one (the default), not differenced
+    closed_ends_on: bool,
     /// the block Jacobian's plan and buffers, made at its first evaluation
     plan: Option<BlockPlan>,
 }
@@ -85,6 +88,14 @@ struct BlockPlan {
     probes: Vec<EndProbe>,
     probe_colors: Vec<Vec<usize>>,
     probe_vals: Vec<f64>,
+    /// the end entries in closed form ([`Graph::closed_probes`]): per spring end at a body,
+    /// where its entries' values go; whether they are used (every end entry one of theirs,
+    /// no coupled ends, and the first Jacobian's differences agreeing with them); the ends'
+    /// force derivatives and a body's load response, work space
+    closed: Vec<ClosedEnd>,
+    closed_ok: bool,
+    dfs: Vec<Vector3<f64>>,
+    resp: Vec<f64>,
     /// per band block: whether its band is a plain one ([`Component::jacobian_bandwidth`],
     /// an LMS tether) that the graph differences itself ([`Graph::plain_band`]), and that
     /// work space: the block's derivative at y and perturbed, its perturbed state, the
@@ -122,6 +133,22 @@ struct EndProbe {
     touch: Vec<usize>,
 }
 
+/// One spring end of a band at a body, for the end entries in closed form: the force at
+/// `port` by the tether's entries ([`Component::port_force_jacobian`]) times the body's
+/// response to that force ([`Component::port_load_response`]).
+#[derive(Clone)]
+struct ClosedEnd {
+    /// the tether and the body (component indices) and the port between them
+    edge: usize,
+    body: usize,
+    port: PortId,
+    /// the body's dense columns (as [`BodyColumns::cols`])
+    cols: std::ops::Range<usize>,
+    /// per entry of the end ([`Component::port_force_entries`], in order): where the body's
+    /// rows of that entry start in the probes' values
+    at: Vec<usize>,
+}
+
 /// Greedy coloring of the bodies: each takes the first color none of whose bodies shares a
 /// row with it (their `touch` sets meet). Bodies of one color are differenced in one
 /// evaluation.
@@ -154,6 +181,21 @@ fn greedy_colors<'a>(sets: impl Iterator<Item = &'a [usize]>) -> Vec<Vec<usize>>
         }
     }
     colors
+}
+
+/// Writes the end entries' values (`plan.probe_vals`, by colored differences or in closed
+/// form) into the bodies' rows of their bands, each band's in the order the one-at-a-time
+/// differences write them.
+fn write_probes(plan: &BlockPlan, jac: &mut BlockJacobian) {
+    for probe in &plan.probes {
+        let len: usize = probe.dense.iter().map(ExactSizeIterator::len).sum();
+        jac.set_coupling_dense(
+            probe.band,
+            probe.entry,
+            &probe.dense,
+            &plan.probe_vals[probe.at..probe.at + len],
+        );
+    }
 }
 
 /// The perturbation of entry `y` for the block Jacobian's differences of the whole right-hand
@@ -212,6 +254,7 @@ impl Clone for Graph {
             blocks_on: self.blocks_on,
             schur: self.schur,
             coloring_on: self.coloring_on,
+            closed_ends_on: self.closed_ends_on,
             plan: self.plan.clone(),
         }
     }
@@ -249,6 +292,7 @@ impl Graph {
             blocks_on: true,
             schur: SchurSolve::Auto,
             coloring_on: true,
+            closed_ends_on: true,
             plan: None,
             env,
             components,
@@ -301,6 +345,23 @@ impl Graph {
     pub fn set_body_coloring(&mut self, on: bool) {
         self.coloring_on = on;
         self.plan = None;
+    }
+
+    /// Lets the block Jacobian write the bodies' rows of the tethers' spring-end entries in
+    /// closed form (`true`, the default, where every end at a body has one: the end spring's
+    /// force derivative times the body's response to it, no evaluation) or by differences
+    /// (`false`: colored where the bodies are, one column per entry at a body's ports), for
+    /// measuring and testing.
+    pub fn set_closed_end_entries(&mut self, on: bool) {
+        self.closed_ends_on = on;
+        self.plan = None;
+    }
+
+    /// Whether the block Jacobian's end entries are in closed form, once its first Jacobian
+    /// has checked them against their differences; `None` before.
+    pub fn closed_end_entries(&self) -> Option<bool> {
+        let plan = self.plan.as_ref()?;
+        plan.checked.then_some(plan.closed_ok)
     }
 
     /// The colors the block Jacobian differences the bodies in (bodies per color), once its
@@ -901,7 +962,25 @@ impl Graph {
             seen.windows(2).all(|w| w[0] != w[1])
         };
         let colored = self.coloring_on && distinct;
+        let closed = self.closed_ends(&layout, &bands, &bodies, &probes);
+        let closed_ok = self.closed_ends_on && distinct && closed.is_some();
+        let closed = closed.unwrap_or_default();
+        let widest = bands
+            .iter()
+            .flat_map(|(i, ports)| {
+                ports
+                    .iter()
+                    .filter_map(|&p| self.components[*i].port_force_entries(p))
+            })
+            .map(|e| e.len())
+            .max()
+            .unwrap_or(0);
+        let body_len = bodies.iter().map(|b| b.cols.len()).max().unwrap_or(0);
         Some(BlockPlan {
+            closed,
+            closed_ok,
+            dfs: vec![Vector3::zeros(); widest],
+            resp: vec![0.0; 3 * body_len],
             bodies,
             body_of,
             colors,
@@ -1036,6 +1115,135 @@ impl Graph {
         (probes, vec![0.0; at])
     }
 
+    /// The spring ends of the bands at bodies whose entries [`Graph::end_probes`] lists, for
+    /// the end entries in closed form ([`Graph::closed_probes`]); `None` where some end entry
+    /// cannot be written so: the scene has coupled ends (their algebraic rows see the ends
+    /// too), or an entry is not found once among the probes.
+    fn closed_ends(
+        &self,
+        layout: &BlockLayout,
+        bands: &[(usize, Vec<PortId>)],
+        bodies: &[BodyColumns],
+        probes: &[EndProbe],
+    ) -> Option<Vec<ClosedEnd>> {
+        if layout.algebraic > 0 {
+            return None;
+        }
+        let mut ends = Vec::new();
+        for (k, (i, ports)) in bands.iter().enumerate() {
+            let c = &self.components[*i];
+            if ports.iter().any(|&p| c.port_tension(p).is_some()) {
+                continue;
+            }
+            for &port in ports {
+                let Some(e) = c.port_force_entries(port) else {
+                    continue;
+                };
+                let body = self.state_owner(port)?;
+                let start = self.offsets[body];
+                let d = layout.dense.iter().position(|&s| s == start)?;
+                let b = bodies.iter().position(|b| b.cols.start == d)?;
+                let mut at = Vec::with_capacity(e.len());
+                for j in e {
+                    let mut found = probes.iter().filter(|p| p.band == k && p.entry == j);
+                    let (probe, None) = (found.next()?, found.next()) else {
+                        return None;
+                    };
+                    // the body's rows among the probe's values
+                    let mut off = probe.at;
+                    for r in &probe.dense {
+                        if *r == bodies[b].cols {
+                            break;
+                        }
+                        off += r.len();
+                    }
+                    at.push(off);
+                }
+                ends.push(ClosedEnd {
+                    edge: *i,
+                    body,
+                    port,
+                    cols: bodies[b].cols.clone(),
+                    at,
+                });
+            }
+        }
+        Some(ends)
+    }
+
+    /// The bodies' rows of the end entries in closed form at `y` into the probes' values
+    /// (laid out as [`Graph::colored_probes`] leaves them): per spring end, ∂F/∂y_j of its
+    /// force F at the port by each end entry j ([`Component::port_force_jacobian`], from the
+    /// caches of the evaluation at (t, y)) times the body's response to F
+    /// ([`Component::port_load_response`]), summed where an entry is at two ends. No
+    /// evaluation. `false` where an end or a body gives none (nothing to use).
+    fn closed_probes(&self, plan: &mut BlockPlan, y: &[f64]) -> bool {
+        plan.probe_vals.fill(0.0);
+        for ce in &plan.closed {
+            let edge = &self.components[ce.edge];
+            let dfs = &mut plan.dfs[..ce.at.len()];
+            if !edge.port_force_jacobian(ce.port, dfs) {
+                return false;
+            }
+            let body = &self.components[ce.body];
+            let nb = body.state_len();
+            let resp = &mut plan.resp[..3 * nb];
+            if !body.port_load_response(&self.env, &y[self.block(ce.body)], ce.port, resp) {
+                return false;
+            }
+            let (rx, rest) = resp.split_at(nb);
+            let (ry, rz) = rest.split_at(nb);
+            for (v, &at) in dfs.iter().zip(&ce.at) {
+                if *v == Vector3::zeros() {
+                    continue;
+                }
+                let vals = &mut plan.probe_vals[at..at + nb];
+                for (r, val) in vals.iter_mut().enumerate() {
+                    *val += rx[r] * v.x + ry[r] * v.y + rz[r] * v.z;
+                }
+            }
+        }
+        true
+    }
+
+    /// Whether the column just differenced along entry `j` of band `k` (in `plan.f1`) agrees
+    /// with its closed form in `plan.probe_vals` ([`Graph::closed_probes`]) in the rows of
+    /// every body at an end it is an entry of: within `CLOSED_TOL` of the largest entry of
+    /// that end in that body's rows (its every entry's, closed form, or this column's:
+    /// forward differences at [`perturbation`]'s step err by about 1e-6 of that on a spring
+    /// link of a metre, also in a direction where the entry itself is nearly zero), and zero
+    /// in the rows of bodies not at its ports.
+    fn closed_probe_agrees(&self, plan: &BlockPlan, k: usize, j: usize) -> bool {
+        /// Agreement asked of the first Jacobian's differences with the closed form.
+        const CLOSED_TOL: f64 = 1e-3;
+        let i = plan.bands[k].0;
+        for ce in plan.closed.iter().filter(|ce| ce.edge == i) {
+            let Some(e) = self.components[i].port_force_entries(ce.port) else {
+                return false;
+            };
+            if !e.contains(&j) {
+                continue;
+            }
+            let nb = ce.cols.len();
+            let mut scale = ce
+                .at
+                .iter()
+                .flat_map(|&a| &plan.probe_vals[a..a + nb])
+                .fold(0.0f64, |m, v| m.max(v.abs()));
+            let mut worst = 0.0f64;
+            let mine = &plan.probe_vals[ce.at[j - e.start]..ce.at[j - e.start] + nb];
+            for (d, &c) in ce.cols.clone().zip(mine) {
+                let a = plan.f1[plan.rows[d]];
+                scale = scale.max(a.abs());
+                worst = worst.max((a - c).abs());
+            }
+            if !(worst <= CLOSED_TOL * scale) {
+                return false;
+            }
+        }
+        self.probe_holds(plan, k, j)
+    }
+
     /// The extended right-hand side at (t, `y`) into `out` (the scene's length plus the
     /// algebraic unknowns'): without coupled ends the scene's right-hand side; with them, the
     /// scene's with the coupled ends' da held at `da` (no coupling solve: the other edges, the
@@ -1134,7 +1342,12 @@ impl Graph {
         jac: &mut BlockJacobian,
     ) -> Result<Option<u64>, RhsError> {
         let mut evals = 0;
-        // the tethers' own blocks first: they read the caches of the evaluation at (t, y)
+        // the end entries in closed form first: they read the tethers' caches at (t, y)
+        let closed = plan.closed_ok && self.closed_probes(plan, y);
+        if !plan.checked && !closed {
+            plan.closed_ok = false;
+        }
+        // the tethers' own blocks: they read the caches of the evaluation at (t, y)
         for k in 0..plan.bands.len() {
             let i = plan.bands[k].0;
             if plan.plain[k] {
@@ -1224,8 +1437,9 @@ impl Graph {
             }
             let o = self.offsets[i];
             let n = self.components[i].state_len();
-            if plan.checked && plan.colored {
-                // the end entries' columns are all differenced by colors below
+            if plan.checked && (plan.colored || closed) {
+                // the end entries' columns are all in closed form or differenced by colors
+                // below
                 continue;
             }
             for q in 0..plan.bands[k].1.len() {
@@ -1238,6 +1452,9 @@ impl Graph {
                     evals += 1;
                     if !plan.checked && !self.probe_holds(plan, k, j) {
                         plan.colored = false;
+                    }
+                    if !plan.checked && closed && !self.closed_probe_agrees(plan, k, j) {
+                        plan.closed_ok = false;
                     }
                     jac.set_coupling_column(k, j, &plan.f1);
                 }
@@ -1264,7 +1481,9 @@ impl Graph {
                 }
             }
         }
-        if plan.checked && plan.colored {
+        if plan.checked && closed {
+            write_probes(plan, jac);
+        } else if plan.checked && plan.colored {
             evals += self.colored_probes(plan, t, y, jac)?;
         }
         plan.checked = true;
@@ -1326,15 +1545,7 @@ impl Graph {
                 }
             }
         }
-        for probe in &plan.probes {
-            let len: usize = probe.dense.iter().map(ExactSizeIterator::len).sum();
-            jac.set_coupling_dense(
-                probe.band,
-                probe.entry,
-                &probe.dense,
-                &plan.probe_vals[probe.at..probe.at + len],
-            );
-        }
+        write_probes(plan, jac);
         Ok(evals)
     }
 

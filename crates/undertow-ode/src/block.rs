@@ -516,6 +516,13 @@ impl BlockJacobian {
         }
     }
 
+    /// The entries of band block `i`'s states in the dense rows as written since the last
+    /// clear ([`BlockJacobian::set_coupling_column`], [`BlockJacobian::set_coupling_dense`]):
+    /// (dense unknown, the block's state, value), the non-zero ones; for tests and tools.
+    pub fn coupling_entries(&self, i: usize) -> &[(usize, usize, f64)] {
+        &self.blocks[i].rows
+    }
+
     /// [`BlockJacobian::set_coupling_column`] from the dense rows `dense` (ascending ranges
     /// of dense unknowns) only, `values` their entries in that order; the other dense rows
     /// are zero.

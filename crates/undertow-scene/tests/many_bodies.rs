@@ -26,6 +26,12 @@ impl Recorder for Nothing {
 /// on a 7 m tether (7 elements, sagging) from the cage's rim; exact regulator, spring ends; a
 /// 0.2 m/s current.
 fn scene(k: usize) -> String {
+    scene_with(k, [0.0; 3])
+}
+
+/// [`scene`] with each tether's `to` end at `rov_mount` \[m\] (body FLU) from its ROV's origin
+/// (the ROV moved by the opposite, its tether where it was).
+fn scene_with(k: usize, rov_mount: [f64; 3]) -> String {
     let mut bodies = String::from(
         r#"Body(
             name: "cage",
@@ -95,9 +101,9 @@ fn scene(k: usize) -> String {
             command: Force([(t: 0.0, force: ({:.12}, {:.12}, 0.0))]),
         ),
 "#,
-            rov[0],
-            rov[1],
-            rov[2],
+            rov[0] - rov_mount[0],
+            rov[1] - rov_mount[1],
+            rov[2] - rov_mount[2],
             15.0 * c,
             15.0 * s
         ));
@@ -105,7 +111,7 @@ fn scene(k: usize) -> String {
             r#"Tether(
             name: "tether{i}",
             from: Mount(at: "cage", offset: Some(({:.12}, {:.12}, {:.12}))),
-            to: Mount(at: "rov{i}", offset: Some((0.0, 0.0, 0.0))),
+            to: Mount(at: "rov{i}", offset: Some(({:.12}, {:.12}, {:.12}))),
             length: 7.0,
             elements: 7,
             diameter: 0.008,
@@ -117,8 +123,21 @@ fn scene(k: usize) -> String {
             winch: None,
         ),
 "#,
-            mount[0], mount[1], mount[2], p0[0], p0[1], p0[2], mid[0], mid[1], mid[2], rov[0],
-            rov[1], rov[2]
+            mount[0],
+            mount[1],
+            mount[2],
+            rov_mount[0],
+            rov_mount[1],
+            rov_mount[2],
+            p0[0],
+            p0[1],
+            p0[2],
+            mid[0],
+            mid[1],
+            mid[2],
+            rov[0],
+            rov[1],
+            rov[2]
         ));
     }
     format!(
@@ -254,7 +273,19 @@ fn run(
     method: &Method,
     mode: Mode,
 ) -> (Graph, undertow_ode::Stats, Vec<f64>) {
+    run_ends(k, t_end, method, mode, true)
+}
+
+/// [`run`] with the end entries in closed form (`closed`) or by differences.
+fn run_ends(
+    k: usize,
+    t_end: f64,
+    method: &Method,
+    mode: Mode,
+    closed: bool,
+) -> (Graph, undertow_ode::Stats, Vec<f64>) {
     let (mut g, mut span) = load(k, mode);
+    g.set_closed_end_entries(closed);
     let mut y = g.initial_state();
     span.t_end = t_end;
     span.outputs.retain(|&t| t <= t_end);
@@ -308,6 +339,10 @@ fn colored_body_columns_are_the_uncolored_ones_at_two_colors_of_evaluations() {
     let y = moving_state(k);
     let (mut plain, _) = load(k, Mode::Block(false, SchurSolve::Dense));
     let (mut colored, _) = load(k, Mode::Block(true, SchurSolve::Dense));
+    // the end entries by differences here (colored against one at a time; in closed form
+    // they take no evaluation: `end_entries_in_closed_form_take_no_evaluation`)
+    plain.set_closed_end_entries(false);
+    colored.set_closed_end_entries(false);
     // the first Jacobians check the tethers' port entries (one evaluation per tether) and
     // the colors (every body state alone); the second ones use them
     let _ = block_jacobian(&mut plain, 0.2, &y);
@@ -354,14 +389,16 @@ fn a_chain_of_buoys_takes_two_body_colors_and_a_block_tridiagonal_schur_compleme
     let (mut j1, e1) = block_jacobian(&mut plain, 0.2, &y);
     let _ = block_jacobian(&mut colored, 0.2, &y);
     let (mut j2, e2) = block_jacobian(&mut colored, 0.2, &y);
-    // the buoys alternate (a buoy's column moves its two links' rows); each buoy's rows see
-    // the ends of its two links, 12 entries, so the end entries take 12 colors whatever k:
-    // k bands + 2 x 13 + 12 colored, k + 13 k + 6 (2 k - 1) uncolored
+    // the buoys alternate (a buoy's column moves its two links' rows); the end entries (each
+    // buoy's rows see the ends of its two links, 12 entries: 12 colors of differences
+    // whatever k) are in closed form, no evaluation: k bands + 2 x 13 colored, k + 13 k
+    // uncolored
     eprintln!("chain of {k} buoys: {e1} evaluations per Jacobian uncolored, {e2} colored");
     assert_eq!(colored.body_colors(), Some(vec![k / 2, k / 2]));
+    assert_eq!(colored.closed_end_entries(), Some(true));
     let k = k as u64;
-    assert_eq!(e1, k + 13 * k + 6 * (2 * k - 1));
-    assert_eq!(e2, k + 26 + 12);
+    assert_eq!(e1, k + 13 * k);
+    assert_eq!(e2, k + 26);
     // block tridiagonal: the k - 1 neighbours' blocks, nothing filled
     assert_eq!(j2.sparse_schur(), Some(k as usize - 1));
     for s in [1e-3, 0.05] {
@@ -463,12 +500,153 @@ fn implicit_run_of_many_rovs_agrees_with_dopri5_and_the_dense_fallback() {
     assert!(stats[0].accepted.abs_diff(stats[2].accepted) * 10 <= stats[2].accepted);
 }
 
+/// Turns the body states `q` (w, x, y, z) by `angle` \[rad\] about `axis` (world frame).
+fn turn(q: &mut [f64], angle: f64, axis: [f64; 3]) {
+    let n = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]).sqrt();
+    let (s, c) = (0.5 * angle).sin_cos();
+    let r = [c, s * axis[0] / n, s * axis[1] / n, s * axis[2] / n];
+    let p = [q[0], q[1], q[2], q[3]];
+    q[0] = r[0] * p[0] - r[1] * p[1] - r[2] * p[2] - r[3] * p[3];
+    q[1] = r[0] * p[1] + r[1] * p[0] + r[2] * p[3] - r[3] * p[2];
+    q[2] = r[0] * p[2] - r[1] * p[3] + r[2] * p[0] + r[3] * p[1];
+    q[3] = r[0] * p[3] + r[1] * p[2] - r[2] * p[1] + r[3] * p[0];
+}
+
+/// The bodies' rows of the tethers' spring-end entries in closed form (each end spring's
+/// force derivative times its body's response to that force, no evaluation) are central
+/// differences of the whole right-hand side, on a cage turned off its axes (mounts 0.5 m off
+/// its origin) and ROVs turned each its own way with their mounts off their origins; every
+/// other entry of the tethers in the bodies' rows is zero. The tolerance is the differences'
+/// own error, estimated from differences at h and h / 2.
+#[test]
+fn closed_form_end_entries_are_central_differences_on_a_turned_hub_with_offset_mounts() {
+    let k = 6;
+    let text = scene_with(k, [0.15, -0.1, 0.2]);
+    let dopri = Method::Dopri5(Dopri5Settings::new(1e-6, 1e-8));
+    let (mut g, mut span) = load_text(&text, Mode::Block(true, SchurSolve::Auto));
+    let mut y = g.initial_state();
+    span.t_end = 0.2;
+    span.outputs.retain(|&t| t <= 0.2);
+    undertow_graph::run(&mut g, &dopri, &span, &mut y, &mut Nothing).expect("run");
+    let mut at = 0;
+    let mut turned = 0;
+    for (i, c) in g.components().iter().enumerate() {
+        if c.name() == "cage" {
+            turn(&mut y[at + 3..at + 7], 0.4, [1.0, 2.0, 3.0]);
+            turned += 1;
+        } else if c.name().starts_with("rov") {
+            turn(&mut y[at + 3..at + 7], 0.1 * i as f64, [3.0, -1.0, 2.0]);
+            turned += 1;
+        }
+        at += c.state_len();
+    }
+    assert_eq!(turned, k + 1);
+    let (mut g, _) = load_text(&text, Mode::Block(true, SchurSolve::Auto));
+    let _ = block_jacobian(&mut g, 0.2, &y);
+    let (jac, evals) = block_jacobian(&mut g, 0.2, &y);
+    assert_eq!(g.closed_end_entries(), Some(true));
+    // the tethers' bands and the bodies in two colors, nothing for the end entries
+    assert_eq!(evals, (k as u64 + 1) + 13 + 21);
+    let layout = g.block_jacobian_layout().expect("a block layout");
+    let (n, nd) = (g.dim(), layout.dense.len());
+    let (mut yp, mut fp, mut fm) = (y.clone(), vec![0.0; n], vec![0.0; n]);
+    // ∂f_dense/∂y_s by central differences at step h
+    let mut central = |s: usize, h: f64| -> Vec<f64> {
+        yp[s] = y[s] + h;
+        g.rhs(0.2, &yp, &mut fp).unwrap();
+        yp[s] = y[s] - h;
+        g.rhs(0.2, &yp, &mut fm).unwrap();
+        yp[s] = y[s];
+        let inv = 1.0 / (2.0 * h);
+        layout
+            .dense
+            .iter()
+            .map(|&r| (fp[r] - fm[r]) * inv)
+            .collect()
+    };
+    let (mut worst, mut noise_worst, mut columns) = (0.0f64, 0.0f64, 0);
+    for (b, band) in layout.bands.iter().enumerate() {
+        let m = band.layout.states.len();
+        let mut mine = vec![vec![0.0; nd]; m];
+        for &(d, j, v) in jac.coupling_entries(b) {
+            mine[j][d] += v;
+        }
+        for (j, col) in mine.iter().enumerate() {
+            let s = band.start + j;
+            let h = 6e-6 * y[s].abs().max(1.0);
+            let (c1, c2) = (central(s, h), central(s, 0.5 * h));
+            let scale = c2.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            let noise = c1
+                .iter()
+                .zip(&c2)
+                .fold(0.0f64, |a, (p, q)| a.max((p - q).abs()));
+            let err = col
+                .iter()
+                .zip(&c2)
+                .fold(0.0f64, |a, (p, q)| a.max((p - q).abs()));
+            if scale == 0.0 {
+                assert!(col.iter().all(|&v| v == 0.0), "band {b}, state {j}");
+                continue;
+            }
+            columns += 1;
+            assert!(
+                err <= 4.0 * noise + 1e-9 * scale,
+                "band {b}, state {j}: {err:e} off, differences' error {noise:e}, entries {scale:e}"
+            );
+            worst = worst.max(err / scale);
+            noise_worst = noise_worst.max(noise / scale);
+        }
+    }
+    eprintln!(
+        "{columns} end-entry columns: closed form within {worst:.1e} of central differences (relative to the column's largest entry; the differences' own error up to {noise_worst:.1e})"
+    );
+    // the end elements' positions: the lift's at the cage, each ROV tether's two ends
+    assert_eq!(columns, 3 + 6 * k);
+}
+
+/// The end entries in closed form take no evaluation: a Jacobian of the cage and k ROVs
+/// costs the k + 1 tethers' bands and the bodies' two colors (k + 35 evaluations, linear in
+/// k), where the differenced end entries took 6 (k + 1) more (one color per entry at the
+/// cage: each an evaluation of the whole scene, O(k^2) work per Jacobian).
+#[test]
+fn end_entries_in_closed_form_take_no_evaluation() {
+    for k in [15usize, 30, 60] {
+        let mut counts = [0u64; 2];
+        for (c, closed) in [true, false].into_iter().enumerate() {
+            let (mut g, _) = load(k, Mode::Block(true, SchurSolve::Auto));
+            g.set_closed_end_entries(closed);
+            let y = g.initial_state();
+            let _ = block_jacobian(&mut g, 0.0, &y);
+            counts[c] = block_jacobian(&mut g, 0.0, &y).1;
+            assert_eq!(g.closed_end_entries(), Some(closed));
+        }
+        eprintln!(
+            "{k} ROVs: {} evaluations per Jacobian in closed form, {} differenced",
+            counts[0], counts[1]
+        );
+        let k1 = k as u64 + 1;
+        assert_eq!(counts[0], k1 + 13 + 21);
+        assert_eq!(counts[1], k1 + 13 + 21 + 6 * k1);
+    }
+}
+
+/// The thread's CPU time \[s\] so far (`/proc/thread-self/schedstat`).
+fn thread_cpu() -> f64 {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").unwrap_or_default();
+    s.split_whitespace()
+        .next()
+        .and_then(|v| v.parse::<f64>().ok())
+        .map_or(0.0, |ns| ns * 1e-9)
+}
+
 /// For docs/performance.md ("Many bodies"): one run of `MANY_K` ROVs over `MANY_T` s in
 /// `MANY_MODE` (`colored` = colored, sparse Schur; `plain` = uncolored, dense Schur, the block
 /// Jacobian before; `dense` = the dense fallback; `dopri5`), rtol 1e-4, atol 1e-6: the counts,
 /// the evaluations of a Jacobian at t = 0 (the second: colored where the mode colors) and the
 /// time of one factorization there (in-process, `Instant`, the fastest of 5 batches of 20);
-/// the process's CPU measured outside.
+/// the process's CPU measured outside. `MANY_ENDS=diff`: the end entries by differences
+/// (colored) instead of in closed form; the thread CPU of one Jacobian at t = 0 (the
+/// fastest of 5 batches of 4, after the first) is printed too.
 #[test]
 #[ignore = "a measurement: see docs/performance.md"]
 fn cost_of_many_bodies() {
@@ -480,11 +658,22 @@ fn cost_of_many_bodies() {
         "dense" => Mode::Dense,
         _ => Mode::Block(true, SchurSolve::Sparse),
     };
+    let closed = std::env::var("MANY_ENDS").map_or(true, |v| v != "diff");
     if let Mode::Block(..) = mode {
         let (mut g, _) = load(k, mode);
+        g.set_closed_end_entries(closed);
         let y = g.initial_state();
         let _ = block_jacobian(&mut g, 0.0, &y);
         let (mut jac, evals) = block_jacobian(&mut g, 0.0, &y);
+        let per_jac = (0..5)
+            .map(|_| {
+                let start = thread_cpu();
+                for _ in 0..4 {
+                    let _ = block_jacobian(&mut g, 0.0, &y);
+                }
+                (thread_cpu() - start) / 4.0
+            })
+            .fold(f64::INFINITY, f64::min);
         // the fastest of 5 batches of 20 (the machine is shared: the least disturbed batch)
         let per = (0..5)
             .map(|_| {
@@ -496,8 +685,9 @@ fn cost_of_many_bodies() {
             })
             .fold(f64::INFINITY, f64::min);
         eprintln!(
-            "{k} ROVs (state {}) {name}: {evals} evaluations per Jacobian, colors {:?}, {:.3} ms per factorization",
+            "{k} ROVs (state {}) {name}, ends closed {closed}: {evals} evaluations per Jacobian, {:.2} ms CPU per Jacobian, colors {:?}, {:.3} ms per factorization",
             g.dim(),
+            per_jac * 1e3,
             g.body_colors(),
             per * 1e3
         );
@@ -506,10 +696,10 @@ fn cost_of_many_bodies() {
         "dopri5" => Method::Dopri5(Dopri5Settings::new(1e-4, 1e-6)),
         _ => Method::Implicit(ImplicitSettings::new(1e-4, 1e-6)),
     };
-    let start = Instant::now();
-    let (g, s, _) = run(k, t_end, &method, mode);
+    let (start, cpu) = (Instant::now(), thread_cpu());
+    let (g, s, _) = run_ends(k, t_end, &method, mode, closed);
     eprintln!(
-        "{k} ROVs (state {}) {name} over {t_end} s: {} steps ({} rejected, {} Newton), {} Jacobians, {} factorizations, {} RHS, {:.2} s wall",
+        "{k} ROVs (state {}) {name} over {t_end} s: {} steps ({} rejected, {} Newton), {} Jacobians, {} factorizations, {} RHS ({} in Jacobians), {:.2} s CPU, {:.2} s wall",
         g.dim(),
         s.accepted,
         s.rejected,
@@ -517,6 +707,8 @@ fn cost_of_many_bodies() {
         s.jacobian_evals,
         s.factorizations,
         s.rhs_evals,
+        s.jacobian_rhs_evals,
+        thread_cpu() - cpu,
         start.elapsed().as_secs_f64()
     );
 }

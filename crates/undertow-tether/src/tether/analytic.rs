@@ -26,7 +26,7 @@
 //! (`exact_q_jacobian`), a port's acceleration a_w ± W_port e T with its W_port held.
 
 use nalgebra::Matrix3;
-use undertow_core::{BandMatrix, Env, PortKinematics};
+use undertow_core::{BandMatrix, Env, PortId, PortKinematics};
 
 use super::exact::exact_q_jacobian;
 use super::{Tether, STRIDE, V3};
@@ -51,6 +51,57 @@ struct NodeRows {
 }
 
 impl Tether {
+    /// G_k = (I - e_k e_k^T) / l_k and H_k = d(e_k T_k)/dx_{k+1} of link k at the last
+    /// evaluation (module documentation): `spring` its stiffness per metre K / l_link for an end
+    /// spring, whose tension is a function of its length (`Tether::aceam_ends`), `None` for
+    /// a link at a frozen tension.
+    #[inline(always)]
+    fn link_gh(&self, k: usize, spring: Option<f64>) -> (M3, M3) {
+        let d = &self.data;
+        let e = d.soa.e(k);
+        let eet = e * e.transpose();
+        let g = (M3::identity() - eet) / d.len[k];
+        let mut h = g * d.tension[k];
+        if let Some(spring) = spring {
+            h += eet * spring;
+        }
+        (g, h)
+    }
+
+    /// The end spring's force on `port` by the entries of its end element
+    /// ([`undertow_core::Component::port_force_jacobian`]), at the last evaluation: the force
+    /// is e T of the end link (`from`: +e_first T, the link from the port to the element;
+    /// `to`: -e_n T, the link from the element to the port), so its derivative by the element's
+    /// position is H of that link either way, and nothing by its velocity. `false` for a
+    /// tether without end springs, a port it does not hold, or an end link without a length
+    /// (an element at the drum as it is released).
+    pub(super) fn end_force_jacobian(&self, port: PortId, out: &mut [V3]) -> bool {
+        let InternalModel::Aceam {
+            ends: Ends::Spring { k },
+            ..
+        } = self.params.model
+        else {
+            return false;
+        };
+        let (n, first) = (self.n, self.data.first);
+        let link = if port == self.from && first < n {
+            first
+        } else if Some(port) == self.to && n > 0 {
+            n
+        } else {
+            return false;
+        };
+        if out.len() != STRIDE || !(self.data.len[link] > 1e-9 * self.l_link) {
+            return false;
+        }
+        let (_, h) = self.link_gh(link, Some(k / self.l_link));
+        for (c, v) in out[..3].iter_mut().enumerate() {
+            *v = h.column(c).into_owned();
+        }
+        out[3..].fill(V3::zeros());
+        true
+    }
+
     /// Whether A and C are written in closed form: the exact regulator for rods and none of the
     /// terms this file does not cover (module documentation), for the medium `env`. Decided at
     /// set-up (`Tether::analytic`).
@@ -95,17 +146,8 @@ impl Tether {
         let n = self.n;
         let d = &self.data;
         let vc = env.current_at(&V3::zeros());
-        // G_k and H_k of link k
-        let gh = |k: usize| {
-            let e = d.soa.e(k);
-            let eet = e * e.transpose();
-            let g = (M3::identity() - eet) / d.len[k];
-            let mut h = g * d.tension[k];
-            if k < lo || k > hi {
-                h += eet * spring;
-            }
-            (g, h)
-        };
+        // G_k and H_k of link k (an end spring's outside the regulated links)
+        let gh = |k: usize| self.link_gh(k, (k < lo || k > hi).then_some(spring));
         let vel = |i: usize| V3::new(y[STRIDE * i - 3], y[STRIDE * i - 2], y[STRIDE * i - 1]);
         // element i's rows, with (G, H) of link i - 1 and of link i (if it has one)
         let element = |i: usize, (gp, hp): (M3, M3), (gi, hi): (M3, M3)| {

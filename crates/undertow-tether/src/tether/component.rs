@@ -159,6 +159,10 @@ impl Component for Tether {
         Tether::port_tension(self, port)
     }
 
+    fn port_force_jacobian(&self, port: PortId, out: &mut [Vector3<f64>]) -> bool {
+        self.end_force_jacobian(port, out)
+    }
+
     fn augmented_jacobian_layout(&self) -> Option<undertow_core::AugmentedLayout> {
         self.augmented_layout()
     }
