@@ -11,7 +11,8 @@ use std::time::Instant;
 
 use undertow_graph::{Graph, Recorder};
 use undertow_ode::{
-    BlockJacobian, Dopri5Settings, Flow, ImplicitSettings, Method, OdeSystem, SchurSolve,
+    BlockJacobian, Dopri5Settings, Flow, ImplicitSettings, Method, NewtonIteration, OdeSystem,
+    SchurSolve,
 };
 
 struct Nothing;
@@ -646,7 +647,9 @@ fn thread_cpu() -> f64 {
 /// time of one factorization there (in-process, `Instant`, the fastest of 5 batches of 20);
 /// the process's CPU measured outside. `MANY_ENDS=diff`: the end entries by differences
 /// (colored) instead of in closed form; the thread CPU of one Jacobian at t = 0 (the
-/// fastest of 5 batches of 4, after the first) is printed too.
+/// right-hand side there and the block Jacobian into kept storage, the fastest of 3 batches
+/// of at least 0.25 s each, after the first two) is printed too. `MANY_NEWTON=refreshed`:
+/// `newton: Refreshed` (a Jacobian at a stage's first iterate when it needs a second).
 #[test]
 #[ignore = "a measurement: see docs/performance.md"]
 fn cost_of_many_bodies() {
@@ -665,15 +668,6 @@ fn cost_of_many_bodies() {
         let y = g.initial_state();
         let _ = block_jacobian(&mut g, 0.0, &y);
         let (mut jac, evals) = block_jacobian(&mut g, 0.0, &y);
-        let per_jac = (0..5)
-            .map(|_| {
-                let start = thread_cpu();
-                for _ in 0..4 {
-                    let _ = block_jacobian(&mut g, 0.0, &y);
-                }
-                (thread_cpu() - start) / 4.0
-            })
-            .fold(f64::INFINITY, f64::min);
         // the fastest of 5 batches of 20 (the machine is shared: the least disturbed batch)
         let per = (0..5)
             .map(|_| {
@@ -682,6 +676,21 @@ fn cost_of_many_bodies() {
                     jac.factor(0.01).unwrap();
                 }
                 start.elapsed().as_secs_f64() / 20.0
+            })
+            .fold(f64::INFINITY, f64::min);
+        // as the implicit scheme takes one: the right-hand side at (t, y), then the Jacobian
+        // into the storage it keeps (after the factorizations: its entries' lists
+        // grow here without the scheme's clear, a few pushes)
+        let mut f0 = vec![0.0; g.dim()];
+        let per_jac = (0..3)
+            .map(|_| {
+                let (start, mut count) = (thread_cpu(), 0);
+                while thread_cpu() - start < 0.25 {
+                    g.rhs(0.0, &y, &mut f0).unwrap();
+                    g.block_jacobian(0.0, &y, &f0, &mut jac).unwrap().expect("written");
+                    count += 1;
+                }
+                (thread_cpu() - start) / f64::from(count)
             })
             .fold(f64::INFINITY, f64::min);
         eprintln!(
@@ -694,7 +703,13 @@ fn cost_of_many_bodies() {
     }
     let method = match name.as_str() {
         "dopri5" => Method::Dopri5(Dopri5Settings::new(1e-4, 1e-6)),
-        _ => Method::Implicit(ImplicitSettings::new(1e-4, 1e-6)),
+        _ => {
+            let mut settings = ImplicitSettings::new(1e-4, 1e-6);
+            if std::env::var("MANY_NEWTON").is_ok_and(|v| v == "refreshed") {
+                settings.newton = NewtonIteration::Refreshed;
+            }
+            Method::Implicit(settings)
+        }
     };
     let (start, cpu) = (Instant::now(), thread_cpu());
     let (g, s, _) = run_ends(k, t_end, &method, mode, closed);
