@@ -199,3 +199,40 @@ fn copies_share_the_parameters_and_keep_their_own_commands() {
     assert!(!a.shares_parameters_with(&c) && a.shares_parameters_with(&b));
     assert_eq!((a.ports().len(), c.ports().len()), (2, 3));
 }
+
+/// The body's derivative is affine in a port's load: `port_load_response` (three columns,
+/// the world force's axes) is the derivative's change per newton of load at that port,
+/// whatever load the other port carries, on a turned, moving ROV with mounts off its origin;
+/// the rows it leaves zero (pose rates, thrusters) do not move.
+#[test]
+fn port_load_response_is_the_derivatives_change_per_unit_load() {
+    let (mut b, env) = rov();
+    let n = b.state_len();
+    let mut y = vec![0.0; n];
+    b.initial_state(&mut y);
+    let mut ports = Ports::new(2);
+    b.publish(0.5, &env, &y, &mut ports);
+    let mut resp = vec![f64::NAN; 3 * n];
+    assert!(!b.port_load_response(&env, &y, PortId(7), &mut resp));
+    for port in [0usize, 1] {
+        assert!(b.port_load_response(&env, &y, PortId(port as u32), &mut resp));
+        ports.force_w[0] = Vector3::new(40.0, -25.0, 60.0);
+        ports.force_w[1] = Vector3::new(-10.0, 5.0, 20.0);
+        let (mut f0, mut f1) = (vec![0.0; n], vec![0.0; n]);
+        b.derivative(0.5, &env, &y, &mut ports, &mut f0).unwrap();
+        let dload = Vector3::new(3.0, -7.0, 5.0);
+        ports.force_w[port] += dload;
+        b.derivative(0.5, &env, &y, &mut ports, &mut f1).unwrap();
+        let mut worst = 0.0f64;
+        for r in 0..n {
+            let want = f1[r] - f0[r];
+            let got = resp[r] * dload.x + resp[n + r] * dload.y + resp[2 * n + r] * dload.z;
+            worst = worst.max((want - got).abs());
+            if !(NU..NU + 6).contains(&r) {
+                assert_eq!((want, got), (0.0, 0.0), "port {port}, row {r}");
+            }
+        }
+        println!("port {port}: response against the derivative's change {worst:.1e}");
+        assert!(worst < 1e-12, "port {port}: {worst:e}");
+    }
+}
