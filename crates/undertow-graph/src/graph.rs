@@ -1237,7 +1237,7 @@ impl Graph {
                 scale = scale.max(a.abs());
                 worst = worst.max((a - c).abs());
             }
-            if !(worst <= CLOSED_TOL * scale) {
+            if worst.is_nan() || worst > CLOSED_TOL * scale {
                 return false;
             }
         }

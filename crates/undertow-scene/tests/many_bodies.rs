@@ -687,7 +687,9 @@ fn cost_of_many_bodies() {
                 let (start, mut count) = (thread_cpu(), 0);
                 while thread_cpu() - start < 0.25 {
                     g.rhs(0.0, &y, &mut f0).unwrap();
-                    g.block_jacobian(0.0, &y, &f0, &mut jac).unwrap().expect("written");
+                    g.block_jacobian(0.0, &y, &f0, &mut jac)
+                        .unwrap()
+                        .expect("written");
                     count += 1;
                 }
                 (thread_cpu() - start) / f64::from(count)

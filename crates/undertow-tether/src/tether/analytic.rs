@@ -91,7 +91,8 @@ impl Tether {
         } else {
             return false;
         };
-        if out.len() != STRIDE || !(self.data.len[link] > 1e-9 * self.l_link) {
+        let l = self.data.len[link];
+        if out.len() != STRIDE || l.is_nan() || l <= 1e-9 * self.l_link {
             return false;
         }
         let (_, h) = self.link_gh(link, Some(k / self.l_link));
