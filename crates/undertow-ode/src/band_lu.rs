@@ -18,13 +18,22 @@ pub struct Singular {
 }
 
 /// LU factors of a band matrix with row interchanges (`P A = L U`).
+///
+/// The factorization streams through the matrix once: a column is loaded (from the caller's
+/// matrix) into a window of a few columns just before the elimination reaches it, and leaves
+/// the window for [`BandLu::packed`] as soon as it is final. Only the window (a few KB, in the
+/// cache) holds the `2 kl + ku + 1` rows of LAPACK's storage; the memory the factorization
+/// reads and writes is the matrix once and the factors once (issue 15, docs/performance.md
+/// "The linear algebra per step").
 #[derive(Debug, Clone)]
 pub struct BandLu {
     n: usize,
     kl: usize,
     ku: usize,
-    /// `2 kl + ku + 1` rows per column.
-    ab: Vec<f64>,
+    /// The columns being eliminated, `2 kl + ku + 1` rows each (LAPACK's storage, entry (i, j)
+    /// at row `kl + ku + i − j` of column j), [`WINDOW_COLUMNS`] times `kl + ku + 1` columns
+    /// (at most n): column j at `(j − base) (2 kl + ku + 1)` with `base` the window's first.
+    window: Vec<f64>,
     ipiv: Vec<usize>,
     /// Reciprocals of U's diagonal: the back substitution is a chain of dependent operations,
     /// and a multiply is several times shorter than a divide.
@@ -32,14 +41,18 @@ pub struct BandLu {
     /// Super-diagonals U actually has after the last factorization: `ku` without row
     /// interchanges, at most `kl + ku` with them (entries above are zero and not visited).
     uw: usize,
-    /// The factors as the solves read them, copied from `ab` after each factorization: L's
-    /// multipliers of column j at `j kl..(j + 1) kl`, then (from `kl n` on) U's entries above
-    /// the diagonal of column j, rows `j − uw..j`, at `uw j..uw (j + 1)`. Contiguous, so that
-    /// a solve reads only the values it uses (`ab`'s columns also hold the rows U does not
-    /// reach and the diagonal; a large system's factors do not fit in the cache, and the
-    /// solves are bound by the memory they read).
+    /// The factors as the solves read them: L's multipliers of column j at
+    /// `j kl..(j + 1) kl`, then (from `kl n` on) U's entries above the diagonal of column j,
+    /// rows `j − kl − ku..j`, at `(kl + ku) j..(kl + ku) (j + 1)` (the solves read the last
+    /// `uw` of them). Contiguous, so that a solve reads only the values it uses (a large
+    /// system's factors do not fit in the cache, and the solves are bound by the memory they
+    /// read).
     packed: Vec<f64>,
 }
+
+/// The factorization's window holds this many times `kl + ku + 1` columns (the columns one
+/// elimination step reads); when it is full the last `kl + ku` move to its front.
+const WINDOW_COLUMNS: usize = 8;
 
 /// Calls `$f::<W>($args)` for the `W` equal to `$w` if 1 <= `$w` <= 24, `$general` otherwise:
 /// the widths (`kl`, and U's super-diagonals) with kernels of their own, inner loops of a
@@ -67,7 +80,7 @@ impl BandLu {
             n,
             kl,
             ku,
-            ab: vec![0.0; (2 * kl + ku + 1) * n],
+            window: vec![0.0; (2 * kl + ku + 1) * (WINDOW_COLUMNS * (kl + ku + 1)).min(n)],
             ipiv: vec![0; n],
             inv_diag: vec![0.0; n],
             uw: ku,
@@ -90,38 +103,40 @@ impl BandLu {
         self.ku
     }
 
-    #[inline]
-    fn ld(&self) -> usize {
-        2 * self.kl + self.ku + 1
-    }
-
-    /// The factor storage, to be loaded with a matrix (entry (i, j) at `j (2 kl + ku + 1) +
-    /// kl + ku + i − j`, every other entry zero) and factorized by
-    /// [`BandLu::factor_loaded`].
-    pub(crate) fn storage_mut(&mut self) -> &mut [f64] {
-        &mut self.ab
-    }
-
-    /// Factorizes the matrix loaded into [`BandLu::storage_mut`].
-    pub(crate) fn factor_loaded(&mut self) -> Result<(), Singular> {
-        self.factor_in_place()
+    /// Factorizes the matrix whose column j `load(j, column)` writes: entry (i, j) at row
+    /// `kl + ku + i − j` of the `2 kl + ku + 1` given, every other entry zero. Columns are
+    /// loaded once each, in order.
+    pub(crate) fn factor_columns(
+        &mut self,
+        load: &mut dyn FnMut(usize, &mut [f64]),
+    ) -> Result<(), Singular> {
+        let (kl, ku) = (self.kl, self.ku);
+        let mut f = Factor {
+            window: &mut self.window[..],
+            ipiv: &mut self.ipiv[..],
+            inv_diag: &mut self.inv_diag[..],
+            packed: &mut self.packed[..],
+            kl,
+            ku,
+            load,
+        };
+        self.uw = with_width!(kl, factor_slices, (&mut f), factor_slices::<0>(&mut f))?;
+        Ok(())
     }
 
     /// Factorizes `a` itself (a static Newton solve's Jacobian).
     pub fn factor(&mut self, a: &BandMatrix) -> Result<(), Singular> {
-        self.load(a, 0.0, -1.0);
-        self.factor_in_place()
+        self.factor_loading(a, 0.0, -1.0)
     }
 
     /// Factorizes `I - scale * a` (the Newton iteration matrix of an implicit stage).
     pub fn factor_shifted(&mut self, a: &BandMatrix, scale: f64) -> Result<(), Singular> {
-        self.load(a, 1.0, scale);
-        self.factor_in_place()
+        self.factor_loading(a, 1.0, scale)
     }
 
     /// Factorizes the matrix whose rows i with `shifted[i]` are those of `I - scale * a` and
     /// whose other rows are a's own (an augmented Newton matrix: the state rows of an implicit
-    /// stage beside the algebraic rows of its constraints), loaded in one pass.
+    /// stage beside the algebraic rows of its constraints).
     pub fn factor_rows_shifted(
         &mut self,
         a: &BandMatrix,
@@ -130,12 +145,11 @@ impl BandLu {
     ) -> Result<(), Singular> {
         debug_assert!(a.n() == self.n && a.kl() == self.kl && a.ku() == self.ku);
         debug_assert_eq!(shifted.len(), self.n);
-        let (n, kl, ku, ld) = (self.n, self.kl, self.ku, self.ld());
+        let (kl, ku) = (self.kl, self.ku);
         let (kv, la) = (kl + ku, kl + ku + 1);
-        // The top kl rows of every column receive fill-in during the factorization.
-        self.ab.fill(0.0);
-        for j in 0..n {
-            let col = &mut self.ab[j * ld..(j + 1) * ld];
+        self.factor_columns(&mut |j, col| {
+            // the top kl rows receive fill-in during the factorization
+            col.fill(0.0);
             let (r0, r1) = a.rows(j);
             let src = &a.data()[j * la + ku + r0 - j..=j * la + ku + r1 - j];
             let dst = &mut col[kv + r0 - j..=kv + r1 - j];
@@ -145,51 +159,22 @@ impl BandLu {
             if shifted[j] {
                 col[kv] += 1.0;
             }
-        }
-        self.factor_in_place()
+        })
     }
 
-    /// Puts `diag * I - scale * a` into the factor storage.
-    fn load(&mut self, a: &BandMatrix, diag: f64, scale: f64) {
+    /// Factorizes `diag * I - scale * a`.
+    fn factor_loading(&mut self, a: &BandMatrix, diag: f64, scale: f64) -> Result<(), Singular> {
         debug_assert!(a.n() == self.n && a.kl() == self.kl && a.ku() == self.ku);
-        let (n, kl, ku, ld) = (self.n, self.kl, self.ku, self.ld());
-        let kv = kl + ku;
-        // The top kl rows of every column receive fill-in during the factorization.
-        self.ab.fill(0.0);
-        for j in 0..n {
-            let col = &mut self.ab[j * ld..(j + 1) * ld];
+        let kv = self.kl + self.ku;
+        self.factor_columns(&mut |j, col| {
+            // the top kl rows receive fill-in during the factorization
+            col.fill(0.0);
             let (r0, r1) = a.rows(j);
             for i in r0..=r1 {
                 let d = if i == j { diag } else { 0.0 };
                 col[kv + i - j] = d - scale * a.get(i, j);
             }
-        }
-    }
-
-    /// Factorizes the matrix held in `ab` (LAPACK `dgbtf2`: column-wise, unblocked), with the
-    /// kernel of its `kl`.
-    fn factor_in_place(&mut self) -> Result<(), Singular> {
-        with_width!(self.kl, factor_fixed, (self), factor_fixed::<0>(self))?;
-        self.pack();
-        Ok(())
-    }
-
-    /// Copies L's multipliers and U's super-diagonals into [`BandLu::packed`].
-    fn pack(&mut self) {
-        let (n, kl, uw, ld) = (self.n, self.kl, self.uw, self.ld());
-        let kv = kl + self.ku;
-        let (l, u) = self.packed.split_at_mut(kl * n);
-        let columns = self.ab.chunks_exact(ld);
-        if kl > 0 {
-            for (dst, col) in l.chunks_exact_mut(kl).zip(columns.clone()) {
-                dst.copy_from_slice(&col[kv + 1..=kv + kl]);
-            }
-        }
-        if uw > 0 {
-            for (dst, col) in u.chunks_exact_mut(uw).zip(columns) {
-                dst.copy_from_slice(&col[kv - uw..kv]);
-            }
-        }
+        })
     }
 
     /// Solves `A x = b` in place with the factors (LAPACK `dgbtrs`, no transpose).
@@ -203,45 +188,62 @@ impl BandLu {
             let l = (l, &self.ipiv[..], self.kl);
             with_width!(self.kl, forward_fixed, (l, b), forward_fixed::<0>(l, b));
         }
-        // U: upper triangular with `uw` super-diagonals, column-oriented back substitution.
-        let u = (u, &self.inv_diag[..], self.uw);
+        // U: upper triangular with `uw` super-diagonals (of the `kl + ku` stored per column),
+        // column-oriented back substitution.
+        let u = ((u, &self.inv_diag[..], self.uw), self.kl + self.ku);
         with_width!(self.uw, back_fixed, (u, b), back_fixed::<0>(u, b));
     }
 }
 
-/// [`BandLu::factor_in_place`] for `kl = KL` (`KL = 0`: any `kl`, the general loops). The
-/// columns with `KL` rows below the diagonal run the fixed-length kernel, the last `kl` ones
-/// the general loops; both do the same operations in the same order.
-fn factor_fixed<const KL: usize>(lu: &mut BandLu) -> Result<(), Singular> {
-    let (kl, ku) = (lu.kl, lu.ku);
-    let (ab, ipiv, inv_diag) = (&mut lu.ab[..], &mut lu.ipiv[..], &mut lu.inv_diag[..]);
-    lu.uw = factor_slices::<KL>(ab, ipiv, inv_diag, kl, ku)?;
-    Ok(())
-}
-
-/// [`factor_fixed`] on the storage, the pivots and U's inverse diagonal as slices (known not
-/// to overlap); returns U's super-diagonals.
-#[inline(never)]
-fn factor_slices<const KL: usize>(
-    ab: &mut [f64],
-    ipiv: &mut [usize],
-    inv_diag: &mut [f64],
+/// What one factorization works on ([`BandLu::factor_columns`]): the window, the pivots, U's
+/// inverse diagonal and the packed factors as slices (known not to overlap), the band, and
+/// the matrix's columns.
+struct Factor<'a> {
+    window: &'a mut [f64],
+    ipiv: &'a mut [usize],
+    inv_diag: &'a mut [f64],
+    packed: &'a mut [f64],
     kl: usize,
     ku: usize,
-) -> Result<usize, Singular> {
+    load: &'a mut dyn FnMut(usize, &mut [f64]),
+}
+
+/// The factorization (LAPACK `dgbtf2`: column-wise, unblocked) for `kl = KL` (`KL = 0`: any
+/// `kl`, the general loops), streamed through the window; returns U's super-diagonals. The
+/// columns with `KL` rows below the diagonal run the fixed-length kernel, the last `kl` ones
+/// the general loops; both do the same operations in the same order.
+#[inline(never)]
+fn factor_slices<const KL: usize>(f: &mut Factor) -> Result<usize, Singular> {
+    let (kl, ku) = (f.kl, f.ku);
+    let (ab, ipiv, inv_diag) = (&mut f.window[..], &mut f.ipiv[..], &mut f.inv_diag[..]);
     let (n, ld) = (ipiv.len(), 2 * kl + ku + 1);
     debug_assert!(KL == 0 || KL == kl);
     let kv = kl + ku;
+    let (l_packed, u_packed) = f.packed.split_at_mut(kl * n);
+    let cols = if ld == 0 { 0 } else { ab.len() / ld };
+    // The window holds columns base..loaded.
+    let (mut base, mut loaded) = (0usize, 0usize);
     // Last column reached by the U factor so far (grows with the pivots chosen).
     let mut ju = 0usize;
     let mut uw = ku.min(n.saturating_sub(1));
     for j in 0..n {
+        // step j reads and writes columns j..=j + kv at most
+        while loaded < (j + kv + 1).min(n) {
+            if loaded - base == cols {
+                ab.copy_within((j - base) * ld..(loaded - base) * ld, 0);
+                base = j;
+            }
+            let at = (loaded - base) * ld;
+            (f.load)(loaded, &mut ab[at..at + ld]);
+            loaded += 1;
+        }
         let km = kl.min(n - 1 - j);
         // Pivot: largest magnitude among rows j..=j+km of column j.
-        let base = j * ld + kv;
+        let col0 = (j - base) * ld;
+        let top = col0 + kv;
         let mut jp = 0;
-        let mut best = ab[base].abs();
-        for (p, v) in ab[base + 1..=base + km].iter().enumerate() {
+        let mut best = ab[top].abs();
+        for (p, v) in ab[top + 1..=top + km].iter().enumerate() {
             if v.abs() > best {
                 best = v.abs();
                 jp = p + 1;
@@ -256,50 +258,55 @@ fn factor_slices<const KL: usize>(
         uw = uw.max(ju - j);
         if jp != 0 {
             // Swap rows j and j + jp over columns j..=ju. Row i of column c sits at
-            // c * ld + kv + i - c.
+            // (c − base) ld + kv + i − c.
             for c in j..=ju {
-                let a = c * ld + kv + j - c;
+                let a = (c - base) * ld + kv + j - c;
                 ab.swap(a, a + jp);
             }
         }
-        let inv = 1.0 / ab[base];
+        let inv = 1.0 / ab[top];
         inv_diag[j] = inv;
-        if km == 0 {
-            continue;
-        }
-        let (left, right) = ab.split_at_mut((j + 1) * ld);
-        let mult = &mut left[base + 1..=base + km];
-        for m in mult.iter_mut() {
-            *m *= inv;
-        }
-        // Rank-one update of rows j+1..=j+km, columns j+1..=ju. Row j of column c sits at
-        // offset kv + j - c of that column, which starts at (c - j - 1) ld in `right`.
-        if KL > 0 && km == KL {
-            let mult: [f64; KL] = std::array::from_fn(|p| mult[p]);
-            // column j + 1 + t holds row j at kv - 1 - t
-            for (t, col) in right.chunks_exact_mut(ld).take(ju - j).enumerate() {
-                let (above, below) = col.split_at_mut(kv - t);
-                let u = above[kv - 1 - t];
-                if u != 0.0 {
-                    let x: &mut [f64; KL] = (&mut below[..KL]).try_into().expect("KL entries");
-                    for (x, m) in x.iter_mut().zip(&mult) {
-                        *x -= m * u;
+        if km > 0 {
+            let (left, right) = ab.split_at_mut(col0 + ld);
+            let mult = &mut left[top + 1..=top + km];
+            for m in mult.iter_mut() {
+                *m *= inv;
+            }
+            // Rank-one update of rows j+1..=j+km, columns j+1..=ju. Row j of column c sits at
+            // offset kv + j - c of that column, which starts at (c - j - 1) ld in `right`.
+            if KL > 0 && km == KL {
+                let mult: [f64; KL] = std::array::from_fn(|p| mult[p]);
+                // column j + 1 + t holds row j at kv - 1 - t
+                for (t, col) in right.chunks_exact_mut(ld).take(ju - j).enumerate() {
+                    let (above, below) = col.split_at_mut(kv - t);
+                    let u = above[kv - 1 - t];
+                    if u != 0.0 {
+                        let x: &mut [f64; KL] =
+                            (&mut below[..KL]).try_into().expect("KL entries");
+                        for (x, m) in x.iter_mut().zip(&mult) {
+                            *x -= m * u;
+                        }
+                    }
+                }
+            } else {
+                let mult: &[f64] = mult;
+                for c in j + 1..=ju {
+                    let top = (c - j - 1) * ld + kv + j - c;
+                    let u = right[top];
+                    if u != 0.0 {
+                        let col = &mut right[top + 1..=top + km];
+                        for (x, m) in col.iter_mut().zip(mult) {
+                            *x -= m * u;
+                        }
                     }
                 }
             }
-        } else {
-            let mult: &[f64] = mult;
-            for c in j + 1..=ju {
-                let top = (c - j - 1) * ld + kv + j - c;
-                let u = right[top];
-                if u != 0.0 {
-                    let col = &mut right[top + 1..=top + km];
-                    for (x, m) in col.iter_mut().zip(mult) {
-                        *x -= m * u;
-                    }
-                }
-            }
         }
+        // Column j is final: its multipliers (rows j + 1..=j + kl) and U's entries above the
+        // diagonal (rows j − kv..j) go to the solves' storage.
+        let col = &ab[col0..col0 + ld];
+        l_packed[j * kl..(j + 1) * kl].copy_from_slice(&col[kv + 1..=kv + kl]);
+        u_packed[j * kv..(j + 1) * kv].copy_from_slice(&col[..kv]);
     }
     Ok(uw)
 }
@@ -352,17 +359,20 @@ fn forward_fixed<const KL: usize>((lp, ipiv, kl): Factors<usize>, b: &mut [f64])
     }
 }
 
-/// U's substitution for `uw = UW` (`UW = 0`: any `uw`): columns j >= UW have all UW entries
-/// above the diagonal, the first ones fewer.
+/// U's substitution for `uw = UW` (`UW = 0`: any `uw`), column j's entries above the diagonal
+/// the last `uw` of `up[j kv..(j + 1) kv]`: columns j >= UW have all UW entries above the
+/// diagonal, the first ones fewer.
 #[inline(never)]
-fn back_fixed<const UW: usize>((up, inv_diag, uw): Factors<f64>, b: &mut [f64]) {
+fn back_fixed<const UW: usize>(((up, inv_diag, uw), kv): (Factors<f64>, usize), b: &mut [f64]) {
     let n = b.len();
     debug_assert!(UW == 0 || UW == uw);
+    debug_assert!(uw <= kv);
     let first = if UW > 0 { UW.min(n) } else { n };
     for j in (first..n).rev() {
         let bj = b[j] * inv_diag[j];
         b[j] = bj;
-        let u: &[f64; UW] = up[j * UW..(j + 1) * UW].try_into().expect("UW entries");
+        let end = (j + 1) * kv;
+        let u: &[f64; UW] = up[end - UW..end].try_into().expect("UW entries");
         let x: &mut [f64; UW] = (&mut b[j - UW..j]).try_into().expect("UW entries");
         for (x, u) in x.iter_mut().zip(u) {
             *x -= u * bj;
@@ -373,7 +383,7 @@ fn back_fixed<const UW: usize>((up, inv_diag, uw): Factors<f64>, b: &mut [f64]) 
         let bj = b[j];
         if bj != 0.0 {
             let top = j.saturating_sub(uw);
-            let end = (j + 1) * uw;
+            let end = (j + 1) * kv;
             let col = &up[end - (j - top)..end];
             for (x, u) in b[top..j].iter_mut().zip(col) {
                 *x -= u * bj;
@@ -451,6 +461,10 @@ mod tests {
             // to the last bit before the kernels)
             (70, 26, 3),
             (70, 3, 26),
+            // longer than the factorization's window (8 (kl + ku + 1) columns): columns move
+            // to its front
+            (300, 2, 3),
+            (400, 7, 7),
         ] {
             // s = -1: the matrix is I + A with A random and O(1): pivoting is needed often.
             let a = random_band(n, kl, ku, &mut rng, 0.0);
@@ -483,6 +497,37 @@ mod tests {
             lu.uw
         );
         assert!(r < 1e-11, "residual {r}");
+    }
+
+    #[test]
+    fn band_lu_solve_equals_the_dense_lu_solve_through_window_moves() {
+        use crate::dense_lu::{DenseLu, DenseMatrix};
+        let mut rng = Lcg(23);
+        // n = 500 with kl + ku + 1 = 15: the window of 120 columns moves 4 times
+        for &(kl, ku, diag) in &[(7, 7, 0.0), (7, 7, 3.0), (5, 9, 0.0), (1, 0, 0.5)] {
+            let n = 500;
+            let a = random_band(n, kl, ku, &mut rng, diag);
+            let mut dense = DenseMatrix::zeros(n);
+            for j in 0..n {
+                let (r0, r1) = a.rows(j);
+                for i in r0..=r1 {
+                    dense.set(i, j, a.get(i, j));
+                }
+            }
+            let (mut band_lu, mut dense_lu) = (BandLu::new(n, kl, ku), DenseLu::new(n));
+            band_lu.factor_shifted(&a, -1.0).unwrap();
+            dense_lu.factor_shifted(&dense, -1.0).unwrap();
+            let b: Vec<f64> = (0..n).map(|_| rng.signed()).collect();
+            let (mut x, mut y) = (b.clone(), b);
+            band_lu.solve(&mut x);
+            dense_lu.solve(&mut y);
+            let scale = y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let diff = x.iter().zip(&y).fold(0.0f64, |m, (p, q)| m.max((p - q).abs()));
+            assert!(
+                diff <= 1e-10 * scale,
+                "kl {kl} ku {ku} diag {diag}: band and dense differ by {diff} (scale {scale})"
+            );
+        }
     }
 
     #[test]

@@ -345,16 +345,15 @@ impl Reduced {
         // the shifted rows enter as −m (the matrix is I − m), the algebraic ones as m
         let (minus_s, minus_s2) = (-s, -(s * s));
         let kv = self.lu.kl() + self.lu.ku();
-        let ld = 2 * self.lu.kl() + self.lu.ku() + 1;
-        let ab = self.lu.storage_mut();
-        let columns = ab.chunks_exact_mut(ld).zip(self.sources_start.windows(2));
-        for (rb, (col, range)) in columns.enumerate() {
+        let (sources, sources_start) = (&self.sources[..], &self.sources_start[..]);
+        let shifted_reduced = &self.shifted_reduced[..];
+        self.lu.factor_columns(&mut |rb, col| {
             // the rows above the band receive fill-in during the factorization: start from
             // zero. Entry (ra, rb) is at kv + ra − rb of the column.
             col.fill(0.0);
             let col = &mut col[kv - rb.min(kv)..];
             let off = rb.saturating_sub(kv);
-            for &j in &self.sources[range[0]..range[1]] {
+            for &j in &sources[sources_start[rb]..sources_start[rb + 1]] {
                 let kr = kinematic_rank[j];
                 if kr == NONE {
                     for ((&v, &ra), &sh) in column(j) {
@@ -375,11 +374,10 @@ impl Reduced {
                     }
                 }
             }
-            if self.shifted_reduced[rb] {
+            if shifted_reduced[rb] {
                 col[rb - off] += 1.0;
             }
-        }
-        self.lu.factor_loaded()
+        })
     }
 
     /// Solves `(I − sJ) x = b` in place with the last factorization (`b` laid out as
