@@ -16,7 +16,7 @@ use crate::api::{OdeSystem, Stats};
 use crate::band_lu::{BandLu, Singular};
 use crate::block::{BlockJacobian, BlockLayout};
 use crate::dense_lu::{DenseLu, DenseMatrix};
-use crate::second_order::Reduced;
+use crate::second_order::{Factorization, Reduced};
 use undertow_core::{AugmentedLayout, BandMatrix, RhsError};
 
 /// The perturbation of entry `y` (Hairer's `sqrt(uround max(1e-5, |y|))`), rounded so that
@@ -228,7 +228,12 @@ impl Augmented {
     pub(crate) fn factor(&mut self, scale: f64) -> Result<(), Singular> {
         self.scale = scale;
         if let Some(r) = &mut self.reduced {
-            return r.factor(&self.jac, scale);
+            match r.factor(&self.jac, scale) {
+                Ok(()) => return Ok(()),
+                Err(Factorization::Singular(e)) => return Err(e),
+                // no longer second order: the full matrix from now on
+                Err(Factorization::Structure) => self.reduced = None,
+            }
         }
         self.lu
             .factor_rows_shifted(&self.jac, scale, &self.is_state)
@@ -645,10 +650,17 @@ impl NewtonMatrix {
         if let Some(a) = &mut self.augmented {
             return a.factor(scale);
         }
-        match (&mut self.storage, &mut self.reduced) {
-            (Storage::Band { jac, .. }, Some(r)) => r.factor(jac, scale),
-            (Storage::Band { jac, lu }, None) => lu.factor_shifted(jac, scale),
-            (Storage::Dense { jac, lu }, _) => lu.factor_shifted(jac, scale),
+        if let (Storage::Band { jac, .. }, Some(r)) = (&mut self.storage, &mut self.reduced) {
+            match r.factor(jac, scale) {
+                Ok(()) => return Ok(()),
+                Err(Factorization::Singular(e)) => return Err(e),
+                // Not (or no longer) second order: the full band from now on.
+                Err(Factorization::Structure) => self.reduced = None,
+            }
+        }
+        match &mut self.storage {
+            Storage::Band { jac, lu } => lu.factor_shifted(jac, scale),
+            Storage::Dense { jac, lu } => lu.factor_shifted(jac, scale),
         }
     }
 

@@ -31,6 +31,16 @@ const NONE: usize = usize::MAX;
 /// read per solve; a reduced matrix needs fewer than `u32::MAX` entries).
 const NONE32: u32 = u32::MAX;
 
+/// Why [`Reduced::factor`] failed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Factorization {
+    /// The reduced matrix is singular.
+    Singular(Singular),
+    /// J is no longer second order in the structure taken from the first Jacobian: factorize
+    /// the full matrix (and do not use the reduced one again).
+    Structure,
+}
+
 /// The reduced Newton matrix and its factors.
 #[derive(Clone)]
 pub(crate) struct Reduced {
@@ -179,9 +189,13 @@ impl Reduced {
     }
 
     /// Reads the kinematic rows of a fresh Jacobian `jac` (band). The first time, takes their
-    /// structure and sizes the reduced band (allocation, once); later, checks that it holds.
+    /// structure and sizes the reduced band (allocation, once); later the check that it holds
+    /// and the factors `c_k` are read by [`Reduced::factor`], in its one pass through J.
     /// `false`: the system is not second order in this sense (then do not use `self`).
     pub fn update(&mut self, jac: &BandMatrix) -> bool {
+        if self.structured {
+            return true;
+        }
         let n = self.kinematic.len();
         for k in 0..n {
             if !self.kinematic[k] {
@@ -202,20 +216,11 @@ impl Reduced {
                     value = v;
                 }
             }
-            if self.structured {
-                // A row that lost its entry is fine (c = 0); one that moved is not.
-                if found != NONE && found != self.vel[k] {
-                    return false;
-                }
-            } else {
-                self.vel[k] = found;
-            }
+            self.vel[k] = found;
             self.coef[k] = value;
         }
-        if !self.structured {
-            self.structured = true;
-            self.lay_out(jac);
-        }
+        self.structured = true;
+        self.lay_out(jac);
         true
     }
 
@@ -323,22 +328,28 @@ impl Reduced {
 
     /// Factorizes `I − s J_DD − s² J_DK C P` (shifted rows; algebraic ones
     /// `K_DD + s K_DK C P`), written straight into the factor storage, and keeps what the
-    /// solves need of J (`solve` does not read J).
-    pub fn factor(&mut self, jac: &BandMatrix, s: f64) -> Result<(), Singular> {
+    /// solves need of J (`solve` does not read J). The same pass reads the factors `c_k` and
+    /// checks that each kinematic row of J still has its one entry (or none) in the column
+    /// of its velocity: [`Factorization::Structure`] if not (then do not use `self`).
+    pub fn factor(&mut self, jac: &BandMatrix, s: f64) -> Result<(), Factorization> {
         self.scale = s;
-        for (f, &k) in self.follow_factor.iter_mut().zip(&self.follows_entry) {
-            *f = s * self.coef[k];
-        }
-        let coef = &self.coef[..];
         let (rank, shifted) = (&self.rank32[..], &self.shifted[..]);
         let (kinematic_rank, coupling_base) = (&self.kinematic_rank[..], &self.coupling_base[..]);
+        let (vel, coef) = (&self.vel[..], &mut self.coef[..]);
         let coupling = &mut self.coupling_value[..];
         let column = |j: usize| band_column(jac, j, rank, shifted);
-        // J_DK's entries of a kinematic column: entry (ra, k) at coupling_base[ra] + rank(k)
+        let first_row = |j: usize| j.saturating_sub(jac.ku());
+        // Whether a kinematic row has an entry elsewhere than in its velocity's column.
+        let mut moved = false;
+        // J_DK's entries of the kinematic columns that follow no velocity: entry (ra, k) at
+        // coupling_base[ra] + rank(k)
         for &k in &self.orphans {
             for ((&v, &ra), _) in column(k) {
                 if ra != NONE32 {
                     coupling[coupling_base[ra as usize].wrapping_add(kinematic_rank[k])] = v;
+                } else if v != 0.0 {
+                    // a kinematic row's entry in a kinematic column
+                    moved = true;
                 }
             }
         }
@@ -347,19 +358,31 @@ impl Reduced {
         let kv = self.lu.kl() + self.lu.ku();
         let (sources, sources_start) = (&self.sources[..], &self.sources_start[..]);
         let shifted_reduced = &self.shifted_reduced[..];
-        self.lu.factor_columns(&mut |rb, col| {
+        let factored = self.lu.factor_columns(&mut |rb, col| {
             // the rows above the band receive fill-in during the factorization: start from
             // zero. Entry (ra, rb) is at kv + ra − rb of the column.
             col.fill(0.0);
             let col = &mut col[kv - rb.min(kv)..];
             let off = rb.saturating_sub(kv);
-            for &j in &sources[sources_start[rb]..sources_start[rb + 1]] {
+            let columns = &sources[sources_start[rb]..sources_start[rb + 1]];
+            // the kinematic columns (the later ones) that follow this dynamic one (the first):
+            // their factors c are this column's entries in their rows, zero if none
+            for &k in &columns[1..] {
+                coef[k] = 0.0;
+            }
+            for &j in columns {
                 let kr = kinematic_rank[j];
                 if kr == NONE {
-                    for ((&v, &ra), &sh) in column(j) {
+                    for (((&v, &ra), &sh), i) in column(j).zip(first_row(j)..) {
                         if ra != NONE32 {
                             let f = if sh { minus_s } else { 1.0 };
                             col[ra as usize - off] += f * v;
+                        } else if v != 0.0 {
+                            if vel[i] == j {
+                                coef[i] = v;
+                            } else {
+                                moved = true;
+                            }
                         }
                     }
                 } else {
@@ -370,6 +393,9 @@ impl Reduced {
                             coupling[coupling_base[ra].wrapping_add(kr)] = v;
                             let f = if sh { minus_s2 } else { s };
                             col[ra - off] += f * v * c;
+                        } else if v != 0.0 {
+                            // a kinematic row's entry in a kinematic column
+                            moved = true;
                         }
                     }
                 }
@@ -377,7 +403,14 @@ impl Reduced {
             if shifted_reduced[rb] {
                 col[rb - off] += 1.0;
             }
-        })
+        });
+        if moved {
+            return Err(Factorization::Structure);
+        }
+        for (f, &k) in self.follow_factor.iter_mut().zip(&self.follows_entry) {
+            *f = s * self.coef[k];
+        }
+        factored.map_err(Factorization::Singular)
     }
 
     /// Solves `(I − sJ) x = b` in place with the last factorization (`b` laid out as
@@ -661,12 +694,23 @@ mod tests {
         assert!(Reduced::new(&[false, false]).is_none());
         let mut r = Reduced::new(&mask).unwrap();
         assert!(r.update(&jac));
+        assert_eq!(r.factor(&jac, 0.1), Ok(()));
         // A later Jacobian whose kinematic row lost its entry still fits (a zero factor)...
         jac.set(4, 6, 0.0);
         assert!(r.update(&jac));
-        // ...one where it depends on a position does not.
+        assert_eq!(r.factor(&jac, 0.1), Ok(()));
+        // ...one where it depends on a position does not (the factorization finds it)...
         jac.set(4, 5, 0.5);
-        assert!(!r.update(&jac));
+        assert!(r.update(&jac));
+        assert_eq!(r.factor(&jac, 0.1), Err(Factorization::Structure));
+        // ...nor one whose entry moved to another velocity's column.
+        jac.set(4, 5, 0.0);
+        jac.set(4, 3, 0.5);
+        assert!(r.update(&jac));
+        assert_eq!(r.factor(&jac, 0.1), Err(Factorization::Structure));
+        jac.set(4, 3, 0.0);
+        jac.set(4, 5, 0.5);
+        jac.set(4, 6, 1.0);
         // Nor does a first Jacobian with a kinematic row of two entries.
         let mut r = Reduced::new(&mask).unwrap();
         assert!(!r.update(&jac));
