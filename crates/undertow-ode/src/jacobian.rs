@@ -272,17 +272,19 @@ impl Augmented {
 /// error; a banded system of that size needs only a few MB.
 pub const MAX_NEWTON_MATRIX_BYTES: usize = 1 << 30;
 
-/// Bytes of the Jacobian and its LU factors: `2 n^2` values dense; `(kl + ku + 1) n` and
-/// `(2 kl + ku + 1) n` in band storage (the factors' fill-in from pivoting), plus
-/// `(2 kl + ku) n` for the factors packed for the solves (at most `kl` multipliers and
-/// `kl + ku` super-diagonals per column), `None` where that overflows `usize`.
+/// Bytes of the Jacobian and its LU factors: `2 n^2` values dense; `(kl + ku + 1) n` in band
+/// storage, `(2 kl + ku) n` for the factors as the solves read them (`kl` multipliers and
+/// `kl + ku` super-diagonals per column, the fill-in from pivoting included) and the
+/// factorization's window of at most `8 (kl + ku + 1)` columns of `2 kl + ku + 1`; `None`
+/// where that overflows `usize`.
 pub fn newton_matrix_bytes(n: usize, bandwidth: Option<(usize, usize)>) -> Option<usize> {
     let values = match bandwidth {
         None => n.checked_mul(n)?.checked_mul(2)?,
         Some((kl, ku)) => {
             let last = n.saturating_sub(1);
             let (kl, ku) = (kl.min(last), ku.min(last));
-            (5 * kl + 3 * ku + 2).checked_mul(n)?
+            let window = (2 * kl + ku + 1).checked_mul((8 * (kl + ku + 1)).min(n))?;
+            (3 * kl + 2 * ku + 1).checked_mul(n)?.checked_add(window)?
         }
     };
     values.checked_mul(std::mem::size_of::<f64>())

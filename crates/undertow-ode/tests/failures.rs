@@ -457,11 +457,11 @@ fn implicit_scheme_refuses_a_dense_jacobian_above_its_memory_limit_before_alloca
     assert_eq!(MAX_NEWTON_MATRIX_BYTES, 1 << 30);
     assert_eq!(newton_matrix_bytes(8192, None), Some(1 << 30));
     assert!(newton_matrix_bytes(8193, None).unwrap() > MAX_NEWTON_MATRIX_BYTES);
-    // A tether of 10 000 elements, band (11, 5): 17 + 28 values per state, and 27 for the
-    // factors packed for the solves, 34.6 MB.
+    // A tether of 10 000 elements, band (11, 5): 17 values per state, 27 for the factors as
+    // the solves read them, and the factorization's window of 8 x 17 columns of 28: 21.1 MB.
     assert_eq!(
         newton_matrix_bytes(60_000, Some((11, 5))),
-        Some(72 * 60_000 * 8)
+        Some((44 * 60_000 + 8 * 17 * 28) * 8)
     );
     assert_eq!(newton_matrix_bytes(usize::MAX / 2, None), None);
 
