@@ -220,7 +220,7 @@ fn factor_slices<const KL: usize>(f: &mut Factor) -> Result<usize, Singular> {
     debug_assert!(KL == 0 || KL == kl);
     let kv = kl + ku;
     let (l_packed, u_packed) = f.packed.split_at_mut(kl * n);
-    let cols = if ld == 0 { 0 } else { ab.len() / ld };
+    let cols = ab.len() / ld;
     // The window holds columns base..loaded.
     let (mut base, mut loaded) = (0usize, 0usize);
     // Last column reached by the U factor so far (grows with the pivots chosen).
@@ -281,8 +281,7 @@ fn factor_slices<const KL: usize>(f: &mut Factor) -> Result<usize, Singular> {
                     let (above, below) = col.split_at_mut(kv - t);
                     let u = above[kv - 1 - t];
                     if u != 0.0 {
-                        let x: &mut [f64; KL] =
-                            (&mut below[..KL]).try_into().expect("KL entries");
+                        let x: &mut [f64; KL] = (&mut below[..KL]).try_into().expect("KL entries");
                         for (x, m) in x.iter_mut().zip(&mult) {
                             *x -= m * u;
                         }
@@ -522,7 +521,10 @@ mod tests {
             band_lu.solve(&mut x);
             dense_lu.solve(&mut y);
             let scale = y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            let diff = x.iter().zip(&y).fold(0.0f64, |m, (p, q)| m.max((p - q).abs()));
+            let diff = x
+                .iter()
+                .zip(&y)
+                .fold(0.0f64, |m, (p, q)| m.max((p - q).abs()));
             assert!(
                 diff <= 1e-10 * scale,
                 "kl {kl} ku {ku} diag {diag}: band and dense differ by {diff} (scale {scale})"
