@@ -367,7 +367,31 @@ fn back_fixed<const UW: usize>(((up, inv_diag, uw), kv): (Factors<f64>, usize), 
     debug_assert!(UW == 0 || UW == uw);
     debug_assert!(uw <= kv);
     let first = if UW > 0 { UW.min(n) } else { n };
-    for j in (first..n).rev() {
+    // Two columns at a time: the second's value follows from the first's in registers, and
+    // the rows above take both updates in one pass (each entry its two subtractions in the
+    // column order, as one column at a time).
+    let mut top = n;
+    while UW > 0 && top >= first + 2 {
+        let (c0, c1) = (top - 1, top - 2);
+        let b0 = b[c0] * inv_diag[c0];
+        b[c0] = b0;
+        let u0: &[f64; UW] = up[(c0 + 1) * kv - UW..(c0 + 1) * kv]
+            .try_into()
+            .expect("UW entries");
+        let b1 = (b[c1] - u0[UW - 1] * b0) * inv_diag[c1];
+        b[c1] = b1;
+        let u1: &[f64; UW] = up[(c1 + 1) * kv - UW..(c1 + 1) * kv]
+            .try_into()
+            .expect("UW entries");
+        // rows c1 − UW..c1: column c0 reaches them from the second on
+        let x: &mut [f64; UW] = (&mut b[c1 - UW..c1]).try_into().expect("UW entries");
+        x[0] -= u1[0] * b1;
+        for t in 1..UW {
+            x[t] = (x[t] - u0[t - 1] * b0) - u1[t] * b1;
+        }
+        top -= 2;
+    }
+    for j in (first..top).rev() {
         let bj = b[j] * inv_diag[j];
         b[j] = bj;
         let end = (j + 1) * kv;
