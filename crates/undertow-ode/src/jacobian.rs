@@ -16,7 +16,7 @@ use crate::api::{OdeSystem, Stats};
 use crate::band_lu::{BandLu, Singular};
 use crate::block::{BlockJacobian, BlockLayout};
 use crate::dense_lu::{DenseLu, DenseMatrix};
-use crate::second_order::Reduced;
+use crate::second_order::{Factorization, Reduced};
 use undertow_core::{AugmentedLayout, BandMatrix, RhsError};
 
 /// The perturbation of entry `y` (Hairer's `sqrt(uround max(1e-5, |y|))`), rounded so that
@@ -228,7 +228,12 @@ impl Augmented {
     pub(crate) fn factor(&mut self, scale: f64) -> Result<(), Singular> {
         self.scale = scale;
         if let Some(r) = &mut self.reduced {
-            return r.factor(&self.jac, scale);
+            match r.factor(&self.jac, scale) {
+                Ok(()) => return Ok(()),
+                Err(Factorization::Singular(e)) => return Err(e),
+                // no longer second order: the full matrix from now on
+                Err(Factorization::Structure) => self.reduced = None,
+            }
         }
         self.lu
             .factor_rows_shifted(&self.jac, scale, &self.is_state)
@@ -267,17 +272,19 @@ impl Augmented {
 /// error; a banded system of that size needs only a few MB.
 pub const MAX_NEWTON_MATRIX_BYTES: usize = 1 << 30;
 
-/// Bytes of the Jacobian and its LU factors: `2 n^2` values dense; `(kl + ku + 1) n` and
-/// `(2 kl + ku + 1) n` in band storage (the factors' fill-in from pivoting), plus
-/// `(2 kl + ku) n` for the factors packed for the solves (at most `kl` multipliers and
-/// `kl + ku` super-diagonals per column), `None` where that overflows `usize`.
+/// Bytes of the Jacobian and its LU factors: `2 n^2` values dense; `(kl + ku + 1) n` in band
+/// storage, `(2 kl + ku) n` for the factors as the solves read them (`kl` multipliers and
+/// `kl + ku` super-diagonals per column, the fill-in from pivoting included) and the
+/// factorization's window of at most `8 (kl + ku + 1)` columns of `2 kl + ku + 1`; `None`
+/// where that overflows `usize`.
 pub fn newton_matrix_bytes(n: usize, bandwidth: Option<(usize, usize)>) -> Option<usize> {
     let values = match bandwidth {
         None => n.checked_mul(n)?.checked_mul(2)?,
         Some((kl, ku)) => {
             let last = n.saturating_sub(1);
             let (kl, ku) = (kl.min(last), ku.min(last));
-            (5 * kl + 3 * ku + 2).checked_mul(n)?
+            let window = (2 * kl + ku + 1).checked_mul((8 * (kl + ku + 1)).min(n))?;
+            (3 * kl + 2 * ku + 1).checked_mul(n)?.checked_add(window)?
         }
     };
     values.checked_mul(std::mem::size_of::<f64>())
@@ -645,10 +652,17 @@ impl NewtonMatrix {
         if let Some(a) = &mut self.augmented {
             return a.factor(scale);
         }
-        match (&mut self.storage, &mut self.reduced) {
-            (Storage::Band { jac, .. }, Some(r)) => r.factor(jac, scale),
-            (Storage::Band { jac, lu }, None) => lu.factor_shifted(jac, scale),
-            (Storage::Dense { jac, lu }, _) => lu.factor_shifted(jac, scale),
+        if let (Storage::Band { jac, .. }, Some(r)) = (&mut self.storage, &mut self.reduced) {
+            match r.factor(jac, scale) {
+                Ok(()) => return Ok(()),
+                Err(Factorization::Singular(e)) => return Err(e),
+                // Not (or no longer) second order: the full band from now on.
+                Err(Factorization::Structure) => self.reduced = None,
+            }
+        }
+        match &mut self.storage {
+            Storage::Band { jac, lu } => lu.factor_shifted(jac, scale),
+            Storage::Dense { jac, lu } => lu.factor_shifted(jac, scale),
         }
     }
 
