@@ -21,7 +21,7 @@ pub struct Singular {
 ///
 /// The factorization streams through the matrix once: a column is loaded (from the caller's
 /// matrix) into a window of a few columns just before the elimination reaches it, and leaves
-/// the window for [`BandLu::packed`] as soon as it is final. Only the window (a few KB, in the
+/// the window for the packed factors as soon as it is final. Only the window (a few KB, in the
 /// cache) holds the `2 kl + ku + 1` rows of LAPACK's storage; the memory the factorization
 /// reads and writes is the matrix once and the factors once (issue 15, docs/performance.md
 /// "The linear algebra per step").
