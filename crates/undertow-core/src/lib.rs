@@ -217,7 +217,9 @@ pub trait Component: Send + Sync {
     /// [`Component::augmented_jacobian_layout`]), right after an evaluation of
     /// [`Component::derivative`] there with the same ports; returns the evaluations spent, or
     /// `None` (the default) where there is none. May evaluate the derivative again (the ports
-    /// then hold its loads, as after any evaluation).
+    /// then hold its loads, as after any evaluation). `jac` is not zeroed between calls: it
+    /// holds zeros or what the last call wrote into it (as
+    /// `undertow_ode::OdeSystem::augmented_jacobian`'s).
     fn augmented_jacobian(
         &mut self,
         _t: f64,

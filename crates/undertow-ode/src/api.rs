@@ -45,7 +45,9 @@ pub trait OdeSystem {
     }
 
     /// Writes the augmented Jacobian `K` at `(t, y)` into `jac` (band storage of the layout's
-    /// size and band, zeroed), right after an evaluation of [`OdeSystem::rhs`] at the same
+    /// size and band; zeros at the first call, afterwards what the last call wrote into it,
+    /// not zeroed again: every entry that call may have made non-zero must be written or
+    /// zeroed, its outside entries excepted, those are cleared), right after an evaluation of [`OdeSystem::rhs`] at the same
     /// `(t, y)`. `K`'s rows and columns are the states (at [`AugmentedLayout::states`]) and `m`
     /// auxiliary unknowns z (the rest): `[[A, B], [C, D]]` with `A = ∂f/∂y` and `B = ∂f/∂z` at
     /// fixed z, and `C = ∂R/∂y`, `D = ∂R/∂z` of the equations R(y, z) = 0 that define z inside

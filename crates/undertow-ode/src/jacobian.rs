@@ -515,7 +515,7 @@ impl NewtonMatrix {
         if let Some(a) = &mut self.augmented {
             stats.rhs_evals += 1;
             sys.rhs(t, y, &mut self.f1)?;
-            a.jac.data_mut().fill(0.0);
+            // not zeroed: it holds the system's last write (`OdeSystem::augmented_jacobian`)
             a.jac.clear_outside();
             match sys.augmented_jacobian(t, y, &mut a.jac)? {
                 Some(evals) => {

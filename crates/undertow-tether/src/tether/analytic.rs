@@ -124,7 +124,8 @@ impl Tether {
 
     /// Writes A (the elements' rows) and C (the rows of the regulated links `lo..=hi`) at `y`
     /// in closed form, right after a frozen-tension evaluation there whose derivative is `f0`,
-    /// into a zeroed `jac`. O(N), no allocation.
+    /// into `jac`, zeroed or holding this function's last write with the same `lo`, `hi` and
+    /// coiled elements (the same entries, every one rewritten). O(N), no allocation.
     #[allow(clippy::too_many_arguments)]
     pub(super) fn analytic_a_c(
         &self,

@@ -150,32 +150,16 @@ impl Tether {
         let mut w = std::mem::take(&mut self.work);
         w.t0.copy_from_slice(&self.data.tension);
         self.residuals((lo, hi), &mut w.r0);
-        // B and D, exact
-        for k in 0..links {
-            let c = SLOT * k;
-            if k < lo || k > hi {
-                jac.set(c, c, 1.0);
-                continue;
-            }
-            let e = self.data.soa.e(k);
-            for (node, sign) in [(k, 1.0), (k + 1, -1.0)] {
-                if node > first && node <= n {
-                    let a = self.element_inv_mass(node, &e) * sign;
-                    let row = SLOT * (node - 1) + 4;
-                    for q in 0..3 {
-                        jac.set(row + q, c, a[q]);
-                    }
-                }
-            }
-            let r = k - lo;
-            jac.set(c, c, self.data.diag[r]);
-            if k > lo {
-                jac.set(SLOT * (k - 1), c, self.data.sup[r - 1]);
-            }
-            if k < hi {
-                jac.set(SLOT * (k + 1), c, self.data.sup[r]);
-            }
+        // The closed form writes the same entries at every call with the same links
+        // regulated and elements coiled: then `jac` (this call's last write, see
+        // `OdeSystem::augmented_jacobian`) needs no zeroing, the writes replace every entry.
+        let pattern = (lo, hi, first);
+        let rewrite = analytic && w.pattern == Some(pattern);
+        w.pattern = None;
+        if !rewrite {
+            jac.data_mut().fill(0.0);
         }
+        self.write_b_d((lo, hi), jac);
         // A and C by differences at frozen tensions
         let (f0, f1, yp) = (&mut w.f0, &mut w.f1, &mut w.y);
         self.data.frozen = true;
@@ -187,10 +171,16 @@ impl Tether {
             self.data.frozen = false;
             self.data.tension.copy_from_slice(&w.t0);
             self.data.jacobians_analytic += 1;
+            w.pattern = Some(pattern);
             self.work = w;
             return Ok(Some(1));
         }
         self.data.jacobians_differenced += 1;
+        if rewrite {
+            // the closed form did not apply after all: the differences write other entries
+            jac.data_mut().fill(0.0);
+            self.write_b_d((lo, hi), jac);
+        }
         let size = STRIDE * n + links;
         yp.copy_from_slice(y);
         let mut evals = 1;
@@ -246,6 +236,37 @@ impl Tether {
         }
         result.map(|()| Some(evals))
     }
+
+    /// Writes B and D (exact) for the regulated links `lo..=hi`, the row T_k = 0 for the
+    /// others.
+    fn write_b_d(&self, (lo, hi): (usize, usize), jac: &mut BandMatrix) {
+        let (n, first) = (self.n, self.data.first);
+        for k in 0..self.links {
+            let c = SLOT * k;
+            if k < lo || k > hi {
+                jac.set(c, c, 1.0);
+                continue;
+            }
+            let e = self.data.soa.e(k);
+            for (node, sign) in [(k, 1.0), (k + 1, -1.0)] {
+                if node > first && node <= n {
+                    let a = self.element_inv_mass(node, &e) * sign;
+                    let row = SLOT * (node - 1) + 4;
+                    for q in 0..3 {
+                        jac.set(row + q, c, a[q]);
+                    }
+                }
+            }
+            let r = k - lo;
+            jac.set(c, c, self.data.diag[r]);
+            if k > lo {
+                jac.set(SLOT * (k - 1), c, self.data.sup[r - 1]);
+            }
+            if k < hi {
+                jac.set(SLOT * (k + 1), c, self.data.sup[r]);
+            }
+        }
+    }
 }
 
 impl Tether {
@@ -290,6 +311,9 @@ pub(super) struct AugmentedWork {
     /// `cols[group_start[g]..group_start[g + 1]]`.
     cols: Vec<usize>,
     group_start: Vec<usize>,
+    /// `(lo, hi, first)` of the last call if it wrote the closed form (and returned), else
+    /// `None`: the entries that call wrote, and only those, may be non-zero in its matrix.
+    pattern: Option<(usize, usize, usize)>,
 }
 
 impl AugmentedWork {
@@ -311,6 +335,7 @@ impl AugmentedWork {
                         .count()
                 })
                 .collect(),
+            pattern: None,
         }
     }
 }
