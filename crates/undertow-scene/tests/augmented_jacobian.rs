@@ -440,3 +440,60 @@ fn with_coiled_elements_the_augmented_jacobian_is_the_difference_jacobian_of_the
     }
     assert!(worst < 1e-4, "{worst:e}");
 }
+
+/// The implicit scheme does not zero K between Jacobians (`OdeSystem::augmented_jacobian`):
+/// the closed form written over the last closed form (same regulated links) is bit for bit
+/// the one written into zeros, and where the tether cannot rely on what the matrix holds (its
+/// first call, the differences, the closed form after them) it zeroes it itself: a matrix
+/// filled with ones then gives the same bits too.
+#[test]
+fn augmented_jacobian_written_over_the_last_one_equals_the_one_written_into_zeros() {
+    let (mut graph, t, y) = moving_state_with(101, 0.02, &[]);
+    let layout = graph.augmented_jacobian_layout().expect("augmented");
+    let zeros = || BandMatrix::zeros(layout.size, layout.band.0, layout.band.1);
+    let mut reused = zeros();
+    let mut f = vec![0.0; graph.dim()];
+    // states near y, each entry moved by a different small amount
+    let moved = |a: f64| -> Vec<f64> {
+        let m = y.iter().enumerate();
+        m.map(|(i, &v)| v + a * 1e-4 * ((i % 7) as f64 - 3.0))
+            .collect()
+    };
+    let (before_a, before_d) = (
+        summary(&graph, "jacobians_analytic"),
+        summary(&graph, "jacobians_differenced"),
+    );
+    // (closed form, ones in the matrix first)
+    let calls = [
+        (true, true),
+        (true, false),
+        (false, true),
+        (true, true),
+        (true, false),
+    ];
+    for (call, &(analytic, ones)) in calls.iter().enumerate() {
+        graph.set_analytic_jacobian(analytic);
+        let ys = moved(call as f64);
+        if ones {
+            reused.data_mut().fill(1.0);
+        }
+        let mut fresh = zeros();
+        for k in [&mut reused, &mut fresh] {
+            graph.rhs(t, &ys, &mut f).unwrap();
+            k.clear_outside();
+            graph
+                .augmented_jacobian(t, &ys, k)
+                .unwrap()
+                .expect("written");
+        }
+        let nonzero = fresh.data().iter().filter(|v| **v != 0.0).count();
+        let differ = (reused.data().iter().zip(fresh.data()))
+            .filter(|(a, b)| a.to_bits() != b.to_bits())
+            .count();
+        eprintln!("call {call} (closed form {analytic}): {nonzero} non-zero, {differ} differ");
+        assert!(nonzero > 30 * 101, "call {call}: {nonzero}");
+        assert_eq!(differ, 0, "call {call} (closed form {analytic})");
+    }
+    assert_eq!(summary(&graph, "jacobians_analytic") - before_a, 8.0);
+    assert_eq!(summary(&graph, "jacobians_differenced") - before_d, 2.0);
+}
