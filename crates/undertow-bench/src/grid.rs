@@ -249,8 +249,10 @@ pub struct StabilityGrid {
     pub models: Vec<StabilityModel>,
     /// Fixed-step schemes to map: any of "rk4", "symplectic_euler".
     pub fixed: Vec<String>,
-    /// Adaptive schemes to follow as N grows: any of "dopri5", "implicit" (for LMS and for ACEAM:
-    /// see [`crate::stability::implicit_applies`]).
+    /// Adaptive schemes to follow as N grows: any of "dopri5", "implicit", "implicit_anderson",
+    /// "implicit_refreshed", "implicit_predicted" (the implicit scheme with `newton: Simplified`,
+    /// `Anderson`, `Refreshed`, `Predicted`; for LMS and for ACEAM: see
+    /// [`crate::stability::implicit_applies`]).
     pub adaptive: Vec<String>,
     /// Relative tolerances for the adaptive part (atol = 1e-3 rtol).
     pub adaptive_rtol: Vec<f64>,
@@ -592,8 +594,13 @@ impl StabilityGrid {
             }
         }
         for a in &self.adaptive {
-            if a != "dopri5" && a != "implicit" {
-                bail!("stability.adaptive: `{a}`: expected \"dopri5\" or \"implicit\"");
+            if !crate::stability::ADAPTIVE_SCHEMES.contains(&a.as_str()) {
+                bail!(
+                    "stability.adaptive: `{a}`: expected one of {}",
+                    crate::stability::ADAPTIVE_SCHEMES
+                        .map(|n| format!("\"{n}\""))
+                        .join(", ")
+                );
             }
         }
         for &r in &self.adaptive_rtol {

@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, bail, Context, Result};
 use rayon::prelude::*;
-use undertow_ode::{Dopri5Settings, ImplicitSettings, Method};
+use undertow_ode::{Dopri5Settings, ImplicitSettings, Method, NewtonIteration};
 use undertow_plot::{Series, SeriesStyle};
 use undertow_scene::{SceneFile, TetherModelSpec};
 
@@ -56,7 +56,7 @@ pub struct AdaptiveRow {
     pub stiffness: Option<f64>,
     /// Element count N.
     pub elements: usize,
-    /// "dopri5" or "implicit".
+    /// One of [`ADAPTIVE_SCHEMES`].
     pub scheme: String,
     /// Relative tolerance (atol = 1e-3 rtol).
     pub rtol: f64,
@@ -230,7 +230,38 @@ pub fn largest_stable_step(
     })
 }
 
-/// Runs the adaptive `scheme` ("dopri5" or "implicit") at `rtol` (atol = 1e-3 rtol) over the
+/// The adaptive schemes of the map: DOPRI5, and the implicit scheme with `newton: Simplified`
+/// (the default), `Anderson`, `Refreshed` or `Predicted`.
+pub const ADAPTIVE_SCHEMES: [&str; 5] = [
+    "dopri5",
+    "implicit",
+    "implicit_anderson",
+    "implicit_refreshed",
+    "implicit_predicted",
+];
+
+/// The method of the adaptive `scheme` (one of [`ADAPTIVE_SCHEMES`]) at `rtol`, atol = 1e-3 rtol.
+pub fn adaptive_method(scheme: &str, rtol: f64) -> Result<Method> {
+    let implicit = |newton| {
+        Method::Implicit(ImplicitSettings {
+            newton,
+            ..ImplicitSettings::new(rtol, rtol * 1e-3)
+        })
+    };
+    Ok(match scheme {
+        "dopri5" => Method::Dopri5(Dopri5Settings::new(rtol, rtol * 1e-3)),
+        "implicit" => implicit(NewtonIteration::Simplified),
+        "implicit_anderson" => implicit(NewtonIteration::Anderson),
+        "implicit_refreshed" => implicit(NewtonIteration::Refreshed),
+        "implicit_predicted" => implicit(NewtonIteration::Predicted),
+        other => bail!(
+            "adaptive scheme `{other}`: expected one of {}",
+            ADAPTIVE_SCHEMES.join(", ")
+        ),
+    })
+}
+
+/// Runs the adaptive `scheme` (one of [`ADAPTIVE_SCHEMES`]) at `rtol` (atol = 1e-3 rtol) over the
 /// probe until `max_evals` evaluations (or `adaptive_max_cpu_s` of CPU time); returns its
 /// counters, the simulated time reached, how it ended ("finished", "budget", "cpu budget", or
 /// the failure) and its CPU time \[s\].
@@ -243,11 +274,7 @@ pub fn adaptive_probe(
     grid: &StabilityGrid,
 ) -> Result<(undertow_ode::Stats, f64, String, f64)> {
     let s = probe_scene(scene, model, elements, grid.duration, grid.duration / 100.0);
-    let method = match scheme {
-        "dopri5" => Method::Dopri5(Dopri5Settings::new(rtol, rtol * 1e-3)),
-        "implicit" => Method::Implicit(ImplicitSettings::new(rtol, rtol * 1e-3)),
-        other => bail!("adaptive scheme `{other}`: expected dopri5 or implicit"),
-    };
+    let method = adaptive_method(scheme, rtol)?;
     let limits = Limits {
         length: UNSTABLE_LENGTH_ERROR,
         max_evals: Some(grid.max_evals),
@@ -305,7 +332,7 @@ pub fn run_map(
                 fixed_jobs.push((name.clone(), *spec, n, scheme.clone()));
             }
             for scheme in &grid.adaptive {
-                if scheme == "implicit" && !implicit_applies(spec) {
+                if scheme.starts_with("implicit") && !implicit_applies(spec) {
                     continue;
                 }
                 for &rtol in &grid.adaptive_rtol {
@@ -600,7 +627,7 @@ pub fn write_outputs(
                     })
                     .map(|r| (r.elements as f64, count(r) as f64 / r.simulated))
                     .collect(),
-                style: if sch == "implicit" {
+                style: if sch.starts_with("implicit") {
                     SeriesStyle::Dashed
                 } else {
                     SeriesStyle::LinePoints
@@ -652,6 +679,44 @@ mod tests {
         assert!(hs <= h_crit && hu > h_crit, "{hs} {hu}");
         assert!(hu / hs <= 1.05);
         assert!(r.message.starts_with("h = "));
+    }
+
+    #[test]
+    fn each_adaptive_scheme_name_runs_its_own_newton_iteration() {
+        let newton = |s: &str| match adaptive_method(s, 1e-3).unwrap() {
+            Method::Implicit(i) => {
+                assert_eq!((i.rtol, i.atol), (1e-3, 1e-6), "{s}");
+                Some(i.newton)
+            }
+            Method::Dopri5(d) => {
+                assert_eq!((d.rtol, d.atol), (1e-3, 1e-6), "{s}");
+                None
+            }
+            other => panic!("{s}: {other:?}"),
+        };
+        assert_eq!(newton("dopri5"), None);
+        assert_eq!(newton("implicit"), Some(NewtonIteration::Simplified));
+        assert_eq!(newton("implicit_anderson"), Some(NewtonIteration::Anderson));
+        assert_eq!(
+            newton("implicit_refreshed"),
+            Some(NewtonIteration::Refreshed)
+        );
+        assert_eq!(
+            newton("implicit_predicted"),
+            Some(NewtonIteration::Predicted)
+        );
+        let e = adaptive_method("rk4", 1e-3).unwrap_err().to_string();
+        assert!(
+            e.contains("`rk4`") && e.contains("implicit_refreshed"),
+            "{e}"
+        );
+        // the grid refuses a name the map cannot run, before any probe
+        let mut g = StabilityGrid::default();
+        g.adaptive = ADAPTIVE_SCHEMES.iter().map(|s| s.to_string()).collect();
+        g.check().unwrap();
+        g.adaptive.push("implicit_newton".into());
+        let e = g.check().unwrap_err().to_string();
+        assert!(e.contains("`implicit_newton`"), "{e}");
     }
 
     #[test]
