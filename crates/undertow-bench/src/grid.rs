@@ -9,7 +9,7 @@ use std::path::Path;
 
 use anyhow::{anyhow, bail, Context, Result};
 use serde::{Deserialize, Serialize};
-use undertow_ode::{Dopri5Settings, ImplicitSettings, Method};
+use undertow_ode::{Dopri5Settings, ImplicitSettings, Method, NewtonIteration};
 use undertow_scene::TetherModelSpec;
 
 /// The whole grid file: the root `BenchGrid(...)`.
@@ -101,6 +101,10 @@ pub enum SolverSweep {
         rtol: Vec<f64>,
         /// atol / rtol [m or m/s].
         atol_per_rtol: f64,
+        /// The Newton iteration, written as in a scene (`newton: Refreshed`); default
+        /// `Simplified`. The scheme's name in the outputs says it ([`SolverCase::scheme`]).
+        #[serde(default)]
+        newton: NewtonIteration,
     },
     /// Classic RK4 at each fixed step.
     Rk4 {
@@ -130,6 +134,8 @@ pub enum SolverCase {
         rtol: f64,
         /// Absolute tolerance (m, m/s).
         atol: f64,
+        /// The Newton iteration.
+        newton: NewtonIteration,
     },
     /// RK4 with fixed step `h` \[s\].
     Rk4 {
@@ -148,19 +154,28 @@ impl SolverCase {
     pub fn method(&self) -> Method {
         match *self {
             SolverCase::Dopri5 { rtol, atol } => Method::Dopri5(Dopri5Settings::new(rtol, atol)),
-            SolverCase::Implicit { rtol, atol } => {
-                Method::Implicit(ImplicitSettings::new(rtol, atol))
-            }
+            SolverCase::Implicit { rtol, atol, newton } => Method::Implicit(ImplicitSettings {
+                newton,
+                ..ImplicitSettings::new(rtol, atol)
+            }),
             SolverCase::Rk4 { h } => Method::Rk4 { h },
             SolverCase::SymplecticEuler { h } => Method::SymplecticEuler { h },
         }
     }
 
-    /// The scheme's name in the outputs: "dopri5", "implicit", "rk4", "symplectic_euler".
+    /// The scheme's name in the outputs: "dopri5", "implicit" (`newton: Simplified`; with
+    /// another Newton iteration "implicit_anderson", "implicit_refreshed", "implicit_predicted",
+    /// "implicit_predicted_once"), "rk4", "symplectic_euler".
     pub fn scheme(&self) -> &'static str {
         match self {
             SolverCase::Dopri5 { .. } => "dopri5",
-            SolverCase::Implicit { .. } => "implicit",
+            SolverCase::Implicit { newton, .. } => match newton {
+                NewtonIteration::Simplified => "implicit",
+                NewtonIteration::Anderson => "implicit_anderson",
+                NewtonIteration::Refreshed => "implicit_refreshed",
+                NewtonIteration::Predicted => "implicit_predicted",
+                NewtonIteration::PredictedOnce => "implicit_predicted_once",
+            },
             SolverCase::Rk4 { .. } => "rk4",
             SolverCase::SymplecticEuler { .. } => "symplectic_euler",
         }
@@ -199,7 +214,7 @@ impl SolverCase {
     pub fn label(&self) -> String {
         match *self {
             SolverCase::Dopri5 { rtol, .. } => format!("dopri5 rtol={rtol:e}"),
-            SolverCase::Implicit { rtol, .. } => format!("implicit rtol={rtol:e}"),
+            SolverCase::Implicit { rtol, .. } => format!("{} rtol={rtol:e}", self.scheme()),
             SolverCase::Rk4 { h } => format!("rk4 h={h:e} s"),
             SolverCase::SymplecticEuler { h } => format!("symplectic_euler h={h:e} s"),
         }
@@ -223,11 +238,13 @@ impl SolverSweep {
             SolverSweep::Implicit {
                 rtol,
                 atol_per_rtol,
+                newton,
             } => rtol
                 .iter()
                 .map(|&r| SolverCase::Implicit {
                     rtol: r,
                     atol: r * atol_per_rtol,
+                    newton: *newton,
                 })
                 .collect(),
             SolverSweep::Rk4 { h } => h.iter().map(|&h| SolverCase::Rk4 { h }).collect(),
@@ -250,9 +267,9 @@ pub struct StabilityGrid {
     /// Fixed-step schemes to map: any of "rk4", "symplectic_euler".
     pub fixed: Vec<String>,
     /// Adaptive schemes to follow as N grows: any of "dopri5", "implicit", "implicit_anderson",
-    /// "implicit_refreshed", "implicit_predicted" (the implicit scheme with `newton: Simplified`,
-    /// `Anderson`, `Refreshed`, `Predicted`; for LMS and for ACEAM: see
-    /// [`crate::stability::implicit_applies`]).
+    /// "implicit_refreshed", "implicit_predicted", "implicit_predicted_once" (the implicit
+    /// scheme with `newton: Simplified`, `Anderson`, `Refreshed`, `Predicted`, `PredictedOnce`;
+    /// for LMS and for ACEAM: see [`crate::stability::implicit_applies`]).
     pub adaptive: Vec<String>,
     /// Relative tolerances for the adaptive part (atol = 1e-3 rtol).
     pub adaptive_rtol: Vec<f64>,
@@ -614,5 +631,70 @@ impl StabilityGrid {
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_implicit_sweep_runs_the_newton_iteration_it_names_under_its_own_scheme_name() {
+        let sweeps: Vec<SolverSweep> = ron::from_str(
+            "[Implicit(rtol: [1e-2, 1e-3], atol_per_rtol: 1e-3),
+              Implicit(rtol: [1e-3], atol_per_rtol: 1e-3, newton: Refreshed),
+              Implicit(rtol: [1e-4], atol_per_rtol: 1e-2, newton: Predicted)]",
+        )
+        .unwrap();
+        let cases: Vec<SolverCase> = sweeps.iter().flat_map(|s| s.cases()).collect();
+        let got: Vec<(&str, f64, f64, NewtonIteration)> = cases
+            .iter()
+            .map(|c| match c.method() {
+                Method::Implicit(i) => (c.scheme(), i.rtol, i.atol, i.newton),
+                other => panic!("{other:?}"),
+            })
+            .collect();
+        use NewtonIteration::*;
+        assert_eq!(
+            got,
+            vec![
+                ("implicit", 1e-2, 1e-5, Simplified),
+                ("implicit", 1e-3, 1e-6, Simplified),
+                ("implicit_refreshed", 1e-3, 1e-6, Refreshed),
+                ("implicit_predicted", 1e-4, 1e-4 * 1e-2, Predicted),
+            ]
+        );
+        assert!(cases.iter().all(|c| c.is_implicit() && !c.is_fixed()));
+        assert_eq!(cases[2].label(), "implicit_refreshed rtol=1e-3");
+        // a Newton iteration that does not exist is refused with its name
+        let e = ron::from_str::<Vec<SolverSweep>>(
+            "[Implicit(rtol: [1e-3], atol_per_rtol: 1e-3, newton: Exact)]",
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("Exact"), "{e}");
+    }
+
+    #[test]
+    fn the_implicit_grid_file_loads_with_its_refreshed_rows() {
+        let path =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/bench/paper_5_1_implicit.ron");
+        let g = load_grid(&path).unwrap();
+        let schemes: Vec<(&str, &str)> = g
+            .models
+            .iter()
+            .flat_map(|m| {
+                m.solvers
+                    .iter()
+                    .flatten()
+                    .flat_map(|s| s.cases())
+                    .map(move |c| (m.name.as_str(), c.scheme()))
+            })
+            .collect();
+        for m in ["exact", "exact-constraint"] {
+            assert!(schemes.contains(&(m, "implicit_refreshed")), "{schemes:?}");
+        }
+        let map = g.stability.unwrap();
+        assert!(map.adaptive.iter().any(|a| a == "implicit_refreshed"));
     }
 }

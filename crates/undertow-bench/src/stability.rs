@@ -231,13 +231,15 @@ pub fn largest_stable_step(
 }
 
 /// The adaptive schemes of the map: DOPRI5, and the implicit scheme with `newton: Simplified`
-/// (the default), `Anderson`, `Refreshed` or `Predicted`.
-pub const ADAPTIVE_SCHEMES: [&str; 5] = [
+/// (the default), `Anderson`, `Refreshed`, `Predicted` or `PredictedOnce` (the names of the
+/// bench grid's cases, [`crate::grid::SolverCase::scheme`]).
+pub const ADAPTIVE_SCHEMES: [&str; 6] = [
     "dopri5",
     "implicit",
     "implicit_anderson",
     "implicit_refreshed",
     "implicit_predicted",
+    "implicit_predicted_once",
 ];
 
 /// The method of the adaptive `scheme` (one of [`ADAPTIVE_SCHEMES`]) at `rtol`, atol = 1e-3 rtol.
@@ -254,6 +256,7 @@ pub fn adaptive_method(scheme: &str, rtol: f64) -> Result<Method> {
         "implicit_anderson" => implicit(NewtonIteration::Anderson),
         "implicit_refreshed" => implicit(NewtonIteration::Refreshed),
         "implicit_predicted" => implicit(NewtonIteration::Predicted),
+        "implicit_predicted_once" => implicit(NewtonIteration::PredictedOnce),
         other => bail!(
             "adaptive scheme `{other}`: expected one of {}",
             ADAPTIVE_SCHEMES.join(", ")
@@ -704,6 +707,10 @@ mod tests {
         assert_eq!(
             newton("implicit_predicted"),
             Some(NewtonIteration::Predicted)
+        );
+        assert_eq!(
+            newton("implicit_predicted_once"),
+            Some(NewtonIteration::PredictedOnce)
         );
         let e = adaptive_method("rk4", 1e-3).unwrap_err().to_string();
         assert!(
