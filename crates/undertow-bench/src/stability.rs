@@ -718,8 +718,10 @@ mod tests {
             "{e}"
         );
         // the grid refuses a name the map cannot run, before any probe
-        let mut g = StabilityGrid::default();
-        g.adaptive = ADAPTIVE_SCHEMES.iter().map(|s| s.to_string()).collect();
+        let mut g = StabilityGrid {
+            adaptive: ADAPTIVE_SCHEMES.iter().map(|s| s.to_string()).collect(),
+            ..StabilityGrid::default()
+        };
         g.check().unwrap();
         g.adaptive.push("implicit_newton".into());
         let e = g.check().unwrap_err().to_string();
