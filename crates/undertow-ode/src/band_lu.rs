@@ -326,7 +326,46 @@ fn forward_fixed<const KL: usize>((lp, ipiv, kl): Factors<usize>, b: &mut [f64])
     debug_assert!(KL == 0 || KL == kl);
     // columns with the full kl multipliers
     let full = if KL > 0 { n.saturating_sub(KL) } else { 0 };
-    for j in 0..full {
+    // Two columns at a time (as `back_fixed`): the second's value follows from the first's in
+    // registers, and the rows below take both updates in one pass, each entry its two
+    // subtractions in the column order (the same bits as one column at a time). The second
+    // column's interchange comes between: rows j + 1 and l1 = ipiv[j + 1] take the first
+    // column's update before it, and row l1's pass value is replaced by its own.
+    let mut j = 0;
+    while KL > 0 && j + 1 < full {
+        let l0 = ipiv[j];
+        if l0 != j {
+            let t = b[l0];
+            b[l0] = b[j];
+            b[j] = t;
+        }
+        let b0 = b[j];
+        let m0: &[f64; KL] = lp[j * KL..(j + 1) * KL].try_into().expect("KL entries");
+        let m1: &[f64; KL] = lp[(j + 1) * KL..(j + 2) * KL]
+            .try_into()
+            .expect("KL entries");
+        // row j + 1 after column j, and row l1 after column j (l1 <= j + 1 + KL)
+        let y1 = b[j + 1] - m0[0] * b0;
+        let l1 = ipiv[j + 1];
+        let b1 = if l1 == j + 1 {
+            y1
+        } else if l1 <= j + KL {
+            b[l1] - m0[l1 - j - 1] * b0
+        } else {
+            b[l1]
+        };
+        b[j + 1] = b1;
+        let x: &mut [f64; KL] = (&mut b[j + 2..j + 2 + KL]).try_into().expect("KL entries");
+        for t in 0..KL - 1 {
+            x[t] = (x[t] - m0[t + 1] * b0) - m1[t] * b1;
+        }
+        x[KL - 1] -= m1[KL - 1] * b1;
+        if l1 != j + 1 {
+            b[l1] = y1 - m1[l1 - j - 2] * b1;
+        }
+        j += 2;
+    }
+    for j in j..full {
         let l = ipiv[j];
         if l != j {
             let t = b[l];
@@ -554,6 +593,36 @@ mod tests {
                 "kl {kl} ku {ku} diag {diag}: band and dense differ by {diff} (scale {scale})"
             );
         }
+    }
+
+    #[test]
+    fn forward_substitution_two_columns_at_a_time_gives_the_one_column_bits() {
+        // O(1) random bands: interchanges in many columns, also to rows beyond the first
+        // column's reach (l1 = j + 1 + kl); the fixed-width kernel (two columns at a time)
+        // against the general loop (one column at a time), bit for bit
+        let mut rng = Lcg(31);
+        let mut swaps = 0;
+        for &(n, kl, ku) in &[(400, 7, 7), (301, 3, 5), (60, 1, 2), (9, 7, 1), (8, 7, 7)] {
+            let a = random_band(n, kl, ku, &mut rng, 0.0);
+            let mut lu = BandLu::new(n, kl, ku);
+            lu.factor_shifted(&a, -1.0).unwrap();
+            swaps += (lu.ipiv.iter().enumerate())
+                .filter(|(j, p)| *j != **p)
+                .count();
+            let b: Vec<f64> = (0..n).map(|_| rng.signed()).collect();
+            let (mut paired, mut single) = (b.clone(), b);
+            let l = (&lu.packed[..kl * n], &lu.ipiv[..], kl);
+            with_width!(kl, forward_fixed, (l, &mut paired), unreachable!());
+            forward_fixed::<0>(l, &mut single);
+            for (i, (p, q)) in paired.iter().zip(&single).enumerate() {
+                assert_eq!(
+                    p.to_bits(),
+                    q.to_bits(),
+                    "n {n} kl {kl}: row {i}: {p} vs {q}"
+                );
+            }
+        }
+        assert!(swaps > 100, "{swaps} interchanges");
     }
 
     #[test]
