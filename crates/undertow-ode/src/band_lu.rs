@@ -601,11 +601,13 @@ mod tests {
         // column's reach (l1 = j + 1 + kl); the fixed-width kernel (two columns at a time)
         // against the general loop (one column at a time), bit for bit
         let mut rng = Lcg(31);
-        let mut swaps = 0;
+        let (mut swaps, mut farthest) = (0, 0);
         for &(n, kl, ku) in &[(400, 7, 7), (301, 3, 5), (60, 1, 2), (9, 7, 1), (8, 7, 7)] {
             let a = random_band(n, kl, ku, &mut rng, 0.0);
             let mut lu = BandLu::new(n, kl, ku);
             lu.factor_shifted(&a, -1.0).unwrap();
+            // the second column of a pair (odd j) interchanged with its farthest row
+            farthest += (1..n).step_by(2).filter(|&j| lu.ipiv[j] == j + kl).count();
             swaps += (lu.ipiv.iter().enumerate())
                 .filter(|(j, p)| *j != **p)
                 .count();
@@ -623,6 +625,7 @@ mod tests {
             }
         }
         assert!(swaps > 100, "{swaps} interchanges");
+        assert!(farthest > 5, "{farthest} interchanges with row j + kl");
     }
 
     #[test]
