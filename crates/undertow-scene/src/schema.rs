@@ -300,7 +300,7 @@ pub enum Solver {
         #[serde(default)]
         scheme: undertow_ode::ImplicitScheme,
         /// The stages' Newton steps: `Simplified` (the default), `Anderson`, `Refreshed`,
-        /// `Predicted` or `PredictedOnce`.
+        /// `Predicted`, `PredictedOnce` or `Rescued`.
         #[serde(default)]
         newton: undertow_ode::NewtonIteration,
     },
