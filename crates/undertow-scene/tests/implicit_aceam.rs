@@ -5,9 +5,7 @@
 use std::path::Path;
 
 use undertow_graph::{Graph, Recorder};
-use undertow_ode::{
-    Dopri5Settings, Flow, ImplicitScheme, ImplicitSettings, Method, NewtonIteration, Stats,
-};
+use undertow_ode::{Dopri5Settings, Flow, ImplicitSettings, Method, NewtonIteration, Stats};
 
 /// The two end tensions at every output instant.
 #[derive(Default)]
@@ -82,52 +80,15 @@ fn paper_5_1_implicit_with_the_jacobian_at_the_first_predictor_end_tensions_matc
     end_tensions_match_the_converged_reference(NewtonIteration::PredictedOnce);
 }
 
-/// The 4(3) pair with `Rescued` (the Jacobian at a stage's iterate only where its rate test
-/// fails, once per attempt): as accurate as the other rows, in fewer Jacobians than the same
-/// pair with `Refreshed`, which re-estimates at every stage that needs a second iteration
-/// (N = 101, rtol 1e-4: 231 steps and 95 Jacobians against 232 and 391, end tensions within
-/// 3.7e-5 of the reference).
-#[test]
-fn the_4_3_pair_with_rescued_jacobians_matches_the_converged_reference_in_fewer_jacobians_than_refreshed(
-) {
-    let rescued = end_tensions_match_the_converged_reference_with(
-        NewtonIteration::Rescued,
-        ImplicitScheme::Esdirk43,
-    );
-    let (_, refreshed, _) = paper_5_1(Method::Implicit(ImplicitSettings {
-        newton: NewtonIteration::Refreshed,
-        scheme: ImplicitScheme::Esdirk43,
-        ..ImplicitSettings::new(1e-4, 1e-7)
-    }));
-    eprintln!(
-        "Esdirk43 rtol 1e-4: Rescued {} steps, {} Jacobians; Refreshed {} steps, {} Jacobians",
-        rescued.accepted, rescued.jacobian_evals, refreshed.accepted, refreshed.jacobian_evals
-    );
-    assert!(
-        rescued.jacobian_evals * 2 <= refreshed.jacobian_evals * 1,
-        "{} against {}",
-        rescued.jacobian_evals,
-        refreshed.jacobian_evals
-    );
-}
-
 fn end_tensions_match_the_converged_reference(newton: NewtonIteration) {
-    end_tensions_match_the_converged_reference_with(newton, ImplicitScheme::Esdirk32);
-}
-
-fn end_tensions_match_the_converged_reference_with(
-    newton: NewtonIteration,
-    scheme: ImplicitScheme,
-) -> Stats {
     let (reference, ..) = paper_5_1(Method::Dopri5(Dopri5Settings::new(1e-10, 1e-13)));
     let (_, explicit, explicit_err) = paper_5_1(Method::Dopri5(Dopri5Settings::new(1e-3, 1e-6)));
     let (implicit, stats, err) = paper_5_1(Method::Implicit(ImplicitSettings {
         newton,
-        scheme,
         ..ImplicitSettings::new(1e-4, 1e-7)
     }));
     eprintln!(
-        "implicit ({newton:?}, {scheme:?}) rtol 1e-4: {} steps ({} rejected), {} RHS evaluations, {} Jacobians, {} \
+        "implicit ({newton:?}) rtol 1e-4: {} steps ({} rejected), {} RHS evaluations, {} Jacobians, {} \
          factorizations; max |length error| {err:.4e} (explicit rtol 1e-3: {explicit_err:.4e}, \
          {} steps, {} evaluations)",
         stats.accepted,
@@ -153,7 +114,6 @@ fn end_tensions_match_the_converged_reference_with(
         err <= explicit_err * 1.01,
         "{err} against the explicit run's {explicit_err}"
     );
-    stats
 }
 
 #[test]
