@@ -234,7 +234,6 @@ fn newton_name(m: &Method) -> Option<&'static str> {
             undertow_ode::NewtonIteration::Refreshed => "refreshed",
             undertow_ode::NewtonIteration::Predicted => "predicted",
             undertow_ode::NewtonIteration::PredictedOnce => "predicted_once",
-            undertow_ode::NewtonIteration::Rescued => "rescued",
         }),
         _ => None,
     }

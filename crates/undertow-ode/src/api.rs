@@ -152,8 +152,8 @@ impl ImplicitSettings {
 }
 
 /// The steps of the stages' Newton iterations in [`Method::Implicit`]. A scene file writes
-/// `newton: Simplified`, `newton: Anderson`, `newton: Refreshed`, `newton: Predicted`,
-/// `newton: PredictedOnce` or `newton: Rescued` in `Implicit(...)`.
+/// `newton: Simplified`, `newton: Anderson`, `newton: Refreshed`, `newton: Predicted` or
+/// `newton: PredictedOnce` in `Implicit(...)`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum NewtonIteration {
@@ -196,16 +196,6 @@ pub enum NewtonIteration {
     /// and 10 001, with N = 10 001 at 1.5x N = 101's steps (docs/performance.md, "The
     /// Jacobian at the first predictor only").
     PredictedOnce,
-    /// Simplified Newton with the step start's Jacobian, except that a stage whose rate test
-    /// fails (the iteration diverges, or the iterations left cannot reach the tolerance)
-    /// re-estimates the Jacobian at its current iterate, refactorizes and goes on from there,
-    /// once per step attempt; a second such stage fails the step. For the 4(3) pair
-    /// ([`ImplicitScheme::Esdirk43`]), whose five implicit stages make
-    /// [`NewtonIteration::Refreshed`] re-estimate 2-3 times per step: paper 5.1 with its
-    /// velocity jumps at N = 10 001 in 0.2x `Refreshed`'s Jacobians and below the 3(2) pair's
-    /// CPU; with the 3(2) pair it takes more steps than `Refreshed` (docs/performance.md, "The
-    /// jumps at N = 10 001: the 4(3) pair and the scene's choices").
-    Rescued,
 }
 
 /// The tableau of [`Method::Implicit`]: both are stiffly accurate, L-stable ESDIRKs with an

@@ -176,16 +176,6 @@ pub const ANDERSON_RESCUE_RATE: f64 = 2.0;
 /// Growth per accepted step of the bound of [`NEWTON_FAILURE_CAP`].
 pub const NEWTON_CAP_RELAX: f64 = 1.05;
 
-/// The root mean square of `dz` weighted by `inv_scale`: the Newton norm.
-fn weighted_norm(dz: &[f64], inv_scale: &[f64]) -> f64 {
-    let n = dz.len();
-    (sum_lanes(n, |i| {
-        let q = dz[i] * inv_scale[i];
-        q * q
-    }) / n.max(1) as f64)
-        .sqrt()
-}
-
 /// The first implicit stage's predictor extrapolates the last accepted step's interpolant at
 /// most this many of its lengths beyond its end; farther, the explicit part of the stage plus
 /// h γ k_1 serves. With the stage predictors (module documentation) paper 5.1 at N = 101
@@ -241,9 +231,6 @@ pub(crate) struct Stages {
     /// With [`NewtonIteration::PredictedOnce`]: the Jacobian at the first implicit stage's
     /// predictor only.
     first_predictor_only: bool,
-    /// With [`NewtonIteration::Rescued`]: a stage whose rate test fails re-estimates the
-    /// Jacobian at its iterate, once per attempt.
-    rescue: bool,
     /// Whether the Newton matrix was re-estimated at a stage iterate in the last attempt (it
     /// is then no longer the step start's).
     refreshed: bool,
@@ -256,8 +243,7 @@ impl Stages {
             NewtonIteration::Simplified
             | NewtonIteration::Refreshed
             | NewtonIteration::Predicted
-            | NewtonIteration::PredictedOnce
-            | NewtonIteration::Rescued => Vec::new(),
+            | NewtonIteration::PredictedOnce => Vec::new(),
             NewtonIteration::Anderson => z(),
         };
         Self {
@@ -286,7 +272,6 @@ impl Stages {
                 NewtonIteration::Predicted | NewtonIteration::PredictedOnce
             ),
             first_predictor_only: newton == NewtonIteration::PredictedOnce,
-            rescue: newton == NewtonIteration::Rescued,
             refreshed: false,
         }
     }
@@ -313,7 +298,6 @@ impl Stages {
         anderson: Option<(&mut [f64], &mut [f64])>,
         mut refresh: Option<&mut bool>,
         at_predictor: bool,
-        rescue: bool,
     ) -> Result<(), StageFailure> {
         let n = z.len();
         let r = &r[..n];
@@ -324,7 +308,7 @@ impl Stages {
             *iterations += 1;
             sys.rhs(t, z, fz).map_err(StageFailure::Rhs)?;
             let mut new_matrix = false;
-            if it == usize::from(!at_predictor) && !rescue {
+            if it == usize::from(!at_predictor) {
                 if let Some(refreshed) = &mut refresh {
                     // At iteration 0 there is no rate to carry across the matrices.
                     new_matrix = it == 1;
@@ -347,7 +331,11 @@ impl Stages {
             newton.solve(dz);
             stats.linear_solves += 1;
             let dz_r: &[f64] = dz;
-            let mut norm = weighted_norm(&dz_r[..n], &inv_scale[..n]);
+            let norm = (sum_lanes(n, |i| {
+                let q = dz_r[i] * inv_scale[i];
+                q * q
+            }) / n.max(1) as f64)
+                .sqrt();
             if !norm.is_finite() {
                 let index = first_non_finite(fz)
                     .or_else(|| first_non_finite(dz))
@@ -368,34 +356,7 @@ impl Stages {
                 // Hairer's look-ahead: the iterations left cannot reach the tolerance.
                 let left = (NEWTON_MAX_ITERS - 1 - it) as i32;
                 let fails = theta >= 0.99 || theta.powi(left) / (1.0 - theta) * norm > NEWTON_KAPPA;
-                let rescued = refresh.as_deref_mut().filter(|r| rescue && fails && !**r);
-                if let Some(rescued) = rescued {
-                    // The step start's matrix does not contract here: the Jacobian at this
-                    // iterate, whose f is in `fz`, and the increment again with it
-                    // (docs/performance.md, "The jumps at N = 10 001").
-                    *rescued = true;
-                    newton
-                        .evaluate(sys, t, z, fz, stats)
-                        .map_err(StageFailure::Rhs)?;
-                    if newton.factor(hg, stats).is_err() {
-                        return Err(StageFailure::Newton);
-                    }
-                    for i in 0..n {
-                        dz[i] = r[i] + hg * fz[i] - z[i];
-                    }
-                    newton.solve(dz);
-                    stats.linear_solves += 1;
-                    norm = weighted_norm(&dz[..n], &inv_scale[..n]);
-                    if !norm.is_finite() {
-                        return Err(StageFailure::NonFinite(first_non_finite(dz).unwrap_or(0)));
-                    }
-                    // as after `Refreshed`'s re-estimate: a rate across the two matrices
-                    let theta = norm / prev;
-                    if theta < 1.0 {
-                        *theta_max = theta_max.max(theta);
-                        *eta = theta / (1.0 - theta);
-                    }
-                } else if anderson.is_some() && it == 1 && fails && theta < ANDERSON_RESCUE_RATE {
+                if anderson.is_some() && it == 1 && fails && theta < ANDERSON_RESCUE_RATE {
                     // the secant step below decides; no rate to carry from this iteration
                     *eta = 1.0;
                 } else {
@@ -492,7 +453,6 @@ impl Stages {
             refresh,
             at_predictor,
             first_predictor_only,
-            rescue,
             refreshed,
         } = self;
         *refreshed = false;
@@ -552,9 +512,8 @@ impl Stages {
                 iterations,
                 stats,
                 (!z_last.is_empty()).then_some((&mut z_last[..], &mut dz_last[..])),
-                (*refresh || *rescue).then_some(&mut *refreshed),
+                refresh.then_some(&mut *refreshed),
                 *at_predictor && (i == 1 || (!*first_predictor_only && tab.c[i] != tab.c[i - 1])),
-                *rescue,
             )?;
         }
         Ok(())
@@ -1017,8 +976,7 @@ mod tests {
             NewtonIteration::Simplified
             | NewtonIteration::Refreshed
             | NewtonIteration::Predicted
-            | NewtonIteration::PredictedOnce
-            | NewtonIteration::Rescued => None,
+            | NewtonIteration::PredictedOnce => None,
             NewtonIteration::Anderson => Some((&mut z_last[..], &mut dz_last[..])),
         };
         let out = Stages::solve_stage(
@@ -1042,14 +1000,12 @@ mod tests {
                 NewtonIteration::Refreshed
                     | NewtonIteration::Predicted
                     | NewtonIteration::PredictedOnce
-                    | NewtonIteration::Rescued
             )
             .then_some(&mut refreshed),
             matches!(
                 newton_iteration,
                 NewtonIteration::Predicted | NewtonIteration::PredictedOnce
             ),
-            newton_iteration == NewtonIteration::Rescued,
         );
         (out.map(|()| z[0]).map_err(|_| ()), iterations)
     }
@@ -1061,19 +1017,6 @@ mod tests {
         // iteration lands on z = 1/31 (to the finite difference's rounding) and the third
         // confirms it. The rate test waits for two increments of the new matrix.
         let (z, iterations) = stale_jacobian_stage(NewtonIteration::Refreshed);
-        let z = z.expect("converged");
-        assert!((z - 1.0 / 31.0).abs() < 1e-12, "{z}");
-        assert_eq!(iterations, 3);
-    }
-
-    #[test]
-    fn rescued_jacobian_solves_a_linear_stage_whose_step_start_jacobian_diverges() {
-        // The same stage: the first increment with the matrix of hγλ₀ = 10 overshoots to
-        // z₁ = 1 − 30/11; the second diverges (rate 20/11 ≥ 0.99), so the Jacobian is
-        // re-estimated at z₁ and that increment recomputed: it lands on z = 1/31 (the rate
-        // across the matrices, |z₁ − 1/31| / (30/11) = 0.65, only sets the stopping test), and
-        // the third iteration confirms it. One Jacobian more, only where the rate test fails.
-        let (z, iterations) = stale_jacobian_stage(NewtonIteration::Rescued);
         let z = z.expect("converged");
         assert!((z - 1.0 / 31.0).abs() < 1e-12, "{z}");
         assert_eq!(iterations, 3);

@@ -300,7 +300,7 @@ pub enum Solver {
         #[serde(default)]
         scheme: undertow_ode::ImplicitScheme,
         /// The stages' Newton steps: `Simplified` (the default), `Anderson`, `Refreshed`,
-        /// `Predicted`, `PredictedOnce` or `Rescued`.
+        /// `Predicted` or `PredictedOnce`.
         #[serde(default)]
         newton: undertow_ode::NewtonIteration,
     },
