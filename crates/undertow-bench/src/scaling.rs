@@ -15,12 +15,13 @@ use std::path::{Path, PathBuf};
 use anyhow::{anyhow, bail, Context, Result};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use undertow_ode::{Dopri5Settings, ImplicitSettings, Method, NewtonIteration};
+use undertow_ode::{ImplicitSettings, Method};
 use undertow_plot::{Series, SeriesStyle};
 use undertow_scene::{SceneFile, TetherModelSpec};
 
 use crate::case::{run_case_with, variant, Budget, Limits, Mark, Probe, Status};
 use crate::grid::describe_model;
+use crate::stability::{scheme_method, ADAPTIVE_SCHEMES};
 
 /// Settings of the scaling run (the grid file's `scaling: Some(ScalingGrid(...))`; without
 /// one, [`ScalingGrid::default`]).
@@ -30,9 +31,9 @@ pub struct ScalingGrid {
     /// Element counts N (odd: the start triangle's apex on an element).
     #[serde(default = "default_elements")]
     pub elements: Vec<usize>,
-    /// Schemes: any of "implicit" (simplified Newton), "implicit_refreshed" and
-    /// "implicit_predicted" (the implicit scheme with `newton: Refreshed` / `Predicted`),
-    /// "dopri5".
+    /// Schemes: any of "implicit" (simplified Newton), "implicit_anderson",
+    /// "implicit_refreshed", "implicit_predicted" and "implicit_predicted_once" (the implicit
+    /// scheme with `newton: Anderson` / `Refreshed` / `Predicted` / `PredictedOnce`), "dopri5".
     #[serde(default = "default_schemes")]
     pub schemes: Vec<String>,
     /// Relative tolerance of both schemes, dimensionless.
@@ -70,12 +71,7 @@ fn default_elements() -> Vec<usize> {
     vec![101, 301, 1001, 3001, 10001, 30001, 100001]
 }
 /// The scheme names a scaling grid may list.
-const SCHEMES: [&str; 4] = [
-    "implicit",
-    "implicit_refreshed",
-    "implicit_predicted",
-    "dopri5",
-];
+const SCHEMES: [&str; 6] = ADAPTIVE_SCHEMES;
 
 fn default_schemes() -> Vec<String> {
     vec!["implicit".into(), "dopri5".into()]
@@ -180,18 +176,9 @@ impl ScalingGrid {
     }
 
     fn method(&self, scheme: &str) -> Method {
-        match scheme {
-            "dopri5" => Method::Dopri5(Dopri5Settings::new(self.rtol, self.atol)),
-            "implicit_refreshed" => Method::Implicit(ImplicitSettings {
-                newton: NewtonIteration::Refreshed,
-                ..ImplicitSettings::new(self.rtol, self.atol)
-            }),
-            "implicit_predicted" => Method::Implicit(ImplicitSettings {
-                newton: NewtonIteration::Predicted,
-                ..ImplicitSettings::new(self.rtol, self.atol)
-            }),
-            _ => Method::Implicit(ImplicitSettings::new(self.rtol, self.atol)),
-        }
+        // `check` has refused unknown names; the fallback is the plain implicit scheme.
+        scheme_method(scheme, self.rtol, self.atol)
+            .unwrap_or_else(|_| Method::Implicit(ImplicitSettings::new(self.rtol, self.atol)))
     }
 }
 
@@ -200,7 +187,7 @@ impl ScalingGrid {
 pub struct ScalingRow {
     /// Element count N.
     pub elements: usize,
-    /// "implicit", "implicit_refreshed", "implicit_predicted" or "dopri5".
+    /// One of the grid's `schemes` ("implicit", "implicit_refreshed", ..., "dopri5").
     pub scheme: String,
     /// "finished", "cpu budget", "wall budget", "unstable: ...", "refused: ..." (by the scene's
     /// limits or validation) or "error: ...".
@@ -276,7 +263,7 @@ pub fn power_fit(points: &[(f64, f64)]) -> Option<PowerFit> {
 /// The fits of one scheme.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SchemeFit {
-    /// "implicit", "implicit_refreshed", "implicit_predicted" or "dopri5".
+    /// One of the grid's `schemes` ("implicit", "implicit_refreshed", ..., "dopri5").
     pub scheme: String,
     /// CPU per simulated second against N over every case's own window (finished cases cover
     /// the whole window; a case stopped by its budget, its start only).
@@ -955,6 +942,7 @@ pub fn markdown(report: &ScalingReport) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use undertow_ode::NewtonIteration;
 
     #[test]
     fn scaling_schemes_map_to_their_methods_and_unknown_names_are_refused() {
@@ -971,6 +959,10 @@ mod tests {
         assert_eq!(
             newton("implicit_refreshed"),
             Some(NewtonIteration::Refreshed)
+        );
+        assert_eq!(
+            newton("implicit_predicted_once"),
+            Some(NewtonIteration::PredictedOnce)
         );
         assert_eq!(newton("dopri5"), None);
         g.schemes.push("rk4".into());

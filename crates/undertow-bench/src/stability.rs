@@ -244,14 +244,21 @@ pub const ADAPTIVE_SCHEMES: [&str; 6] = [
 
 /// The method of the adaptive `scheme` (one of [`ADAPTIVE_SCHEMES`]) at `rtol`, atol = 1e-3 rtol.
 pub fn adaptive_method(scheme: &str, rtol: f64) -> Result<Method> {
+    scheme_method(scheme, rtol, rtol * 1e-3)
+}
+
+/// The method of the adaptive `scheme` (one of [`ADAPTIVE_SCHEMES`]) at `rtol` and `atol`
+/// (dimensionless, and in the state's units): the one name-to-method map of the map and the
+/// scaling.
+pub fn scheme_method(scheme: &str, rtol: f64, atol: f64) -> Result<Method> {
     let implicit = |newton| {
         Method::Implicit(ImplicitSettings {
             newton,
-            ..ImplicitSettings::new(rtol, rtol * 1e-3)
+            ..ImplicitSettings::new(rtol, atol)
         })
     };
     Ok(match scheme {
-        "dopri5" => Method::Dopri5(Dopri5Settings::new(rtol, rtol * 1e-3)),
+        "dopri5" => Method::Dopri5(Dopri5Settings::new(rtol, atol)),
         "implicit" => implicit(NewtonIteration::Simplified),
         "implicit_anderson" => implicit(NewtonIteration::Anderson),
         "implicit_refreshed" => implicit(NewtonIteration::Refreshed),
