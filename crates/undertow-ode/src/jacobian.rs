@@ -168,7 +168,15 @@ impl Augmented {
 
     /// The augmented Jacobian K, written by the system.
     pub(crate) fn jac_mut(&mut self) -> &mut BandMatrix {
+        self.jacobian_written();
         &mut self.jac
+    }
+
+    /// K is being written: the reduced factorization copies its J_DK again.
+    fn jacobian_written(&mut self) {
+        if let Some(r) = &mut self.reduced {
+            r.jacobian_written();
+        }
     }
 
     /// After a new Jacobian: keeps the reduced form while its structure holds, and the
@@ -516,6 +524,7 @@ impl NewtonMatrix {
             stats.rhs_evals += 1;
             sys.rhs(t, y, &mut self.f1)?;
             // not zeroed: it holds the system's last write (`OdeSystem::augmented_jacobian`)
+            a.jacobian_written();
             a.jac.clear_outside();
             match sys.augmented_jacobian(t, y, &mut a.jac)? {
                 Some(evals) => {
@@ -529,6 +538,9 @@ impl NewtonMatrix {
                     self.augmented = None;
                 }
             }
+        }
+        if let Some(r) = &mut self.reduced {
+            r.jacobian_written();
         }
         if self.unchecked {
             self.unchecked = false;

@@ -92,9 +92,13 @@ pub(crate) struct Reduced {
     /// `w` zeros past its end), so that every row's sum runs the same fixed-length loop.
     coupling_first: Vec<u32>,
     coupling_width: usize,
-    /// The values of `J_DK`, copied from J at each factorization (contiguous for the solves):
-    /// entry (r, k) at `r w + rank(k) − coupling_first[r]`.
+    /// The values of `J_DK`, copied from J at a factorization (contiguous for the solves):
+    /// entry (r, k) at `r w + rank(k) − coupling_first[r]`. They are J's own values, not
+    /// scaled by `s`: a factorization for a new `s` with the same J does not copy them again.
     coupling_value: Vec<f64>,
+    /// Whether `coupling_value` holds the current J's values (set by a factorization that
+    /// completed, cleared by [`Reduced::update`] and [`Reduced::jacobian_written`]).
+    coupling_current: bool,
     /// The kinematic entries k with a velocity: k, and for the solves (position of k in the
     /// caller's vectors, rank of k among the kinematic entries, reduced index of p(k)) and
     /// `s c_k` of the last factorization.
@@ -159,6 +163,7 @@ impl Reduced {
             coupling_first: Vec::new(),
             coupling_width: 0,
             coupling_value: Vec::new(),
+            coupling_current: false,
             follows_entry: Vec::new(),
             follows: Vec::new(),
             follow_factor: Vec::new(),
@@ -193,6 +198,7 @@ impl Reduced {
     /// and the factors `c_k` are read by [`Reduced::factor`], in its one pass through J.
     /// `false`: the system is not second order in this sense (then do not use `self`).
     pub fn update(&mut self, jac: &BandMatrix) -> bool {
+        self.coupling_current = false;
         if self.structured {
             return true;
         }
@@ -222,6 +228,12 @@ impl Reduced {
         self.structured = true;
         self.lay_out(jac);
         true
+    }
+
+    /// J is being (or was) written: the next factorization copies J_DK again. For a caller
+    /// that writes J and may not reach [`Reduced::update`] (an evaluation that fails).
+    pub fn jacobian_written(&mut self) {
+        self.coupling_current = false;
     }
 
     /// Sizes the reduced band and lists where every entry goes (allocation, once).
@@ -331,8 +343,12 @@ impl Reduced {
     /// solves need of J (`solve` does not read J). The same pass reads the factors `c_k` and
     /// checks that each kinematic row of J still has its one entry (or none) in the column
     /// of its velocity: [`Factorization::Structure`] if not (then do not use `self`).
+    /// J_DK is copied only if J changed ([`Reduced::update`]) since the last factorization
+    /// that completed (its values do not depend on `s`).
     pub fn factor(&mut self, jac: &BandMatrix, s: f64) -> Result<(), Factorization> {
         self.scale = s;
+        let copy = !self.coupling_current;
+        self.coupling_current = false;
         let (rank, shifted) = (&self.rank32[..], &self.shifted[..]);
         let (kinematic_rank, coupling_base) = (&self.kinematic_rank[..], &self.coupling_base[..]);
         let (vel, coef) = (&self.vel[..], &mut self.coef[..]);
@@ -343,7 +359,8 @@ impl Reduced {
         let mut moved = false;
         // J_DK's entries of the kinematic columns that follow no velocity: entry (ra, k) at
         // coupling_base[ra] + rank(k)
-        for &k in &self.orphans {
+        let orphans = if copy { &self.orphans[..] } else { &[] };
+        for &k in orphans {
             for ((&v, &ra), _) in column(k) {
                 if ra != NONE32 {
                     coupling[coupling_base[ra as usize].wrapping_add(kinematic_rank[k])] = v;
@@ -387,15 +404,27 @@ impl Reduced {
                     }
                 } else {
                     let c = coef[j];
-                    for ((&v, &ra), &sh) in column(j) {
-                        if ra != NONE32 {
-                            let ra = ra as usize;
-                            coupling[coupling_base[ra].wrapping_add(kr)] = v;
-                            let f = if sh { minus_s2 } else { s };
-                            col[ra - off] += f * v * c;
-                        } else if v != 0.0 {
-                            // a kinematic row's entry in a kinematic column
-                            moved = true;
+                    if copy {
+                        for ((&v, &ra), &sh) in column(j) {
+                            if ra != NONE32 {
+                                let ra = ra as usize;
+                                coupling[coupling_base[ra].wrapping_add(kr)] = v;
+                                let f = if sh { minus_s2 } else { s };
+                                col[ra - off] += f * v * c;
+                            } else if v != 0.0 {
+                                // a kinematic row's entry in a kinematic column
+                                moved = true;
+                            }
+                        }
+                    } else {
+                        // the same J as the copy: only the reduced column's terms
+                        for ((&v, &ra), &sh) in column(j) {
+                            if ra != NONE32 {
+                                let f = if sh { minus_s2 } else { s };
+                                col[ra as usize - off] += f * v * c;
+                            } else if v != 0.0 {
+                                moved = true;
+                            }
                         }
                     }
                 }
@@ -410,6 +439,8 @@ impl Reduced {
         for (f, &k) in self.follow_factor.iter_mut().zip(&self.follows_entry) {
             *f = s * self.coef[k];
         }
+        // a singular column stops the load part-way: J_DK then is not all copied
+        self.coupling_current = factored.is_ok();
         factored.map_err(Factorization::Singular)
     }
 
@@ -683,6 +714,90 @@ mod tests {
         for (q, &i) in states.iter().enumerate() {
             assert_eq!(x_mapped[ns - 1 - q], x_full[i], "state {i}");
         }
+    }
+
+    /// An augmented chain as in `reduced_augmented_solve_equals_the_full_augmented_solve`,
+    /// with mass 3's x row empty (an orphan: its column enters the coupling only).
+    fn augmented_chain(m: usize, rng: &mut Lcg) -> (BandMatrix, Vec<bool>, Vec<bool>) {
+        let w = 5;
+        let n = w * m;
+        let mut jac = BandMatrix::zeros(n, 9, 9);
+        let mask: Vec<bool> = (0..n).map(|i| i % w < 2).collect();
+        let shifted: Vec<bool> = (0..n).map(|i| i % w != 4).collect();
+        for i in 0..n {
+            if mask[i] {
+                if i != 3 * w {
+                    jac.set(i, i + 2, if i % w == 0 { 1.0 } else { 2.0 });
+                }
+                continue;
+            }
+            let e = i / w;
+            for j in (w * e).saturating_sub(w)..(w * e + 2 * w).min(n) {
+                if jac.rows(j).0 <= i && i <= jac.rows(j).1 {
+                    jac.set(i, j, 1e3 * rng.signed());
+                }
+            }
+        }
+        (jac, mask, shifted)
+    }
+
+    /// `r`'s solution of `b`, bit patterns.
+    fn solved_bits(r: &mut Reduced, b: &[f64]) -> Vec<u64> {
+        let mut x = b.to_vec();
+        r.solve(&mut x);
+        x.iter().map(|v| v.to_bits()).collect()
+    }
+
+    #[test]
+    fn a_factorization_for_a_new_s_with_the_same_jacobian_gives_the_bits_of_one_that_copies_j_dk(
+    ) {
+        let mut rng = Lcg(31);
+        let (jac, mask, shifted) = augmented_chain(10, &mut rng);
+        let n = mask.len();
+        let mut r = Reduced::with_rows(&mask, &shifted).unwrap();
+        assert!(r.update(&jac));
+        assert_eq!(r.orphans, vec![15]);
+        r.factor(&jac, 0.02).unwrap();
+        for s in [1e-4, 0.3, 0.02, 0.007] {
+            // J_DK not copied again
+            r.factor(&jac, s).unwrap();
+            let mut fresh = Reduced::with_rows(&mask, &shifted).unwrap();
+            assert!(fresh.update(&jac));
+            fresh.factor(&jac, s).unwrap();
+            let b: Vec<f64> = (0..n).map(|_| rng.signed()).collect();
+            assert_eq!(solved_bits(&mut r, &b), solved_bits(&mut fresh, &b), "s {s}");
+        }
+    }
+
+    #[test]
+    fn a_factorization_after_a_new_jacobian_copies_j_dk_again() {
+        let mut rng = Lcg(37);
+        let (jac, mask, shifted) = augmented_chain(10, &mut rng);
+        let n = mask.len();
+        // a new Jacobian of the same structure: every dynamic and algebraic row new (J_DK,
+        // the orphan's column too)
+        let (next, _, _) = augmented_chain(10, &mut rng);
+        let mut r = Reduced::with_rows(&mask, &shifted).unwrap();
+        assert!(r.update(&jac));
+        r.factor(&jac, 0.02).unwrap();
+        r.factor(&jac, 0.05).unwrap();
+        assert!(r.update(&next));
+        r.factor(&next, 0.01).unwrap();
+        let mut fresh = Reduced::with_rows(&mask, &shifted).unwrap();
+        assert!(fresh.update(&next));
+        fresh.factor(&next, 0.01).unwrap();
+        let b: Vec<f64> = (0..n).map(|_| rng.signed()).collect();
+        assert_eq!(solved_bits(&mut r, &b), solved_bits(&mut fresh, &b));
+        // and J written in place without `update` (an evaluation that failed part-way):
+        // `jacobian_written` makes the next factorization copy it
+        let mut written = next.clone();
+        written.data_mut().copy_from_slice(jac.data());
+        r.jacobian_written();
+        r.factor(&written, 0.01).unwrap();
+        let mut fresh = Reduced::with_rows(&mask, &shifted).unwrap();
+        assert!(fresh.update(&jac));
+        fresh.factor(&jac, 0.01).unwrap();
+        assert_eq!(solved_bits(&mut r, &b), solved_bits(&mut fresh, &b));
     }
 
     #[test]
