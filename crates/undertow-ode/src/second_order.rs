@@ -749,8 +749,7 @@ mod tests {
     }
 
     #[test]
-    fn a_factorization_for_a_new_s_with_the_same_jacobian_gives_the_bits_of_one_that_copies_j_dk(
-    ) {
+    fn a_factorization_for_a_new_s_with_the_same_jacobian_gives_the_bits_of_one_that_copies_j_dk() {
         let mut rng = Lcg(31);
         let (jac, mask, shifted) = augmented_chain(10, &mut rng);
         let n = mask.len();
@@ -765,7 +764,11 @@ mod tests {
             assert!(fresh.update(&jac));
             fresh.factor(&jac, s).unwrap();
             let b: Vec<f64> = (0..n).map(|_| rng.signed()).collect();
-            assert_eq!(solved_bits(&mut r, &b), solved_bits(&mut fresh, &b), "s {s}");
+            assert_eq!(
+                solved_bits(&mut r, &b),
+                solved_bits(&mut fresh, &b),
+                "s {s}"
+            );
         }
     }
 
