@@ -634,6 +634,12 @@ pub(crate) struct Esdirk {
     /// The largest step Newton is trusted with: a fraction of the last step whose Newton
     /// iterations failed with a fresh Jacobian, relaxed after each accepted step.
     h_newton: f64,
+    /// The last accepted step's end derivative (f on the left of its end) once a restart at
+    /// that end has replaced `st.k[0]` by f on the right of it: the interpolant's, which
+    /// serves the outputs inside the step after the restart too.
+    end_derivative: Vec<f64>,
+    /// Whether `end_derivative` holds the interpolant's end derivative (else `st.k[0]` does).
+    end_kept: bool,
 }
 
 impl Esdirk {
@@ -663,6 +669,8 @@ impl Esdirk {
             accepted_last: false,
             after_breakpoint: false,
             h_newton: f64::INFINITY,
+            end_derivative: vec![0.0; n],
+            end_kept: false,
         })
     }
 }
@@ -678,6 +686,7 @@ impl AdaptiveScheme for Esdirk {
     ) -> Result<f64, RhsError> {
         stats.rhs_evals += 1;
         sys.rhs(t, y0, &mut self.st.k[0])?;
+        self.end_kept = false;
         self.k1_evaluated = true;
         self.st.prev_h = f64::NAN;
         match tol.h_init {
@@ -828,12 +837,18 @@ impl AdaptiveScheme for Esdirk {
         self.accepted_last = true;
         self.k1_evaluated = false;
         self.after_breakpoint = false;
+        self.end_kept = false;
     }
 
     fn interpolate(&mut self, theta: f64, h: f64, y_new: &[f64], out: &mut [f64]) {
         let st = &self.st;
         let last = self.tab.stages - 1;
-        hermite(theta, h, &st.z, &st.k[last], y_new, &st.k[0], out);
+        let f_end = if self.end_kept {
+            &self.end_derivative
+        } else {
+            &st.k[0]
+        };
+        hermite(theta, h, &st.z, &st.k[last], y_new, f_end, out);
     }
 
     fn restart<S: OdeSystem + ?Sized>(
@@ -845,7 +860,11 @@ impl AdaptiveScheme for Esdirk {
         stats: &mut Stats,
     ) -> Result<(), RhsError> {
         // f (and, at a component's breakpoint, its Jacobian) may jump here: fresh evaluations
-        // on the right of it.
+        // on the right of it. The last step's interpolant keeps the derivative on the left.
+        if !self.end_kept {
+            std::mem::swap(&mut self.st.k[0], &mut self.end_derivative);
+            self.end_kept = true;
+        }
         stats.rhs_evals += 1;
         sys.rhs(t.next_up(), y0, &mut self.st.k[0])?;
         self.k1_evaluated = true;
