@@ -24,6 +24,29 @@ fn constraint() -> &'static Outcome {
     R.get_or_init(|| run(load("paper_5_1_constraint.ron")))
 }
 
+/// The constraint-end scene under the implicit scheme at DOPRI5's tolerances, run as `undertow
+/// run` runs it.
+fn constraint_implicit() -> &'static Outcome {
+    static R: OnceLock<Outcome> = OnceLock::new();
+    R.get_or_init(|| {
+        let src = std::fs::read_to_string(scene_path("paper_5_1_constraint.ron")).unwrap();
+        let dopri5 = "solver: Dopri5(rtol: 1e-3, atol: 1e-6),";
+        assert!(src.contains(dopri5));
+        // through the simulator's run loop (`undertow run`'s), one output interval at a time
+        let mut sim = from_text(&src.replace(dopri5, "solver: Implicit(rtol: 1e-3, atol: 1e-6),"));
+        let mut y = sim.graph.initial_state();
+        let mut rows = Rows::default();
+        let stats = undertow::sim::run(&mut sim.graph, &sim.method, &sim.span, &mut y, &mut rows)
+            .unwrap_or_else(|f| panic!("{}: {f}", sim.name));
+        Outcome {
+            rows,
+            stats,
+            summaries: sim.graph.summaries(),
+            y,
+        }
+    })
+}
+
 fn axial() -> &'static Outcome {
     static R: OnceLock<Outcome> = OnceLock::new();
     R.get_or_init(|| run(load("paper_5_1_axial.ron")))
@@ -45,6 +68,37 @@ fn constraint_ends_hold_total_length_within_0_02_percent() {
     assert_eq!(r.rows.rows.len(), 701, "one row every 0.1 s over 70 s");
     assert!(rows_max < 2e-4, "output rows: {rows_max}");
     assert!(steps_max < 2e-4, "accepted steps: {steps_max}");
+}
+
+/// The implicit scheme's steps reach 1.8 s in the smooth stretches, and the last one before a
+/// jump of the fast end's velocity (35 s, 45 s) ends on it: the output rows inside that step
+/// come from its interpolant, which must use the derivative on the left of the jump (the end
+/// link's tension answers the interpolated end velocity by ~200 N per m/s). With the
+/// derivative on the right the fast end's tension rose to 1018 N at 34.4 s (DOPRI5: 122 N).
+#[test]
+fn implicit_constraint_ends_tension_within_1_percent_of_dopri5_at_every_output_row() {
+    let (imp, dp) = (constraint_implicit(), constraint());
+    assert_eq!(imp.rows.rows.len(), dp.rows.rows.len());
+    for end in ["umbilical.tension_from", "umbilical.tension_to"] {
+        let (a, b) = (imp.rows.col(end), dp.rows.col(end));
+        let t = dp.rows.col("t");
+        let (k, rel) = a
+            .iter()
+            .zip(&b)
+            .map(|(x, y)| (x - y).abs() / y.abs().max(1.0))
+            .enumerate()
+            .fold((0, 0.0f64), |m, (k, r)| if r > m.1 { (k, r) } else { m });
+        eprintln!(
+            "5.1 Exact/Constraint, implicit against DOPRI5 (rtol 1e-3): {end} off by at most \
+             {:.4} % at t = {:.1} s ({:.2} N against {:.2} N); {} steps",
+            rel * 100.0,
+            t[k],
+            a[k],
+            b[k],
+            imp.stats.accepted
+        );
+        assert!(rel < 0.01, "{end} at t = {}: {} N against {} N", t[k], a[k], b[k]);
+    }
 }
 
 #[test]

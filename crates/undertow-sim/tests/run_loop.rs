@@ -4,7 +4,7 @@
 //! fixed-step scheme, and an end that is not an output instant; a recorder stops it early.
 
 use undertow_graph::{Graph, Recorder};
-use undertow_ode::{Flow, Method, Span};
+use undertow_ode::{Flow, ImplicitSettings, Method, Span};
 
 #[derive(Default)]
 struct Rows {
@@ -81,6 +81,18 @@ fn the_run_loop_on_the_simulator_gives_one_integrations_rows_bit_for_bit() {
     both("tethered_rov", None, same, None);
     // constraint ends at two bodies (their coupling)
     both("vessel_cage_rov_constraint", None, same, None);
+}
+
+/// The implicit scheme's last step before a breakpoint ends on it and the restart there
+/// replaces its end derivative by the one on the right of it: the rows inside that step, served
+/// after the restart by the simulator's loop, must still come from the step's own interpolant.
+/// Constraint ends make it visible: the end link's tension answers the interpolated end
+/// velocity (the fast end's tension was 1018 N instead of 122 N at 34.4 s).
+#[test]
+fn the_run_loop_gives_one_integrations_rows_bit_for_bit_under_the_implicit_scheme() {
+    let implicit = Method::Implicit(ImplicitSettings::new(1e-3, 1e-6));
+    both("paper_5_1_constraint", Some(implicit.clone()), |s: &Span| s.clone(), None);
+    both("paper_5_2", Some(implicit), |s: &Span| s.clone(), None);
 }
 
 #[test]
