@@ -97,7 +97,13 @@ fn implicit_constraint_ends_tension_within_1_percent_of_dopri5_at_every_output_r
             b[k],
             imp.stats.accepted
         );
-        assert!(rel < 0.01, "{end} at t = {}: {} N against {} N", t[k], a[k], b[k]);
+        assert!(
+            rel < 0.01,
+            "{end} at t = {}: {} N against {} N",
+            t[k],
+            a[k],
+            b[k]
+        );
     }
 }
 

@@ -91,7 +91,12 @@ fn the_run_loop_on_the_simulator_gives_one_integrations_rows_bit_for_bit() {
 #[test]
 fn the_run_loop_gives_one_integrations_rows_bit_for_bit_under_the_implicit_scheme() {
     let implicit = Method::Implicit(ImplicitSettings::new(1e-3, 1e-6));
-    both("paper_5_1_constraint", Some(implicit.clone()), |s: &Span| s.clone(), None);
+    both(
+        "paper_5_1_constraint",
+        Some(implicit.clone()),
+        |s: &Span| s.clone(),
+        None,
+    );
     both("paper_5_2", Some(implicit), |s: &Span| s.clone(), None);
 }
 
