@@ -622,24 +622,10 @@ mod tests {
     fn reduced_augmented_solve_equals_the_full_augmented_solve() {
         // per mass (x, y, vx, vy, T): kinematic rows c v, dynamic rows and an algebraic row
         // (a constraint's, not shifted) random over the masses e − 1..=e + 1
-        let (m, w) = (10, 5);
-        let n = w * m;
+        let m = 10;
         let mut rng = Lcg(5);
-        let mut jac = BandMatrix::zeros(n, 9, 9);
-        let mask: Vec<bool> = (0..n).map(|i| i % w < 2).collect();
-        let shifted: Vec<bool> = (0..n).map(|i| i % w != 4).collect();
-        for i in 0..n {
-            if mask[i] {
-                jac.set(i, i + 2, if i % w == 0 { 1.0 } else { 2.0 });
-                continue;
-            }
-            let e = i / w;
-            for j in (w * e).saturating_sub(w)..(w * e + 2 * w).min(n) {
-                if jac.rows(j).0 <= i && i <= jac.rows(j).1 {
-                    jac.set(i, j, 1e3 * rng.signed());
-                }
-            }
-        }
+        let (jac, mask, shifted) = augmented_chain(m, None, &mut rng);
+        let n = mask.len();
         assert!(Reduced::with_rows(&mask, &vec![false; n]).is_none());
         let mut r = Reduced::with_rows(&mask, &shifted).unwrap();
         assert!(r.update(&jac));
@@ -716,9 +702,15 @@ mod tests {
         }
     }
 
-    /// An augmented chain as in `reduced_augmented_solve_equals_the_full_augmented_solve`,
-    /// with mass 3's x row empty (an orphan: its column enters the coupling only).
-    fn augmented_chain(m: usize, rng: &mut Lcg) -> (BandMatrix, Vec<bool>, Vec<bool>) {
+    /// The augmented chain of `reduced_augmented_solve_equals_the_full_augmented_solve`: per
+    /// mass (x, y, vx, vy, T) kinematic rows c v, dynamic rows and an algebraic row (a
+    /// constraint's, not shifted) random over the masses e − 1..=e + 1; with `orphan: Some(k)`
+    /// mass k's x row is empty (its column enters the coupling only).
+    fn augmented_chain(
+        m: usize,
+        orphan: Option<usize>,
+        rng: &mut Lcg,
+    ) -> (BandMatrix, Vec<bool>, Vec<bool>) {
         let w = 5;
         let n = w * m;
         let mut jac = BandMatrix::zeros(n, 9, 9);
@@ -726,7 +718,7 @@ mod tests {
         let shifted: Vec<bool> = (0..n).map(|i| i % w != 4).collect();
         for i in 0..n {
             if mask[i] {
-                if i != 3 * w {
+                if orphan.map(|k| k * w) != Some(i) {
                     jac.set(i, i + 2, if i % w == 0 { 1.0 } else { 2.0 });
                 }
                 continue;
@@ -751,7 +743,7 @@ mod tests {
     #[test]
     fn a_factorization_for_a_new_s_with_the_same_jacobian_gives_the_bits_of_one_that_copies_j_dk() {
         let mut rng = Lcg(31);
-        let (jac, mask, shifted) = augmented_chain(10, &mut rng);
+        let (jac, mask, shifted) = augmented_chain(10, Some(3), &mut rng);
         let n = mask.len();
         let mut r = Reduced::with_rows(&mask, &shifted).unwrap();
         assert!(r.update(&jac));
@@ -775,11 +767,11 @@ mod tests {
     #[test]
     fn a_factorization_after_a_new_jacobian_copies_j_dk_again() {
         let mut rng = Lcg(37);
-        let (jac, mask, shifted) = augmented_chain(10, &mut rng);
+        let (jac, mask, shifted) = augmented_chain(10, Some(3), &mut rng);
         let n = mask.len();
         // a new Jacobian of the same structure: every dynamic and algebraic row new (J_DK,
         // the orphan's column too)
-        let (next, _, _) = augmented_chain(10, &mut rng);
+        let (next, _, _) = augmented_chain(10, Some(3), &mut rng);
         let mut r = Reduced::with_rows(&mask, &shifted).unwrap();
         assert!(r.update(&jac));
         r.factor(&jac, 0.02).unwrap();
